@@ -1,0 +1,95 @@
+//! Controllers: an [`Observation`] in, a [`Command`] and a [`Diagnostics`] record out.
+//!
+//! No physics type appears in these signatures, so every controller runs unchanged on the
+//! Rapier plant, on the model plant, and in unit tests.
+
+mod open_loop;
+
+pub use open_loop::OpenLoop;
+
+use crate::math::Pose2;
+use crate::world::{ControllerKind, WorldSpec};
+
+/// The robot's own state as its odometry reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotState {
+    /// Pose of the centroid (the point `d` ahead of the axle centre) in the world frame.
+    pub pose: Pose2,
+    /// Forward velocity along the heading, metres per second.
+    pub v_mps: f64,
+    /// Angular velocity, radians per second.
+    pub w_radps: f64,
+}
+
+/// The target person as the robot perceives them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PersonObservation {
+    /// Pose in the world frame.
+    pub pose: Pose2,
+    /// Velocity `[x, y]` in the world frame, metres per second.
+    pub velocity_in_world_mps: [f64; 2],
+    /// Turning rate, radians per second.
+    pub w_radps: f64,
+}
+
+/// Everything a controller may read at one control tick.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Observation {
+    /// Simulation time of the tick, seconds.
+    pub time_s: f64,
+    /// Time since the previous tick, seconds (the first tick gets the nominal period).
+    pub period_s: f64,
+    /// The robot's state.
+    pub robot: RobotState,
+    /// The target person, when the world has one.
+    pub target: Option<PersonObservation>,
+}
+
+/// The velocity references `u_d = [v_d, w_d]` that enter model (2). They are not velocities:
+/// in steady state `v = v_d / psi2` and `w = w_d / psi4`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Command {
+    /// Forward reference v_d (model (2) units: m/s times psi2).
+    pub v_ref: f64,
+    /// Angular reference w_d (model (2) units: rad/s times psi4).
+    pub w_ref: f64,
+}
+
+/// What a controller reports about its own state at a tick; fields that a controller does not
+/// compute stay `None` and leave their trace columns empty.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Diagnostics {
+    /// Virtual interaction force F_i `[x, y]` in the world frame, newtons.
+    pub interaction_force_n: Option<[f64; 2]>,
+    /// Heading compensator mu added to w_d.
+    pub compensator_ref: Option<f64>,
+    /// Sum of the avoidance terms w_ob added to w_d.
+    pub avoidance_ref: Option<f64>,
+}
+
+/// A controller's output at one tick.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Output {
+    /// The references to hold until the next tick.
+    pub command: Command,
+    /// The controller's diagnostics.
+    pub diagnostics: Diagnostics,
+}
+
+/// A feedback law evaluated at the control rate, with a zero-order hold in between.
+pub trait Controller: Send {
+    /// The name used in world files and summaries.
+    fn name(&self) -> &'static str;
+    /// Computes the command for this tick.
+    fn tick(&mut self, observation: &Observation) -> Output;
+}
+
+/// Builds the controller a validated world names.
+pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
+    match spec.controller.kind {
+        ControllerKind::OpenLoop => Box::new(OpenLoop::new(
+            spec.controller.open_loop.clone().unwrap_or_default(),
+            spec.robot.model,
+        )),
+    }
+}

@@ -1,0 +1,306 @@
+//! The `proxemic` command line: thin, it parses arguments and calls the library.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
+use proxemic::record::{RunOptions, RunReport, run_headless};
+use proxemic::world::{PlantKind, World, WorldError};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Parser)]
+#[command(
+    name = "proxemic",
+    version,
+    about = "A 2D sandbox for human-following robots that respect proxemics"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate world files and print a one-screen summary of each.
+    Check {
+        /// World files (TOML).
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+    },
+    /// Run a world headless to its end, writing trace.csv and summary.json.
+    Run {
+        /// The world file.
+        world: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: Bench,
+    },
+}
+
+#[derive(clap::Args, Clone)]
+struct Overrides {
+    /// Override the world's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override the world's duration, seconds.
+    #[arg(long, value_parser = positive_seconds)]
+    duration: Option<f64>,
+    /// Override the world's plant.
+    #[arg(long, value_enum)]
+    plant: Option<PlantArg>,
+}
+
+#[derive(Subcommand)]
+enum Bench {
+    /// Time headless runs of a world (trace written) and report the median real-time factor.
+    Run {
+        /// The world file.
+        #[arg(default_value = "worlds/straight.toml")]
+        world: PathBuf,
+        /// How many timed runs.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PlantArg {
+    Physics,
+    Model,
+}
+
+fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number of seconds, got {s:?}")),
+    }
+}
+
+/// One problem of a world file, rendered by miette with a snippet and a caret.
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("{message}")]
+struct ProblemReport {
+    message: String,
+    #[source_code]
+    source_code: NamedSource<String>,
+    #[label(collection)]
+    labels: Vec<LabeledSpan>,
+    #[help]
+    help: Option<String>,
+}
+
+/// All problems of a world file.
+#[derive(Debug, thiserror::Error, Diagnostic)]
+#[error("{file}: {count} problem(s)")]
+struct WorldReport {
+    file: String,
+    count: usize,
+    #[related]
+    problems: Vec<ProblemReport>,
+}
+
+fn world_report(err: WorldError) -> miette::Report {
+    match err {
+        WorldError::Invalid {
+            file,
+            source_text,
+            problems,
+        } => {
+            let name = file.display().to_string();
+            let problems: Vec<ProblemReport> = problems
+                .into_iter()
+                .map(|p| ProblemReport {
+                    message: format!(
+                        "{name}:{}:{}: {}{}",
+                        p.line,
+                        p.column,
+                        if p.path.is_empty() {
+                            String::new()
+                        } else {
+                            format!("{}: ", p.path)
+                        },
+                        p.message
+                    ),
+                    source_code: NamedSource::new(&name, source_text.to_string()),
+                    labels: vec![LabeledSpan::at(p.span.clone(), "here")],
+                    help: p.help,
+                })
+                .collect();
+            WorldReport {
+                file: name,
+                count: problems.len(),
+                problems,
+            }
+            .into()
+        }
+        io => miette::Report::msg(io.to_string()),
+    }
+}
+
+fn load(path: &Path, overrides: &Overrides) -> Result<World> {
+    let mut world = World::load(path).map_err(world_report)?;
+    if let Some(seed) = overrides.seed {
+        world.spec.run.seed = seed;
+    }
+    if let Some(d) = overrides.duration {
+        world.spec.run.duration_s = d;
+    }
+    if let Some(p) = overrides.plant {
+        world.spec.plant = match p {
+            PlantArg::Physics => PlantKind::Physics,
+            PlantArg::Model => PlantKind::Model,
+        };
+    }
+    Ok(world)
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn main() -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check { worlds } => {
+            let mut failed = 0;
+            for path in &worlds {
+                match World::load(path) {
+                    Ok(world) => println!("{}", proxemic::world::summary::describe(&world)),
+                    Err(e) => {
+                        failed += 1;
+                        eprintln!("{:?}", world_report(e));
+                    }
+                }
+            }
+            if failed > 0 {
+                return Err(miette::miette!(
+                    "{failed} of {} world file(s) failed the check",
+                    worlds.len()
+                ));
+            }
+            Ok(())
+        }
+        Command::Run {
+            world,
+            out,
+            overrides,
+        } => {
+            let world = load(&world, &overrides)?;
+            ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+                .into_diagnostic()
+                .wrap_err("cannot install the Ctrl-C handler")?;
+            let report = run_headless(
+                world,
+                &out,
+                RunOptions {
+                    progress: true,
+                    stop: Some(&STOP),
+                },
+            )
+            .into_diagnostic()?;
+            print_run(&report);
+            Ok(())
+        }
+        Command::Bench {
+            what:
+                Bench::Run {
+                    world,
+                    repeats,
+                    overrides,
+                },
+        } => bench_run(&world, repeats.max(1), &overrides),
+    }
+}
+
+fn print_run(report: &RunReport) {
+    let s = &report.summary;
+    println!(
+        "{}{}: {:.2} s simulated in {:.3} s wall ({:.0}x real time), {} physics steps, {} trace rows",
+        s.world.name,
+        if s.interrupted { " (INTERRUPTED)" } else { "" },
+        s.duration_s,
+        s.wall_time_s,
+        s.real_time_factor,
+        s.physics_steps,
+        s.trace_rows
+    );
+    println!(
+        "  plant {}, controller {}, seed {}",
+        s.plant, s.controller, s.seed
+    );
+    for m in &s.metrics.min_distance {
+        println!(
+            "  closest to {:<12} {:.3} m at t = {:.2} s",
+            m.id, m.min_distance_m, m.at_s
+        );
+    }
+    let z = &s.metrics.target_zone_time;
+    if s.metrics.min_distance.iter().any(|_| true) {
+        println!(
+            "  time in the target's zones: intimate {:.2} s, personal {:.2} s, social {:.2} s, public {:.2} s",
+            z.intimate_s, z.personal_s, z.social_s, z.public_s
+        );
+    }
+    let hits: Vec<String> = s
+        .metrics
+        .collisions
+        .iter()
+        .filter(|c| c.count > 0)
+        .map(|c| format!("{} x{} ({:.2} s)", c.with, c.count, c.duration_s))
+        .collect();
+    println!(
+        "  collisions: {}",
+        if hits.is_empty() {
+            "none".to_string()
+        } else {
+            hits.join(", ")
+        }
+    );
+    println!(
+        "  wrote {} and {}",
+        report.trace.display(),
+        report.summary_path.display()
+    );
+}
+
+fn bench_run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {
+    let world = load(path, overrides)?;
+    let dir = tempfile::tempdir().into_diagnostic()?;
+    let mut factors = Vec::with_capacity(repeats);
+    let mut steps = 0;
+    // One untimed run warms caches and the allocator.
+    for i in 0..=repeats {
+        let report =
+            run_headless(world.clone(), dir.path(), RunOptions::default()).into_diagnostic()?;
+        if i > 0 {
+            factors.push(report.summary.real_time_factor);
+            steps = report.summary.physics_steps;
+        }
+    }
+    factors.sort_by(f64::total_cmp);
+    let median = factors[factors.len() / 2];
+    let sim_s = world.spec.run.duration_s;
+    println!(
+        "bench run {}: plant {}, dt {:.6} s, {} steps, {repeats} runs: median {:.0}x real time \
+         ({:.0} steps/s; min {:.0}x, max {:.0}x), trace written",
+        path.display(),
+        world.spec.plant.as_str(),
+        world.spec.run.dt_s,
+        steps,
+        median,
+        median * steps as f64 / sim_s,
+        factors[0],
+        factors[factors.len() - 1]
+    );
+    Ok(())
+}

@@ -1,0 +1,79 @@
+//! Small planar geometry shared by every module: poses and angle wrapping.
+//!
+//! Frames: the world frame is right-handed, x to the right, y up, angles counter-clockwise
+//! positive, in radians. No rapier or glam types appear here so `control` stays physics-free.
+
+use std::f64::consts::PI;
+
+/// Wraps an angle into (-pi, pi].
+pub fn wrap_angle(angle_rad: f64) -> f64 {
+    let mut a = angle_rad % (2.0 * PI);
+    if a <= -PI {
+        a += 2.0 * PI;
+    } else if a > PI {
+        a -= 2.0 * PI;
+    }
+    a
+}
+
+/// A planar pose in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pose2 {
+    /// Position along world x, metres.
+    pub x_m: f64,
+    /// Position along world y, metres.
+    pub y_m: f64,
+    /// Heading, radians counter-clockwise from world x.
+    #[serde(default)]
+    pub theta_rad: f64,
+}
+
+impl Pose2 {
+    /// A pose from its three components.
+    pub const fn new(x_m: f64, y_m: f64, theta_rad: f64) -> Self {
+        Self {
+            x_m,
+            y_m,
+            theta_rad,
+        }
+    }
+
+    /// The position as an `[x, y]` pair in metres.
+    pub fn position(&self) -> [f64; 2] {
+        [self.x_m, self.y_m]
+    }
+
+    /// Unit vector along the heading, in the world frame.
+    pub fn heading_in_world(&self) -> [f64; 2] {
+        [self.theta_rad.cos(), self.theta_rad.sin()]
+    }
+
+    /// Centre-to-centre distance to another pose, metres.
+    pub fn distance_to(&self, other: &Pose2) -> f64 {
+        (self.x_m - other.x_m).hypot(self.y_m - other.y_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn wrap_maps_pi_to_pi_and_minus_pi_to_pi() {
+        assert_eq!(wrap_angle(PI), PI);
+        assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
+        assert_eq!(wrap_angle(0.0), 0.0);
+    }
+
+    proptest! {
+        #[test]
+        fn wrap_lands_in_half_open_interval_and_keeps_the_direction(a in -100.0f64..100.0) {
+            let w = wrap_angle(a);
+            prop_assert!(w > -PI && w <= PI);
+            prop_assert!((w.sin() - a.sin()).abs() < 1e-9 && (w.cos() - a.cos()).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,207 @@
+//! Recorded headless runs: `trace.csv` (one row per control tick) and `summary.json`
+//! (provenance, timing and metrics). Files are written under temporary names and renamed
+//! when complete; an interrupted run still leaves a valid, flushed trace and says so.
+
+mod trace;
+
+pub use trace::{TraceWriter, columns};
+
+use crate::metrics::Metrics;
+use crate::sim::Sim;
+use crate::world::World;
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Where the world of a run came from.
+#[derive(Debug, Clone, Serialize)]
+pub struct WorldInfo {
+    /// The world's name.
+    pub name: String,
+    /// The file it was read from.
+    pub file: String,
+    /// Hex SHA-256 of the file's bytes.
+    pub sha256: String,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// The world.
+    pub world: WorldInfo,
+    /// The seed of the run.
+    pub seed: u64,
+    /// `physics` or `model`.
+    pub plant: &'static str,
+    /// The controller's name.
+    pub controller: &'static str,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Control rate, Hz.
+    pub control_hz: f64,
+    /// Duration the world asks for, s.
+    pub requested_duration_s: f64,
+    /// Simulated time actually covered, s.
+    pub duration_s: f64,
+    /// Physics steps taken.
+    pub physics_steps: u64,
+    /// Trace rows (control ticks) written.
+    pub trace_rows: u64,
+    /// Wall-clock time of the loop, s.
+    pub wall_time_s: f64,
+    /// Simulated seconds per wall-clock second.
+    pub real_time_factor: f64,
+    /// True when the run was stopped before its end (Ctrl-C); the trace covers `duration_s`.
+    pub interrupted: bool,
+    /// Metrics of the run.
+    pub metrics: Metrics,
+}
+
+/// Options of a headless run.
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// Show a progress bar on a terminal once the run has taken a second.
+    pub progress: bool,
+    /// Set from elsewhere (a Ctrl-C handler) to stop the run cleanly.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// Why a run could not write its outputs.
+#[derive(Debug, thiserror::Error)]
+#[error("{action} {}: {source}", path.display())]
+pub struct RecordError {
+    /// What was being done.
+    pub action: &'static str,
+    /// The file or folder.
+    pub path: PathBuf,
+    /// The cause.
+    #[source]
+    pub source: std::io::Error,
+}
+
+fn io<T>(r: std::io::Result<T>, action: &'static str, path: &Path) -> Result<T, RecordError> {
+    r.map_err(|source| RecordError {
+        action,
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The outcome of a headless run.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// What was written to `summary.json`.
+    pub summary: Summary,
+    /// Path of `trace.csv`.
+    pub trace: PathBuf,
+    /// Path of `summary.json`.
+    pub summary_path: PathBuf,
+}
+
+/// Runs `world` to its end (or until `stop` is set) as fast as possible, writing
+/// `trace.csv` and `summary.json` into `out_dir` (created if missing).
+pub fn run_headless(
+    world: World,
+    out_dir: &Path,
+    options: RunOptions<'_>,
+) -> Result<RunReport, RecordError> {
+    io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
+    let mut sim = Sim::new(world);
+    let mut trace = io(TraceWriter::create(out_dir, &sim), "cannot write", out_dir)?;
+    let mut metrics = Metrics::new(&sim);
+    let started = Instant::now();
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
+    let mut interrupted = false;
+    loop {
+        if sim.tick_if_due() {
+            io(trace.row(&sim), "cannot write", out_dir)?;
+        }
+        if sim.finished() {
+            break;
+        }
+        if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            interrupted = true;
+            break;
+        }
+        metrics.observe_step(&sim);
+        sim.advance();
+        if options.progress && sim.step_index() % 512 == 0 {
+            update_progress(&mut bar, started, sim.step_index(), total_steps);
+        }
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let wall_time_s = started.elapsed().as_secs_f64();
+    metrics.finish(&sim);
+    let trace_rows = trace.rows();
+    let trace_path = io(trace.finish(), "cannot finish", out_dir)?;
+
+    let w = sim.world();
+    let spec = &w.spec;
+    let summary = Summary {
+        world: WorldInfo {
+            name: w.name(),
+            file: w.file.display().to_string(),
+            sha256: w.sha256.clone(),
+        },
+        seed: spec.run.seed,
+        plant: spec.plant.as_str(),
+        controller: spec.controller.kind.as_str(),
+        dt_s: spec.run.dt_s,
+        control_hz: spec.run.control_hz,
+        requested_duration_s: spec.run.duration_s,
+        duration_s: sim.time_s(),
+        physics_steps: sim.step_index(),
+        trace_rows,
+        wall_time_s,
+        real_time_factor: sim.time_s() / wall_time_s.max(1e-9),
+        interrupted,
+        metrics,
+    };
+    let summary_path = out_dir.join("summary.json");
+    let partial = out_dir.join("summary.json.partial");
+    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
+    io(
+        std::fs::write(&partial, json + "\n"),
+        "cannot write",
+        &partial,
+    )?;
+    io(
+        std::fs::rename(&partial, &summary_path),
+        "cannot rename",
+        &partial,
+    )?;
+    Ok(RunReport {
+        summary,
+        trace: trace_path,
+        summary_path,
+    })
+}
+
+fn update_progress(
+    bar: &mut Option<indicatif::ProgressBar>,
+    started: Instant,
+    step: u64,
+    total: u64,
+) {
+    if bar.is_none() {
+        if started.elapsed() < Duration::from_secs(1) || !std::io::stderr().is_terminal() {
+            return;
+        }
+        let b = indicatif::ProgressBar::new(total);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps (eta {eta})",
+            )
+            .expect("a valid template"),
+        );
+        *bar = Some(b);
+    }
+    if let Some(b) = bar {
+        b.set_position(step);
+    }
+}

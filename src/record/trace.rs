@@ -1,0 +1,141 @@
+//! `trace.csv`: one row per control tick, written to a temporary name and renamed when done.
+
+use crate::metrics::Zone;
+use crate::sim::{Sim, relative_state};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// Writes trace rows as the run goes.
+pub struct TraceWriter {
+    writer: csv::Writer<BufWriter<File>>,
+    partial: PathBuf,
+    done: PathBuf,
+    rows: u64,
+    has_target: bool,
+}
+
+/// The trace's column names for `sim`, in order.
+pub fn columns(sim: &Sim) -> Vec<String> {
+    let mut cols: Vec<String> = [
+        "time_s",
+        "robot_x_m",
+        "robot_y_m",
+        "robot_theta_rad",
+        "robot_v_mps",
+        "robot_w_radps",
+        "v_ref",
+        "w_ref",
+        "torque_left_nm",
+        "torque_right_nm",
+        "robot_contacts",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for p in sim.people() {
+        for suffix in ["x_m", "y_m", "theta_rad"] {
+            cols.push(format!("{}_{suffix}", p.id));
+        }
+    }
+    if sim.target_index().is_some() {
+        for c in [
+            "rho_m",
+            "alpha_rad",
+            "beta_rad",
+            "zone",
+            "interaction_force_x_n",
+            "interaction_force_y_n",
+            "compensator_ref",
+            "avoidance_ref",
+        ] {
+            cols.push(c.to_string());
+        }
+    }
+    cols
+}
+
+fn num(x: f64) -> String {
+    format!("{x:.6}")
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(num).unwrap_or_default()
+}
+
+impl TraceWriter {
+    /// Creates `dir/trace.csv.partial` and writes the header.
+    pub fn create(dir: &Path, sim: &Sim) -> std::io::Result<TraceWriter> {
+        let partial = dir.join("trace.csv.partial");
+        let done = dir.join("trace.csv");
+        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(&partial)?));
+        writer.write_record(columns(sim))?;
+        Ok(TraceWriter {
+            writer,
+            partial,
+            done,
+            rows: 0,
+            has_target: sim.target_index().is_some(),
+        })
+    }
+
+    /// Appends the row of the tick that just ran.
+    pub fn row(&mut self, sim: &Sim) -> std::io::Result<()> {
+        let robot = sim.robot_state();
+        let out = sim.output();
+        let forces = sim.wheel_forces();
+        let drive = sim.drive();
+        let mut rec: Vec<String> = vec![
+            num(sim.time_s()),
+            num(robot.pose.x_m),
+            num(robot.pose.y_m),
+            num(robot.pose.theta_rad),
+            num(robot.v_mps),
+            num(robot.w_radps),
+            num(out.command.v_ref),
+            num(out.command.w_ref),
+            opt(forces.map(|f| f.left_torque_nm(drive))),
+            opt(forces.map(|f| f.right_torque_nm(drive))),
+            sim.contacts().touching().len().to_string(),
+        ];
+        for p in sim.people() {
+            let pose = p.motion.pose;
+            rec.extend([num(pose.x_m), num(pose.y_m), num(pose.theta_rad)]);
+        }
+        if let (true, Some(t)) = (self.has_target, sim.target_index()) {
+            let (rho, alpha, beta) = relative_state(&robot.pose, &sim.people()[t].motion.pose);
+            let d = &out.diagnostics;
+            rec.extend([
+                num(rho),
+                num(alpha),
+                num(beta),
+                Zone::of_distance(rho).as_str().to_string(),
+                opt(d.interaction_force_n.map(|f| f[0])),
+                opt(d.interaction_force_n.map(|f| f[1])),
+                opt(d.compensator_ref),
+                opt(d.avoidance_ref),
+            ]);
+        }
+        self.writer.write_record(&rec)?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Rows written so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Flushes, syncs and renames to `trace.csv`; returns the final path.
+    pub fn finish(self) -> std::io::Result<PathBuf> {
+        let file = self
+            .writer
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.to_string()))?
+            .into_inner()
+            .map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&self.partial, &self.done)?;
+        Ok(self.done)
+    }
+}

@@ -1,0 +1,428 @@
+//! World files: the serde schema, its defaults, validation, and errors that point at the text.
+//!
+//! A world file is TOML in SI units (see README.md for the format). Loading parses with serde
+//! (`deny_unknown_fields`), then checks that the values make sense; every problem names the
+//! file, line, column and field path, and says what would be valid.
+
+mod error;
+pub mod route;
+mod schema;
+pub mod summary;
+
+pub use error::{Problem, WorldError, line_column};
+pub use route::{PersonMotion, Route, RouteError};
+pub use schema::*;
+
+use error::SpannedDoc;
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A validated world together with where it came from.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The validated description.
+    pub spec: WorldSpec,
+    /// The file it was read from (or a name for text given directly).
+    pub file: PathBuf,
+    /// Hex SHA-256 of the source bytes, for provenance in run summaries.
+    pub sha256: String,
+    /// The compiled route of every person, in `spec.people` order (empty for non-scripted people).
+    pub routes: Vec<Route>,
+}
+
+impl World {
+    /// The world's name: `name` in the file, else the file stem.
+    pub fn name(&self) -> String {
+        self.spec.name.clone().unwrap_or_else(|| {
+            self.file
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "world".into())
+        })
+    }
+
+    /// Index of the target person in `spec.people`, if there is one.
+    pub fn target_index(&self) -> Option<usize> {
+        self.spec.people.iter().position(|p| p.role == Role::Target)
+    }
+
+    /// Reads and validates a world file.
+    pub fn load(path: impl AsRef<Path>) -> Result<World, WorldError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        World::from_source(path, &text)
+    }
+
+    /// Parses and validates world text; `file` names it in errors.
+    pub fn from_source(file: impl AsRef<Path>, text: &str) -> Result<World, WorldError> {
+        let file = file.as_ref().to_path_buf();
+        let doc = SpannedDoc::parse(text);
+        let invalid = |problems: Vec<Problem>| WorldError::Invalid {
+            file: file.clone(),
+            source_text: Arc::from(text),
+            problems,
+        };
+        let spec: WorldSpec = toml::from_str(text).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            let message = e.message().trim().to_string();
+            let help = help_for_serde_message(&message);
+            invalid(vec![doc.problem(doc.path_at(&span), span, message, help)])
+        })?;
+        let (routes, problems) = validate(&spec, &doc);
+        if !problems.is_empty() {
+            return Err(invalid(problems));
+        }
+        let sha256 = Sha256::digest(text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        Ok(World {
+            spec,
+            file,
+            sha256,
+            routes,
+        })
+    }
+}
+
+fn help_for_serde_message(message: &str) -> Option<String> {
+    if message.contains("unknown field") || message.contains("unknown variant") {
+        Some("check the spelling against the world format in README.md".into())
+    } else if message.contains("missing field") {
+        Some("add the field; README.md lists what each table needs".into())
+    } else if message.contains("invalid type") {
+        Some("numbers need no quotes; points are written [x, y]".into())
+    } else {
+        None
+    }
+}
+
+/// Collects problems with their spans.
+struct Checker<'a, 'i> {
+    doc: &'a SpannedDoc<'i>,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_, '_> {
+    fn fail(&mut self, path: &str, message: impl Into<String>, help: impl Into<String>) {
+        let span = self.doc.span_of(path);
+        self.problems
+            .push(self.doc.problem(path, span, message, Some(help.into())));
+    }
+
+    fn finite(&mut self, path: &str, value: f64) -> bool {
+        if value.is_finite() {
+            return true;
+        }
+        self.fail(
+            path,
+            format!("{value} is not a finite number"),
+            "give a finite number",
+        );
+        false
+    }
+
+    fn positive(&mut self, path: &str, value: f64, what: &str) {
+        if self.finite(path, value) && value <= 0.0 {
+            self.fail(
+                path,
+                format!("{what} must be greater than 0, got {value}"),
+                "give a positive value",
+            );
+        }
+    }
+
+    fn point(&mut self, path: &str, p: [f64; 2]) {
+        for (i, v) in p.iter().enumerate() {
+            self.finite(&format!("{path}[{i}]"), *v);
+        }
+    }
+
+    fn pose(&mut self, path: &str, p: &crate::math::Pose2) {
+        self.finite(&format!("{path}.x_m"), p.x_m);
+        self.finite(&format!("{path}.y_m"), p.y_m);
+        self.finite(&format!("{path}.theta_rad"), p.theta_rad);
+    }
+}
+
+fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>) {
+    let mut c = Checker {
+        doc,
+        problems: Vec::new(),
+    };
+
+    // Run settings.
+    let run = &spec.run;
+    c.positive("run.dt_s", run.dt_s, "the physics time step");
+    if run.dt_s.is_finite() && run.dt_s > 0.05 {
+        c.fail(
+            "run.dt_s",
+            format!("a time step of {} s is too coarse for contacts", run.dt_s),
+            "use 0.05 s or less; the default is 1/240 s",
+        );
+    }
+    c.positive("run.control_hz", run.control_hz, "the control rate");
+    if run.control_hz > 0.0 && run.dt_s > 0.0 && 1.0 / run.control_hz < run.dt_s * (1.0 - 1e-9) {
+        c.fail(
+            "run.control_hz",
+            format!(
+                "the control period 1/{} s is shorter than the physics step {} s",
+                run.control_hz, run.dt_s
+            ),
+            format!("use at most {:.0} Hz, or a smaller dt_s", 1.0 / run.dt_s),
+        );
+    }
+    c.positive("run.duration_s", run.duration_s, "the duration");
+
+    // Arena.
+    for (i, w) in spec.arena.walls.iter().enumerate() {
+        let p = format!("arena.walls[{i}]");
+        c.point(&format!("{p}.from"), w.from);
+        c.point(&format!("{p}.to"), w.to);
+        if (w.from[0] - w.to[0]).hypot(w.from[1] - w.to[1]) < 1e-6 {
+            c.fail(
+                &format!("{p}.to"),
+                "the wall has no length: from and to are the same point",
+                "give two different end points",
+            );
+        }
+        if !(w.thickness_m.is_finite() && w.thickness_m >= 0.0) {
+            c.fail(
+                &format!("{p}.thickness_m"),
+                format!("thickness must be 0 or more, got {}", w.thickness_m),
+                "0 gives a thin segment",
+            );
+        }
+    }
+    for (i, b) in spec.arena.boxes.iter().enumerate() {
+        let p = format!("arena.boxes[{i}]");
+        c.point(&format!("{p}.center"), b.center);
+        for (k, h) in b.half_extents_m.iter().enumerate() {
+            c.positive(&format!("{p}.half_extents_m[{k}]"), *h, "a half extent");
+        }
+        c.finite(&format!("{p}.angle_rad"), b.angle_rad);
+    }
+    for (i, o) in spec.arena.obstacles.iter().enumerate() {
+        let p = format!("arena.obstacles[{i}]");
+        c.point(&format!("{p}.center"), o.center);
+        c.positive(&format!("{p}.radius_m"), o.radius_m, "the obstacle radius");
+    }
+
+    // People.
+    let mut routes = Vec::with_capacity(spec.people.len());
+    let mut ids: Vec<(&str, usize)> = Vec::new();
+    let mut target: Option<usize> = None;
+    for (i, person) in spec.people.iter().enumerate() {
+        let p = format!("people[{i}]");
+        let id_ok = !person.id.is_empty()
+            && person
+                .id
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        if !id_ok {
+            c.fail(
+                &format!("{p}.id"),
+                format!("id {:?} is not usable as a column name", person.id),
+                "use letters, digits and _ only, for example \"alice\"",
+            );
+        }
+        if let Some((_, first)) = ids.iter().find(|(id, _)| *id == person.id) {
+            c.fail(
+                &format!("{p}.id"),
+                format!("id {:?} is already used by people[{first}]", person.id),
+                "give every person a unique id",
+            );
+        }
+        ids.push((&person.id, i));
+        if person.role == Role::Target {
+            if let Some(first) = target {
+                c.fail(
+                    &format!("{p}.role"),
+                    format!("a second target: people[{first}] is the target already"),
+                    "make one person the target and the others \"bystander\"",
+                );
+            }
+            target = Some(i);
+        }
+        c.pose(&format!("{p}.start"), &person.start);
+        c.positive(
+            &format!("{p}.radius_m"),
+            person.radius_m,
+            "the person's radius",
+        );
+        let mut route = Route::compile(person.start, &[]).expect("an empty route compiles");
+        match person.motion {
+            MotionKind::Script => match Route::compile(person.start, &person.route) {
+                Ok(r) => route = r,
+                Err(e) => c.fail(
+                    &format!("{p}.route[{}].{}", e.leg, e.field),
+                    e.message,
+                    e.help,
+                ),
+            },
+            MotionKind::Keyboard if !person.route.is_empty() => c.fail(
+                &format!("{p}.route"),
+                "a keyboard-driven person has no route",
+                "remove route, or set motion = \"script\"",
+            ),
+            MotionKind::Keyboard => {}
+            MotionKind::Crowd => c.fail(
+                &format!("{p}.motion"),
+                "motion = \"crowd\" needs the pedestrian model, which this version does not have yet",
+                "use motion = \"script\" with a route, or \"keyboard\"",
+            ),
+        }
+        routes.push(route);
+    }
+
+    // Robot.
+    let r = &spec.robot;
+    c.pose("robot.start", &r.start);
+    c.positive("robot.mass_kg", r.mass_kg, "the mass");
+    c.positive(
+        "robot.inertia_kgm2",
+        r.inertia_kgm2,
+        "the moment of inertia",
+    );
+    match r.footprint {
+        Footprint::Disc { radius_m } => {
+            c.positive("robot.footprint.disc.radius_m", radius_m, "the radius")
+        }
+        Footprint::Box {
+            half_length_m,
+            half_width_m,
+        } => {
+            c.positive(
+                "robot.footprint.box.half_length_m",
+                half_length_m,
+                "a half length",
+            );
+            c.positive(
+                "robot.footprint.box.half_width_m",
+                half_width_m,
+                "a half width",
+            );
+        }
+    }
+    c.positive("robot.wheel_radius_m", r.wheel_radius_m, "the wheel radius");
+    c.positive("robot.track_width_m", r.track_width_m, "the track width");
+    c.positive(
+        "robot.centroid_offset_m",
+        r.centroid_offset_m,
+        "the centroid offset d (the law divides by it)",
+    );
+    if r.centroid_offset_m.is_finite()
+        && r.centroid_offset_m > 0.0
+        && r.centroid_offset_m >= r.footprint.bounding_radius_m()
+    {
+        c.fail(
+            "robot.centroid_offset_m",
+            format!(
+                "d = {} m puts the centroid outside the footprint",
+                r.centroid_offset_m
+            ),
+            "d is a few centimetres (Table I: 0.04)",
+        );
+    }
+    c.positive(
+        "robot.max_wheel_torque_nm",
+        r.max_wheel_torque_nm,
+        "the torque limit",
+    );
+    c.positive(
+        "robot.max_wheel_speed_radps",
+        r.max_wheel_speed_radps,
+        "the wheel-speed limit",
+    );
+    c.positive(
+        "robot.lateral_friction_limit_n",
+        r.lateral_friction_limit_n,
+        "the lateral friction limit",
+    );
+    for (name, v) in [
+        ("psi1", r.model.psi1),
+        ("psi2", r.model.psi2),
+        ("psi3", r.model.psi3),
+        ("psi4", r.model.psi4),
+    ] {
+        c.positive(&format!("robot.model.{name}"), v, "a model parameter");
+    }
+
+    // Controller.
+    let top_speed_mps = r.max_wheel_speed_radps * r.wheel_radius_m;
+    match spec.controller.kind {
+        ControllerKind::OpenLoop => match &spec.controller.open_loop {
+            None => c.fail(
+                "controller",
+                "kind = \"open_loop\" needs its targets",
+                "add [controller.open_loop] with v_mps and w_radps, or a schedule",
+            ),
+            Some(ol) => {
+                let constant = ol.v_mps.is_some() || ol.w_radps.is_some();
+                if constant && !ol.schedule.is_empty() {
+                    c.fail(
+                        "controller.open_loop.schedule",
+                        "both constant targets and a schedule are given",
+                        "keep either v_mps/w_radps or schedule",
+                    );
+                }
+                if !constant && ol.schedule.is_empty() {
+                    c.fail(
+                        "controller.open_loop",
+                        "no targets given",
+                        "add v_mps and w_radps, or a schedule of { at_s, v_mps, w_radps }",
+                    );
+                }
+                let check_v = |c: &mut Checker, path: &str, v: f64| {
+                    if c.finite(path, v) && v.abs() > top_speed_mps {
+                        c.fail(
+                            path,
+                            format!(
+                                "{v} m/s is beyond the top speed the wheels allow, {top_speed_mps:.2} m/s"
+                            ),
+                            "lower it, or raise robot.max_wheel_speed_radps",
+                        );
+                    }
+                };
+                if let Some(v) = ol.v_mps {
+                    check_v(&mut c, "controller.open_loop.v_mps", v);
+                }
+                if let Some(w) = ol.w_radps {
+                    c.finite("controller.open_loop.w_radps", w);
+                }
+                let mut last = f64::NEG_INFINITY;
+                for (i, sp) in ol.schedule.iter().enumerate() {
+                    let p = format!("controller.open_loop.schedule[{i}]");
+                    if c.finite(&format!("{p}.at_s"), sp.at_s) && (sp.at_s < 0.0 || sp.at_s <= last)
+                    {
+                        c.fail(
+                            &format!("{p}.at_s"),
+                            format!("at_s = {} does not come after the previous entry", sp.at_s),
+                            "schedule times start at 0 or later and increase",
+                        );
+                    }
+                    last = sp.at_s;
+                    check_v(&mut c, &format!("{p}.v_mps"), sp.v_mps);
+                    c.finite(&format!("{p}.w_radps"), sp.w_radps);
+                }
+            }
+        },
+    }
+
+    c.problems.sort_by_key(|p| p.span.start);
+    (routes, c.problems)
+}
+
+/// Every `*.toml` file in a folder, sorted by name.
+pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    Ok(files)
+}

@@ -1,0 +1,461 @@
+//! The serde schema of a world file. Units are in the field names; everything is SI
+//! (metres, seconds, radians, kilograms, newtons). Unknown fields are errors everywhere.
+
+use crate::math::Pose2;
+use serde::{Deserialize, Serialize};
+
+/// A whole world: arena, people, robot, controller and run settings.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// A short name; defaults to the file stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// What the world shows, for people reading the file or the `check` summary.
+    #[serde(default)]
+    pub description: String,
+    /// Which robot plant integrates the motion.
+    #[serde(default)]
+    pub plant: PlantKind,
+    /// Time step, control rate, duration and seed.
+    #[serde(default)]
+    pub run: RunSpec,
+    /// Static walls, boxes and circular obstacles.
+    #[serde(default)]
+    pub arena: ArenaSpec,
+    /// The target person and bystanders.
+    #[serde(default)]
+    pub people: Vec<PersonSpec>,
+    /// The differential-drive robot.
+    pub robot: RobotSpec,
+    /// The controller that drives the robot.
+    pub controller: ControllerSpec,
+}
+
+/// Which plant moves the robot.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantKind {
+    /// A Rapier rigid body pushed by wheel forces (the default).
+    #[default]
+    Physics,
+    /// The paper's model (2) integrated directly with RK4.
+    Model,
+}
+
+impl PlantKind {
+    /// The name used in world files and summaries.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlantKind::Physics => "physics",
+            PlantKind::Model => "model",
+        }
+    }
+}
+
+/// Physics time step, control rate, duration and seed.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Physics time step, seconds.
+    #[serde(default = "default_dt_s")]
+    pub dt_s: f64,
+    /// Control loop rate, hertz. Ticks fall on the nearest physics step when the control
+    /// period is not a whole number of steps.
+    #[serde(default = "default_control_hz")]
+    pub control_hz: f64,
+    /// Simulated duration, seconds.
+    #[serde(default = "default_duration_s")]
+    pub duration_s: f64,
+    /// Seed of every random stream in the run.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_dt_s() -> f64 {
+    1.0 / 240.0
+}
+fn default_control_hz() -> f64 {
+    50.0
+}
+fn default_duration_s() -> f64 {
+    30.0
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        Self {
+            dt_s: default_dt_s(),
+            control_hz: default_control_hz(),
+            duration_s: default_duration_s(),
+            seed: 0,
+        }
+    }
+}
+
+/// The static scene.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaSpec {
+    /// Walls as line segments.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+    /// Walls or furniture as (rotated) boxes.
+    #[serde(default)]
+    pub boxes: Vec<BoxSpec>,
+    /// Circular obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+}
+
+/// A wall from one point to another.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// Start point `[x, y]`, metres.
+    pub from: [f64; 2],
+    /// End point `[x, y]`, metres.
+    pub to: [f64; 2],
+    /// Thickness, metres; 0 makes an infinitely thin segment.
+    #[serde(default)]
+    pub thickness_m: f64,
+}
+
+/// A rectangular static box.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Centre `[x, y]`, metres.
+    pub center: [f64; 2],
+    /// Half extents `[half_x, half_y]` in the box's own frame, metres.
+    pub half_extents_m: [f64; 2],
+    /// Rotation of the box, radians.
+    #[serde(default)]
+    pub angle_rad: f64,
+}
+
+/// A circular obstacle.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Centre `[x, y]`, metres.
+    pub center: [f64; 2],
+    /// Radius, metres.
+    pub radius_m: f64,
+}
+
+/// One person in the world.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PersonSpec {
+    /// A unique id; used for trace column names, so letters, digits and `_` only.
+    pub id: String,
+    /// Whether the robot follows this person.
+    #[serde(default)]
+    pub role: Role,
+    /// Pose at t = 0.
+    pub start: Pose2,
+    /// Body radius, metres.
+    #[serde(default = "default_person_radius_m")]
+    pub radius_m: f64,
+    /// How the person moves.
+    #[serde(default)]
+    pub motion: MotionKind,
+    /// The scripted route (only with `motion = "script"`).
+    #[serde(default)]
+    pub route: Vec<Leg>,
+}
+
+fn default_person_radius_m() -> f64 {
+    0.25
+}
+
+/// A person's role.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// The person the robot follows; at most one per world.
+    Target,
+    /// Anyone else.
+    #[default]
+    Bystander,
+}
+
+/// How a person moves.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Follows `route` exactly, then stands still.
+    #[default]
+    Script,
+    /// Driven from the keyboard in the interactive viewer; stands still in headless runs.
+    Keyboard,
+    /// Moved by the pedestrian model (the crowd issue).
+    Crowd,
+}
+
+/// One leg of a scripted route. Exactly one kind per table, for example
+/// `{ walk_to = { to = [10, 3], speed_mps = 1.2 } }`.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Leg {
+    /// Face a point and walk to it in a straight line.
+    WalkTo {
+        /// Goal `[x, y]`, metres.
+        to: [f64; 2],
+        /// Walking speed; defaults to the speed the previous leg ended with.
+        #[serde(default)]
+        speed_mps: Option<f64>,
+    },
+    /// Walk along a circular arc, turning by `angle_rad` (positive = left).
+    Arc {
+        /// Arc radius, metres.
+        radius_m: f64,
+        /// Heading change over the arc, radians; positive turns left.
+        angle_rad: f64,
+        /// Walking speed; defaults to the speed the previous leg ended with.
+        #[serde(default)]
+        speed_mps: Option<f64>,
+    },
+    /// Stand still.
+    Stop {
+        /// How long, seconds.
+        duration_s: f64,
+    },
+    /// Turn in place at a constant rate.
+    Turn {
+        /// Heading change, radians; positive turns left.
+        angle_rad: f64,
+        /// How long the turn takes, seconds.
+        duration_s: f64,
+    },
+    /// Step backwards along the current heading, facing the same way.
+    StepBack {
+        /// Distance, metres.
+        distance_m: f64,
+        /// Backward speed (positive), metres per second.
+        speed_mps: f64,
+    },
+    /// Keep walking straight ahead while the speed ramps linearly to a new value.
+    SpeedChange {
+        /// Speed at the end of the ramp, metres per second.
+        to_mps: f64,
+        /// Duration of the ramp, seconds.
+        over_s: f64,
+    },
+}
+
+impl Leg {
+    /// The leg's kind as written in the file.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Leg::WalkTo { .. } => "walk_to",
+            Leg::Arc { .. } => "arc",
+            Leg::Stop { .. } => "stop",
+            Leg::Turn { .. } => "turn",
+            Leg::StepBack { .. } => "step_back",
+            Leg::SpeedChange { .. } => "speed_change",
+        }
+    }
+}
+
+/// The differential-drive robot: body, wheels, motors and the model its low-level loop promises.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Pose of the centroid at t = 0.
+    pub start: Pose2,
+    /// Mass, kilograms (Table I: 40).
+    #[serde(default = "default_mass_kg")]
+    pub mass_kg: f64,
+    /// Moment of inertia about the centroid, kg m^2.
+    #[serde(default = "default_inertia_kgm2")]
+    pub inertia_kgm2: f64,
+    /// Collision footprint, centred on the centroid.
+    #[serde(default)]
+    pub footprint: Footprint,
+    /// Wheel radius r, metres (Table I: 0.216).
+    #[serde(default = "default_wheel_radius_m")]
+    pub wheel_radius_m: f64,
+    /// Track width L between the wheels, metres (Table I: 0.525).
+    #[serde(default = "default_track_width_m")]
+    pub track_width_m: f64,
+    /// Offset d of the centroid ahead of the axle centre, metres (Table I: 0.04).
+    #[serde(default = "default_centroid_offset_m")]
+    pub centroid_offset_m: f64,
+    /// Peak torque of each wheel motor, newton metres.
+    #[serde(default = "default_max_wheel_torque_nm")]
+    pub max_wheel_torque_nm: f64,
+    /// Speed above which a wheel motor gives no more torque, radians per second.
+    #[serde(default = "default_max_wheel_speed_radps")]
+    pub max_wheel_speed_radps: f64,
+    /// Largest sideways force the tyres hold at the axle before they slip, newtons.
+    #[serde(default = "default_lateral_friction_limit_n")]
+    pub lateral_friction_limit_n: f64,
+    /// The first-order model (2) that the low-level loop makes the robot obey.
+    #[serde(default)]
+    pub model: ModelSpec,
+}
+
+fn default_mass_kg() -> f64 {
+    40.0
+}
+fn default_inertia_kgm2() -> f64 {
+    // A 40 kg disc of radius 0.3 m: m r^2 / 2.
+    1.8
+}
+fn default_wheel_radius_m() -> f64 {
+    0.216
+}
+fn default_track_width_m() -> f64 {
+    0.525
+}
+fn default_centroid_offset_m() -> f64 {
+    0.04
+}
+fn default_max_wheel_torque_nm() -> f64 {
+    30.0
+}
+fn default_max_wheel_speed_radps() -> f64 {
+    10.0
+}
+fn default_lateral_friction_limit_n() -> f64 {
+    // mu = 0.8 on 40 kg.
+    0.8 * 40.0 * 9.81
+}
+
+/// The robot's collision shape.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Footprint {
+    /// A disc.
+    Disc {
+        /// Radius, metres.
+        radius_m: f64,
+    },
+    /// A box aligned with the heading.
+    Box {
+        /// Half length along the heading, metres.
+        half_length_m: f64,
+        /// Half width across the heading, metres.
+        half_width_m: f64,
+    },
+}
+
+impl Default for Footprint {
+    fn default() -> Self {
+        Footprint::Disc { radius_m: 0.3 }
+    }
+}
+
+impl Footprint {
+    /// Radius of the smallest disc round the centroid that holds the footprint, metres.
+    pub fn bounding_radius_m(&self) -> f64 {
+        match *self {
+            Footprint::Disc { radius_m } => radius_m,
+            Footprint::Box {
+                half_length_m,
+                half_width_m,
+            } => half_length_m.hypot(half_width_m),
+        }
+    }
+}
+
+/// Parameters of model (2): `v' = (-psi2 v + v_d)/psi1`, `w' = (-psi4 w + w_d)/psi3`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Psi1 (Table I: 0.03).
+    #[serde(default = "default_psi1")]
+    pub psi1: f64,
+    /// Psi2 (Table I: 0.10).
+    #[serde(default = "default_psi2")]
+    pub psi2: f64,
+    /// Psi3 (Table I: 0.10).
+    #[serde(default = "default_psi3")]
+    pub psi3: f64,
+    /// Psi4 (Table I: 0.10).
+    #[serde(default = "default_psi4")]
+    pub psi4: f64,
+}
+
+fn default_psi1() -> f64 {
+    0.03
+}
+fn default_psi2() -> f64 {
+    0.10
+}
+fn default_psi3() -> f64 {
+    0.10
+}
+fn default_psi4() -> f64 {
+    0.10
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self {
+            psi1: default_psi1(),
+            psi2: default_psi2(),
+            psi3: default_psi3(),
+            psi4: default_psi4(),
+        }
+    }
+}
+
+/// Which controller drives the robot, and its parameters.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// The controller's name.
+    pub kind: ControllerKind,
+    /// Parameters of `open_loop`.
+    #[serde(default)]
+    pub open_loop: Option<OpenLoopSpec>,
+}
+
+/// The controllers a world can name.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerKind {
+    /// Constant or scheduled target velocities, for testing the drive.
+    OpenLoop,
+}
+
+impl ControllerKind {
+    /// The name used in world files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControllerKind::OpenLoop => "open_loop",
+        }
+    }
+}
+
+/// Target velocities for `open_loop`: either constant (`v_mps`, `w_radps`) or a schedule.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OpenLoopSpec {
+    /// Constant forward velocity target, metres per second.
+    #[serde(default)]
+    pub v_mps: Option<f64>,
+    /// Constant angular velocity target, radians per second.
+    #[serde(default)]
+    pub w_radps: Option<f64>,
+    /// Piecewise-constant targets, each held from `at_s` until the next.
+    #[serde(default)]
+    pub schedule: Vec<Setpoint>,
+}
+
+/// One entry of an open-loop schedule.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Setpoint {
+    /// Time from which the targets hold, seconds.
+    pub at_s: f64,
+    /// Forward velocity target, metres per second.
+    #[serde(default)]
+    pub v_mps: f64,
+    /// Angular velocity target, radians per second.
+    #[serde(default)]
+    pub w_radps: f64,
+}

@@ -1,0 +1,96 @@
+//! The one-screen description that `proxemic check` prints.
+
+use super::{Footprint, MotionKind, World};
+use std::fmt::Write;
+
+/// A short human-readable summary of a validated world.
+pub fn describe(world: &World) -> String {
+    let s = &world.spec;
+    let mut o = String::new();
+    let _ = writeln!(o, "{} ({}): ok", world.name(), world.file.display());
+    if !s.description.is_empty() {
+        let _ = writeln!(o, "  {}", s.description.trim());
+    }
+    let steps_per_tick = 1.0 / (s.run.control_hz * s.run.dt_s);
+    let _ = writeln!(
+        o,
+        "  run: {} s, dt {:.6} s ({:.0} Hz), control {} Hz ({:.2} steps per tick{}), seed {}, plant {}",
+        s.run.duration_s,
+        s.run.dt_s,
+        1.0 / s.run.dt_s,
+        s.run.control_hz,
+        steps_per_tick,
+        if (steps_per_tick - steps_per_tick.round()).abs() > 1e-9 {
+            ", ticks on the nearest step"
+        } else {
+            ""
+        },
+        s.run.seed,
+        s.plant.as_str()
+    );
+    let _ = writeln!(
+        o,
+        "  arena: {} wall(s), {} box(es), {} circular obstacle(s)",
+        s.arena.walls.len(),
+        s.arena.boxes.len(),
+        s.arena.obstacles.len()
+    );
+    for (p, route) in s.people.iter().zip(&world.routes) {
+        let motion = match p.motion {
+            MotionKind::Script if route.segments().is_empty() => "stands still".to_string(),
+            MotionKind::Script => format!(
+                "{} leg(s), ends at ({:.2}, {:.2}) at t = {:.2} s",
+                route.segments().len(),
+                route.sample(route.end_s()).pose.x_m,
+                route.sample(route.end_s()).pose.y_m,
+                route.end_s()
+            ),
+            MotionKind::Keyboard => "keyboard".into(),
+            MotionKind::Crowd => "crowd".into(),
+        };
+        let _ = writeln!(
+            o,
+            "  person {:<10} {:<9} from ({:.2}, {:.2}, {:.2} rad), r {:.2} m: {motion}",
+            p.id,
+            format!("{:?}", p.role).to_lowercase(),
+            p.start.x_m,
+            p.start.y_m,
+            p.start.theta_rad,
+            p.radius_m
+        );
+    }
+    let r = &s.robot;
+    let footprint = match r.footprint {
+        Footprint::Disc { radius_m } => format!("disc r {radius_m} m"),
+        Footprint::Box {
+            half_length_m,
+            half_width_m,
+        } => format!("box {}x{} m", 2.0 * half_length_m, 2.0 * half_width_m),
+    };
+    let _ = writeln!(
+        o,
+        "  robot: from ({:.2}, {:.2}, {:.2} rad), {} kg, I {} kg m^2, {footprint}, r {} m, L {} m, d {} m",
+        r.start.x_m,
+        r.start.y_m,
+        r.start.theta_rad,
+        r.mass_kg,
+        r.inertia_kgm2,
+        r.wheel_radius_m,
+        r.track_width_m,
+        r.centroid_offset_m
+    );
+    let _ = writeln!(
+        o,
+        "         motors {} N m, {} rad/s ({:.2} m/s top speed), lateral grip {:.0} N, psi {}/{}/{}/{}",
+        r.max_wheel_torque_nm,
+        r.max_wheel_speed_radps,
+        r.max_wheel_speed_radps * r.wheel_radius_m,
+        r.lateral_friction_limit_n,
+        r.model.psi1,
+        r.model.psi2,
+        r.model.psi3,
+        r.model.psi4
+    );
+    let _ = write!(o, "  controller: {}", s.controller.kind.as_str());
+    o
+}
