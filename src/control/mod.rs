@@ -43,6 +43,17 @@ pub struct Observation {
     pub robot: RobotState,
     /// The target person, when the world has one.
     pub target: Option<PersonObservation>,
+    /// Obstacles as the robot's sensors estimate them (empty until sensing provides them).
+    pub obstacles: Vec<ObstacleEstimate>,
+}
+
+/// An obstacle as sensed: a circle in the world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ObstacleEstimate {
+    /// Centre `[x, y]` in the world frame, m.
+    pub center_in_world_m: [f64; 2],
+    /// Radius, m (0 for a point).
+    pub radius_m: f64,
 }
 
 /// The velocity references `u_d = [v_d, w_d]` that enter model (2). They are not velocities:

@@ -264,6 +264,7 @@ impl Sim {
                     w_radps: m.w_radps,
                 }
             }),
+            obstacles: Vec::new(),
         }
     }
 
