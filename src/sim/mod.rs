@@ -13,6 +13,11 @@ use people::{Driver, KeyboardInput, Person};
 use rapier2d::prelude::*;
 use robot::{BodyVelocity, DriveParams, WheelForces};
 
+/// Surfaces closer than this count as touching. Rapier keeps a resting body a few
+/// millimetres off a surface it pushes against (CCD stops it just before impact), so an exact
+/// zero would miss real collisions.
+pub const CONTACT_TOLERANCE_M: f64 = 0.01;
+
 /// How the robot's motion is integrated.
 enum Plant {
     /// Wheel forces on a dynamic Rapier body.
@@ -92,6 +97,7 @@ pub struct Sim {
     last_tick_s: Option<f64>,
     steps_per_tick: f64,
     contacts: ContactLog,
+    torque_override: Option<(f64, f64)>,
 }
 
 impl Sim {
@@ -146,7 +152,22 @@ impl Sim {
             ticks: 0,
             last_tick_s: None,
             contacts: ContactLog::default(),
+            torque_override: None,
         }
+    }
+
+    /// Drives the wheel motors with fixed torques `(left, right)` in N m instead of the
+    /// controller's references (physics plant only), or hands control back with `None`.
+    /// For testing the drive itself; the tyres and motor limits still apply.
+    pub fn set_motor_torque_override(&mut self, torques_nm: Option<(f64, f64)>) {
+        self.torque_override = torques_nm;
+    }
+
+    /// Pose of person `index`'s Rapier body (where physics has them, not where the script says).
+    pub fn person_body_pose(&self, index: usize) -> Pose2 {
+        let body = &self.scene.physics.bodies[self.scene.person_bodies[index]];
+        let t = body.translation();
+        Pose2::new(t.x as f64, t.y as f64, body.rotation().angle() as f64)
     }
 
     /// The world being simulated.
@@ -304,7 +325,12 @@ impl Sim {
         let body = &mut physics.bodies[self.scene.robot_body];
         match &mut self.plant {
             Plant::Physics { last } => {
-                let forces = drive.wheel_forces(&vel, command, dt);
+                let forces = match self.torque_override {
+                    Some((left_nm, right_nm)) => {
+                        drive.forces_for_torques(&vel, left_nm, right_nm, dt)
+                    }
+                    None => drive.wheel_forces(&vel, command, dt),
+                };
                 let theta = body.rotation().angle() as f64;
                 let (s, c) = theta.sin_cos();
                 let heading = [c, s];
@@ -357,9 +383,12 @@ impl Sim {
             .narrow_phase
             .contact_pairs_with(me)
             .filter(|pair| {
-                pair.manifolds()
-                    .iter()
-                    .any(|m| m.points.iter().any(|p| p.dist <= 0.0))
+                pair.has_any_active_contact()
+                    && pair.manifolds().iter().any(|m| {
+                        m.points
+                            .iter()
+                            .any(|p| (p.dist as f64) < CONTACT_TOLERANCE_M)
+                    })
             })
             .filter_map(|pair| {
                 let other = if pair.collider1 == me {

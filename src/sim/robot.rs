@@ -100,40 +100,67 @@ impl DriveParams {
         let a_v = (command.v_ref - m.psi2 * vel.v_mps) / m.psi1;
         let a_w = (command.w_ref - m.psi4 * vel.w_radps) / m.psi3;
         let d = self.centroid_offset_m;
-
-        // Lateral tyre force: the centripetal m v w', the centroid's m d a_w, and whatever
-        // cancels the axle's sideways slip within the step.
-        let w_next = vel.w_radps + a_w * dt_s;
-        let axle_slip_mps = vel.lateral_mps - d * vel.w_radps;
-        let lateral_wanted =
-            self.mass_kg * (vel.v_mps * w_next + d * a_w) - self.mass_kg * axle_slip_mps / dt_s;
-        let lateral_n = lateral_wanted.clamp(
-            -self.lateral_friction_limit_n,
-            self.lateral_friction_limit_n,
-        );
-        let mut saturated = lateral_n != lateral_wanted;
-
-        let sum_n = self.mass_kg * a_v;
+        let (lateral_n, lateral_saturated) = self.lateral_force(vel, a_w, dt_s);
+        // The centroid, d ahead of the axle, circles it as the body turns: its acceleration
+        // along the heading is v' - d w^2, so that much less force gives model (2)'s v'.
+        let sum_n = self.mass_kg * (a_v - d * vel.w_radps * vel.w_radps);
         let diff_n = 2.0 * (self.inertia_kgm2 * a_w + d * lateral_n) / self.track_width_m;
-        let max_n = self.max_wheel_torque_nm / self.wheel_radius_m;
         let (wl, wr) = self.wheel_speeds_radps(vel);
-        let mut motor = |force_n: f64, wheel_radps: f64| -> f64 {
-            let mut f = force_n.clamp(-max_n, max_n);
-            // Past its top speed a motor cannot push further the way it spins.
-            if wheel_radps.abs() >= self.max_wheel_speed_radps && f * wheel_radps > 0.0 {
-                f = 0.0;
-            }
-            saturated |= f != force_n;
-            f
-        };
-        let left_n = motor((sum_n - diff_n) / 2.0, wl);
-        let right_n = motor((sum_n + diff_n) / 2.0, wr);
+        let (left_n, left_sat) = self.motor((sum_n - diff_n) / 2.0, wl);
+        let (right_n, right_sat) = self.motor((sum_n + diff_n) / 2.0, wr);
         WheelForces {
             left_n,
             right_n,
             lateral_n,
-            saturated,
+            saturated: lateral_saturated || left_sat || right_sat,
         }
+    }
+
+    /// Forces for motor torques given directly (bypassing the low-level loop), still clamped
+    /// by the motors and held sideways by the tyres.
+    pub fn forces_for_torques(
+        &self,
+        vel: &BodyVelocity,
+        left_nm: f64,
+        right_nm: f64,
+        dt_s: f64,
+    ) -> WheelForces {
+        let (wl, wr) = self.wheel_speeds_radps(vel);
+        let (left_n, left_sat) = self.motor(left_nm / self.wheel_radius_m, wl);
+        let (right_n, right_sat) = self.motor(right_nm / self.wheel_radius_m, wr);
+        // The tyre force's own torque is left out of this estimate; the slip feedback of the
+        // next step absorbs it.
+        let a_w = (right_n - left_n) * self.track_width_m / (2.0 * self.inertia_kgm2);
+        let (lateral_n, lateral_saturated) = self.lateral_force(vel, a_w, dt_s);
+        WheelForces {
+            left_n,
+            right_n,
+            lateral_n,
+            saturated: lateral_saturated || left_sat || right_sat,
+        }
+    }
+
+    /// Lateral tyre force at the axle: the centripetal m v w', the centroid's m d a_w, and
+    /// whatever cancels the axle's sideways slip within the step; clamped by grip.
+    fn lateral_force(&self, vel: &BodyVelocity, a_w: f64, dt_s: f64) -> (f64, bool) {
+        let d = self.centroid_offset_m;
+        let w_next = vel.w_radps + a_w * dt_s;
+        let axle_slip_mps = vel.lateral_mps - d * vel.w_radps;
+        let wanted =
+            self.mass_kg * (vel.v_mps * w_next + d * a_w) - self.mass_kg * axle_slip_mps / dt_s;
+        let limit = self.lateral_friction_limit_n;
+        let force = wanted.clamp(-limit, limit);
+        (force, force != wanted)
+    }
+
+    /// One motor: clamped to its peak torque, and no push beyond its top speed.
+    fn motor(&self, force_n: f64, wheel_radps: f64) -> (f64, bool) {
+        let max_n = self.max_wheel_torque_nm / self.wheel_radius_m;
+        let mut f = force_n.clamp(-max_n, max_n);
+        if wheel_radps.abs() >= self.max_wheel_speed_radps && f * wheel_radps > 0.0 {
+            f = 0.0;
+        }
+        (f, f != force_n)
     }
 }
 
