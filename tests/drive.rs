@@ -24,15 +24,27 @@ fn equal_wheel_torques_drive_straight() {
     let s = robot(&sim);
     // Two equal forces on a symmetric axle give no torque: the heading and the line hold up to
     // f32 rounding (about 1e-7 per step).
-    assert!(s.pose.theta_rad.abs() < 1e-5, "heading drifted to {}", s.pose.theta_rad);
+    assert!(
+        s.pose.theta_rad.abs() < 1e-5,
+        "heading drifted to {}",
+        s.pose.theta_rad
+    );
     assert!(s.pose.y_m.abs() < 1e-5, "sideways drift {}", s.pose.y_m);
     assert!(s.w_radps.abs() < 1e-5);
     // 2 x 2 N m / 0.216 m on 40 kg for 2 s: v = a t, x = a t^2 / 2 (semi-implicit Euler adds
     // a t h / 2 to x).
     let a = 2.0 * 2.0 / 0.216 / 40.0;
-    assert!((s.v_mps - a * 2.0).abs() < 1e-3 * a * 2.0, "v = {}", s.v_mps);
+    assert!(
+        (s.v_mps - a * 2.0).abs() < 1e-3 * a * 2.0,
+        "v = {}",
+        s.v_mps
+    );
     let x = 0.5 * a * 2.0 * 2.0;
-    assert!((s.pose.x_m - x).abs() < a * 2.0 * DT, "x = {} vs {x}", s.pose.x_m);
+    assert!(
+        (s.pose.x_m - x).abs() < a * 2.0 * DT,
+        "x = {} vs {x}",
+        s.pose.x_m
+    );
 }
 
 /// Opposite torques are a pure couple (F_r - F_l) L/2: the robot spins in place, the tyres
@@ -57,10 +69,21 @@ fn opposite_wheel_torques_turn_in_place() {
     let s = robot(&sim);
     let couple = 2.0 * 2.0 / 0.216 * 0.525 / 2.0;
     let expect_w = couple * 2.0 / (1.8 + 40.0 * d * d);
-    assert!((s.w_radps - expect_w).abs() < 0.01 * expect_w, "w = {} vs {expect_w}", s.w_radps);
-    assert!(s.v_mps.abs() < 1.1 * v_creep, "forward speed {} vs creep {v_creep}", s.v_mps);
+    assert!(
+        (s.w_radps - expect_w).abs() < 0.01 * expect_w,
+        "w = {} vs {expect_w}",
+        s.w_radps
+    );
+    assert!(
+        s.v_mps.abs() < 1.1 * v_creep,
+        "forward speed {} vs creep {v_creep}",
+        s.v_mps
+    );
     let drift = s.pose.x_m.hypot(s.pose.y_m);
-    assert!(drift < 2.0 * (x_creep + d), "the robot wandered {drift} m while spinning");
+    assert!(
+        drift < 2.0 * (x_creep + d),
+        "the robot wandered {drift} m while spinning"
+    );
 }
 
 /// With the mass centre d ahead of the axle, opposite torques spin the robot and fling the
@@ -79,7 +102,10 @@ fn opposite_torques_with_an_offset_centroid_creep_forward_at_d_w_squared() {
     }
     let v = robot(&sim).v_mps;
     assert!(v > 0.0);
-    assert!((v - v_expected).abs() < 0.05 * v_expected, "v = {v}, d w^2 gives {v_expected}");
+    assert!(
+        (v - v_expected).abs() < 0.05 * v_expected,
+        "v = {v}, d w^2 gives {v_expected}"
+    );
 }
 
 /// v and w follow references with model (2)'s first-order response. The loop is one explicit
@@ -108,8 +134,16 @@ fn velocities_follow_the_first_order_response_of_model_2() {
         worst.1 = worst.1.max((s.w_radps - w_model).abs());
         sim.advance();
     }
-    assert!(worst.0 < tol_v, "v off the model by {} (tolerance {tol_v})", worst.0);
-    assert!(worst.1 < tol_w, "w off the model by {} (tolerance {tol_w})", worst.1);
+    assert!(
+        worst.0 < tol_v,
+        "v off the model by {} (tolerance {tol_v})",
+        worst.0
+    );
+    assert!(
+        worst.1 < tol_w,
+        "w off the model by {} (tolerance {tol_w})",
+        worst.1
+    );
 }
 
 #[test]
@@ -170,18 +204,35 @@ fn the_robot_stops_at_a_wall_at_top_speed() {
     let mut x_max = f64::MIN;
     run_to_end(&mut sim, |s| x_max = x_max.max(s.robot_state().pose.x_m));
     // The disc's front may sink into the wall by Rapier's allowed penetration (millimetres).
-    assert!(x_max + 0.3 < 3.0 + 0.01, "front reached x = {}", x_max + 0.3);
-    assert!(x_max + 0.3 > 3.0 - 0.01, "the robot never reached the wall: {}", x_max + 0.3);
+    assert!(
+        x_max + 0.3 < 3.0 + 0.01,
+        "front reached x = {}",
+        x_max + 0.3
+    );
+    assert!(
+        x_max + 0.3 > 3.0 - 0.01,
+        "the robot never reached the wall: {}",
+        x_max + 0.3
+    );
     assert!(sim.contacts().count("wall") >= 1);
 }
 
+/// At 20 m/s and dt = 0.05 s the robot moves 1 m per step, more than its 0.6 m width, so a
+/// purely discrete check could let it pass the thin wall between two steps. (Measured: Rapier's
+/// speculative contacts already stop it without CCD, up to 3 m per step; the robot has CCD on
+/// regardless, so this guards the combination, not CCD alone.)
 #[test]
-fn continuous_collision_detection_stops_a_robot_moving_a_metre_per_step() {
-    // At 20 m/s and dt = 0.05 s the robot moves 1 m per step, more than its 0.6 m width:
-    // without CCD it would pass the thin wall between two steps.
+fn the_robot_does_not_tunnel_through_a_thin_wall_at_a_metre_per_step() {
     let robot = "max_wheel_speed_radps = 100.0\nmax_wheel_torque_nm = 400.0\nlateral_friction_limit_n = 4000.0";
-    let text = wall_world(robot, 20.0, "dt_s = 0.05\ncontrol_hz = 20.0\nduration_s = 6.0");
-    let text = text.replace("[3.0, -5.0], to = [3.0, 5.0]", "[40.0, -5.0], to = [40.0, 5.0]");
+    let text = wall_world(
+        robot,
+        20.0,
+        "dt_s = 0.05\ncontrol_hz = 20.0\nduration_s = 6.0",
+    );
+    let text = text.replace(
+        "[3.0, -5.0], to = [3.0, 5.0]",
+        "[40.0, -5.0], to = [40.0, 5.0]",
+    );
     let mut sim = Sim::new(world("ccd.toml", &text));
     let mut v_max = 0.0f64;
     let mut x_max = f64::MIN;
@@ -190,6 +241,9 @@ fn continuous_collision_detection_stops_a_robot_moving_a_metre_per_step() {
         x_max = x_max.max(s.robot_state().pose.x_m);
     });
     assert!(v_max * 0.05 > 0.6, "not fast enough to tunnel: {v_max} m/s");
-    assert!(x_max < 40.0, "the robot passed through the wall to x = {x_max}");
+    assert!(
+        x_max < 40.0,
+        "the robot passed through the wall to x = {x_max}"
+    );
     assert_eq!(sim.world().spec.plant, PlantKind::Physics);
 }

@@ -4,7 +4,7 @@
 use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::Arc;
-use toml::de::DeValue;
+use toml::de::{DeTable, DeValue};
 
 /// One thing wrong with a world file.
 #[derive(Debug, Clone, PartialEq)]
@@ -117,10 +117,50 @@ fn segments(path: &str) -> Vec<Segment<'_>> {
     out
 }
 
+fn holds(outer: &Range<usize>, inner: &Range<usize>) -> bool {
+    outer.start <= inner.start && inner.end <= outer.end.max(outer.start + 1)
+}
+
+/// Appends to `path` the keys and indices down to what holds `span`; false if nothing does.
+/// A table opened by a `[header]` has only the header as its span, so children are searched
+/// even when the parent's own span does not hold `span`.
+fn find_path(node: &DeValue<'_>, span: &Range<usize>, path: &mut String) -> bool {
+    match node {
+        DeValue::Table(table) => table.iter().any(|(key, value)| {
+            let len = path.len();
+            if !path.is_empty() {
+                path.push('.');
+            }
+            path.push_str(key.get_ref());
+            if find_path(value.get_ref(), span, path)
+                || holds(&key.span(), span)
+                || holds(&value.span(), span)
+            {
+                return true;
+            }
+            path.truncate(len);
+            false
+        }),
+        DeValue::Array(array) => array.iter().enumerate().any(|(i, value)| {
+            let len = path.len();
+            path.push_str(&format!("[{i}]"));
+            if find_path(value.get_ref(), span, path) || holds(&value.span(), span) {
+                return true;
+            }
+            path.truncate(len);
+            false
+        }),
+        _ => false,
+    }
+}
+
 impl<'i> SpannedDoc<'i> {
     pub(crate) fn parse(source: &'i str) -> Self {
+        // Best-effort recovery keeps the spans of what did parse, even around a syntax error.
+        let (table, _) = DeTable::parse_recoverable(source);
+        let span = table.span();
         Self {
-            root: DeValue::parse(source).ok(),
+            root: Some(toml::Spanned::new(span, DeValue::Table(table.into_inner()))),
             source,
         }
     }
@@ -150,45 +190,9 @@ impl<'i> SpannedDoc<'i> {
 
     /// The field path of the innermost key or value that holds `span`.
     pub(crate) fn path_at(&self, span: &Range<usize>) -> String {
-        let Some(root) = &self.root else {
-            return String::new();
-        };
         let mut path = String::new();
-        let mut node = root.get_ref();
-        'descend: loop {
-            match node {
-                DeValue::Table(table) => {
-                    for (key, value) in table.iter() {
-                        let (k, v) = (key.span(), value.span());
-                        let in_key = k.start <= span.start && span.end <= k.end.max(k.start + 1);
-                        let in_value = v.start <= span.start && span.end <= v.end;
-                        if in_key || in_value {
-                            if !path.is_empty() {
-                                path.push('.');
-                            }
-                            path.push_str(key.get_ref());
-                            if in_key && !in_value {
-                                break 'descend;
-                            }
-                            node = value.get_ref();
-                            continue 'descend;
-                        }
-                    }
-                    break;
-                }
-                DeValue::Array(array) => {
-                    for (i, value) in array.iter().enumerate() {
-                        let v = value.span();
-                        if v.start <= span.start && span.end <= v.end {
-                            path.push_str(&format!("[{i}]"));
-                            node = value.get_ref();
-                            continue 'descend;
-                        }
-                    }
-                    break;
-                }
-                _ => break,
-            }
+        if let Some(root) = &self.root {
+            find_path(root.get_ref(), span, &mut path);
         }
         path
     }
@@ -234,8 +238,8 @@ mod tests {
         assert_eq!(doc.path_at(&span), "people[1].id");
         let mass = doc.span_of("robot.mass_kg");
         assert_eq!(&src[mass], "40");
-        // A missing leaf falls back to its deepest existing parent.
+        // A missing leaf falls back to its deepest existing parent: here the table header.
         let missing = doc.span_of("robot.inertia_kgm2");
-        assert!(src[missing].contains("mass_kg"));
+        assert_eq!(&src[missing], "[robot]");
     }
 }

@@ -378,7 +378,9 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                     );
                 }
                 let check_v = |c: &mut Checker, path: &str, v: f64| {
-                    if c.finite(path, v) && v.abs() > top_speed_mps {
+                    // A broken wheel radius or speed limit is reported on its own line.
+                    let known = top_speed_mps.is_finite() && top_speed_mps > 0.0;
+                    if c.finite(path, v) && known && v.abs() > top_speed_mps {
                         c.fail(
                             path,
                             format!(

@@ -1,0 +1,116 @@
+//! Shipped worlds pass `check`; broken world files fail with the expected line:column, field
+//! path and message; the CLI reports both.
+
+use proxemic::world::{World, world_files};
+use std::process::Command;
+
+fn proxemic() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_proxemic"))
+}
+
+#[test]
+fn every_shipped_world_passes_check() {
+    let files = world_files("worlds").unwrap();
+    for name in ["straight", "s_curve", "stop_and_step_back", "u_turn"] {
+        assert!(
+            files.iter().any(|f| f.file_stem().unwrap() == name),
+            "worlds/{name}.toml is missing"
+        );
+    }
+    for file in &files {
+        World::load(file).unwrap_or_else(|e| panic!("{e}"));
+        let out = proxemic().arg("check").arg(file).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains(": ok") && text.contains("robot:") && text.contains("controller:"));
+    }
+}
+
+#[test]
+fn scripted_people_in_shipped_worlds_keep_clear_of_obstacles_and_walls() {
+    // A scripted person ignores obstacles, so a route drawn through one is a broken world.
+    for file in world_files("worlds").unwrap() {
+        let world = World::load(&file).unwrap();
+        for (person, route) in world.spec.people.iter().zip(&world.routes) {
+            let mut t = 0.0;
+            while t <= route.end_s() {
+                let p = route.sample(t).pose;
+                for o in &world.spec.arena.obstacles {
+                    let gap = (p.x_m - o.center[0]).hypot(p.y_m - o.center[1])
+                        - o.radius_m
+                        - person.radius_m;
+                    assert!(
+                        gap > 0.0,
+                        "{}: {} walks through an obstacle at t = {t}",
+                        file.display(),
+                        person.id
+                    );
+                }
+                t += 0.05;
+            }
+        }
+    }
+}
+
+/// Each file in tests/broken_worlds starts with `# expect: LINE:COL PATH | MESSAGE PART`.
+#[test]
+fn broken_worlds_report_the_expected_place_and_problem() {
+    let files = world_files("tests/broken_worlds").unwrap();
+    assert!(files.len() >= 10);
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let header = text.lines().next().unwrap();
+        let spec = header.strip_prefix("# expect: ").expect("an expect header");
+        let (place, message) = spec.split_once(" | ").unwrap();
+        let (line_col, path) = place.split_once(' ').unwrap();
+        let (line, col) = line_col.split_once(':').unwrap();
+        let err = World::load(&file).expect_err(&format!("{} should fail", file.display()));
+        let first = &err.problems()[0];
+        let name = file.display();
+        assert_eq!(
+            (first.line, first.column),
+            (line.parse().unwrap(), col.parse().unwrap()),
+            "{name}: {err}"
+        );
+        assert_eq!(first.path, path, "{name}: {err}");
+        assert!(first.message.contains(message.trim()), "{name}: {err}");
+        // The plain message names file, line and column too.
+        assert!(
+            err.to_string().contains(&format!("{name}:{line}:{col}")),
+            "{err}"
+        );
+
+        // The CLI shows the offending line with the spot marked, and fails.
+        let out = proxemic().arg("check").arg(&file).output().unwrap();
+        assert!(!out.status.success());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let offending = text.lines().nth(first.line - 1).unwrap();
+        assert!(
+            stderr.contains(offending.trim()),
+            "{name}: no snippet in\n{stderr}"
+        );
+        assert!(stderr.contains(&format!("{name}:{line}:{col}")), "{stderr}");
+    }
+}
+
+#[test]
+fn check_reports_every_problem_not_just_the_first() {
+    let text = r#"
+[robot]
+start = { x_m = 0, y_m = 0 }
+mass_kg = -1
+wheel_radius_m = 0
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.5 }
+"#;
+    let err = World::from_source("many.toml", text).unwrap_err();
+    let paths: Vec<&str> = err.problems().iter().map(|p| p.path.as_str()).collect();
+    assert_eq!(paths, ["robot.mass_kg", "robot.wheel_radius_m"]);
+}
