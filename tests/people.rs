@@ -115,3 +115,39 @@ duration_s = 5.0
         "the robot was not moved: {r:?}"
     );
 }
+
+#[test]
+fn a_keyboard_person_walks_with_the_input_and_stands_without_it() {
+    let text = r#"
+[[people]]
+id = "kb"
+start = { x_m = 1.0, y_m = 1.0, theta_rad = 0.0 }
+motion = "keyboard"
+
+[robot]
+start = { x_m = -3.0, y_m = -3.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let mut sim = Sim::new(world("kb.toml", text));
+    steps(&mut sim, 240);
+    assert_eq!(sim.person_body_pose(0).position(), [1.0, 1.0]);
+    // Walk 1 m/s while turning at pi/2 rad/s for 1 s: a quarter circle of radius 2/pi.
+    sim.set_keyboard_input(
+        0,
+        proxemic::sim::people::KeyboardInput {
+            forward_mps: 1.0,
+            turn_radps: PI / 2.0,
+        },
+    );
+    steps(&mut sim, 240);
+    let p = sim.person_body_pose(0);
+    let r = 2.0 / PI;
+    assert!(
+        (p.x_m - (1.0 + r)).abs() < 1e-4 && (p.y_m - (1.0 + r)).abs() < 1e-4,
+        "{p:?}"
+    );
+    assert!((p.theta_rad - PI / 2.0).abs() < 1e-4);
+}
