@@ -5,6 +5,8 @@
 //! physics at a fixed step, the [`control`] law runs every control period on an
 //! [`control::Observation`], and [`metrics`] and [`record`] read the simulation after each step.
 
+#![warn(missing_docs)]
+
 pub mod control;
 pub mod math;
 pub mod metrics;

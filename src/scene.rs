@@ -1,7 +1,7 @@
 //! WorldSpec -> Rapier scene: static walls, boxes and obstacles, kinematic people, and the
 //! robot body. Keeps the maps between world indices and Rapier handles.
 
-use crate::world::{Footprint, PlantKind, World};
+use crate::world::{Footprint, MotionKind, PlantKind, World};
 use rapier2d::prelude::*;
 
 /// What a collider stands for, stored in its `user_data` so contacts map back to the world.
@@ -15,6 +15,8 @@ pub enum Partner {
     Obstacle(usize),
     /// `people[i]`.
     Person(usize),
+    /// A member of a crowd group or flow, by its serial number (never reused).
+    CrowdMember(usize),
     /// The robot itself.
     Robot,
 }
@@ -27,6 +29,7 @@ impl Partner {
             Partner::Obstacle(i) => (3, i),
             Partner::Person(i) => (4, i),
             Partner::Robot => (5, 0),
+            Partner::CrowdMember(i) => (6, i),
         };
         (tag << 64) | index as u128
     }
@@ -40,6 +43,7 @@ impl Partner {
             3 => Some(Partner::Obstacle(index)),
             4 => Some(Partner::Person(index)),
             5 => Some(Partner::Robot),
+            6 => Some(Partner::CrowdMember(index)),
             _ => None,
         }
     }
@@ -50,7 +54,7 @@ impl Partner {
             Partner::Wall(_) => "wall",
             Partner::Box(_) => "box",
             Partner::Obstacle(_) => "obstacle",
-            Partner::Person(_) => "person",
+            Partner::Person(_) | Partner::CrowdMember(_) => "person",
             Partner::Robot => "robot",
         }
     }
@@ -112,6 +116,15 @@ pub fn build(world: &World) -> Scene {
         .enumerate()
         .map(|(i, p)| {
             let start = world.routes[i].sample(0.0).pose;
+            if p.motion == MotionKind::Crowd {
+                return insert_walker(
+                    &mut physics,
+                    start.position(),
+                    p.radius_m,
+                    spec.crowd.model.mass_kg,
+                    Partner::Person(i),
+                );
+            }
             let body = RigidBodyBuilder::kinematic_position_based()
                 .translation(Vector::new(start.x_m as f32, start.y_m as f32))
                 .rotation(start.theta_rad as f32);
@@ -157,4 +170,30 @@ pub fn build(world: &World) -> Scene {
         robot_collider,
         person_bodies,
     }
+}
+
+/// Inserts a crowd walker: a dynamic disc of `mass_kg` that does not rotate (its heading is
+/// kept by the crowd model) and slides along other people without friction.
+pub fn insert_walker(
+    physics: &mut PhysicsWorld,
+    pos_in_world: [f64; 2],
+    radius_m: f64,
+    mass_kg: f64,
+    partner: Partner,
+) -> RigidBodyHandle {
+    let r = radius_m as f32;
+    let body = RigidBodyBuilder::dynamic()
+        .translation(v2(pos_in_world))
+        .additional_mass_properties(MassProperties::new(
+            Vector::ZERO,
+            mass_kg as f32,
+            0.5 * mass_kg as f32 * r * r,
+        ))
+        .lock_rotations()
+        .can_sleep(false);
+    let collider = ColliderBuilder::ball(r)
+        .density(0.0)
+        .friction(0.0)
+        .user_data(partner.encode());
+    physics.insert(body, collider).0
 }

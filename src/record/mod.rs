@@ -4,7 +4,7 @@
 
 mod trace;
 
-pub use trace::{TraceWriter, columns};
+pub use trace::{CrowdWriter, TraceWriter, columns};
 
 use crate::metrics::Metrics;
 use crate::sim::Sim;
@@ -27,6 +27,8 @@ pub struct WorldInfo {
 }
 
 /// `summary.json`.
+///
+/// Crowd members (groups and flows) are in `crowd.csv`, not in `trace.csv`: they come and go.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     /// The world.
@@ -110,6 +112,13 @@ pub fn run_headless(
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
     let mut sim = Sim::new(world);
     let mut trace = io(TraceWriter::create(out_dir, &sim), "cannot write", out_dir)?;
+    let crowd_every = sim.world().spec.crowd.trace_every_ticks as u64;
+    let has_crowd =
+        !sim.world().spec.crowd.groups.is_empty() || !sim.world().spec.crowd.flows.is_empty();
+    let mut crowd = match (has_crowd, crowd_every) {
+        (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
+        _ => None,
+    };
     let mut metrics = Metrics::new(&sim);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
@@ -118,6 +127,11 @@ pub fn run_headless(
     loop {
         if sim.tick_if_due() {
             io(trace.row(&sim), "cannot write", out_dir)?;
+            if let Some(c) = crowd.as_mut()
+                && (trace.rows() - 1).is_multiple_of(crowd_every)
+            {
+                io(c.rows(&sim), "cannot write", out_dir)?;
+            }
         }
         if sim.finished() {
             break;
@@ -139,6 +153,9 @@ pub fn run_headless(
     metrics.finish(&sim);
     let trace_rows = trace.rows();
     let trace_path = io(trace.finish(), "cannot finish", out_dir)?;
+    if let Some(c) = crowd {
+        io(c.finish(), "cannot finish", out_dir)?;
+    }
 
     let w = sim.world();
     let spec = &w.spec;

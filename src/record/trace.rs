@@ -128,14 +128,75 @@ impl TraceWriter {
 
     /// Flushes, syncs and renames to `trace.csv`; returns the final path.
     pub fn finish(self) -> std::io::Result<PathBuf> {
-        let file = self
-            .writer
-            .into_inner()
-            .map_err(|e| std::io::Error::other(e.to_string()))?
-            .into_inner()
-            .map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        std::fs::rename(&self.partial, &self.done)?;
-        Ok(self.done)
+        finish_csv(self.writer, &self.partial, &self.done)
     }
+}
+
+/// `crowd.csv`: every crowd member's pose and velocity, one row per member per sampled tick
+/// (long format, since members come and go).
+pub struct CrowdWriter {
+    writer: csv::Writer<BufWriter<File>>,
+    partial: PathBuf,
+    done: PathBuf,
+}
+
+impl CrowdWriter {
+    /// Creates `dir/crowd.csv.partial` and writes the header.
+    pub fn create(dir: &Path) -> std::io::Result<CrowdWriter> {
+        let partial = dir.join("crowd.csv.partial");
+        let done = dir.join("crowd.csv");
+        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(&partial)?));
+        writer.write_record([
+            "time_s",
+            "id",
+            "x_m",
+            "y_m",
+            "theta_rad",
+            "vx_mps",
+            "vy_mps",
+        ])?;
+        Ok(CrowdWriter {
+            writer,
+            partial,
+            done,
+        })
+    }
+
+    /// Appends one row per crowd member at the current time.
+    pub fn rows(&mut self, sim: &Sim) -> std::io::Result<()> {
+        let t = num(sim.time_s());
+        for p in sim.crowd() {
+            let m = &p.motion;
+            self.writer.write_record([
+                t.as_str(),
+                p.id.as_str(),
+                &num(m.pose.x_m),
+                &num(m.pose.y_m),
+                &num(m.pose.theta_rad),
+                &num(m.velocity_mps[0]),
+                &num(m.velocity_mps[1]),
+            ])?;
+        }
+        Ok(())
+    }
+
+    /// Flushes, syncs and renames to `crowd.csv`.
+    pub fn finish(self) -> std::io::Result<PathBuf> {
+        finish_csv(self.writer, &self.partial, &self.done)
+    }
+}
+
+fn finish_csv(
+    writer: csv::Writer<BufWriter<File>>,
+    partial: &Path,
+    done: &Path,
+) -> std::io::Result<PathBuf> {
+    let file = writer
+        .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))?
+        .into_inner()
+        .map_err(|e| e.into_error())?;
+    file.sync_all()?;
+    std::fs::rename(partial, done)?;
+    Ok(done.to_path_buf())
 }

@@ -1,6 +1,7 @@
 //! The fixed-step loop: people move, the robot's wheels push, Rapier steps; every control
 //! period the controller sees an observation and its command is held (zero-order hold).
 
+pub mod crowd;
 pub mod people;
 pub mod robot;
 
@@ -8,8 +9,13 @@ use crate::control::{self, Controller, Observation, Output, PersonObservation, R
 use crate::math::{Pose2, wrap_angle};
 use crate::plant::ModelPlant;
 use crate::scene::{self, Partner, Scene};
-use crate::world::{MotionKind, PlantKind, World};
+use crate::world::{
+    Leg, MotionKind, PersonMotion, PlantKind, Region, Role, SocialForceSpec, World,
+};
+use crowd::{AgentState, Goal, Grid, Surfaces, Walker};
 use people::{Driver, KeyboardInput, Person};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use rapier2d::prelude::*;
 use robot::{BodyVelocity, DriveParams, WheelForces};
 
@@ -98,6 +104,107 @@ pub struct Sim {
     steps_per_tick: f64,
     contacts: ContactLog,
     torque_override: Option<(f64, f64)>,
+    crowd: CrowdState,
+}
+
+/// Crowd members (group and flow walkers) and what moves them.
+struct CrowdState {
+    members: Vec<Person>,
+    bodies: Vec<RigidBodyHandle>,
+    serials: Vec<usize>,
+    /// Which flow each member belongs to (`None` for group members).
+    flow_of: Vec<Option<usize>>,
+    next_serial: usize,
+    /// Per flow: members spawned so far and currently alive.
+    flows: Vec<(u64, u32)>,
+    rng: ChaCha8Rng,
+    grid: Grid,
+    surfaces: Surfaces,
+    params: SocialForceSpec,
+}
+
+/// A preferred speed drawn from N(mean, sd), kept within half and one and a half times the mean.
+fn draw_speed(rng: &mut ChaCha8Rng, p: &SocialForceSpec) -> f64 {
+    // Box-Muller: one standard normal from two uniforms in (0, 1].
+    let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+    let z = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+    (p.desired_speed_mps + p.desired_speed_sd_mps * z)
+        .clamp(0.5 * p.desired_speed_mps, 1.5 * p.desired_speed_mps)
+}
+
+fn random_point(rng: &mut ChaCha8Rng, r: &Region) -> [f64; 2] {
+    [
+        r.min[0] + rng.random::<f64>() * (r.max[0] - r.min[0]),
+        r.min[1] + rng.random::<f64>() * (r.max[1] - r.min[1]),
+    ]
+}
+
+/// Up to `count` non-overlapping spots for discs of `radius_m` in `region`: a lattice spaced
+/// to spread them evenly, its slots shuffled (seeded) and jittered, skipping slots that touch
+/// a surface or someone already there.
+fn place_on_lattice(
+    rng: &mut ChaCha8Rng,
+    region: &Region,
+    count: usize,
+    radius_m: f64,
+    surfaces: &Surfaces,
+    taken: &[([f64; 2], f64)],
+) -> Vec<[f64; 2]> {
+    let (w, h) = (region.max[0] - region.min[0], region.max[1] - region.min[1]);
+    let min_spacing = 2.0 * radius_m + 0.02;
+    let slots_for = |spacing: f64| {
+        (
+            ((w / spacing).floor() as usize).max(1),
+            ((h / spacing).floor() as usize).max(1),
+        )
+    };
+    // As wide a spacing as still gives enough slots (a few spare for blocked ones).
+    let mut spacing = (w * h / count.max(1) as f64).sqrt().max(min_spacing);
+    while spacing > min_spacing && {
+        let (nx, ny) = slots_for(spacing);
+        nx * ny < count + count / 10 + 2
+    } {
+        spacing = (spacing * 0.98).max(min_spacing);
+    }
+    let (nx, ny) = slots_for(spacing);
+    let mut slots: Vec<[f64; 2]> = (0..nx * ny)
+        .map(|k| {
+            [
+                region.min[0] + (k % nx) as f64 * spacing + spacing / 2.0,
+                region.min[1] + (k / nx) as f64 * spacing + spacing / 2.0,
+            ]
+        })
+        .collect();
+    // Fisher-Yates with the run's generator: the same seed gives the same crowd.
+    for i in (1..slots.len()).rev() {
+        let j = rng.random_range(0..=i);
+        slots.swap(i, j);
+    }
+    let slack = ((spacing - min_spacing) / 2.0).max(0.0);
+    let mut out = Vec::with_capacity(count);
+    for slot in slots {
+        if out.len() == count {
+            break;
+        }
+        let p = [
+            slot[0] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
+            slot[1] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
+        ];
+        let free = taken
+            .iter()
+            .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + radius_m + 0.01);
+        if free && surfaces.clear(p, radius_m, 0.02) {
+            out.push(p);
+        }
+    }
+    if out.len() < count {
+        tracing::warn!(
+            placed = out.len(),
+            count,
+            "the region has room for fewer walkers than asked"
+        );
+    }
+    out
 }
 
 impl Sim {
@@ -116,15 +223,27 @@ impl Sim {
                 spec.robot.centroid_offset_m,
             )),
         };
-        let people = spec
+        let mut rng = ChaCha8Rng::seed_from_u64(spec.run.seed);
+        let params = spec.crowd.model;
+        let people: Vec<Person> = spec
             .people
             .iter()
             .zip(&world.routes)
             .map(|(p, route)| {
                 let driver = match p.motion {
                     MotionKind::Keyboard => Driver::Keyboard(KeyboardInput::default()),
-                    // Crowd is refused by validation; a route is all we have.
-                    MotionKind::Script | MotionKind::Crowd => Driver::Script(route.clone()),
+                    MotionKind::Script => Driver::Script(route.clone()),
+                    MotionKind::Crowd => Driver::Crowd(Walker {
+                        desired_speed_mps: p
+                            .desired_speed_mps
+                            .unwrap_or_else(|| draw_speed(&mut rng, &params)),
+                        via: Vec::new(),
+                        goal: Goal::Waypoints {
+                            points: crowd_waypoints(&p.route),
+                            next: 0,
+                            wait_until_s: 0.0,
+                        },
+                    }),
                 };
                 Person {
                     id: p.id.clone(),
@@ -135,6 +254,54 @@ impl Sim {
                 }
             })
             .collect();
+        let mut scene = scene;
+        let mut crowd = CrowdState {
+            members: Vec::new(),
+            bodies: Vec::new(),
+            serials: Vec::new(),
+            flow_of: Vec::new(),
+            next_serial: 0,
+            flows: vec![(0, 0); spec.crowd.flows.len()],
+            rng,
+            grid: Grid::default(),
+            surfaces: Surfaces::from_arena(&spec.arena),
+            params,
+        };
+        let mut taken: Vec<([f64; 2], f64)> = people
+            .iter()
+            .map(|p| (p.motion.pose.position(), p.radius_m))
+            .collect();
+        taken.push((
+            spec.robot.start.position(),
+            spec.robot.footprint.bounding_radius_m(),
+        ));
+        for g in &spec.crowd.groups {
+            let spots = place_on_lattice(
+                &mut crowd.rng,
+                &g.region,
+                g.count as usize,
+                g.radius_m,
+                &crowd.surfaces,
+                &taken,
+            );
+            let goal_region = g.goal_region.unwrap_or(g.region);
+            for (n, p) in spots.into_iter().enumerate() {
+                taken.push((p, g.radius_m));
+                let goal = Goal::Random {
+                    region: goal_region,
+                    point: random_point(&mut crowd.rng, &goal_region),
+                };
+                let new = NewMember {
+                    id: format!("{}_{n}", g.id),
+                    pos: p,
+                    radius_m: g.radius_m,
+                    via: g.via.clone(),
+                    goal,
+                    flow: None,
+                };
+                crowd.spawn(&mut scene, new);
+            }
+        }
         let controller = control::from_world(spec);
         let dt = spec.run.dt_s;
         Sim {
@@ -153,7 +320,14 @@ impl Sim {
             last_tick_s: None,
             contacts: ContactLog::default(),
             torque_override: None,
+            crowd,
         }
+    }
+
+    /// Crowd members from groups and flows (not the world file's `[[people]]`), in the
+    /// order they joined.
+    pub fn crowd(&self) -> &[Person] {
+        &self.crowd.members
     }
 
     /// Drives the wheel motors with fixed torques `(left, right)` in N m instead of the
@@ -309,6 +483,9 @@ impl Sim {
         let now = self.time_s();
         let physics = &mut self.scene.physics;
         for (person, &handle) in self.people.iter_mut().zip(&self.scene.person_bodies) {
+            if matches!(person.driver, Driver::Crowd(_)) {
+                continue;
+            }
             let next = person.motion_at(now, dt);
             let pos = Pose::new(
                 Vector::new(next.pose.x_m as f32, next.pose.y_m as f32),
@@ -370,10 +547,229 @@ impl Sim {
             }
         }
 
-        physics.step();
+        self.push_crowd(now);
+        self.scene.physics.step();
         self.step_index += 1;
+        self.sync_crowd(now + dt);
         let touching = self.touching_partners();
         self.contacts.update(touching, dt);
+    }
+
+    /// Social forces on every crowd-driven person for the coming step.
+    fn push_crowd(&mut self, now_s: f64) {
+        let named_crowd = self
+            .people
+            .iter()
+            .filter(|p| matches!(p.driver, Driver::Crowd(_)))
+            .count();
+        if named_crowd == 0 && self.crowd.members.is_empty() {
+            return;
+        }
+        let agent = |m: &PersonMotion| AgentState {
+            pos: m.pose.position(),
+            vel: m.velocity_mps,
+            heading: m.pose.heading_in_world(),
+        };
+        let agents: Vec<AgentState> = self
+            .people
+            .iter()
+            .chain(&self.crowd.members)
+            .map(|p| agent(&p.motion))
+            .collect();
+        let r = self.robot_state();
+        let (s, c) = r.pose.theta_rad.sin_cos();
+        let d = self.drive.centroid_offset_m;
+        let robot = AgentState {
+            pos: r.pose.position(),
+            vel: [
+                r.v_mps * c - d * r.w_radps * s,
+                r.v_mps * s + d * r.w_radps * c,
+            ],
+            heading: [c, s],
+        };
+        let params = self.crowd.params;
+        let mut members = Vec::with_capacity(named_crowd + self.crowd.members.len());
+        let mut bodies = Vec::with_capacity(members.capacity());
+        let mut desired = Vec::with_capacity(members.capacity());
+        let mut caps = Vec::with_capacity(members.capacity());
+        let named = self.people.iter().zip(&self.scene.person_bodies);
+        let joined = self.crowd.members.iter().zip(&self.crowd.bodies);
+        for (i, (p, &body)) in named.chain(joined).enumerate() {
+            let Driver::Crowd(w) = &p.driver else {
+                continue;
+            };
+            let here = p.motion.pose.position();
+            let (v0, speed) = match w.target(now_s) {
+                Some((g, v)) => {
+                    let speed = v.unwrap_or(w.desired_speed_mps);
+                    let (dx, dy) = (g[0] - here[0], g[1] - here[1]);
+                    let dist = dx.hypot(dy).max(1e-9);
+                    ([speed * dx / dist, speed * dy / dist], speed)
+                }
+                None => ([0.0, 0.0], w.desired_speed_mps),
+            };
+            members.push(i);
+            bodies.push(body);
+            desired.push(v0);
+            caps.push(params.max_speed_factor * speed);
+        }
+        let cell_m = (8.0 * params.person_range_m).max(1.0);
+        let positions: Vec<[f64; 2]> = agents.iter().map(|a| a.pos).collect();
+        self.crowd.grid.rebuild(&positions, cell_m);
+        let acc = crowd::accelerations(
+            &params,
+            &agents,
+            &desired,
+            &members,
+            &self.crowd.grid,
+            cell_m,
+            &self.crowd.surfaces,
+            &robot,
+        );
+        let dt = self.dt_s();
+        for (((&i, &body), mut a), cap) in members.iter().zip(&bodies).zip(acc).zip(caps) {
+            let v = agents[i].vel;
+            // Walkers do not exceed their top speed, however hard they are pushed socially;
+            // contacts (Rapier) may still shove them faster.
+            let next = [v[0] + a[0] * dt, v[1] + a[1] * dt];
+            let speed = next[0].hypot(next[1]);
+            if speed > cap {
+                let k = cap / speed;
+                a = [(next[0] * k - v[0]) / dt, (next[1] * k - v[1]) / dt];
+            }
+            let b = &mut self.scene.physics.bodies[body];
+            b.reset_forces(true);
+            let m = params.mass_kg;
+            b.add_force(Vector::new((m * a[0]) as f32, (m * a[1]) as f32), true);
+        }
+    }
+
+    /// Reads crowd-driven people back from physics; updates goals; lets flows come and go.
+    fn sync_crowd(&mut self, now_s: f64) {
+        let dt = self.dt_s();
+        let tolerance = self.crowd.params.goal_tolerance_m;
+        let physics = &self.scene.physics;
+        let crowd_start = self.people.len();
+        let named = self.people.iter_mut().zip(&self.scene.person_bodies);
+        let joined = self.crowd.members.iter_mut().zip(&self.crowd.bodies);
+        let mut leaving = Vec::new();
+        for (i, (p, &body)) in named.chain(joined).enumerate() {
+            let Driver::Crowd(w) = &mut p.driver else {
+                continue;
+            };
+            let b = &physics.bodies[body];
+            let (t, v) = (b.translation(), b.linvel());
+            let pos = [t.x as f64, t.y as f64];
+            let vel = [v.x as f64, v.y as f64];
+            let speed = vel[0].hypot(vel[1]);
+            let old = p.motion.pose.theta_rad;
+            // Face the way one walks; a standing person keeps their heading.
+            let theta = if speed > 0.1 {
+                vel[1].atan2(vel[0])
+            } else {
+                old
+            };
+            p.motion = PersonMotion {
+                pose: Pose2::new(pos[0], pos[1], theta),
+                velocity_mps: vel,
+                w_radps: wrap_angle(theta - old) / dt,
+                speed_mps: speed,
+            };
+            let reached = |g: [f64; 2]| (g[0] - pos[0]).hypot(g[1] - pos[1]) < tolerance;
+            if let Some(&v) = w.via.first() {
+                if reached(v) {
+                    w.via.remove(0);
+                }
+                continue;
+            }
+            match &mut w.goal {
+                Goal::Waypoints {
+                    points,
+                    next,
+                    wait_until_s,
+                } => {
+                    if let Some(&(g, _, pause_s)) = points.get(*next)
+                        && now_s >= *wait_until_s
+                        && reached(g)
+                    {
+                        *next += 1;
+                        *wait_until_s = now_s + pause_s;
+                    }
+                }
+                Goal::Random { region, point } => {
+                    if reached(*point) {
+                        *point = random_point(&mut self.crowd.rng, region);
+                    }
+                }
+                Goal::Leave { point, .. } => {
+                    if reached(*point) && i >= crowd_start {
+                        leaving.push(i - crowd_start);
+                    }
+                }
+            }
+        }
+        for &k in leaving.iter().rev() {
+            self.scene.physics.remove_body(self.crowd.bodies[k]);
+            if let Some(f) = self.crowd.flow_of[k] {
+                self.crowd.flows[f].1 -= 1;
+            }
+            self.crowd.members.remove(k);
+            self.crowd.bodies.remove(k);
+            self.crowd.serials.remove(k);
+            self.crowd.flow_of.remove(k);
+        }
+        self.spawn_flows(dt);
+    }
+
+    fn spawn_flows(&mut self, dt_s: f64) {
+        if self.world.spec.crowd.flows.is_empty() {
+            return;
+        }
+        let robot = self.robot_state().pose.position();
+        let robot_r = self.world.spec.robot.footprint.bounding_radius_m();
+        for (f, flow) in self.world.spec.crowd.flows.iter().enumerate() {
+            let crowd = &mut self.crowd;
+            // Poisson arrivals, one Bernoulli trial per step (rate x dt << 1).
+            if crowd.rng.random::<f64>() >= flow.rate_per_s * dt_s
+                || crowd.flows[f].1 >= flow.max_alive
+            {
+                continue;
+            }
+            let occupied: Vec<([f64; 2], f64)> = self
+                .people
+                .iter()
+                .chain(&crowd.members)
+                .map(|p| (p.motion.pose.position(), p.radius_m))
+                .collect();
+            // A few tries for a free spot; a full doorway just delays the arrival.
+            for _ in 0..10 {
+                let p = random_point(&mut crowd.rng, &flow.from);
+                let free = occupied
+                    .iter()
+                    .chain(std::iter::once(&(robot, robot_r)))
+                    .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + flow.radius_m + 0.05);
+                if free && crowd.surfaces.clear(p, flow.radius_m, 0.02) {
+                    let n = crowd.flows[f].0;
+                    crowd.flows[f].0 += 1;
+                    crowd.flows[f].1 += 1;
+                    let goal = Goal::Leave {
+                        region: flow.to,
+                        point: random_point(&mut crowd.rng, &flow.to),
+                    };
+                    let id = format!("{}_{n}", flow.id);
+                    let new = NewMember {
+                        id,
+                        pos: p,
+                        radius_m: flow.radius_m,
+                        via: Vec::new(),
+                        goal,
+                        flow: Some(f),
+                    };
+                    crowd.spawn(&mut self.scene, new);
+                    break;
+                }
+            }
+        }
     }
 
     fn touching_partners(&self) -> Vec<Partner> {
@@ -405,6 +801,76 @@ impl Sim {
         partners.sort();
         partners.dedup();
         partners
+    }
+}
+
+/// The goals of a crowd person's route: each `walk_to` point, and the pause a `stop` after it adds.
+fn crowd_waypoints(route: &[Leg]) -> Vec<([f64; 2], Option<f64>, f64)> {
+    let mut points: Vec<([f64; 2], Option<f64>, f64)> = Vec::new();
+    for leg in route {
+        match leg {
+            Leg::WalkTo { to, speed_mps } => points.push((*to, *speed_mps, 0.0)),
+            Leg::Stop { duration_s } => {
+                if let Some(last) = points.last_mut() {
+                    last.2 += duration_s;
+                }
+            }
+            _ => {}
+        }
+    }
+    points
+}
+
+/// A walker about to join the crowd.
+struct NewMember {
+    id: String,
+    pos: [f64; 2],
+    radius_m: f64,
+    via: Vec<[f64; 2]>,
+    goal: Goal,
+    flow: Option<usize>,
+}
+
+impl CrowdState {
+    fn spawn(&mut self, scene: &mut Scene, new: NewMember) {
+        let NewMember {
+            id,
+            pos,
+            radius_m,
+            via,
+            goal,
+            flow,
+        } = new;
+        let serial = self.next_serial;
+        self.next_serial += 1;
+        let body = scene::insert_walker(
+            &mut scene.physics,
+            pos,
+            radius_m,
+            self.params.mass_kg,
+            Partner::CrowdMember(serial),
+        );
+        let walker = Walker {
+            desired_speed_mps: draw_speed(&mut self.rng, &self.params),
+            via,
+            goal,
+        };
+        let heading = walker
+            .target(0.0)
+            .map_or(0.0, |(g, _)| (g[1] - pos[1]).atan2(g[0] - pos[0]));
+        self.members.push(Person {
+            id,
+            role: Role::Bystander,
+            radius_m,
+            driver: Driver::Crowd(walker),
+            motion: PersonMotion {
+                pose: Pose2::new(pos[0], pos[1], heading),
+                ..PersonMotion::default()
+            },
+        });
+        self.bodies.push(body);
+        self.serials.push(serial);
+        self.flow_of.push(flow);
     }
 }
 

@@ -1,5 +1,6 @@
 //! People: scripted walkers that follow their route exactly, and keyboard-driven ones.
 
+use super::crowd::Walker;
 use crate::math::{Pose2, wrap_angle};
 use crate::world::{PersonMotion, Role, Route};
 
@@ -19,6 +20,8 @@ pub enum Driver {
     Script(Route),
     /// Integrates the latest keyboard input; stands still with none.
     Keyboard(KeyboardInput),
+    /// Pushed by the social force model; Rapier integrates the motion.
+    Crowd(Walker),
 }
 
 /// One person in the simulation (the rapier body lives in the scene).
@@ -37,9 +40,11 @@ pub struct Person {
 }
 
 impl Person {
-    /// The person's motion one step of `dt_s` after `now_s`.
+    /// The person's motion one step of `dt_s` after `now_s`, for people who are moved
+    /// kinematically (a crowd member's comes from physics, so it is returned unchanged).
     pub fn motion_at(&self, now_s: f64, dt_s: f64) -> PersonMotion {
         match &self.driver {
+            Driver::Crowd(_) => self.motion,
             Driver::Script(route) => route.sample(now_s + dt_s),
             Driver::Keyboard(input) => {
                 let p = self.motion.pose;

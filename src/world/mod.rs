@@ -270,14 +270,25 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 "remove route, or set motion = \"script\"",
             ),
             MotionKind::Keyboard => {}
-            MotionKind::Crowd => c.fail(
-                &format!("{p}.motion"),
-                "motion = \"crowd\" needs the pedestrian model, which this version does not have yet",
-                "use motion = \"script\" with a route, or \"keyboard\"",
-            ),
+            MotionKind::Crowd => {
+                for (k, leg) in person.route.iter().enumerate() {
+                    if !matches!(leg, Leg::WalkTo { .. } | Leg::Stop { .. }) {
+                        c.fail(
+                            &format!("{p}.route[{k}].{}", leg.kind()),
+                            format!("a crowd person cannot {} on cue", leg.kind()),
+                            "crowd routes take walk_to goals and stop pauses only",
+                        );
+                    }
+                }
+                if let Some(v) = person.desired_speed_mps {
+                    c.positive(&format!("{p}.desired_speed_mps"), v, "the preferred speed");
+                }
+            }
         }
         routes.push(route);
     }
+
+    validate_crowd(&mut c, spec);
 
     // Robot.
     let r = &spec.robot;
@@ -417,6 +428,111 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
 
     c.problems.sort_by_key(|p| p.span.start);
     (routes, c.problems)
+}
+
+fn validate_crowd(c: &mut Checker, spec: &WorldSpec) {
+    let crowd = &spec.crowd;
+    let m = &crowd.model;
+    for (name, v) in [
+        ("desired_speed_mps", m.desired_speed_mps),
+        ("max_speed_factor", m.max_speed_factor),
+        ("relaxation_time_s", m.relaxation_time_s),
+        ("person_range_m", m.person_range_m),
+        ("step_time_s", m.step_time_s),
+        ("wall_range_m", m.wall_range_m),
+        ("fov_half_angle_rad", m.fov_half_angle_rad),
+        ("goal_tolerance_m", m.goal_tolerance_m),
+        ("mass_kg", m.mass_kg),
+    ] {
+        c.positive(&format!("crowd.model.{name}"), v, name);
+    }
+    for (name, v) in [
+        ("desired_speed_sd_mps", m.desired_speed_sd_mps),
+        ("person_strength_m2ps2", m.person_strength_m2ps2),
+        ("wall_strength_m2ps2", m.wall_strength_m2ps2),
+        ("robot_strength_m2ps2", m.robot_strength_m2ps2),
+        ("out_of_view_weight", m.out_of_view_weight),
+    ] {
+        let path = format!("crowd.model.{name}");
+        if c.finite(&path, v) && v < 0.0 {
+            c.fail(
+                &path,
+                format!("{name} must be 0 or more, got {v}"),
+                "give 0 or a positive value",
+            );
+        }
+    }
+    let region = |c: &mut Checker, path: &str, r: &Region| {
+        c.point(&format!("{path}.min"), r.min);
+        c.point(&format!("{path}.max"), r.max);
+        if !(r.min[0] < r.max[0] && r.min[1] < r.max[1]) {
+            c.fail(
+                &format!("{path}.max"),
+                "the region is empty: max must exceed min in x and y",
+                "write min = [x_low, y_low], max = [x_high, y_high]",
+            );
+        }
+    };
+    let ids = crowd
+        .groups
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (format!("crowd.groups[{i}].id"), &g.id))
+        .chain(
+            crowd
+                .flows
+                .iter()
+                .enumerate()
+                .map(|(i, f)| (format!("crowd.flows[{i}].id"), &f.id)),
+        );
+    let mut seen: Vec<&String> = Vec::new();
+    for (path, id) in ids {
+        let ok = !id.is_empty() && id.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        if !ok {
+            c.fail(
+                &path,
+                format!("id {id:?} is not usable in member ids"),
+                "use letters, digits and _",
+            );
+        }
+        if seen.contains(&id) {
+            c.fail(
+                &path,
+                format!("id {id:?} is used by another group or flow"),
+                "give each a unique id",
+            );
+        }
+        seen.push(id);
+    }
+    for (i, g) in crowd.groups.iter().enumerate() {
+        let p = format!("crowd.groups[{i}]");
+        if g.count == 0 {
+            c.fail(
+                &format!("{p}.count"),
+                "a group of nobody",
+                "give count >= 1",
+            );
+        }
+        region(c, &format!("{p}.region"), &g.region);
+        if let Some(goal) = &g.goal_region {
+            region(c, &format!("{p}.goal_region"), goal);
+        }
+        c.positive(&format!("{p}.radius_m"), g.radius_m, "the radius");
+    }
+    for (i, f) in crowd.flows.iter().enumerate() {
+        let p = format!("crowd.flows[{i}]");
+        region(c, &format!("{p}.from"), &f.from);
+        region(c, &format!("{p}.to"), &f.to);
+        c.positive(&format!("{p}.rate_per_s"), f.rate_per_s, "the arrival rate");
+        if f.max_alive == 0 {
+            c.fail(
+                &format!("{p}.max_alive"),
+                "a flow that may hold nobody",
+                "give max_alive >= 1",
+            );
+        }
+        c.positive(&format!("{p}.radius_m"), f.radius_m, "the radius");
+    }
 }
 
 /// Every `*.toml` file in a folder, sorted by name.

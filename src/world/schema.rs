@@ -26,6 +26,9 @@ pub struct WorldSpec {
     /// The target person and bystanders.
     #[serde(default)]
     pub people: Vec<PersonSpec>,
+    /// Crowd groups and flows moved by the social force model.
+    #[serde(default)]
+    pub crowd: CrowdSpec,
     /// The differential-drive robot.
     pub robot: RobotSpec,
     /// The controller that drives the robot.
@@ -161,9 +164,13 @@ pub struct PersonSpec {
     /// How the person moves.
     #[serde(default)]
     pub motion: MotionKind,
-    /// The scripted route (only with `motion = "script"`).
+    /// The scripted route with `motion = "script"`; with `motion = "crowd"`, the `walk_to`
+    /// points (and `stop` pauses) the person heads for through the crowd.
     #[serde(default)]
     pub route: Vec<Leg>,
+    /// Preferred walking speed of a crowd person, m/s (default: the crowd's).
+    #[serde(default)]
+    pub desired_speed_mps: Option<f64>,
 }
 
 fn default_person_radius_m() -> f64 {
@@ -190,7 +197,7 @@ pub enum MotionKind {
     Script,
     /// Driven from the keyboard in the interactive viewer; stands still in headless runs.
     Keyboard,
-    /// Moved by the pedestrian model (the crowd issue).
+    /// Moved by the social force model towards its route's `walk_to` points.
     Crowd,
 }
 
@@ -458,4 +465,199 @@ pub struct Setpoint {
     /// Angular velocity target, radians per second.
     #[serde(default)]
     pub w_radps: f64,
+}
+
+/// Bystanders moved by the social force model: parameters, groups and flows.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CrowdSpec {
+    /// Parameters of the social force model.
+    #[serde(default)]
+    pub model: SocialForceSpec,
+    /// Groups of walkers placed at random in a region at t = 0.
+    #[serde(default)]
+    pub groups: Vec<GroupSpec>,
+    /// Streams of walkers that appear in one region and leave in another.
+    #[serde(default)]
+    pub flows: Vec<FlowSpec>,
+    /// Write `crowd.csv` (every crowd member's pose) every this many control ticks; 0 = never.
+    #[serde(default = "default_crowd_trace_every")]
+    pub trace_every_ticks: u32,
+}
+
+fn default_crowd_trace_every() -> u32 {
+    5
+}
+
+/// An axis-aligned rectangle in the world frame.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Lower-left corner `[x, y]`, m.
+    pub min: [f64; 2],
+    /// Upper-right corner `[x, y]`, m.
+    pub max: [f64; 2],
+}
+
+impl Region {
+    /// Whether a point lies inside (edges included).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        (self.min[0]..=self.max[0]).contains(&p[0]) && (self.min[1]..=self.max[1]).contains(&p[1])
+    }
+}
+
+/// A group of walkers with random goals.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// Prefix of the members' ids (`<id>_<n>`).
+    pub id: String,
+    /// How many walkers.
+    pub count: u32,
+    /// Where they start (placed at random without overlap).
+    pub region: Region,
+    /// Where their random goals are drawn (default: `region`); a new one when one is reached.
+    #[serde(default)]
+    pub goal_region: Option<Region>,
+    /// Points every member walks through first, in order (a door, a corridor entrance): the
+    /// model steers straight at its goal and has no path planner.
+    #[serde(default)]
+    pub via: Vec<[f64; 2]>,
+    /// Body radius, m.
+    #[serde(default = "default_person_radius_m")]
+    pub radius_m: f64,
+}
+
+/// A stream of walkers from one region to another.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FlowSpec {
+    /// Prefix of the members' ids (`<id>_<n>`).
+    pub id: String,
+    /// Where walkers appear.
+    pub from: Region,
+    /// Where they walk to, and leave the scene on arrival.
+    pub to: Region,
+    /// Mean arrivals per second (Poisson, seeded).
+    pub rate_per_s: f64,
+    /// At most this many of the flow in the scene at once.
+    #[serde(default = "default_flow_max_alive")]
+    pub max_alive: u32,
+    /// Body radius, m.
+    #[serde(default = "default_person_radius_m")]
+    pub radius_m: f64,
+}
+
+fn default_flow_max_alive() -> u32 {
+    50
+}
+
+/// Parameters of the social force model (Helbing and Molnar 1995, with the obstacle term
+/// and field-of-view weight as in PySocialForce and PedSim).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SocialForceSpec {
+    /// Mean preferred speed, m/s (1.34 m/s: Helbing and Molnar 1995).
+    #[serde(default = "sf_speed_mean")]
+    pub desired_speed_mps: f64,
+    /// Standard deviation of the preferred speed across people, m/s (0.26 m/s, ibid.).
+    #[serde(default = "sf_speed_sd")]
+    pub desired_speed_sd_mps: f64,
+    /// Cap on speed as a multiple of the preferred speed (1.3, ibid.).
+    #[serde(default = "sf_max_speed_factor")]
+    pub max_speed_factor: f64,
+    /// Relaxation time towards the desired velocity, s (0.5 s, ibid.).
+    #[serde(default = "sf_tau")]
+    pub relaxation_time_s: f64,
+    /// Strength V0 of the repulsion between people, m^2/s^2 (2.1, ibid.).
+    #[serde(default = "sf_v0")]
+    pub person_strength_m2ps2: f64,
+    /// Range sigma of the repulsion between people, m (0.3 m, ibid.).
+    #[serde(default = "sf_sigma")]
+    pub person_range_m: f64,
+    /// Step time dt of the elliptical potential, s (2 s, Helbing and Molnar 1995).
+    #[serde(default = "sf_step")]
+    pub step_time_s: f64,
+    /// Strength U0 of wall and obstacle repulsion, m^2/s^2 (10, Helbing and Molnar 1995).
+    #[serde(default = "sf_u0")]
+    pub wall_strength_m2ps2: f64,
+    /// Range R of wall and obstacle repulsion, m (0.2 m, ibid.).
+    #[serde(default = "sf_r")]
+    pub wall_range_m: f64,
+    /// Strength of the robot's repulsion, m^2/s^2 (as a person's by default).
+    #[serde(default = "sf_v0")]
+    pub robot_strength_m2ps2: f64,
+    /// Half-angle of the field of view, rad (100 degrees, ibid.).
+    #[serde(default = "sf_fov")]
+    pub fov_half_angle_rad: f64,
+    /// Weight of forces from behind, outside the field of view (0.5, ibid.).
+    #[serde(default = "sf_out_of_view")]
+    pub out_of_view_weight: f64,
+    /// Distance within which a goal counts as reached, m.
+    #[serde(default = "sf_goal")]
+    pub goal_tolerance_m: f64,
+    /// Body mass of a person, kg (80 kg, as in Helbing, Farkas and Vicsek 2000).
+    #[serde(default = "sf_mass")]
+    pub mass_kg: f64,
+}
+
+fn sf_speed_mean() -> f64 {
+    1.34
+}
+fn sf_speed_sd() -> f64 {
+    0.26
+}
+fn sf_max_speed_factor() -> f64 {
+    1.3
+}
+fn sf_tau() -> f64 {
+    0.5
+}
+fn sf_v0() -> f64 {
+    2.1
+}
+fn sf_sigma() -> f64 {
+    0.3
+}
+fn sf_step() -> f64 {
+    2.0
+}
+fn sf_u0() -> f64 {
+    10.0
+}
+fn sf_r() -> f64 {
+    0.2
+}
+fn sf_fov() -> f64 {
+    100f64.to_radians()
+}
+fn sf_out_of_view() -> f64 {
+    0.5
+}
+fn sf_goal() -> f64 {
+    0.5
+}
+fn sf_mass() -> f64 {
+    80.0
+}
+
+impl Default for SocialForceSpec {
+    fn default() -> Self {
+        Self {
+            desired_speed_mps: sf_speed_mean(),
+            desired_speed_sd_mps: sf_speed_sd(),
+            max_speed_factor: sf_max_speed_factor(),
+            relaxation_time_s: sf_tau(),
+            person_strength_m2ps2: sf_v0(),
+            person_range_m: sf_sigma(),
+            step_time_s: sf_step(),
+            wall_strength_m2ps2: sf_u0(),
+            wall_range_m: sf_r(),
+            robot_strength_m2ps2: sf_v0(),
+            fov_half_angle_rad: sf_fov(),
+            out_of_view_weight: sf_out_of_view(),
+            goal_tolerance_m: sf_goal(),
+            mass_kg: sf_mass(),
+        }
+    }
 }

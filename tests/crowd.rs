@@ -1,0 +1,176 @@
+//! The social force crowd: people avoid each other, walls and obstacles, a closed room keeps
+//! its head count, runs are deterministic per seed, and dense packing stays finite.
+
+mod common;
+
+use common::*;
+use proxemic::record::{RunOptions, run_headless};
+use proxemic::sim::Sim;
+use proxemic::world::World;
+
+fn room(extra: &str, duration_s: f64, seed: u64) -> String {
+    format!(
+        r#"
+[run]
+duration_s = {duration_s}
+seed = {seed}
+
+[arena]
+walls = [
+  {{ from = [0, 0], to = [12, 0] }}, {{ from = [12, 0], to = [12, 8] }},
+  {{ from = [12, 8], to = [0, 8] }}, {{ from = [0, 8], to = [0, 0] }},
+]
+obstacles = [ {{ center = [6.0, 4.0], radius_m = 0.8 }} ]
+
+{extra}
+
+[robot]
+start = {{ x_m = 11.0, y_m = 7.0 }}
+footprint = {{ disc = {{ radius_m = 0.3 }} }}
+
+[controller]
+kind = "open_loop"
+open_loop = {{ v_mps = 0.0 }}
+"#
+    )
+}
+
+#[test]
+fn two_people_walking_head_on_pass_without_contact() {
+    // 10 cm of lateral offset breaks the symmetry, as it always is in life.
+    let people = r#"
+[[people]]
+id = "east"
+start = { x_m = 1.0, y_m = 2.05 }
+motion = "crowd"
+desired_speed_mps = 1.2
+route = [ { walk_to = { to = [11.0, 2.05] } } ]
+
+[[people]]
+id = "west"
+start = { x_m = 11.0, y_m = 1.95, theta_rad = 3.14159 }
+motion = "crowd"
+desired_speed_mps = 1.2
+route = [ { walk_to = { to = [1.0, 1.95] } } ]
+"#;
+    let mut sim = Sim::new(world("head_on.toml", &room(people, 14.0, 1)));
+    let mut min_gap = f64::INFINITY;
+    run_to_end(&mut sim, |s| {
+        let (a, b) = (s.people()[0].motion.pose, s.people()[1].motion.pose);
+        min_gap = min_gap.min(a.distance_to(&b) - 0.5);
+    });
+    assert!(min_gap > 0.0, "they touched: surface gap {min_gap} m");
+    // And they did pass: each ends near the other's start.
+    let (a, b) = (sim.people()[0].motion.pose, sim.people()[1].motion.pose);
+    assert!(
+        a.x_m > 10.0 && b.x_m < 2.0,
+        "east at {}, west at {}",
+        a.x_m,
+        b.x_m
+    );
+}
+
+fn plaza_group(count: u32) -> String {
+    format!(
+        r#"
+[[crowd.groups]]
+id = "g"
+count = {count}
+region = {{ min = [0.5, 0.5], max = [11.5, 7.5] }}
+"#
+    )
+}
+
+#[test]
+fn a_closed_room_keeps_its_head_count_and_everyone_out_of_walls_and_obstacles() {
+    let mut sim = Sim::new(world("room.toml", &room(&plaza_group(40), 20.0, 2)));
+    assert_eq!(sim.crowd().len(), 40);
+    // Rapier resolves contacts with a few millimetres of slop; 1 cm covers it.
+    let slop = 0.01;
+    let mut moved = 0.0f64;
+    let start: Vec<_> = sim.crowd().iter().map(|p| p.motion.pose).collect();
+    run_to_end(&mut sim, |s| {
+        assert_eq!(s.crowd().len(), 40);
+        for p in s.crowd() {
+            let q = p.motion.pose;
+            let r = p.radius_m - slop;
+            assert!(
+                q.x_m > r && q.x_m < 12.0 - r && q.y_m > r && q.y_m < 8.0 - r,
+                "{} in a wall at {q:?}",
+                p.id
+            );
+            let to_obstacle = (q.x_m - 6.0).hypot(q.y_m - 4.0) - 0.8;
+            assert!(to_obstacle > r, "{} inside the obstacle at {q:?}", p.id);
+        }
+    });
+    for (p, s0) in sim.crowd().iter().zip(&start) {
+        moved = moved.max(p.motion.pose.distance_to(s0));
+    }
+    assert!(moved > 3.0, "nobody walked anywhere");
+}
+
+#[test]
+fn the_same_seed_gives_a_byte_identical_trace_and_another_seed_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, seed: u64| {
+        let mut w = World::load("worlds/corridor_crowd.toml").unwrap();
+        w.spec.run.seed = seed;
+        w.spec.run.duration_s = 15.0;
+        let out = dir.path().join(name);
+        run_headless(w, &out, RunOptions::default()).unwrap();
+        (
+            std::fs::read(out.join("trace.csv")).unwrap(),
+            std::fs::read(out.join("crowd.csv")).unwrap(),
+        )
+    };
+    let a = run("a", 3);
+    let b = run("b", 3);
+    let c = run("c", 4);
+    assert!(a.1.len() > 1000, "the flow spawned nobody");
+    assert!(a == b, "same seed, different bytes");
+    assert!(a.1 != c.1, "the seed changed nothing");
+}
+
+#[test]
+fn a_densely_packed_crowd_stays_finite() {
+    // 150 people in 8 m^2 of goals: 3 per m^2 around the obstacle, pushing.
+    let extra = r#"
+[[crowd.groups]]
+id = "dense"
+count = 150
+region = { min = [0.3, 0.3], max = [11.7, 7.7] }
+goal_region = { min = [4.5, 2.5], max = [7.5, 5.5] }
+"#;
+    let mut sim = Sim::new(world("dense.toml", &room(extra, 15.0, 9)));
+    assert!(
+        sim.crowd().len() >= 140,
+        "placed only {}",
+        sim.crowd().len()
+    );
+    run_to_end(&mut sim, |s| {
+        for p in s.crowd() {
+            let m = p.motion;
+            assert!(
+                m.pose.x_m.is_finite() && m.pose.y_m.is_finite() && m.pose.theta_rad.is_finite(),
+                "{} is at {:?}",
+                p.id,
+                m.pose
+            );
+            assert!(m.velocity_mps.iter().all(|v| v.is_finite()));
+            assert!(m.pose.x_m > 0.0 && m.pose.x_m < 12.0 && m.pose.y_m > 0.0 && m.pose.y_m < 8.0);
+        }
+    });
+}
+
+#[test]
+fn a_flow_spawns_and_removes_walkers_and_people_bump_the_robot() {
+    let mut w = World::load("worlds/corridor_crowd.toml").unwrap();
+    w.spec.run.duration_s = 40.0;
+    let mut sim = Sim::new(w);
+    let mut peak = 0;
+    run_to_end(&mut sim, |s| peak = peak.max(s.crowd().len()));
+    assert!(peak > 5, "the flow never filled: {peak}");
+    assert!(peak <= 30, "max_alive exceeded: {peak}");
+    // The robot stands in the corridor; the counter-flow walks into it.
+    assert!(sim.contacts().count("person") >= 1);
+}
