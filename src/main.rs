@@ -69,6 +69,19 @@ enum Bench {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Time the crowd in a 40 m x 40 m walled room (dt 0.01 s, random goals, the robot in the
+    /// middle): agent-steps per second, real-time factor and peak memory, on one core.
+    Crowd {
+        /// Crowd sizes to measure, in order.
+        #[arg(long, value_delimiter = ',', default_values_t = [100, 1000, 5000])]
+        sizes: Vec<u32>,
+        /// Physics steps per timed run.
+        #[arg(long, default_value_t = 300)]
+        steps: u64,
+        /// Timed runs per size.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -219,7 +232,99 @@ fn main() -> Result<()> {
                     overrides,
                 },
         } => bench_run(&world, repeats.max(1), &overrides),
+        Command::Bench {
+            what:
+                Bench::Crowd {
+                    sizes,
+                    steps,
+                    repeats,
+                },
+        } => bench_crowd(&sizes, steps.max(1), repeats.max(1)),
     }
+}
+
+fn crowd_room(count: u32) -> String {
+    format!(
+        r#"
+[run]
+dt_s = 0.01
+control_hz = 50.0
+duration_s = 3600.0
+seed = 1
+
+[arena]
+walls = [
+  {{ from = [0, 0], to = [40, 0] }}, {{ from = [40, 0], to = [40, 40] }},
+  {{ from = [40, 40], to = [0, 40] }}, {{ from = [0, 40], to = [0, 0] }},
+]
+
+[[crowd.groups]]
+id = "walker"
+count = {count}
+region = {{ min = [0.3, 0.3], max = [39.7, 39.7] }}
+
+[robot]
+start = {{ x_m = 20.0, y_m = 20.0 }}
+
+[controller]
+kind = "open_loop"
+open_loop = {{ v_mps = 0.0 }}
+"#
+    )
+}
+
+/// Peak resident memory of this process so far, MiB (Linux), if known.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
+    println!(
+        "bench crowd: 40 m x 40 m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
+    );
+    for &n in sizes {
+        let world = World::from_source(format!("bench-crowd-{n}.toml"), &crowd_room(n))
+            .map_err(world_report)?;
+        let mut rates = Vec::with_capacity(repeats);
+        let mut placed = 0;
+        let mut search = None;
+        for _ in 0..repeats {
+            let mut sim = proxemic::sim::Sim::new(world.clone());
+            placed = sim.crowd().len();
+            // Let the crowd get going before timing it.
+            for _ in 0..50 {
+                sim.tick_if_due();
+                sim.advance();
+            }
+            let started = std::time::Instant::now();
+            for _ in 0..steps {
+                sim.tick_if_due();
+                sim.advance();
+            }
+            rates.push(started.elapsed().as_secs_f64());
+            search = Some(sim.compare_neighbour_search());
+        }
+        rates.sort_by(f64::total_cmp);
+        let wall_s = rates[rates.len() / 2];
+        let agents = placed as f64 + 1.0;
+        let s = search.expect("at least one run");
+        println!(
+            "  N = {placed:>5}: {:>9.0} agent-steps/s, {:>6.1}x real time, {:.3} ms/step; \
+             neighbour search grid {:.3} ms vs broad phase {:.3} ms ({} / {} pairs); peak RSS {}",
+            agents * steps as f64 / wall_s,
+            steps as f64 * 0.01 / wall_s,
+            1e3 * wall_s / steps as f64,
+            1e3 * s.grid_s,
+            1e3 * s.broad_phase_s,
+            s.grid_pairs,
+            s.broad_phase_pairs,
+            peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.0} MiB")),
+        );
+    }
+    Ok(())
 }
 
 fn print_run(report: &RunReport) {
