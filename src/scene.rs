@@ -164,6 +164,8 @@ pub fn build(world: &World) -> Scene {
         .active_collision_types(ActiveCollisionTypes::all())
         .user_data(Partner::Robot.encode());
     let (robot_body, robot_collider) = physics.insert(body, collider);
+    // Fill the broad phase now, so ray casts and contacts work before the first step.
+    physics.detect_collisions(&(), &());
     Scene {
         physics,
         robot_body,

@@ -4,8 +4,9 @@
 pub mod crowd;
 pub mod people;
 pub mod robot;
+pub mod sensing;
 
-use crate::control::{self, Controller, Observation, Output, PersonObservation, RobotState};
+use crate::control::{self, Controller, Observation, Output, RobotState};
 use crate::math::{Pose2, wrap_angle};
 use crate::plant::ModelPlant;
 use crate::scene::{self, Partner, Scene};
@@ -105,6 +106,7 @@ pub struct Sim {
     contacts: ContactLog,
     torque_override: Option<(f64, f64)>,
     crowd: CrowdState,
+    tracker: sensing::Tracker,
 }
 
 /// One neighbour search timed two ways; see [`Sim::compare_neighbour_search`].
@@ -317,6 +319,10 @@ impl Sim {
         }
         let controller = control::from_world(spec);
         let dt = spec.run.dt_s;
+        let mut tracker = sensing::Tracker::new(spec.sensing.tracker.clone(), spec.run.seed);
+        if let Some(t) = world.target_index() {
+            tracker.on_step(0.0, people[t].motion.pose);
+        }
         Sim {
             target: world.target_index(),
             total_steps: (spec.run.duration_s / dt).round() as u64,
@@ -334,6 +340,7 @@ impl Sim {
             contacts: ContactLog::default(),
             torque_override: None,
             crowd,
+            tracker,
         }
     }
 
@@ -511,16 +518,66 @@ impl Sim {
             time_s: self.time_s(),
             period_s: self.last_tick_s.map_or(period_s, |t| self.time_s() - t),
             robot: self.robot_state(),
-            target: self.target.map(|i| {
-                let m = &self.people[i].motion;
-                PersonObservation {
-                    pose: m.pose,
-                    velocity_in_world_mps: m.velocity_mps,
-                    w_radps: m.w_radps,
-                }
-            }),
-            obstacles: Vec::new(),
+            target: self.target.and_then(|_| self.tracker.observation()),
+            obstacles: self.lidar_scan().map(|s| s.obstacles).unwrap_or_default(),
         }
+    }
+
+    /// A lidar sweep from the robot's centroid now, with its hits clustered; `None` when the
+    /// robot has no lidar. Noise is drawn per control tick, so a sweep is repeatable.
+    pub fn lidar_scan(&self) -> Option<sensing::LidarScan> {
+        let spec = &self.world.spec.sensing.lidar;
+        if !spec.enabled {
+            return None;
+        }
+        let pose = self.robot_state().pose;
+        let origin = [pose.x_m, pose.y_m];
+        let mut filter = QueryFilter::default().exclude_collider(self.scene.robot_collider);
+        if let (true, Some(t)) = (spec.ignore_target, self.target) {
+            filter = filter.exclude_rigid_body(self.scene.person_bodies[t]);
+        }
+        let query = self.scene.physics.query_pipeline_with_filter(filter);
+        let mut rng = sensing::lidar_rng(self.world.spec.run.seed, self.ticks);
+        let full = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
+        let n = spec.beams as usize;
+        let step = if full {
+            spec.fov_rad / n as f64
+        } else {
+            spec.fov_rad / (n.max(2) - 1) as f64
+        };
+        let first = if full {
+            pose.theta_rad - std::f64::consts::PI
+        } else {
+            pose.theta_rad - spec.fov_rad / 2.0
+        };
+        let beams = (0..n)
+            .map(|k| {
+                let angle = first + k as f64 * step;
+                let dir = Vector::new(angle.cos() as f32, angle.sin() as f32);
+                let ray = Ray::new(Vector::new(origin[0] as f32, origin[1] as f32), dir);
+                let hit = query
+                    .cast_ray(&ray, spec.range_m as f32, true)
+                    .map(|(_, toi)| {
+                        let noise = if spec.noise_m > 0.0 {
+                            spec.noise_m * sensing::standard_normal(&mut rng)
+                        } else {
+                            0.0
+                        };
+                        let range = (toi as f64 + noise).max(0.0);
+                        [
+                            origin[0] + range * angle.cos(),
+                            origin[1] + range * angle.sin(),
+                        ]
+                    });
+                (wrap_angle(angle), hit)
+            })
+            .collect::<Vec<_>>();
+        let obstacles = sensing::cluster(spec, origin, &beams);
+        Some(sensing::LidarScan {
+            origin_in_world_m: origin,
+            beams,
+            obstacles,
+        })
     }
 
     /// Runs the controller if a tick falls on this step, and says whether it did. Ticks fall
@@ -611,6 +668,10 @@ impl Sim {
         self.scene.physics.step();
         self.step_index += 1;
         self.sync_crowd(now + dt);
+        if let Some(t) = self.target {
+            self.tracker
+                .on_step(self.time_s(), self.people[t].motion.pose);
+        }
         let touching = self.touching_partners();
         self.contacts.update(touching, dt);
     }

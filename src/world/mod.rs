@@ -290,6 +290,60 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
 
     validate_crowd(&mut c, spec);
 
+    // Sensing.
+    let t = &spec.sensing.tracker;
+    if let Some(rate) = t.rate_hz {
+        c.positive("sensing.tracker.rate_hz", rate, "the tracker rate");
+    }
+    for (name, v) in [
+        ("latency_s", t.latency_s),
+        ("position_noise_m", t.position_noise_m),
+        ("heading_noise_rad", t.heading_noise_rad),
+    ] {
+        let path = format!("sensing.tracker.{name}");
+        if c.finite(&path, v) && v < 0.0 {
+            c.fail(
+                &path,
+                format!("{name} must be 0 or more, got {v}"),
+                "0 means none",
+            );
+        }
+    }
+    let l = &spec.sensing.lidar;
+    if l.beams == 0 {
+        c.fail(
+            "sensing.lidar.beams",
+            "a lidar with no beams",
+            "give beams >= 1, or enabled = false",
+        );
+    }
+    c.positive("sensing.lidar.fov_rad", l.fov_rad, "the field of view");
+    if l.fov_rad > 2.0 * std::f64::consts::PI + 1e-9 {
+        c.fail(
+            "sensing.lidar.fov_rad",
+            "the field of view exceeds a full turn",
+            "at most 2 pi",
+        );
+    }
+    c.positive("sensing.lidar.range_m", l.range_m, "the range");
+    c.positive(
+        "sensing.lidar.cluster_gap_m",
+        l.cluster_gap_m,
+        "the cluster gap",
+    );
+    c.positive(
+        "sensing.lidar.max_circle_diameter_m",
+        l.max_circle_diameter_m,
+        "the largest circle",
+    );
+    if c.finite("sensing.lidar.noise_m", l.noise_m) && l.noise_m < 0.0 {
+        c.fail(
+            "sensing.lidar.noise_m",
+            "noise must be 0 or more",
+            "0 means none",
+        );
+    }
+
     // Robot.
     let r = &spec.robot;
     c.pose("robot.start", &r.start);

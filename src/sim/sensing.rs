@@ -1,0 +1,278 @@
+//! What the robot perceives: a tracker that reports the target person's pose (sampled, late
+//! and noisy as configured) with velocities by finite differences of its samples, and a 2D
+//! lidar whose hits are clustered into circles and points. The controller never sees the
+//! script or the world file's obstacle list.
+
+use crate::control::{ObstacleEstimate, PersonObservation};
+use crate::math::{Pose2, wrap_angle};
+use crate::world::{LidarSpec, TrackerSpec};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::VecDeque;
+
+/// A standard normal sample (Box-Muller).
+pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// The person tracker: samples the target at its rate, delivers each sample after the latency.
+#[derive(Debug, Clone)]
+pub struct Tracker {
+    spec: TrackerSpec,
+    rng: ChaCha8Rng,
+    /// Samples taken but not yet delivered: `(time taken, pose)`.
+    in_flight: VecDeque<(f64, Pose2)>,
+    /// The two latest delivered samples, newest last.
+    delivered: [Option<(f64, Pose2)>; 2],
+    next_sample_s: f64,
+}
+
+impl Tracker {
+    /// A tracker with its own random stream (seeded from the run's seed).
+    pub fn new(spec: TrackerSpec, seed: u64) -> Tracker {
+        Tracker {
+            spec,
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x0074_7261_636b_6572),
+            in_flight: VecDeque::new(),
+            delivered: [None, None],
+            next_sample_s: 0.0,
+        }
+    }
+
+    /// Called once per physics step with the true pose at `now_s`.
+    pub fn on_step(&mut self, now_s: f64, truth: Pose2) {
+        let eps = 1e-9;
+        if now_s + eps >= self.next_sample_s {
+            let mut pose = truth;
+            if self.spec.position_noise_m > 0.0 {
+                pose.x_m += self.spec.position_noise_m * standard_normal(&mut self.rng);
+                pose.y_m += self.spec.position_noise_m * standard_normal(&mut self.rng);
+            }
+            if self.spec.heading_noise_rad > 0.0 {
+                pose.theta_rad = wrap_angle(
+                    pose.theta_rad + self.spec.heading_noise_rad * standard_normal(&mut self.rng),
+                );
+            }
+            self.in_flight.push_back((now_s, pose));
+            self.next_sample_s = match self.spec.rate_hz {
+                // On the sample grid, so the rate does not drift with the step.
+                Some(hz) => ((now_s + eps) * hz).floor() / hz + 1.0 / hz,
+                None => now_s,
+            };
+        }
+        while let Some(&(t, pose)) = self.in_flight.front() {
+            if t + self.spec.latency_s > now_s + eps {
+                break;
+            }
+            self.in_flight.pop_front();
+            self.delivered = [self.delivered[1], Some((t, pose))];
+        }
+    }
+
+    /// The latest delivered sample, with velocity and turn rate from the last two samples.
+    /// `None` until the first sample arrives.
+    pub fn observation(&self) -> Option<PersonObservation> {
+        let (t1, p1) = self.delivered[1]?;
+        let (velocity_in_world_mps, w_radps) = match self.delivered[0] {
+            Some((t0, p0)) if t1 - t0 > 1e-9 => {
+                let dt = t1 - t0;
+                (
+                    [(p1.x_m - p0.x_m) / dt, (p1.y_m - p0.y_m) / dt],
+                    wrap_angle(p1.theta_rad - p0.theta_rad) / dt,
+                )
+            }
+            _ => ([0.0, 0.0], 0.0),
+        };
+        Some(PersonObservation {
+            pose: p1,
+            velocity_in_world_mps,
+            w_radps,
+        })
+    }
+}
+
+/// One lidar sweep.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LidarScan {
+    /// Sensor position, world frame, m.
+    pub origin_in_world_m: [f64; 2],
+    /// Per beam: its direction (world frame, rad) and the hit point, if any, in range.
+    pub beams: Vec<(f64, Option<[f64; 2]>)>,
+    /// The hits clustered into obstacles.
+    pub obstacles: Vec<ObstacleEstimate>,
+}
+
+/// Groups consecutive hits into clusters: circles for compact ones, points along long ones.
+pub fn cluster(
+    spec: &LidarSpec,
+    origin: [f64; 2],
+    beams: &[(f64, Option<[f64; 2]>)],
+) -> Vec<ObstacleEstimate> {
+    let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let mut clusters: Vec<Vec<[f64; 2]>> = Vec::new();
+    let mut current: Vec<[f64; 2]> = Vec::new();
+    for (_, hit) in beams {
+        match hit {
+            Some(p)
+                if current
+                    .last()
+                    .is_none_or(|q| dist(*q, *p) <= spec.cluster_gap_m) =>
+            {
+                current.push(*p)
+            }
+            Some(p) => {
+                clusters.push(std::mem::take(&mut current));
+                current.push(*p);
+            }
+            None if !current.is_empty() => clusters.push(std::mem::take(&mut current)),
+            None => {}
+        }
+    }
+    if !current.is_empty() {
+        clusters.push(current);
+    }
+    // All round, the first and last beams are neighbours too.
+    let full_circle = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
+    if full_circle && clusters.len() > 1 {
+        let joins = {
+            let (first, last) = (&clusters[0], &clusters[clusters.len() - 1]);
+            beams.first().is_some_and(|b| b.1.is_some())
+                && beams.last().is_some_and(|b| b.1.is_some())
+                && dist(first[0], last[last.len() - 1]) <= spec.cluster_gap_m
+        };
+        if joins {
+            let last = clusters.pop().expect("two or more");
+            clusters[0].splice(0..0, last);
+        }
+    }
+    let mut out = Vec::new();
+    for points in clusters {
+        let extent = dist(points[0], points[points.len() - 1]);
+        if extent <= spec.max_circle_diameter_m {
+            out.push(fit_circle(
+                origin,
+                &points,
+                spec.max_circle_diameter_m / 2.0,
+            ));
+        } else {
+            // A wall or a long body: points spaced half the largest circle apart.
+            let spacing = spec.max_circle_diameter_m / 2.0;
+            let mut last: Option<[f64; 2]> = None;
+            for p in &points {
+                if last.is_none_or(|q| dist(q, *p) >= spacing) {
+                    out.push(ObstacleEstimate {
+                        center_in_world_m: *p,
+                        radius_m: 0.0,
+                    });
+                    last = Some(*p);
+                }
+            }
+            let end = points[points.len() - 1];
+            if last.is_some_and(|q| dist(q, end) > 1e-6) {
+                out.push(ObstacleEstimate {
+                    center_in_world_m: end,
+                    radius_m: 0.0,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// A circle through the visible side of an obstacle: an algebraic (Kasa) least-squares fit
+/// when it is plausible (centre beyond the hits, radius at most `max_radius_m`), else the
+/// chord's half length pushed away from the sensor.
+fn fit_circle(origin: [f64; 2], points: &[[f64; 2]], max_radius_m: f64) -> ObstacleEstimate {
+    let n = points.len() as f64;
+    let mean = points
+        .iter()
+        .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    if points.len() >= 3 {
+        // Solve for centre (a, b) in centred coordinates: minimise sum (u^2 + v^2 - 2au - 2bv - c)^2.
+        let (mut suu, mut svv, mut suv, mut suuu, mut svvv, mut suvv, mut svuu) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for p in points {
+            let (u, v) = (p[0] - mean[0], p[1] - mean[1]);
+            suu += u * u;
+            svv += v * v;
+            suv += u * v;
+            suuu += u * u * u;
+            svvv += v * v * v;
+            suvv += u * v * v;
+            svuu += v * u * u;
+        }
+        let det = suu * svv - suv * suv;
+        if det.abs() > 1e-12 {
+            let r1 = 0.5 * (suuu + suvv);
+            let r2 = 0.5 * (svvv + svuu);
+            let a = (r1 * svv - r2 * suv) / det;
+            let b = (r2 * suu - r1 * suv) / det;
+            let radius = (a * a + b * b + (suu + svv) / n).sqrt();
+            let centre = [mean[0] + a, mean[1] + b];
+            let behind = (centre[0] - origin[0]).hypot(centre[1] - origin[1])
+                > (mean[0] - origin[0]).hypot(mean[1] - origin[1]);
+            if behind && radius.is_finite() && radius <= max_radius_m {
+                return ObstacleEstimate {
+                    center_in_world_m: centre,
+                    radius_m: radius,
+                };
+            }
+        }
+    }
+    let extent = (points[0][0] - points[points.len() - 1][0])
+        .hypot(points[0][1] - points[points.len() - 1][1]);
+    let radius = extent / 2.0;
+    let away = [mean[0] - origin[0], mean[1] - origin[1]];
+    let len = away[0].hypot(away[1]).max(1e-9);
+    ObstacleEstimate {
+        center_in_world_m: [
+            mean[0] + radius * away[0] / len,
+            mean[1] + radius * away[1] / len,
+        ],
+        radius_m: radius,
+    }
+}
+
+/// A random stream for the lidar noise of one tick, independent of everything else.
+pub fn lidar_rng(seed: u64, tick: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ 0x006c_6964_6172 ^ tick.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_circle_seen_from_one_side_is_recovered() {
+        // Hits on the near half of a 0.3 m circle at (3, 0), seen from the origin.
+        let points: Vec<[f64; 2]> = (0..20)
+            .map(|k| {
+                let a = std::f64::consts::PI * (0.6 + 0.8 * k as f64 / 19.0);
+                [3.0 + 0.3 * a.cos(), 0.3 * a.sin()]
+            })
+            .collect();
+        let c = fit_circle([0.0, 0.0], &points, 0.6);
+        assert!((c.center_in_world_m[0] - 3.0).abs() < 1e-6 && c.center_in_world_m[1].abs() < 1e-6);
+        assert!((c.radius_m - 0.3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_tracker_with_rate_and_latency_reports_old_samples() {
+        let spec = TrackerSpec {
+            rate_hz: Some(20.0),
+            latency_s: 0.1,
+            ..Default::default()
+        };
+        let mut tr = Tracker::new(spec, 1);
+        let dt = 1.0 / 240.0;
+        for n in 0..=240 {
+            let t = n as f64 * dt;
+            tr.on_step(t, Pose2::new(t, 0.0, 0.0));
+        }
+        // At t = 1 s the newest delivered sample is the one taken at 0.9 s.
+        let obs = tr.observation().unwrap();
+        assert!((obs.pose.x_m - 0.9).abs() < 1e-9, "{}", obs.pose.x_m);
+        assert!((obs.velocity_in_world_mps[0] - 1.0).abs() < 1e-9);
+    }
+}
