@@ -1,6 +1,8 @@
 //! Proxemics metrics, computed online after every physics step and the same for every
 //! controller. Distances are centre to centre: robot centroid to person centre.
 
+use crate::math::wrap_angle;
+use crate::sim::crowd::Surfaces;
 use crate::sim::{Sim, relative_state};
 use serde::Serialize;
 
@@ -96,6 +98,76 @@ pub struct Collisions {
     pub duration_s: f64,
 }
 
+/// rho_d for controllers that do not set one: the paper's 1 m.
+pub const DEFAULT_DESIRED_DISTANCE_M: f64 = 1.0;
+
+/// Band within which the follower counts as settled: |rho - rho_d| (m).
+pub const SETTLED_RHO_M: f64 = 0.05;
+/// Band within which the follower counts as settled: |beta| (rad).
+pub const SETTLED_BETA_RAD: f64 = 0.05;
+/// How long both must hold to count as settled, s.
+pub const SETTLED_HOLD_S: f64 = 2.0;
+
+/// How well the robot follows the target (present when the world has one).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Following {
+    /// Desired distance rho_d the metrics use, m.
+    pub desired_distance_m: f64,
+    /// First time from which |rho - rho_d| < 0.05 m and |beta| < 0.05 rad held for 2 s;
+    /// `None` if that never happened.
+    pub settling_time_s: Option<f64>,
+    /// Whether the run ended inside the band (having settled).
+    pub settled_at_end: bool,
+    /// RMS of rho - rho_d after settling, m.
+    pub rho_error_rms_m: Option<f64>,
+    /// Largest |rho - rho_d| after settling, m.
+    pub rho_error_max_m: Option<f64>,
+    /// RMS of alpha - pi (bearing off straight behind) after settling, rad.
+    pub alpha_error_rms_rad: Option<f64>,
+    /// Largest |alpha - pi| after settling, rad.
+    pub alpha_error_max_rad: Option<f64>,
+    /// RMS of beta after settling, rad.
+    pub beta_error_rms_rad: Option<f64>,
+    /// Largest |beta| after settling, rad.
+    pub beta_error_max_rad: Option<f64>,
+    /// Smallest rho over the run, m.
+    pub min_rho_m: f64,
+    /// Seconds with rho < rho_d (inside the threshold zone).
+    pub threshold_zone_s: f64,
+    /// Times the robot entered the threshold zone.
+    pub threshold_zone_entries: u64,
+    /// Times the robot entered the intimate zone (rho < 0.45 m).
+    pub intimate_zone_entries: u64,
+    /// Seconds in the intimate zone.
+    pub intimate_zone_s: f64,
+    /// Total |heading change| of the target, rad.
+    pub target_heading_change_rad: f64,
+    /// Path length of the target, m.
+    pub target_path_m: f64,
+}
+
+/// How the robot moved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Motion {
+    /// Largest |v|, m/s.
+    pub peak_speed_mps: f64,
+    /// Largest |w|, rad/s.
+    pub peak_turn_rate_radps: f64,
+    /// Largest |dv/dt| between control ticks, m/s^2.
+    pub peak_acceleration_mps2: f64,
+    /// Largest |dw/dt| between control ticks, rad/s^2.
+    pub peak_angular_acceleration_radps2: f64,
+    /// Largest |d^2v/dt^2| between control ticks, m/s^3.
+    pub peak_jerk_mps3: f64,
+    /// Total |heading change|, rad.
+    pub heading_change_rad: f64,
+    /// Path length of the centroid, m.
+    pub path_m: f64,
+    /// Smallest gap between the robot's footprint (its bounding circle) and a wall, box or
+    /// obstacle surface, m; negative when overlapping.
+    pub min_obstacle_clearance_m: f64,
+}
+
 /// Running metrics of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
@@ -103,15 +175,42 @@ pub struct Metrics {
     pub min_distance: Vec<MinDistance>,
     /// Time in each of the target's zones (all zero without a target).
     pub target_zone_time: ZoneTimes,
+    /// Following quality (absent without a target).
+    pub following: Option<Following>,
+    /// The robot's motion.
+    pub motion: Motion,
     /// Robot contacts per partner kind.
     pub collisions: Vec<Collisions>,
     /// Simulated time covered, s.
     pub covered_s: f64,
+    #[serde(skip)]
+    work: Work,
+}
+
+/// Running state that is not itself a metric.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Work {
+    surfaces: Surfaces,
+    footprint_m: f64,
+    in_band_since: Option<f64>,
+    /// Squared errors and maxima since settling: (n, rho, alpha, beta sums; maxima).
+    sums: [f64; 4],
+    maxima: [f64; 3],
+    /// Error samples since the current in-band run started (folded in once it holds 2 s).
+    pending: Vec<[f64; 3]>,
+    last_robot: Option<(crate::math::Pose2, f64)>,
+    last_target: Option<crate::math::Pose2>,
+    in_threshold: bool,
+    in_intimate: bool,
+    /// (time, v, w, a) at the previous tick.
+    last_tick: Option<(f64, f64, f64, Option<f64>)>,
 }
 
 impl Metrics {
-    /// Empty metrics for the people of `sim`.
-    pub fn new(sim: &Sim) -> Metrics {
+    /// Empty metrics for the people of `sim`; `desired_distance_m` is rho_d of the follower
+    /// (1 m, the paper's, for controllers that have none).
+    pub fn new(sim: &Sim, desired_distance_m: f64) -> Metrics {
+        let spec = &sim.world().spec;
         Metrics {
             min_distance: sim
                 .people()
@@ -123,15 +222,50 @@ impl Metrics {
                 })
                 .collect(),
             target_zone_time: ZoneTimes::default(),
+            following: sim.target_index().map(|_| Following {
+                desired_distance_m,
+                settling_time_s: None,
+                settled_at_end: false,
+                rho_error_rms_m: None,
+                rho_error_max_m: None,
+                alpha_error_rms_rad: None,
+                alpha_error_max_rad: None,
+                beta_error_rms_rad: None,
+                beta_error_max_rad: None,
+                min_rho_m: f64::INFINITY,
+                threshold_zone_s: 0.0,
+                threshold_zone_entries: 0,
+                intimate_zone_entries: 0,
+                intimate_zone_s: 0.0,
+                target_heading_change_rad: 0.0,
+                target_path_m: 0.0,
+            }),
+            motion: Motion {
+                peak_speed_mps: 0.0,
+                peak_turn_rate_radps: 0.0,
+                peak_acceleration_mps2: 0.0,
+                peak_angular_acceleration_radps2: 0.0,
+                peak_jerk_mps3: 0.0,
+                heading_change_rad: 0.0,
+                path_m: 0.0,
+                min_obstacle_clearance_m: f64::INFINITY,
+            },
             collisions: Vec::new(),
             covered_s: 0.0,
+            work: Work {
+                surfaces: Surfaces::from_arena(&spec.arena),
+                footprint_m: spec.robot.footprint.bounding_radius_m(),
+                ..Work::default()
+            },
         }
     }
 
-    /// Samples the state before a physics step of `dt_s`.
+    /// Samples the state before a physics step.
     pub fn observe_step(&mut self, sim: &Sim) {
-        let robot = sim.robot_state().pose;
+        let dt = sim.dt_s();
         let now = sim.time_s();
+        let robot_state = sim.robot_state();
+        let robot = robot_state.pose;
         for (m, p) in self.min_distance.iter_mut().zip(sim.people()) {
             let d = robot.distance_to(&p.motion.pose);
             if d < m.min_distance_m {
@@ -139,15 +273,98 @@ impl Metrics {
                 m.at_s = now;
             }
         }
-        if let Some(t) = sim.target_index() {
-            let (rho, _, _) = relative_state(&robot, &sim.people()[t].motion.pose);
-            self.target_zone_time
-                .add(Zone::of_distance(rho), sim.dt_s());
+        let w = &mut self.work;
+        let mo = &mut self.motion;
+        mo.peak_speed_mps = mo.peak_speed_mps.max(robot_state.v_mps.abs());
+        mo.peak_turn_rate_radps = mo.peak_turn_rate_radps.max(robot_state.w_radps.abs());
+        if let Some((last, _)) = w.last_robot {
+            mo.path_m += robot.distance_to(&last);
+            mo.heading_change_rad += wrap_angle(robot.theta_rad - last.theta_rad).abs();
         }
-        self.covered_s += sim.dt_s();
+        w.last_robot = Some((robot, now));
+        let clearance = w.surfaces.nearest_distance(robot.position()) - w.footprint_m;
+        mo.min_obstacle_clearance_m = mo.min_obstacle_clearance_m.min(clearance);
+
+        if let (Some(t), Some(f)) = (sim.target_index(), self.following.as_mut()) {
+            let target = sim.people()[t].motion.pose;
+            let (rho, alpha, beta) = relative_state(&robot, &target);
+            self.target_zone_time.add(Zone::of_distance(rho), dt);
+            if let Some(last) = w.last_target {
+                f.target_path_m += target.distance_to(&last);
+                f.target_heading_change_rad += wrap_angle(target.theta_rad - last.theta_rad).abs();
+            }
+            w.last_target = Some(target);
+            f.min_rho_m = f.min_rho_m.min(rho);
+            let inside = rho < f.desired_distance_m;
+            f.threshold_zone_entries += (inside && !w.in_threshold) as u64;
+            f.threshold_zone_s += if inside { dt } else { 0.0 };
+            w.in_threshold = inside;
+            let intimate = rho < Zone::INTIMATE_M;
+            f.intimate_zone_entries += (intimate && !w.in_intimate) as u64;
+            f.intimate_zone_s += if intimate { dt } else { 0.0 };
+            w.in_intimate = intimate;
+
+            let errors = [
+                rho - f.desired_distance_m,
+                wrap_angle(alpha - std::f64::consts::PI),
+                beta,
+            ];
+            let in_band = errors[0].abs() < SETTLED_RHO_M && errors[2].abs() < SETTLED_BETA_RAD;
+            if f.settling_time_s.is_none() {
+                // Until settled, keep only the samples of the current in-band run.
+                match (in_band, w.in_band_since) {
+                    (true, None) => {
+                        w.in_band_since = Some(now);
+                        w.pending.clear();
+                    }
+                    (false, _) => w.in_band_since = None,
+                    _ => {}
+                }
+                if in_band {
+                    w.pending.push(errors);
+                }
+                if let Some(since) = w.in_band_since
+                    && now - since >= SETTLED_HOLD_S - 1e-9
+                {
+                    f.settling_time_s = Some(since);
+                    for e in std::mem::take(&mut w.pending) {
+                        fold(w, e);
+                    }
+                }
+            } else {
+                fold(w, errors);
+            }
+            f.settled_at_end = f.settling_time_s.is_some() && in_band;
+        }
+        self.covered_s += dt;
     }
 
-    /// Copies the contact log at the end of a run.
+    /// Samples velocities at a control tick, for accelerations and jerk as a user would
+    /// compute them from the trace.
+    pub fn observe_tick(&mut self, sim: &Sim) {
+        let s = sim.robot_state();
+        let now = sim.time_s();
+        let w = &mut self.work;
+        if let Some((t0, v0, w0, a0)) = w.last_tick {
+            let dt = now - t0;
+            if dt > 1e-9 {
+                let a = (s.v_mps - v0) / dt;
+                let alpha = (s.w_radps - w0) / dt;
+                let mo = &mut self.motion;
+                mo.peak_acceleration_mps2 = mo.peak_acceleration_mps2.max(a.abs());
+                mo.peak_angular_acceleration_radps2 =
+                    mo.peak_angular_acceleration_radps2.max(alpha.abs());
+                if let Some(a0) = a0 {
+                    mo.peak_jerk_mps3 = mo.peak_jerk_mps3.max(((a - a0) / dt).abs());
+                }
+                w.last_tick = Some((now, s.v_mps, s.w_radps, Some(a)));
+                return;
+            }
+        }
+        w.last_tick = Some((now, s.v_mps, s.w_radps, None));
+    }
+
+    /// Copies the contact log and folds the error statistics at the end of a run.
     pub fn finish(&mut self, sim: &Sim) {
         let log = sim.contacts();
         self.collisions = ["wall", "box", "obstacle", "person"]
@@ -158,6 +375,27 @@ impl Metrics {
                 duration_s: log.duration_s(with),
             })
             .collect();
+        let w = &self.work;
+        if let Some(f) = self.following.as_mut()
+            && f.settling_time_s.is_some()
+            && w.sums[0] > 0.0
+        {
+            let n = w.sums[0];
+            f.rho_error_rms_m = Some((w.sums[1] / n).sqrt());
+            f.alpha_error_rms_rad = Some((w.sums[2] / n).sqrt());
+            f.beta_error_rms_rad = Some((w.sums[3] / n).sqrt());
+            f.rho_error_max_m = Some(w.maxima[0]);
+            f.alpha_error_max_rad = Some(w.maxima[1]);
+            f.beta_error_max_rad = Some(w.maxima[2]);
+        }
+    }
+}
+
+fn fold(w: &mut Work, e: [f64; 3]) {
+    w.sums[0] += 1.0;
+    for k in 0..3 {
+        w.sums[k + 1] += e[k] * e[k];
+        w.maxima[k] = w.maxima[k].max(e[k].abs());
     }
 }
 

@@ -119,7 +119,7 @@ pub fn run_headless(
         (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
         _ => None,
     };
-    let mut metrics = Metrics::new(&sim);
+    let mut metrics = Metrics::new(&sim, crate::metrics::DEFAULT_DESIRED_DISTANCE_M);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
@@ -127,6 +127,7 @@ pub fn run_headless(
     loop {
         if sim.tick_if_due() {
             io(trace.row(&sim), "cannot write", out_dir)?;
+            metrics.observe_tick(&sim);
             if let Some(c) = crowd.as_mut()
                 && (trace.rows() - 1).is_multiple_of(crowd_every)
             {

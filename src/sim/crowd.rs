@@ -77,7 +77,7 @@ impl Walker {
 }
 
 /// Static surfaces people keep away from: segments and circles.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Surfaces {
     segments: Vec<([f64; 2], [f64; 2])>,
     circles: Vec<([f64; 2], f64)>,
@@ -153,6 +153,13 @@ impl Surfaces {
                 f(d, [r[0] / dc, r[1] / dc]);
             }
         }
+    }
+
+    /// Distance from `p` to the nearest surface (infinite when there is none).
+    pub fn nearest_distance(&self, p: [f64; 2]) -> f64 {
+        let mut best = f64::INFINITY;
+        self.for_each_near(p, f64::INFINITY, |d, _| best = best.min(d));
+        best
     }
 
     /// Whether a disc of `radius_m` at `p` clears every surface by `margin_m`.

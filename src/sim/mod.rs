@@ -56,8 +56,7 @@ impl ContactLog {
         self.by_partner
             .iter()
             .filter(|(p, _, _)| p.kind() == kind)
-            .map(|(_, _, t)| t)
-            .sum()
+            .fold(0.0, |total, (_, _, t)| total + t)
     }
 
     /// Contacts begun in total.

@@ -1,0 +1,110 @@
+//! The metrics measure what they say, on motions whose answers are known in closed form.
+
+mod common;
+
+use common::*;
+use proxemic::metrics::Metrics;
+use proxemic::sim::Sim;
+
+fn run(text: &str) -> Metrics {
+    let mut sim = Sim::new(world("metrics.toml", text));
+    let mut m = Metrics::new(&sim, 1.0);
+    loop {
+        if sim.tick_if_due() {
+            m.observe_tick(&sim);
+        }
+        if sim.finished() {
+            break;
+        }
+        m.observe_step(&sim);
+        sim.advance();
+    }
+    m.finish(&sim);
+    m
+}
+
+#[test]
+fn a_person_passing_close_by_enters_the_zones_once_for_the_chord_time() {
+    // Walking at 1 m/s along y = 0.3 past a robot at the origin: the closest approach is
+    // 0.3 m, and a zone of radius R is crossed along a chord of 2 sqrt(R^2 - 0.3^2).
+    let text = r#"
+plant = "model"
+[run]
+duration_s = 9.0
+[[people]]
+id = "p"
+role = "target"
+start = { x_m = 4.0, y_m = 0.3, theta_rad = 3.141592653589793 }
+route = [ { walk_to = { to = [-4.0, 0.3], speed_mps = 1.0 } } ]
+[robot]
+start = { x_m = 0.0, y_m = 0.0 }
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let m = run(text);
+    let f = m.following.as_ref().unwrap();
+    let dt = 1.0 / 240.0;
+    assert!(
+        (f.min_rho_m - 0.3).abs() < 1.0 * dt,
+        "min rho {}",
+        f.min_rho_m
+    );
+    assert_eq!(f.intimate_zone_entries, 1);
+    assert_eq!(f.threshold_zone_entries, 1);
+    let chord = |r: f64| 2.0 * (r * r - 0.09f64).sqrt();
+    assert!(
+        (f.intimate_zone_s - chord(0.45)).abs() < 2.0 * dt,
+        "{}",
+        f.intimate_zone_s
+    );
+    assert!(
+        (f.threshold_zone_s - chord(1.0)).abs() < 2.0 * dt,
+        "{}",
+        f.threshold_zone_s
+    );
+    // Zone times add up to the run, and the robot never moved.
+    let z = m.target_zone_time;
+    assert!((z.intimate_s + z.personal_s + z.social_s + z.public_s - 9.0).abs() < 1e-6);
+    assert!(m.motion.path_m < 1e-9 && m.motion.peak_speed_mps < 1e-9);
+    assert!((f.target_path_m - 8.0).abs() < 1e-6);
+}
+
+#[test]
+fn settling_time_matches_the_first_order_lag_of_the_model() {
+    // Robot and person both head +x at 0.8 m/s, the robot from rest on the model plant: the
+    // gap grows from 0.76 m by v tau (1 - exp(-t / tau)) towards 1.0 m, with tau = 0.3 s.
+    // |rho - 1| < 0.05 from t = tau ln(0.24 / 0.05), and it holds from then on.
+    let text = r#"
+plant = "model"
+[run]
+duration_s = 10.0
+[[people]]
+id = "p"
+role = "target"
+start = { x_m = 0.76, y_m = 0.0 }
+route = [ { walk_to = { to = [20.0, 0.0], speed_mps = 0.8 } } ]
+[robot]
+start = { x_m = 0.0, y_m = 0.0 }
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.8 }
+"#;
+    let m = run(text);
+    let f = m.following.as_ref().unwrap();
+    let expect = 0.3 * (0.24f64 / 0.05).ln();
+    let t = f.settling_time_s.expect("settles");
+    // Sampled every physics step and ticked at 50 Hz: within one control period.
+    assert!(
+        (t - expect).abs() < 0.02 + 1.0 / 240.0,
+        "settled at {t}, expected {expect}"
+    );
+    assert!(f.settled_at_end);
+    assert!(f.rho_error_max_m.unwrap() < 0.05);
+    assert!(f.beta_error_max_rad.unwrap() < 1e-9);
+    // From rest to 0.8 m/s with tau = 0.3 s: peak dv/dt = 0.8 / 0.3 at the start (measured
+    // over a 20 ms tick it is a little less).
+    let a0 = 0.8 / 0.3;
+    assert!(m.motion.peak_acceleration_mps2 < a0 && m.motion.peak_acceleration_mps2 > 0.9 * a0);
+    assert!((m.motion.peak_speed_mps - 0.8).abs() < 1e-3);
+}
