@@ -393,9 +393,9 @@ impl Metrics {
 
 fn fold(w: &mut Work, e: [f64; 3]) {
     w.sums[0] += 1.0;
-    for k in 0..3 {
-        w.sums[k + 1] += e[k] * e[k];
-        w.maxima[k] = w.maxima[k].max(e[k].abs());
+    for (k, err) in e.iter().enumerate() {
+        w.sums[k + 1] += err * err;
+        w.maxima[k] = w.maxima[k].max(err.abs());
     }
 }
 
