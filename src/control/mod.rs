@@ -4,11 +4,15 @@
 //! Rapier plant, on the model plant, and in unit tests.
 
 mod open_loop;
+mod pid;
+mod potential_field;
 
 pub use open_loop::OpenLoop;
+pub use pid::Pid;
+pub use potential_field::PotentialField;
 
 use crate::math::Pose2;
-use crate::world::{ControllerKind, WorldSpec};
+use crate::world::{ControllerKind, ModelSpec, WorldSpec};
 
 /// The robot's own state as its odometry reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -66,6 +70,36 @@ pub struct Command {
     pub w_ref: f64,
 }
 
+impl Command {
+    /// The references that model (2) turns into the steady velocities `v_mps`, `w_radps`:
+    /// `v_d = psi2 v`, `w_d = psi4 w`.
+    pub fn for_velocities(v_mps: f64, w_radps: f64, model: &ModelSpec) -> Command {
+        Command {
+            v_ref: model.psi2 * v_mps,
+            w_ref: model.psi4 * w_radps,
+        }
+    }
+}
+
+impl Command {
+    /// References that bring the velocities to `v_mps`, `w_radps` faster than model (2)'s own
+    /// lag: the steady-state reference plus a push `psi1 (v - v_now) / response_s` (and likewise
+    /// for w). On model (2) each channel then settles with time constant
+    /// `1 / (psi2/psi1 + 1/response_s)` instead of `psi1/psi2` (0.3 s) and `psi3/psi4` (1 s).
+    pub fn tracking(
+        v_mps: f64,
+        w_radps: f64,
+        now: &RobotState,
+        model: &ModelSpec,
+        response_s: f64,
+    ) -> Command {
+        Command {
+            v_ref: model.psi2 * v_mps + model.psi1 * (v_mps - now.v_mps) / response_s,
+            w_ref: model.psi4 * w_radps + model.psi3 * (w_radps - now.w_radps) / response_s,
+        }
+    }
+}
+
 /// What a controller reports about its own state at a tick; fields that a controller does not
 /// compute stay `None` and leave their trace columns empty.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -100,6 +134,14 @@ pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
     match spec.controller.kind {
         ControllerKind::OpenLoop => Box::new(OpenLoop::new(
             spec.controller.open_loop.clone().unwrap_or_default(),
+            spec.robot.model,
+        )),
+        ControllerKind::Pid => Box::new(Pid::new(
+            spec.controller.pid.unwrap_or_default(),
+            spec.robot.model,
+        )),
+        ControllerKind::PotentialField => Box::new(PotentialField::new(
+            spec.controller.potential_field.unwrap_or_default(),
             spec.robot.model,
         )),
     }

@@ -47,10 +47,7 @@ impl Controller for OpenLoop {
     fn tick(&mut self, observation: &Observation) -> Output {
         let (v_mps, w_radps) = self.targets_at(observation.time_s);
         Output {
-            command: Command {
-                v_ref: self.model.psi2 * v_mps,
-                w_ref: self.model.psi4 * w_radps,
-            },
+            command: Command::for_velocities(v_mps, w_radps, &self.model),
             diagnostics: Default::default(),
         }
     }

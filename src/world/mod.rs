@@ -478,6 +478,64 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 }
             }
         },
+        ControllerKind::Pid => {
+            let p = spec.controller.pid.unwrap_or_default();
+            for (name, v) in [
+                ("desired_distance_m", p.desired_distance_m),
+                ("max_speed_mps", p.max_speed_mps),
+                ("max_turn_rate_radps", p.max_turn_rate_radps),
+                ("response_time_s", p.response_time_s),
+            ] {
+                c.positive(&format!("controller.pid.{name}"), v, name);
+            }
+            for (name, v) in [
+                ("kp_distance", p.kp_distance),
+                ("ki_distance", p.ki_distance),
+                ("kd_distance", p.kd_distance),
+                ("kp_bearing", p.kp_bearing),
+                ("ki_bearing", p.ki_bearing),
+                ("kd_bearing", p.kd_bearing),
+                ("max_reverse_mps", p.max_reverse_mps),
+                ("integral_limit", p.integral_limit),
+            ] {
+                let path = format!("controller.pid.{name}");
+                if c.finite(&path, v) && v < 0.0 {
+                    c.fail(
+                        &path,
+                        format!("{name} must be 0 or more, got {v}"),
+                        "gains and limits are not negative",
+                    );
+                }
+            }
+        }
+        ControllerKind::PotentialField => {
+            let p = spec.controller.potential_field.unwrap_or_default();
+            for (name, v) in [
+                ("desired_distance_m", p.desired_distance_m),
+                ("attraction_per_s", p.attraction_per_s),
+                ("obstacle_range_m", p.obstacle_range_m),
+                ("person_range_m", p.person_range_m),
+                ("heading_gain_per_s", p.heading_gain_per_s),
+                ("max_speed_mps", p.max_speed_mps),
+                ("max_turn_rate_radps", p.max_turn_rate_radps),
+                ("response_time_s", p.response_time_s),
+            ] {
+                c.positive(&format!("controller.potential_field.{name}"), v, name);
+            }
+            for (name, v) in [
+                ("obstacle_gain", p.obstacle_gain),
+                ("person_gain", p.person_gain),
+            ] {
+                let path = format!("controller.potential_field.{name}");
+                if c.finite(&path, v) && v < 0.0 {
+                    c.fail(
+                        &path,
+                        format!("{name} must be 0 or more, got {v}"),
+                        "0 switches the term off",
+                    );
+                }
+            }
+        }
     }
 
     c.problems.sort_by_key(|p| p.span.start);

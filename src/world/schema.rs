@@ -422,6 +422,12 @@ pub struct ControllerSpec {
     /// Parameters of `open_loop`.
     #[serde(default)]
     pub open_loop: Option<OpenLoopSpec>,
+    /// Parameters of `pid` (defaults when absent).
+    #[serde(default)]
+    pub pid: Option<PidSpec>,
+    /// Parameters of `potential_field` (defaults when absent).
+    #[serde(default)]
+    pub potential_field: Option<PotentialFieldSpec>,
 }
 
 /// The controllers a world can name.
@@ -430,6 +436,11 @@ pub struct ControllerSpec {
 pub enum ControllerKind {
     /// Constant or scheduled target velocities, for testing the drive.
     OpenLoop,
+    /// A PID follower on distance and bearing (the common industrial baseline).
+    Pid,
+    /// An artificial-potential-field follower: attraction to the follow point, repulsion
+    /// from obstacles and the person.
+    PotentialField,
 }
 
 impl ControllerKind {
@@ -437,6 +448,8 @@ impl ControllerKind {
     pub fn as_str(self) -> &'static str {
         match self {
             ControllerKind::OpenLoop => "open_loop",
+            ControllerKind::Pid => "pid",
+            ControllerKind::PotentialField => "potential_field",
         }
     }
 }
@@ -756,6 +769,105 @@ impl Default for LidarSpec {
             cluster_gap_m: lidar_gap(),
             max_circle_diameter_m: lidar_max_circle(),
             ignore_target: true,
+        }
+    }
+}
+
+/// The PID distance-and-bearing follower. Outputs are target velocities, turned into model
+/// (2)'s references like `open_loop`'s.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidSpec {
+    /// Desired distance to the person, m.
+    pub desired_distance_m: f64,
+    /// Proportional gain on the distance error, 1/s.
+    pub kp_distance: f64,
+    /// Integral gain on the distance error, 1/s^2.
+    pub ki_distance: f64,
+    /// Derivative gain on the distance error (dimensionless).
+    pub kd_distance: f64,
+    /// Proportional gain on the bearing to the person, 1/s.
+    pub kp_bearing: f64,
+    /// Integral gain on the bearing, 1/s^2.
+    pub ki_bearing: f64,
+    /// Derivative gain on the bearing (dimensionless).
+    pub kd_bearing: f64,
+    /// Add the person's velocity along the robot's heading to v.
+    pub feedforward: bool,
+    /// Largest forward speed, m/s.
+    pub max_speed_mps: f64,
+    /// Largest reverse speed, m/s.
+    pub max_reverse_mps: f64,
+    /// Largest turn rate, rad/s.
+    pub max_turn_rate_radps: f64,
+    /// Bound on each integrator's contribution (anti-windup), in m/s or rad/s.
+    pub integral_limit: f64,
+    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
+    pub response_time_s: f64,
+}
+
+impl Default for PidSpec {
+    fn default() -> Self {
+        Self {
+            desired_distance_m: 1.0,
+            kp_distance: 1.0,
+            ki_distance: 0.1,
+            kd_distance: 0.1,
+            kp_bearing: 2.0,
+            ki_bearing: 0.0,
+            kd_bearing: 0.1,
+            feedforward: true,
+            max_speed_mps: 1.5,
+            max_reverse_mps: 0.5,
+            max_turn_rate_radps: 2.0,
+            integral_limit: 0.5,
+            response_time_s: 0.2,
+        }
+    }
+}
+
+/// The artificial-potential-field follower.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PotentialFieldSpec {
+    /// Distance of the follow point behind the person, m.
+    pub desired_distance_m: f64,
+    /// Attraction to the follow point, 1/s (velocity per metre of error).
+    pub attraction_per_s: f64,
+    /// Obstacle repulsion gain, m^3/s.
+    pub obstacle_gain: f64,
+    /// Obstacles farther than this (from the centroid to their surface) do not repel, m.
+    pub obstacle_range_m: f64,
+    /// Person repulsion gain, m^3/s.
+    pub person_gain: f64,
+    /// The person repels inside this distance, m.
+    pub person_range_m: f64,
+    /// Add the person's velocity to the field.
+    pub feedforward: bool,
+    /// Turn-rate gain on the heading error to the field direction, 1/s.
+    pub heading_gain_per_s: f64,
+    /// Largest speed, m/s.
+    pub max_speed_mps: f64,
+    /// Largest turn rate, rad/s.
+    pub max_turn_rate_radps: f64,
+    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
+    pub response_time_s: f64,
+}
+
+impl Default for PotentialFieldSpec {
+    fn default() -> Self {
+        Self {
+            desired_distance_m: 1.0,
+            attraction_per_s: 1.0,
+            obstacle_gain: 0.3,
+            obstacle_range_m: 1.0,
+            person_gain: 0.3,
+            person_range_m: 0.9,
+            feedforward: true,
+            heading_gain_per_s: 2.5,
+            max_speed_mps: 1.5,
+            max_turn_rate_radps: 2.0,
+            response_time_s: 0.2,
         }
     }
 }

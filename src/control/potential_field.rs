@@ -1,0 +1,96 @@
+//! The artificial-potential-field follower: the robot moves down a field that attracts it to
+//! the follow point behind the person and pushes it away from obstacles and from the person.
+
+use super::{Command, Controller, Diagnostics, Observation, Output};
+use crate::math::wrap_angle;
+use crate::world::{ModelSpec, PotentialFieldSpec};
+
+/// An APF follower. The desired velocity is
+/// `u = k_att (X_d - X_r) + sum_obs k_obs (1/d - 1/d0) / d^2 n + k_p (1/rho - 1/rho0) / rho^2 n_p`
+/// (plus the person's velocity as feedforward), with `X_d` at rho_d straight behind the person,
+/// `d` the distance from the centroid to a sensed obstacle's surface and `n` the unit vector
+/// away from it. The robot heads along `u`: `v = |u| cos(e)`, `w = k_h e` with `e` the heading
+/// error, both clamped.
+#[derive(Debug, Clone)]
+pub struct PotentialField {
+    spec: PotentialFieldSpec,
+    model: ModelSpec,
+}
+
+impl PotentialField {
+    /// A follower with the given gains, for a robot obeying `model`.
+    pub fn new(spec: PotentialFieldSpec, model: ModelSpec) -> Self {
+        Self { spec, model }
+    }
+
+    /// The field's velocity at the robot, world frame, m/s (before clamping), and the
+    /// repulsion part alone.
+    pub fn field(&self, obs: &Observation) -> Option<([f64; 2], [f64; 2])> {
+        let s = &self.spec;
+        let target = obs.target?;
+        let r = obs.robot.pose;
+        let behind = target.pose.theta_rad + std::f64::consts::PI;
+        let goal = [
+            target.pose.x_m + s.desired_distance_m * behind.cos(),
+            target.pose.y_m + s.desired_distance_m * behind.sin(),
+        ];
+        let mut u = [
+            s.attraction_per_s * (goal[0] - r.x_m),
+            s.attraction_per_s * (goal[1] - r.y_m),
+        ];
+        if s.feedforward {
+            u[0] += target.velocity_in_world_mps[0];
+            u[1] += target.velocity_in_world_mps[1];
+        }
+        let mut repulsion = [0.0, 0.0];
+        let mut repel = |from: [f64; 2], surface_m: f64, gain: f64, range_m: f64| {
+            let (dx, dy) = (r.x_m - from[0], r.y_m - from[1]);
+            let centre = dx.hypot(dy);
+            let d = (centre - surface_m).max(0.05);
+            if d < range_m && centre > 1e-9 {
+                let k = gain * (1.0 / d - 1.0 / range_m) / (d * d);
+                repulsion[0] += k * dx / centre;
+                repulsion[1] += k * dy / centre;
+            }
+        };
+        for o in &obs.obstacles {
+            repel(
+                o.center_in_world_m,
+                o.radius_m,
+                s.obstacle_gain,
+                s.obstacle_range_m,
+            );
+        }
+        repel(target.pose.position(), 0.0, s.person_gain, s.person_range_m);
+        Some(([u[0] + repulsion[0], u[1] + repulsion[1]], repulsion))
+    }
+}
+
+impl Controller for PotentialField {
+    fn name(&self) -> &'static str {
+        "potential_field"
+    }
+
+    fn tick(&mut self, obs: &Observation) -> Output {
+        let Some((u, repulsion)) = self.field(obs) else {
+            return Output::default();
+        };
+        let s = &self.spec;
+        let speed = u[0].hypot(u[1]).min(s.max_speed_mps);
+        let (v, w) = if speed < 1e-3 {
+            (0.0, 0.0)
+        } else {
+            let e = wrap_angle(u[1].atan2(u[0]) - obs.robot.pose.theta_rad);
+            (
+                speed * e.cos(),
+                (s.heading_gain_per_s * e).clamp(-s.max_turn_rate_radps, s.max_turn_rate_radps),
+            )
+        };
+        // The field is a velocity, not a force: it fills no force column.
+        let _ = repulsion;
+        Output {
+            command: Command::tracking(v, w, &obs.robot, &self.model, self.spec.response_time_s),
+            diagnostics: Diagnostics::default(),
+        }
+    }
+}
