@@ -3,8 +3,10 @@
 //! No physics type appears in these signatures, so every controller runs unchanged on the
 //! Rapier plant, on the model plant, and in unit tests.
 
+pub mod impedance;
 mod open_loop;
 
+pub use impedance::Impedance;
 pub use open_loop::OpenLoop;
 
 use crate::math::Pose2;
@@ -72,8 +74,17 @@ pub struct Command {
 pub struct Diagnostics {
     /// Virtual interaction force F_i `[x, y]` in the world frame, newtons.
     pub interaction_force_n: Option<[f64; 2]>,
+    /// Magnitude f of the repulsion (3), newtons.
+    pub repulsion_n: Option<f64>,
     /// Heading compensator mu added to w_d.
     pub compensator_ref: Option<f64>,
+    /// Whether the heading compensator acted at this tick (position error within delta).
+    pub compensator_active: Option<bool>,
+    /// Position error `[e_x, e_y] = R(theta_r)^T (X_d - X_r)` in the robot's body frame, m.
+    pub position_error_in_robot_m: Option<[f64; 2]>,
+    /// The Cartesian command u (the centroid acceleration the law asks for) `[x, y]` in the
+    /// world frame, m/s^2.
+    pub cartesian_command_mps2: Option<[f64; 2]>,
     /// Sum of the avoidance terms w_ob added to w_d.
     pub avoidance_ref: Option<f64>,
 }
@@ -101,6 +112,11 @@ pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
         ControllerKind::OpenLoop => Box::new(OpenLoop::new(
             spec.controller.open_loop.clone().unwrap_or_default(),
             spec.robot.model,
+        )),
+        ControllerKind::Impedance => Box::new(Impedance::new(
+            spec.controller.impedance.clone().unwrap_or_default(),
+            spec.robot.model,
+            spec.robot.centroid_offset_m,
         )),
     }
 }

@@ -136,6 +136,16 @@ impl Checker<'_, '_> {
         }
     }
 
+    fn non_negative(&mut self, path: &str, value: f64, what: &str) {
+        if self.finite(path, value) && value < 0.0 {
+            self.fail(
+                path,
+                format!("{what} must be 0 or more, got {value}"),
+                "give 0 (off) or a positive value",
+            );
+        }
+    }
+
     fn point(&mut self, path: &str, p: [f64; 2]) {
         for (i, v) in p.iter().enumerate() {
             self.finite(&format!("{path}[{i}]"), *v);
@@ -411,11 +421,143 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 }
             }
         },
+        ControllerKind::Impedance => {
+            if target.is_none() {
+                c.fail(
+                    "controller.kind",
+                    "kind = \"impedance\" follows a person, and no person has role = \"target\"",
+                    "give one person role = \"target\"",
+                );
+            }
+            if let Some(imp) = &spec.controller.impedance {
+                check_impedance(&mut c, imp);
+            }
+        }
+    }
+    if spec.controller.kind != ControllerKind::Impedance && spec.controller.impedance.is_some() {
+        c.fail(
+            "controller.impedance",
+            format!(
+                "[controller.impedance] is given but kind = {:?}, which ignores it",
+                spec.controller.kind.as_str()
+            ),
+            "remove the table, or set kind = \"impedance\"",
+        );
+    }
+    if spec.controller.kind != ControllerKind::OpenLoop && spec.controller.open_loop.is_some() {
+        c.fail(
+            "controller.open_loop",
+            format!(
+                "[controller.open_loop] is given but kind = {:?}, which ignores it",
+                spec.controller.kind.as_str()
+            ),
+            "remove the table, or set kind = \"open_loop\"",
+        );
     }
 
     c.problems.sort_by_key(|p| p.span.start);
     (routes, c.problems)
 }
+
+/// Checks the values of `[controller.impedance]`.
+fn check_impedance(c: &mut Checker, imp: &ImpedanceSpec) {
+    let p = |field: &str| format!("controller.impedance.{field}");
+    // rho_d is both the following distance and the edge of the repulsion zone; at or inside
+    // the intimate zone (0.45 m, Hall) the follower would be told to intrude by design.
+    if c.finite(&p("rho_d_m"), imp.rho_d_m) && imp.rho_d_m <= INTIMATE_ZONE_M {
+        c.fail(
+            &p("rho_d_m"),
+            format!(
+                "rho_d = {} m lies inside the intimate zone (< {INTIMATE_ZONE_M} m)",
+                imp.rho_d_m
+            ),
+            "use more than 0.45 m; Table I uses 1.0 m",
+        );
+    }
+    c.positive(&p("inertia_kg"), imp.inertia_kg, "the impedance inertia i");
+    c.positive(
+        &p("damping_nspm"),
+        imp.damping_nspm,
+        "the impedance damping b",
+    );
+    c.positive(
+        &p("stiffness_npm"),
+        imp.stiffness_npm,
+        "the impedance stiffness k",
+    );
+    c.non_negative(
+        &p("repulsion_gain_n"),
+        imp.repulsion_gain_n,
+        "the repulsion gain gamma",
+    );
+    c.positive(
+        &p("repulsion_exponent"),
+        imp.repulsion_exponent,
+        "the repulsion exponent n",
+    );
+    c.non_negative(
+        &p("heading_gain_per_s"),
+        imp.heading_gain_per_s,
+        "the compensator gain K_w",
+    );
+    for (i, v) in imp.compensator_threshold_m.iter().enumerate() {
+        c.positive(
+            &format!("{}[{i}]", p("compensator_threshold_m")),
+            *v,
+            "a compensator threshold",
+        );
+    }
+    c.positive(
+        &p("safe_distance_m"),
+        imp.safe_distance_m,
+        "the safe distance d_s",
+    );
+    c.non_negative(
+        &p("avoidance_gain_per_s2"),
+        imp.avoidance_gain_per_s2,
+        "the avoidance gain k0",
+    );
+    c.non_negative(
+        &p("avoidance_angle_decay_per_rad"),
+        imp.avoidance_angle_decay_per_rad,
+        "the avoidance decay c1",
+    );
+    c.non_negative(
+        &p("avoidance_distance_decay_per_m"),
+        imp.avoidance_distance_decay_per_m,
+        "the avoidance decay c2",
+    );
+    c.non_negative(
+        &p("person_accel_filter_s"),
+        imp.person_accel_filter_s,
+        "the filter time constant",
+    );
+    for (field, value, what) in [
+        ("max_speed_mps", imp.max_speed_mps, "a speed limit"),
+        (
+            "max_turn_rate_radps",
+            imp.max_turn_rate_radps,
+            "a turn-rate limit",
+        ),
+        (
+            "max_accel_mps2",
+            imp.max_accel_mps2,
+            "an acceleration limit",
+        ),
+        (
+            "max_angular_accel_radps2",
+            imp.max_angular_accel_radps2,
+            "an angular acceleration limit",
+        ),
+    ] {
+        if let Some(v) = value {
+            c.positive(&p(field), v, what);
+        }
+    }
+}
+
+/// Outer radius of Hall's intimate zone, metres (centre to centre).
+const INTIMATE_ZONE_M: f64 = 0.45;
 
 /// Every `*.toml` file in a folder, sorted by name.
 pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {

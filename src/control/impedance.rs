@@ -1,0 +1,615 @@
+//! The paper's follower, as `controller-spec.md` reads it: the social repulsion (3)-(4), the
+//! impedance law (12) with feedback linearisation of model (2), the heading compensator
+//! (13)-(14) and the behavioural-dynamics avoidance (15)-(17).
+//!
+//! Frames: everything is in the world frame except the compensator's error `[e_x, e_y]`,
+//! which is in the robot's body frame (x along the heading). `X_r` is the robot's centroid,
+//! the point `d` ahead of the axle that model (2) describes.
+//!
+//! The person's velocity and turning rate are read from the observation; their derivatives
+//! (the accelerations that (9) needs) are differences of successive observations, optionally
+//! low-pass filtered. Nothing here reads the person's script or the world's obstacle list.
+
+use super::{Command, Controller, Diagnostics, Observation, ObstacleEstimate, Output};
+use crate::math::wrap_angle;
+use crate::world::{ImpedanceSpec, ModelSpec};
+use std::f64::consts::PI;
+
+/// Bearing alpha_d of the desired position seen from the person, relative to their heading:
+/// pi puts the robot straight behind.
+pub const ALPHA_D_RAD: f64 = PI;
+
+/// The repulsion magnitude f of (3) with erratum 5: bounded, `f(0) = gamma`, `f(rho_d) = 0`,
+/// zero outside the threshold zone. Newtons.
+pub fn repulsion_magnitude_n(rho_m: f64, rho_d_m: f64, gamma_n: f64, exponent: f64) -> f64 {
+    if rho_m > rho_d_m {
+        return 0.0;
+    }
+    let e1 = (-1.0f64).exp();
+    gamma_n * ((-(rho_m / rho_d_m).powf(exponent)).exp() - e1) / (1.0 - e1)
+}
+
+/// The Cartesian repulsion `F_i = f (X_r - X_h) / rho` in the world frame (erratum 6): it
+/// points from the person to the robot. At `rho = 0` the direction is undefined; the force
+/// then points to where the robot should be, behind the person.
+pub fn repulsion_force_in_world_n(
+    robot_in_world_m: [f64; 2],
+    person_in_world_m: [f64; 2],
+    person_heading_rad: f64,
+    magnitude_n: f64,
+) -> [f64; 2] {
+    let dx = robot_in_world_m[0] - person_in_world_m[0];
+    let dy = robot_in_world_m[1] - person_in_world_m[1];
+    let rho = dx.hypot(dy);
+    if rho > 1e-9 {
+        [magnitude_n * dx / rho, magnitude_n * dy / rho]
+    } else {
+        let back = person_heading_rad + ALPHA_D_RAD;
+        [magnitude_n * back.cos(), magnitude_n * back.sin()]
+    }
+}
+
+/// The output matrix `A` of (10) at heading `theta_rad`: `X_r' = A [v, w]`.
+pub fn a_matrix(theta_rad: f64, d_m: f64) -> [[f64; 2]; 2] {
+    let (s, c) = theta_rad.sin_cos();
+    [[c, -d_m * s], [s, d_m * c]]
+}
+
+/// `A^-1 = [[cos, sin], [-sin/d, cos/d]]` (erratum 9); the lateral row carries the gain 1/d.
+pub fn a_inverse(theta_rad: f64, d_m: f64) -> [[f64; 2]; 2] {
+    let (s, c) = theta_rad.sin_cos();
+    [[c, s], [-s / d_m, c / d_m]]
+}
+
+/// `E = w [-v sin - d w cos, v cos - d w sin]` (erratum 4), m/s^2: the part of `X_r''` that
+/// comes from the rotation of `A`.
+pub fn e_vector(theta_rad: f64, v_mps: f64, w_radps: f64, d_m: f64) -> [f64; 2] {
+    let (s, c) = theta_rad.sin_cos();
+    [
+        w_radps * (-v_mps * s - d_m * w_radps * c),
+        w_radps * (v_mps * c - d_m * w_radps * s),
+    ]
+}
+
+fn mat_vec(m: [[f64; 2]; 2], x: [f64; 2]) -> [f64; 2] {
+    [
+        m[0][0] * x[0] + m[0][1] * x[1],
+        m[1][0] * x[0] + m[1][1] * x[1],
+    ]
+}
+
+/// Feedback linearisation (11): the references `u_d = H^-1 (A^-1 (u - E) - G)` that make
+/// model (2) produce the Cartesian acceleration `u` of the centroid.
+pub fn linearising_references(
+    u_mps2: [f64; 2],
+    theta_rad: f64,
+    v_mps: f64,
+    w_radps: f64,
+    model: &ModelSpec,
+    d_m: f64,
+) -> Command {
+    let e = e_vector(theta_rad, v_mps, w_radps, d_m);
+    // The body accelerations [v', w'] that give X_r'' = u.
+    let acc = mat_vec(
+        a_inverse(theta_rad, d_m),
+        [u_mps2[0] - e[0], u_mps2[1] - e[1]],
+    );
+    // G = [-v psi2/psi1, -w psi4/psi3], H = diag(1/psi1, 1/psi3).
+    let g = [
+        -v_mps * model.psi2 / model.psi1,
+        -w_radps * model.psi4 / model.psi3,
+    ];
+    Command {
+        v_ref: model.psi1 * (acc[0] - g[0]),
+        w_ref: model.psi3 * (acc[1] - g[1]),
+    }
+}
+
+/// Desired position (6), velocity (erratum 8) and acceleration (9) of the centroid, world frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DesiredMotion {
+    /// `X_d`, m.
+    pub pos_in_world_m: [f64; 2],
+    /// `X_d'`, m/s.
+    pub vel_in_world_mps: [f64; 2],
+    /// `X_d''`, m/s^2.
+    pub acc_in_world_mps2: [f64; 2],
+}
+
+/// The person's motion and its derivatives, as the controller estimates them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PersonKinematics {
+    /// `X_h`, m.
+    pub pos_in_world_m: [f64; 2],
+    /// `theta_h`, rad.
+    pub heading_rad: f64,
+    /// `X_h'`, m/s.
+    pub vel_in_world_mps: [f64; 2],
+    /// `theta_h'`, rad/s.
+    pub w_radps: f64,
+    /// `X_h''`, m/s^2.
+    pub acc_in_world_mps2: [f64; 2],
+    /// `theta_h''`, rad/s^2.
+    pub w_dot_radps2: f64,
+}
+
+/// `X_d = X_h + rho_d [cos, sin](alpha_d + theta_h)` and its first two derivatives.
+pub fn desired_motion(person: &PersonKinematics, rho_d_m: f64) -> DesiredMotion {
+    let phi = ALPHA_D_RAD + person.heading_rad;
+    let (s, c) = phi.sin_cos();
+    let (w, w_dot) = (person.w_radps, person.w_dot_radps2);
+    DesiredMotion {
+        pos_in_world_m: [
+            person.pos_in_world_m[0] + rho_d_m * c,
+            person.pos_in_world_m[1] + rho_d_m * s,
+        ],
+        vel_in_world_mps: [
+            person.vel_in_world_mps[0] - rho_d_m * w * s,
+            person.vel_in_world_mps[1] + rho_d_m * w * c,
+        ],
+        acc_in_world_mps2: [
+            person.acc_in_world_mps2[0] - rho_d_m * w * w * c - rho_d_m * w_dot * s,
+            person.acc_in_world_mps2[1] - rho_d_m * w * w * s + rho_d_m * w_dot * c,
+        ],
+    }
+}
+
+/// The angular acceleration (15) that one obstacle asks for, rad/s^2, and whether it acts
+/// (`d_ob <= d_s`). `zeta` is the obstacle's bearing in the robot frame and `d_ob` the distance
+/// from the centroid to its surface.
+pub fn avoidance_accel_radps2(
+    robot_in_world_m: [f64; 2],
+    robot_heading_rad: f64,
+    obstacle: &ObstacleEstimate,
+    spec: &ImpedanceSpec,
+) -> Option<f64> {
+    let dx = obstacle.center_in_world_m[0] - robot_in_world_m[0];
+    let dy = obstacle.center_in_world_m[1] - robot_in_world_m[1];
+    let d_ob_m = dx.hypot(dy) - obstacle.radius_m;
+    if d_ob_m > spec.safe_distance_m {
+        return None;
+    }
+    let zeta = wrap_angle(dy.atan2(dx) - robot_heading_rad);
+    Some(
+        -spec.avoidance_gain_per_s2
+            * zeta
+            * (-spec.avoidance_angle_decay_per_rad * zeta.abs()).exp()
+            * (-spec.avoidance_distance_decay_per_m * d_ob_m).exp(),
+    )
+}
+
+/// What the controller remembers of the previous observation, to difference velocities.
+#[derive(Debug, Clone, Copy)]
+struct PersonMemory {
+    vel_in_world_mps: [f64; 2],
+    w_radps: f64,
+    acc_in_world_mps2: [f64; 2],
+    w_dot_radps2: f64,
+}
+
+/// The paper's impedance follower behind the [`Controller`] trait.
+#[derive(Debug, Clone)]
+pub struct Impedance {
+    spec: ImpedanceSpec,
+    model: ModelSpec,
+    d_m: f64,
+    person: Option<PersonMemory>,
+    /// `w_ob` of each sensed obstacle, keyed by its index in `Observation::obstacles`.
+    w_ob_radps: Vec<f64>,
+}
+
+impl Impedance {
+    /// From a validated `[controller.impedance]` table, the model (2) the controller assumes
+    /// and the centroid offset `d_m`.
+    pub fn new(spec: ImpedanceSpec, model: ModelSpec, d_m: f64) -> Self {
+        Self {
+            spec,
+            model,
+            d_m,
+            person: None,
+            w_ob_radps: Vec::new(),
+        }
+    }
+
+    /// The parameters in use.
+    pub fn spec(&self) -> &ImpedanceSpec {
+        &self.spec
+    }
+
+    /// The avoidance states `w_ob_i`, rad/s, by obstacle index.
+    pub fn avoidance_states_radps(&self) -> &[f64] {
+        &self.w_ob_radps
+    }
+
+    /// Updates the person's acceleration estimates from the newest observed velocities.
+    fn person_kinematics(&mut self, obs: &Observation) -> Option<PersonKinematics> {
+        let target = obs.target?;
+        let vel = target.velocity_in_world_mps;
+        let w = target.w_radps;
+        let dt = obs.period_s;
+        let (acc, w_dot) = match self.person {
+            // First sight, or no time passed: nothing to difference yet.
+            None => ([0.0, 0.0], 0.0),
+            Some(_) if dt <= 0.0 => {
+                let m = self.person.expect("matched Some");
+                (m.acc_in_world_mps2, m.w_dot_radps2)
+            }
+            Some(m) => {
+                let raw_acc = [
+                    (vel[0] - m.vel_in_world_mps[0]) / dt,
+                    (vel[1] - m.vel_in_world_mps[1]) / dt,
+                ];
+                let raw_w_dot = (w - m.w_radps) / dt;
+                // First-order low-pass, discretised exactly for a held input over dt.
+                let tau = self.spec.person_accel_filter_s;
+                let keep = if tau > 0.0 { (-dt / tau).exp() } else { 0.0 };
+                let blend = |old: f64, new: f64| keep * old + (1.0 - keep) * new;
+                (
+                    [
+                        blend(m.acc_in_world_mps2[0], raw_acc[0]),
+                        blend(m.acc_in_world_mps2[1], raw_acc[1]),
+                    ],
+                    blend(m.w_dot_radps2, raw_w_dot),
+                )
+            }
+        };
+        self.person = Some(PersonMemory {
+            vel_in_world_mps: vel,
+            w_radps: w,
+            acc_in_world_mps2: acc,
+            w_dot_radps2: w_dot,
+        });
+        Some(PersonKinematics {
+            pos_in_world_m: target.pose.position(),
+            heading_rad: target.pose.theta_rad,
+            vel_in_world_mps: vel,
+            w_radps: w,
+            acc_in_world_mps2: acc,
+            w_dot_radps2: w_dot,
+        })
+    }
+
+    /// Integrates (15) for every sensed obstacle over one control period (erratum 11) and
+    /// returns the sum of the `w_ob_i`.
+    fn avoidance_radps(&mut self, obs: &Observation) -> f64 {
+        let pos = obs.robot.pose.position();
+        let theta = obs.robot.pose.theta_rad;
+        self.w_ob_radps.resize(obs.obstacles.len(), 0.0);
+        for (w_ob, obstacle) in self.w_ob_radps.iter_mut().zip(&obs.obstacles) {
+            match avoidance_accel_radps2(pos, theta, obstacle, &self.spec) {
+                Some(acc) => *w_ob += acc * obs.period_s,
+                // Reset once out of range, or the bias would stay for ever.
+                None => *w_ob = 0.0,
+            }
+        }
+        self.w_ob_radps.iter().sum()
+    }
+
+    /// Clamps the references so that the motion model (2) implies stays within the optional
+    /// limits: an acceleration limit bounds `(v_d - psi2 v)/psi1`, a speed limit bounds the
+    /// steady state `v_d/psi2`. Speed wins where the two disagree.
+    fn limit(&self, command: Command, v_mps: f64, w_radps: f64) -> Command {
+        let m = &self.model;
+        let mut v_ref = command.v_ref;
+        let mut w_ref = command.w_ref;
+        if let Some(a) = self.spec.max_accel_mps2 {
+            v_ref = v_ref.clamp(m.psi2 * v_mps - m.psi1 * a, m.psi2 * v_mps + m.psi1 * a);
+        }
+        if let Some(a) = self.spec.max_angular_accel_radps2 {
+            w_ref = w_ref.clamp(m.psi4 * w_radps - m.psi3 * a, m.psi4 * w_radps + m.psi3 * a);
+        }
+        if let Some(v_max) = self.spec.max_speed_mps {
+            v_ref = v_ref.clamp(-m.psi2 * v_max, m.psi2 * v_max);
+        }
+        if let Some(w_max) = self.spec.max_turn_rate_radps {
+            w_ref = w_ref.clamp(-m.psi4 * w_max, m.psi4 * w_max);
+        }
+        Command { v_ref, w_ref }
+    }
+}
+
+impl Controller for Impedance {
+    fn name(&self) -> &'static str {
+        "impedance"
+    }
+
+    fn tick(&mut self, obs: &Observation) -> Output {
+        let Some(person) = self.person_kinematics(obs) else {
+            // No one to follow: stop (v_d = w_d = 0 lets model (2) decay to rest).
+            return Output::default();
+        };
+        let spec = &self.spec;
+        let robot = obs.robot;
+        let theta = robot.pose.theta_rad;
+        let x_r = robot.pose.position();
+        let desired = desired_motion(&person, spec.rho_d_m);
+
+        // X_e = X_r - X_d and its rate, with X_r' = A [v, w] from odometry.
+        let x_r_dot = mat_vec(a_matrix(theta, self.d_m), [robot.v_mps, robot.w_radps]);
+        let x_e = [
+            x_r[0] - desired.pos_in_world_m[0],
+            x_r[1] - desired.pos_in_world_m[1],
+        ];
+        let x_e_dot = [
+            x_r_dot[0] - desired.vel_in_world_mps[0],
+            x_r_dot[1] - desired.vel_in_world_mps[1],
+        ];
+
+        // Social repulsion (3)-(4).
+        let rho = (x_r[0] - person.pos_in_world_m[0]).hypot(x_r[1] - person.pos_in_world_m[1]);
+        let f_n = if spec.repulsion {
+            repulsion_magnitude_n(
+                rho,
+                spec.rho_d_m,
+                spec.repulsion_gain_n,
+                spec.repulsion_exponent,
+            )
+        } else {
+            0.0
+        };
+        let f_i = repulsion_force_in_world_n(x_r, person.pos_in_world_m, person.heading_rad, f_n);
+
+        // Impedance law: u = I^-1 (F_i - B X_e' - K X_e) + X_d''.
+        let u: [f64; 2] = std::array::from_fn(|j| {
+            (f_i[j] - spec.damping_nspm * x_e_dot[j] - spec.stiffness_npm * x_e[j])
+                / spec.inertia_kg
+                + desired.acc_in_world_mps2[j]
+        });
+        let u_d =
+            linearising_references(u, theta, robot.v_mps, robot.w_radps, &self.model, self.d_m);
+
+        // Heading compensator (13)-(14), on the body-frame error R(theta)^T (X_d - X_r).
+        let (s, c) = theta.sin_cos();
+        let e_x = -(c * x_e[0] + s * x_e[1]);
+        let e_y = -(-s * x_e[0] + c * x_e[1]);
+        let [dx, dy] = spec.compensator_threshold_m;
+        let active = spec.compensator && e_x.abs() <= dx && e_y.abs() <= dy;
+        let beta = wrap_angle(person.heading_rad - theta);
+        let mu = if active {
+            spec.heading_gain_per_s * beta
+        } else {
+            0.0
+        };
+
+        // Behavioural-dynamics avoidance (15)-(17).
+        let w_ob = if spec.avoidance {
+            self.avoidance_radps(obs)
+        } else {
+            self.w_ob_radps.clear();
+            0.0
+        };
+
+        let command = self.limit(
+            Command {
+                v_ref: u_d.v_ref,
+                w_ref: u_d.w_ref + mu + w_ob,
+            },
+            robot.v_mps,
+            robot.w_radps,
+        );
+        Output {
+            command,
+            diagnostics: Diagnostics {
+                interaction_force_n: Some(f_i),
+                repulsion_n: Some(f_n),
+                compensator_ref: Some(mu),
+                compensator_active: Some(active),
+                position_error_in_robot_m: Some([e_x, e_y]),
+                cartesian_command_mps2: Some(u),
+                avoidance_ref: Some(w_ob),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{PersonObservation, RobotState};
+    use crate::math::Pose2;
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn a_inverse_inverts_a() {
+        for &theta in &[0.0, 0.3, -1.2, 2.9, PI] {
+            let a = a_matrix(theta, 0.04);
+            let ai = a_inverse(theta, 0.04);
+            for (i, row) in ai.iter().enumerate() {
+                for (j, col) in [[a[0][0], a[1][0]], [a[0][1], a[1][1]]].iter().enumerate() {
+                    let p = row[0] * col[0] + row[1] * col[1];
+                    let id = if i == j { 1.0 } else { 0.0 };
+                    assert!(close(p, id, 1e-12), "theta {theta}: ({i},{j}) = {p}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn repulsion_is_bounded_and_vanishes_at_rho_d() {
+        assert!(close(repulsion_magnitude_n(0.0, 1.0, 1.0, 4.0), 1.0, 1e-12));
+        assert!(close(repulsion_magnitude_n(0.0, 1.0, 0.2, 4.0), 0.2, 1e-12));
+        assert!(close(repulsion_magnitude_n(1.0, 1.0, 1.0, 4.0), 0.0, 1e-12));
+        assert_eq!(repulsion_magnitude_n(1.3, 1.0, 1.0, 4.0), 0.0);
+        // Monotone decreasing inside the zone.
+        let mut last = f64::INFINITY;
+        for k in 0..=100 {
+            let f = repulsion_magnitude_n(k as f64 / 100.0, 1.0, 1.0, 4.0);
+            assert!(f <= last && f >= 0.0);
+            last = f;
+        }
+    }
+
+    #[test]
+    fn repulsion_points_away_from_the_person() {
+        let person = [3.0, 3.0];
+        for &(x, y) in &[(2.5, 3.0), (3.0, 3.6), (3.4, 2.7), (2.8, 2.9)] {
+            let f = repulsion_force_in_world_n([x, y], person, 0.0, 0.7);
+            let away = [x - person[0], y - person[1]];
+            let dot = f[0] * away[0] + f[1] * away[1];
+            let cross = f[0] * away[1] - f[1] * away[0];
+            assert!(dot > 0.0, "force {f:?} at ({x}, {y})");
+            assert!(close(cross, 0.0, 1e-12));
+            assert!(close(f[0].hypot(f[1]), 0.7, 1e-12));
+        }
+        // Coincident: pushed to behind the person (heading 0: towards -x).
+        let f = repulsion_force_in_world_n(person, person, 0.0, 1.0);
+        assert!(close(f[0], -1.0, 1e-12) && close(f[1], 0.0, 1e-12));
+    }
+
+    #[test]
+    fn linearisation_produces_the_asked_acceleration_in_model_2() {
+        // X_r'' = E + A (G + H u_d) from (10) must give back u.
+        let model = ModelSpec::default();
+        let d = 0.04;
+        for &(theta, v, w) in &[(0.0, 0.0, 0.0), (0.7, 0.8, -0.4), (-2.0, -0.3, 1.5)] {
+            let u = [1.3, -0.6];
+            let cmd = linearising_references(u, theta, v, w, &model, d);
+            let v_dot = (-model.psi2 * v + cmd.v_ref) / model.psi1;
+            let w_dot = (-model.psi4 * w + cmd.w_ref) / model.psi3;
+            let e = e_vector(theta, v, w, d);
+            let a = mat_vec(a_matrix(theta, d), [v_dot, w_dot]);
+            assert!(close(e[0] + a[0], u[0], 1e-9) && close(e[1] + a[1], u[1], 1e-9));
+        }
+    }
+
+    #[test]
+    fn e_is_the_time_derivative_of_a_times_velocity() {
+        // d/dt (A u_r) with u_r held = (dA/dtheta) u_r w; compare by central difference.
+        let (theta, v, w, d) = (0.9, 0.7, -1.1, 0.04);
+        let h = 1e-6;
+        let p = mat_vec(a_matrix(theta + w * h, d), [v, w]);
+        let m = mat_vec(a_matrix(theta - w * h, d), [v, w]);
+        let e = e_vector(theta, v, w, d);
+        for j in 0..2 {
+            assert!(close((p[j] - m[j]) / (2.0 * h), e[j], 1e-6));
+        }
+    }
+
+    #[test]
+    fn desired_motion_differentiates_the_desired_position() {
+        // A person on a circle: check X_d' and X_d'' against differences of X_d.
+        let (r, w, w_dot) = (2.0, 0.5, 0.3);
+        let at = |t: f64| {
+            let th = w * t + 0.5 * w_dot * t * t;
+            let om = w + w_dot * t;
+            // Walking along a circle of radius r centred at the origin, heading tangent.
+            let pos = [r * th.cos(), r * th.sin()];
+            let vel = [-r * om * th.sin(), r * om * th.cos()];
+            let acc = [
+                -r * w_dot * th.sin() - r * om * om * th.cos(),
+                r * w_dot * th.cos() - r * om * om * th.sin(),
+            ];
+            PersonKinematics {
+                pos_in_world_m: pos,
+                heading_rad: th + PI / 2.0,
+                vel_in_world_mps: vel,
+                w_radps: om,
+                acc_in_world_mps2: acc,
+                w_dot_radps2: w_dot,
+            }
+        };
+        let (t, h) = (1.3, 1e-4);
+        let dm = |t| desired_motion(&at(t), 1.0);
+        let (p, m, c) = (dm(t + h), dm(t - h), dm(t));
+        for j in 0..2 {
+            let vel = (p.pos_in_world_m[j] - m.pos_in_world_m[j]) / (2.0 * h);
+            let acc = (p.vel_in_world_mps[j] - m.vel_in_world_mps[j]) / (2.0 * h);
+            assert!(close(vel, c.vel_in_world_mps[j], 1e-6));
+            assert!(close(acc, c.acc_in_world_mps2[j], 1e-6));
+        }
+    }
+
+    #[test]
+    fn avoidance_turns_away_and_resets_out_of_range() {
+        let spec = ImpedanceSpec::default();
+        let mut ctl = Impedance::new(spec.clone(), ModelSpec::default(), 0.04);
+        // Obstacle ahead and to the left (zeta > 0): (15) turns right (negative).
+        let obstacle = ObstacleEstimate {
+            center_in_world_m: [0.5, 0.2],
+            radius_m: 0.1,
+        };
+        let mut obs = Observation {
+            time_s: 0.0,
+            period_s: 0.01,
+            robot: RobotState {
+                pose: Pose2::new(0.0, 0.0, 0.0),
+                ..Default::default()
+            },
+            target: Some(PersonObservation {
+                pose: Pose2::new(3.0, 0.0, 0.0),
+                ..Default::default()
+            }),
+            obstacles: vec![obstacle],
+        };
+        let first = ctl.tick(&obs).diagnostics.avoidance_ref.unwrap();
+        let second = ctl.tick(&obs).diagnostics.avoidance_ref.unwrap();
+        assert!(first < 0.0 && second < first, "{first} then {second}");
+        assert!(
+            close(second, 2.0 * first, 1e-12),
+            "integrates at the control rate"
+        );
+        obs.obstacles[0].center_in_world_m = [5.0, 5.0];
+        assert_eq!(ctl.tick(&obs).diagnostics.avoidance_ref, Some(0.0));
+        assert_eq!(ctl.avoidance_states_radps(), &[0.0]);
+    }
+
+    #[test]
+    fn compensator_acts_only_within_the_threshold() {
+        let mut ctl = Impedance::new(ImpedanceSpec::default(), ModelSpec::default(), 0.04);
+        let person = PersonObservation {
+            pose: Pose2::new(3.0, 3.0, 0.2),
+            ..Default::default()
+        };
+        let behind = [3.0 - 0.2f64.cos(), 3.0 - 0.2f64.sin()];
+        let mut obs = Observation {
+            period_s: 0.01,
+            robot: RobotState {
+                pose: Pose2::new(behind[0] + 0.05, behind[1] - 0.05, 0.0),
+                ..Default::default()
+            },
+            target: Some(person),
+            ..Default::default()
+        };
+        let d = ctl.tick(&obs).diagnostics;
+        assert_eq!(d.compensator_active, Some(true));
+        assert!(close(d.compensator_ref.unwrap(), 1.5 * 0.2, 1e-12));
+        let [e_x, e_y] = d.position_error_in_robot_m.unwrap();
+        // X_d - X_r in the body frame (heading 0): (-0.05, +0.05).
+        assert!(close(e_x, -0.05, 1e-12) && close(e_y, 0.05, 1e-12));
+        obs.robot.pose.y_m -= 0.1;
+        let d = ctl.tick(&obs).diagnostics;
+        assert_eq!(d.compensator_active, Some(false));
+        assert_eq!(d.compensator_ref, Some(0.0));
+    }
+
+    #[test]
+    fn limits_bound_the_implied_speed() {
+        let spec = ImpedanceSpec {
+            max_speed_mps: Some(1.5),
+            max_turn_rate_radps: Some(5.0),
+            ..Default::default()
+        };
+        let model = ModelSpec::default();
+        let mut ctl = Impedance::new(spec, model, 0.04);
+        // Far behind a walking person: the law asks for a large speed and turn.
+        let obs = Observation {
+            period_s: 0.05,
+            robot: RobotState {
+                pose: Pose2::new(0.0, 1.0, 0.0),
+                ..Default::default()
+            },
+            target: Some(PersonObservation {
+                pose: Pose2::new(5.0, 0.0, 0.0),
+                velocity_in_world_mps: [0.8, 0.0],
+                w_radps: 0.0,
+            }),
+            ..Default::default()
+        };
+        let cmd = ctl.tick(&obs).command;
+        assert!(close(cmd.v_ref, model.psi2 * 1.5, 1e-12), "{cmd:?}");
+        assert!(close(cmd.w_ref.abs(), model.psi4 * 5.0, 1e-12), "{cmd:?}");
+    }
+}
