@@ -128,7 +128,7 @@ pub fn run_headless(
         }
         metrics.observe_step(&sim);
         sim.advance();
-        if options.progress && sim.step_index() % 512 == 0 {
+        if options.progress && sim.step_index().is_multiple_of(512) {
             update_progress(&mut bar, started, sim.step_index(), total_steps);
         }
     }

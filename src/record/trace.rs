@@ -48,6 +48,12 @@ pub fn columns(sim: &Sim) -> Vec<String> {
             "interaction_force_y_n",
             "compensator_ref",
             "avoidance_ref",
+            "repulsion_n",
+            "compensator_active",
+            "error_x_in_robot_m",
+            "error_y_in_robot_m",
+            "command_x_mps2",
+            "command_y_mps2",
         ] {
             cols.push(c.to_string());
         }
@@ -114,6 +120,14 @@ impl TraceWriter {
                 opt(d.interaction_force_n.map(|f| f[1])),
                 opt(d.compensator_ref),
                 opt(d.avoidance_ref),
+                opt(d.repulsion_n),
+                d.compensator_active
+                    .map(|a| u8::from(a).to_string())
+                    .unwrap_or_default(),
+                opt(d.position_error_in_robot_m.map(|e| e[0])),
+                opt(d.position_error_in_robot_m.map(|e| e[1])),
+                opt(d.cartesian_command_mps2.map(|u| u[0])),
+                opt(d.cartesian_command_mps2.map(|u| u[1])),
             ]);
         }
         self.writer.write_record(&rec)?;
