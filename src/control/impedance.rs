@@ -285,10 +285,13 @@ impl Impedance {
         self.w_ob_radps.iter().sum()
     }
 
-    /// Clamps the references so that the motion model (2) implies stays within the optional
-    /// limits: an acceleration limit bounds `(v_d - psi2 v)/psi1`, a speed limit bounds the
-    /// steady state `v_d/psi2`. Speed wins where the two disagree.
-    fn limit(&self, command: Command, v_mps: f64, w_radps: f64) -> Command {
+    /// Clamps the references so that the velocities model (2) predicts over the next control
+    /// period stay within the optional limits. Under a held reference the velocity moves
+    /// monotonically from `v` towards `v_d/psi2`, so bounding its value at the end of the
+    /// period bounds it throughout: `v(T) = v_ss + (v - v_ss) a`, `a = exp(-psi2 T/psi1)`.
+    /// An acceleration limit bounds the initial rate `(v_d - psi2 v)/psi1`. Speed wins where
+    /// the two disagree.
+    fn limit(&self, command: Command, v_mps: f64, w_radps: f64, period_s: f64) -> Command {
         let m = &self.model;
         let mut v_ref = command.v_ref;
         let mut w_ref = command.w_ref;
@@ -298,11 +301,26 @@ impl Impedance {
         if let Some(a) = self.spec.max_angular_accel_radps2 {
             w_ref = w_ref.clamp(m.psi4 * w_radps - m.psi3 * a, m.psi4 * w_radps + m.psi3 * a);
         }
+        // The references whose response ends the period at +-limit, from velocity `now`.
+        let bounds = |now: f64, limit: f64, gain: f64, lag: f64| {
+            let a = (-gain * period_s.max(0.0) / lag).exp();
+            let now = now.clamp(-limit, limit);
+            if a >= 1.0 {
+                // No time passes: only the steady state can be bounded.
+                return (-gain * limit, gain * limit);
+            }
+            (
+                gain * (-limit - now * a) / (1.0 - a),
+                gain * (limit - now * a) / (1.0 - a),
+            )
+        };
         if let Some(v_max) = self.spec.max_speed_mps {
-            v_ref = v_ref.clamp(-m.psi2 * v_max, m.psi2 * v_max);
+            let (lo, hi) = bounds(v_mps, v_max, m.psi2, m.psi1);
+            v_ref = v_ref.clamp(lo, hi);
         }
         if let Some(w_max) = self.spec.max_turn_rate_radps {
-            w_ref = w_ref.clamp(-m.psi4 * w_max, m.psi4 * w_max);
+            let (lo, hi) = bounds(w_radps, w_max, m.psi4, m.psi3);
+            w_ref = w_ref.clamp(lo, hi);
         }
         Command { v_ref, w_ref }
     }
@@ -386,6 +404,7 @@ impl Controller for Impedance {
             },
             robot.v_mps,
             robot.w_radps,
+            obs.period_s,
         );
         Output {
             command,
@@ -586,7 +605,7 @@ mod tests {
     }
 
     #[test]
-    fn limits_bound_the_implied_speed() {
+    fn limits_bound_the_velocity_at_the_end_of_the_period() {
         let spec = ImpedanceSpec {
             max_speed_mps: Some(1.5),
             max_turn_rate_radps: Some(5.0),
@@ -594,22 +613,31 @@ mod tests {
         };
         let model = ModelSpec::default();
         let mut ctl = Impedance::new(spec, model, 0.04);
-        // Far behind a walking person: the law asks for a large speed and turn.
-        let obs = Observation {
-            period_s: 0.05,
-            robot: RobotState {
-                pose: Pose2::new(0.0, 1.0, 0.0),
+        // Off the line behind a walking person: the law asks for a large speed and turn.
+        let mut robot = crate::plant::ModelPlant::new(Pose2::new(0.0, 1.0, 0.0), model, 0.04);
+        let period_s = 0.05;
+        let (mut v_peak, mut w_peak) = (0.0f64, 0.0f64);
+        for k in 0..40 {
+            let obs = Observation {
+                time_s: k as f64 * period_s,
+                period_s,
+                robot: robot.state(),
+                target: Some(PersonObservation {
+                    pose: Pose2::new(5.0 + 0.8 * k as f64 * period_s, 0.0, 0.0),
+                    velocity_in_world_mps: [0.8, 0.0],
+                    w_radps: 0.0,
+                }),
                 ..Default::default()
-            },
-            target: Some(PersonObservation {
-                pose: Pose2::new(5.0, 0.0, 0.0),
-                velocity_in_world_mps: [0.8, 0.0],
-                w_radps: 0.0,
-            }),
-            ..Default::default()
-        };
-        let cmd = ctl.tick(&obs).command;
-        assert!(close(cmd.v_ref, model.psi2 * 1.5, 1e-12), "{cmd:?}");
-        assert!(close(cmd.w_ref.abs(), model.psi4 * 5.0, 1e-12), "{cmd:?}");
+            };
+            let cmd = ctl.tick(&obs).command;
+            for _ in 0..50 {
+                robot.step(cmd, period_s / 50.0);
+                v_peak = v_peak.max(robot.state().v_mps.abs());
+                w_peak = w_peak.max(robot.state().w_radps.abs());
+            }
+        }
+        // RK4 at 1 ms reproduces the exponential to ~1e-9; the bound is exact in the model.
+        assert!(v_peak <= 1.5 + 1e-6 && v_peak > 1.4, "v peak {v_peak}");
+        assert!(w_peak <= 5.0 + 1e-6 && w_peak > 1.0, "w peak {w_peak}");
     }
 }
