@@ -1,0 +1,223 @@
+//! Shared helpers of the follower tests: a world built from text, stepped tick by tick.
+#![allow(dead_code)]
+
+use proxemic::math::Pose2;
+use proxemic::sim::{Sim, relative_state};
+use proxemic::world::World;
+
+/// How a follower world is set up.
+pub struct Setup<'a> {
+    /// `"model"` or `"physics"`.
+    pub plant: &'a str,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Control rate, Hz.
+    pub control_hz: f64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Robot start pose.
+    pub robot_start: Pose2,
+    /// The target's start pose.
+    pub person_start: Pose2,
+    /// The target's route legs, TOML inline tables separated by commas.
+    pub route: &'a str,
+    /// Extra lines of `[controller.impedance]`.
+    pub impedance: &'a str,
+}
+
+impl Default for Setup<'_> {
+    fn default() -> Self {
+        Setup {
+            plant: "model",
+            dt_s: 1.0 / 1000.0,
+            control_hz: 1000.0,
+            duration_s: 15.0,
+            robot_start: Pose2::new(1.5, 3.0, 0.0),
+            person_start: Pose2::new(3.0, 3.0, 0.0),
+            route: "{ walk_to = { to = [40.0, 3.0], speed_mps = 0.8 } }",
+            impedance: "",
+        }
+    }
+}
+
+impl Setup<'_> {
+    /// The world file text.
+    pub fn toml(&self) -> String {
+        let r = self.robot_start;
+        let p = self.person_start;
+        format!(
+            r#"
+plant = "{plant}"
+[run]
+dt_s = {dt}
+control_hz = {hz}
+duration_s = {dur}
+
+[[people]]
+id = "target"
+role = "target"
+start = {{ x_m = {px}, y_m = {py}, theta_rad = {pth} }}
+route = [ {route} ]
+
+[robot]
+start = {{ x_m = {rx}, y_m = {ry}, theta_rad = {rth} }}
+footprint = {{ disc = {{ radius_m = 0.35 }} }}
+
+[controller]
+kind = "impedance"
+
+[controller.impedance]
+{imp}
+"#,
+            plant = self.plant,
+            dt = self.dt_s,
+            hz = self.control_hz,
+            dur = self.duration_s,
+            px = p.x_m,
+            py = p.y_m,
+            pth = p.theta_rad,
+            route = self.route,
+            rx = r.x_m,
+            ry = r.y_m,
+            rth = r.theta_rad,
+            imp = self.impedance,
+        )
+    }
+
+    /// The validated world.
+    pub fn world(&self) -> World {
+        World::from_source("test.toml", &self.toml()).unwrap_or_else(|e| panic!("{e:?}"))
+    }
+
+    /// Runs to the end and returns one sample per control tick.
+    pub fn run(&self) -> Vec<Sample> {
+        run_world(self.world())
+    }
+}
+
+/// What one control tick saw and did.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample {
+    /// Time, s.
+    pub time_s: f64,
+    /// Centre-to-centre distance, m.
+    pub rho_m: f64,
+    /// Bearing of the robot from the person (pi = behind), rad.
+    pub alpha_rad: f64,
+    /// Heading error theta_h - theta_r, rad.
+    pub beta_rad: f64,
+    /// X_r - X_d in the world frame, m (rho_d from the world's impedance table).
+    pub x_e_in_world_m: [f64; 2],
+    /// Forward speed, m/s.
+    pub v_mps: f64,
+    /// Turning rate, rad/s.
+    pub w_radps: f64,
+    /// Whether the compensator acted.
+    pub compensator_active: bool,
+    /// Repulsion magnitude, N.
+    pub repulsion_n: f64,
+}
+
+/// Steps `world` to its end, sampling at every control tick.
+pub fn run_world(world: World) -> Vec<Sample> {
+    let rho_d = world
+        .spec
+        .controller
+        .impedance
+        .as_ref()
+        .map_or(1.0, |i| i.rho_d_m);
+    let mut sim = Sim::new(world);
+    let target = sim.target_index().expect("a target");
+    let mut out = Vec::new();
+    loop {
+        if sim.tick_if_due() {
+            let robot = sim.robot_state();
+            let person = sim.people()[target].motion.pose;
+            let (rho, alpha, beta) = relative_state(&robot.pose, &person);
+            let x_d = [
+                person.x_m - rho_d * person.theta_rad.cos(),
+                person.y_m - rho_d * person.theta_rad.sin(),
+            ];
+            let d = &sim.output().diagnostics;
+            out.push(Sample {
+                time_s: sim.time_s(),
+                rho_m: rho,
+                alpha_rad: alpha,
+                beta_rad: beta,
+                x_e_in_world_m: [robot.pose.x_m - x_d[0], robot.pose.y_m - x_d[1]],
+                v_mps: robot.v_mps,
+                w_radps: robot.w_radps,
+                compensator_active: d.compensator_active.unwrap_or(false),
+                repulsion_n: d.repulsion_n.unwrap_or(0.0),
+            });
+        }
+        if sim.finished() {
+            break;
+        }
+        sim.advance();
+    }
+    out
+}
+
+/// The first time from which `|rho - rho_d| < 0.05 m` and `|beta| < 0.05 rad` hold for at
+/// least `hold_s`, if any.
+pub fn settling_time_s(samples: &[Sample], rho_d_m: f64, hold_s: f64) -> Option<f64> {
+    let mut since: Option<f64> = None;
+    for s in samples {
+        let ok = (s.rho_m - rho_d_m).abs() < 0.05 && s.beta_rad.abs() < 0.05;
+        match (ok, since) {
+            (true, None) => since = Some(s.time_s),
+            (false, _) => since = None,
+            _ => {}
+        }
+        if let Some(t0) = since
+            && s.time_s - t0 >= hold_s
+        {
+            return Some(t0);
+        }
+    }
+    None
+}
+
+/// Smallest rho over the run, m.
+pub fn min_rho_m(samples: &[Sample]) -> f64 {
+    samples
+        .iter()
+        .map(|s| s.rho_m)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The spec of a shipped world file, `worlds/<name>.toml`, to be modified by a test.
+pub fn shipped_spec(name: &str) -> proxemic::world::WorldSpec {
+    let path = format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    // Validate the file as shipped before a test changes it.
+    World::from_source(&path, &text).unwrap_or_else(|e| panic!("{e:?}"));
+    toml::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// A validated world from a (modified) spec, through its TOML text as a user would write it.
+pub fn world_from_spec(spec: &proxemic::world::WorldSpec) -> World {
+    let text = toml::to_string(spec).expect("a spec serialises");
+    World::from_source("modified.toml", &text).unwrap_or_else(|e| panic!("{e:?}\n{text}"))
+}
+
+/// The impedance table of a spec, created with Table I defaults if absent.
+pub fn impedance_mut(spec: &mut proxemic::world::WorldSpec) -> &mut proxemic::world::ImpedanceSpec {
+    spec.controller
+        .impedance
+        .get_or_insert_with(Default::default)
+}
+
+/// The last time at which `|rho - rho_d| < 0.05 m` and `|beta| < 0.05 rad` became true and
+/// then held to the end of the run; `None` if they do not hold at the end. Non-finite
+/// samples count as unsettled.
+pub fn settled_for_good_since_s(samples: &[Sample], rho_d_m: f64) -> Option<f64> {
+    let ok = |s: &Sample| (s.rho_m - rho_d_m).abs() < 0.05 && s.beta_rad.abs() < 0.05;
+    let last_bad = samples.iter().rposition(|s| !ok(s));
+    match last_bad {
+        None => samples.first().map(|s| s.time_s),
+        Some(i) if i + 1 < samples.len() => Some(samples[i + 1].time_s),
+        Some(_) => None,
+    }
+}
