@@ -116,6 +116,8 @@ pub struct Sample {
     pub compensator_active: bool,
     /// Repulsion magnitude, N.
     pub repulsion_n: f64,
+    /// The target's velocity as observed, world frame, m/s.
+    pub person_vel_in_world_mps: [f64; 2],
 }
 
 /// Steps `world` to its end, sampling at every control tick.
@@ -149,6 +151,7 @@ pub fn run_world(world: World) -> Vec<Sample> {
                 w_radps: robot.w_radps,
                 compensator_active: d.compensator_active.unwrap_or(false),
                 repulsion_n: d.repulsion_n.unwrap_or(0.0),
+                person_vel_in_world_mps: sim.people()[target].motion.velocity_mps,
             });
         }
         if sim.finished() {
