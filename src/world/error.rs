@@ -92,6 +92,36 @@ pub(crate) struct SpannedDoc<'i> {
     source: &'i str,
 }
 
+/// The source range a value's text covers, children included: the parser gives a table
+/// header (`[robot]`, `[[people]]`) only the span of the header, not of the lines below it.
+fn extent(value: &toml::Spanned<DeValue<'_>>) -> Range<usize> {
+    let mut r = value.span();
+    let mut widen = |c: Range<usize>| {
+        if c.start < c.end {
+            if r.start >= r.end {
+                r = c;
+            } else {
+                r = r.start.min(c.start)..r.end.max(c.end);
+            }
+        }
+    };
+    match value.get_ref() {
+        DeValue::Table(table) => {
+            for (key, child) in table.iter() {
+                widen(key.span());
+                widen(extent(child));
+            }
+        }
+        DeValue::Array(array) => {
+            for child in array.iter() {
+                widen(extent(child));
+            }
+        }
+        _ => {}
+    }
+    r
+}
+
 enum Segment<'a> {
     Key(&'a str),
     Index(usize),
@@ -120,7 +150,12 @@ fn segments(path: &str) -> Vec<Segment<'_>> {
 impl<'i> SpannedDoc<'i> {
     pub(crate) fn parse(source: &'i str) -> Self {
         Self {
-            root: DeValue::parse(source).ok(),
+            // A world file is a document (a table of key = value lines): `DeValue::parse`
+            // reads a single value and fails on it, which left every span at 0..0.
+            root: toml::de::DeTable::parse(source).ok().map(|table| {
+                let span = table.span();
+                toml::Spanned::new(span, DeValue::Table(table.into_inner()))
+            }),
             source,
         }
     }
@@ -140,7 +175,7 @@ impl<'i> SpannedDoc<'i> {
             match next {
                 Some(n) => {
                     node = n;
-                    best = n.span();
+                    best = extent(n);
                 }
                 None => break,
             }
@@ -159,7 +194,7 @@ impl<'i> SpannedDoc<'i> {
             match node {
                 DeValue::Table(table) => {
                     for (key, value) in table.iter() {
-                        let (k, v) = (key.span(), value.span());
+                        let (k, v) = (key.span(), extent(value));
                         let in_key = k.start <= span.start && span.end <= k.end.max(k.start + 1);
                         let in_value = v.start <= span.start && span.end <= v.end;
                         if in_key || in_value {
@@ -178,7 +213,7 @@ impl<'i> SpannedDoc<'i> {
                 }
                 DeValue::Array(array) => {
                     for (i, value) in array.iter().enumerate() {
-                        let v = value.span();
+                        let v = extent(value);
                         if v.start <= span.start && span.end <= v.end {
                             path.push_str(&format!("[{i}]"));
                             node = value.get_ref();
