@@ -230,10 +230,7 @@ impl Impedance {
         let (acc, w_dot) = match self.person {
             // First sight, or no time passed: nothing to difference yet.
             None => ([0.0, 0.0], 0.0),
-            Some(_) if dt <= 0.0 => {
-                let m = self.person.expect("matched Some");
-                (m.acc_in_world_mps2, m.w_dot_radps2)
-            }
+            Some(m) if dt <= 0.0 => (m.acc_in_world_mps2, m.w_dot_radps2),
             Some(m) => {
                 let raw_acc = [
                     (vel[0] - m.vel_in_world_mps[0]) / dt,
@@ -639,5 +636,80 @@ mod tests {
         // RK4 at 1 ms reproduces the exponential to ~1e-9; the bound is exact in the model.
         assert!(v_peak <= 1.5 + 1e-6 && v_peak > 1.4, "v peak {v_peak}");
         assert!(w_peak <= 5.0 + 1e-6 && w_peak > 1.0, "w peak {w_peak}");
+    }
+
+    #[test]
+    fn acceleration_limits_bound_the_initial_rate_of_model_2() {
+        let model = ModelSpec::default();
+        let ctl = Impedance::new(
+            ImpedanceSpec {
+                max_accel_mps2: Some(2.0),
+                max_angular_accel_radps2: Some(10.0),
+                ..Default::default()
+            },
+            model,
+            0.04,
+        );
+        let (v, w) = (0.5, -1.0);
+        for asked in [-10.0, 10.0] {
+            let cmd = ctl.limit(
+                Command {
+                    v_ref: asked,
+                    w_ref: asked,
+                },
+                v,
+                w,
+                0.01,
+            );
+            let v_dot = (cmd.v_ref - model.psi2 * v) / model.psi1;
+            let w_dot = (cmd.w_ref - model.psi4 * w) / model.psi3;
+            assert!(close(v_dot, 2.0 * asked.signum(), 1e-9), "{v_dot}");
+            assert!(close(w_dot, 10.0 * asked.signum(), 1e-9), "{w_dot}");
+        }
+        // A reference inside the limits passes unchanged.
+        let inside = Command {
+            v_ref: model.psi2 * v,
+            w_ref: model.psi4 * w,
+        };
+        assert_eq!(ctl.limit(inside, v, w, 0.01), inside);
+    }
+
+    #[test]
+    fn person_accelerations_come_from_observed_velocities() {
+        let observe = |ctl: &mut Impedance, t: f64, vx: f64, w: f64| {
+            let obs = Observation {
+                time_s: t,
+                period_s: 0.01,
+                target: Some(PersonObservation {
+                    pose: Pose2::new(3.0, 3.0, 0.0),
+                    velocity_in_world_mps: [vx, 0.0],
+                    w_radps: w,
+                }),
+                ..Default::default()
+            };
+            ctl.person_kinematics(&obs).unwrap()
+        };
+        // Raw differences: a 0.1 m/s and 0.2 rad/s change over 10 ms.
+        let mut raw = Impedance::new(ImpedanceSpec::default(), ModelSpec::default(), 0.04);
+        assert_eq!(
+            observe(&mut raw, 0.0, 0.8, 0.0).acc_in_world_mps2,
+            [0.0, 0.0]
+        );
+        let k = observe(&mut raw, 0.01, 0.9, 0.2);
+        assert!(close(k.acc_in_world_mps2[0], 10.0, 1e-9) && close(k.w_dot_radps2, 20.0, 1e-9));
+        // Filtered with tau = 0.1 s: the first step passes 1 - exp(-0.1) of it.
+        let mut filtered = Impedance::new(
+            ImpedanceSpec {
+                person_accel_filter_s: 0.1,
+                ..Default::default()
+            },
+            ModelSpec::default(),
+            0.04,
+        );
+        observe(&mut filtered, 0.0, 0.8, 0.0);
+        let k = observe(&mut filtered, 0.01, 0.9, 0.2);
+        let pass = 1.0 - (-0.1f64).exp();
+        assert!(close(k.acc_in_world_mps2[0], 10.0 * pass, 1e-9));
+        assert!(close(k.w_dot_radps2, 20.0 * pass, 1e-9));
     }
 }
