@@ -2,7 +2,9 @@
 //! the law (12) diverges whenever the start has a lateral or heading error (its lateral gain
 //! 1/d = 25 turns one sample's delay into a growing error); with |v| <= 1.5 m/s and
 //! |w| <= 5 rad/s, or evaluated at 200 Hz, every start settles. Model plant, so the only
-//! difference between the runs is the sampling and the limits.
+//! difference between the runs is the sampling and the limits. On the physics plant the
+//! motors are limits of their own (torque, and 2.16 m/s top speed): there the unlimited law
+//! settles at 20 Hz too.
 
 mod common;
 
@@ -33,12 +35,18 @@ enum Outcome {
 }
 
 fn run(start: Pose2, control_hz: f64, limits: bool) -> Outcome {
+    run_on(PlantKind::Model, start, control_hz, limits)
+}
+
+fn run_on(plant: PlantKind, start: Pose2, control_hz: f64, limits: bool) -> Outcome {
     let mut spec = shipped_spec("straight_follow");
-    spec.plant = PlantKind::Model;
+    spec.plant = plant;
     spec.robot.start = start;
     spec.run.control_hz = control_hz;
-    // 1 ms plant steps, so 20 Hz and 200 Hz ticks fall exactly on steps.
-    spec.run.dt_s = 0.001;
+    if plant == PlantKind::Model {
+        // 1 ms plant steps, so 20 Hz and 200 Hz ticks fall exactly on steps.
+        spec.run.dt_s = 0.001;
+    }
     spec.run.duration_s = 12.0;
     if limits {
         let imp = impedance_mut(&mut spec);
@@ -94,6 +102,18 @@ fn at_200_hz_without_limits_every_start_settles() {
             // Unlimited, the error dynamics (wn 5 rad/s) settle within 1.5 s.
             Outcome::Settled(t) => assert!(t < 2.0, "{start:?}: settled only at {t} s"),
             _ => panic!("{start:?}: did not settle at 200 Hz"),
+        }
+    }
+}
+
+#[test]
+fn on_the_physics_plant_the_motor_limits_keep_the_unlimited_law_stable_at_20_hz() {
+    // The wheel loop saturates (30 N m per motor, 10 rad/s wheel speed) where the model plant
+    // would follow the law's several m/s: the saturation does what the explicit limits do.
+    for start in starts() {
+        match run_on(PlantKind::Physics, start, 20.0, false) {
+            Outcome::Settled(_) => {}
+            _ => panic!("{start:?}: did not settle on the physics plant at 20 Hz"),
         }
     }
 }
