@@ -290,18 +290,29 @@ impl Impedance {
     /// the two disagree.
     fn limit(&self, command: Command, v_mps: f64, w_radps: f64, period_s: f64) -> Command {
         let m = &self.model;
+        // max/min rather than f64::clamp, which panics on NaN bounds: a diverged state must
+        // show in the trace, not abort the run.
+        let clamp = |x: f64, lo: f64, hi: f64| x.max(lo).min(hi);
         let mut v_ref = command.v_ref;
         let mut w_ref = command.w_ref;
         if let Some(a) = self.spec.max_accel_mps2 {
-            v_ref = v_ref.clamp(m.psi2 * v_mps - m.psi1 * a, m.psi2 * v_mps + m.psi1 * a);
+            v_ref = clamp(
+                v_ref,
+                m.psi2 * v_mps - m.psi1 * a,
+                m.psi2 * v_mps + m.psi1 * a,
+            );
         }
         if let Some(a) = self.spec.max_angular_accel_radps2 {
-            w_ref = w_ref.clamp(m.psi4 * w_radps - m.psi3 * a, m.psi4 * w_radps + m.psi3 * a);
+            w_ref = clamp(
+                w_ref,
+                m.psi4 * w_radps - m.psi3 * a,
+                m.psi4 * w_radps + m.psi3 * a,
+            );
         }
         // The references whose response ends the period at +-limit, from velocity `now`.
         let bounds = |now: f64, limit: f64, gain: f64, lag: f64| {
             let a = (-gain * period_s.max(0.0) / lag).exp();
-            let now = now.clamp(-limit, limit);
+            let now = now.max(-limit).min(limit);
             if a >= 1.0 {
                 // No time passes: only the steady state can be bounded.
                 return (-gain * limit, gain * limit);
@@ -313,11 +324,11 @@ impl Impedance {
         };
         if let Some(v_max) = self.spec.max_speed_mps {
             let (lo, hi) = bounds(v_mps, v_max, m.psi2, m.psi1);
-            v_ref = v_ref.clamp(lo, hi);
+            v_ref = clamp(v_ref, lo, hi);
         }
         if let Some(w_max) = self.spec.max_turn_rate_radps {
             let (lo, hi) = bounds(w_radps, w_max, m.psi4, m.psi3);
-            w_ref = w_ref.clamp(lo, hi);
+            w_ref = clamp(w_ref, lo, hi);
         }
         Command { v_ref, w_ref }
     }
