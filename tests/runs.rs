@@ -68,12 +68,15 @@ fn run_writes_a_trace_row_per_tick_and_a_summary() {
     let idx = |name: &str| header.iter().position(|h| h == name).unwrap();
     let last_t: f64 = rows.last().unwrap()[idx("time_s")].parse().unwrap();
     assert!((last_t - 20.0).abs() < 1e-6);
-    // Open loop at the target's speed, 1.5 m behind: the gap stays in the personal/social band.
+    // The follower starts 1.5 m behind and closes to rho_d = 1 m: the gap never leaves the
+    // personal and social zones, and the follower's columns are filled.
     for r in &rows {
         let rho: f64 = r[idx("rho_m")].parse().unwrap();
-        assert!(rho > 1.2 && rho < 2.0, "rho {rho}");
-        assert_eq!(&r[idx("zone")], "social");
+        assert!(rho > 0.45 && rho < 1.6, "rho {rho}");
+        assert!(["personal", "social"].contains(&&r[idx("zone")]));
+        assert!(!r[idx("interaction_force_x_n")].is_empty());
     }
+    assert_eq!(&rows.last().unwrap()[idx("zone")], "personal");
 
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -140,6 +140,18 @@ pub trait Controller: Send {
     fn tick(&mut self, observation: &Observation) -> Output;
 }
 
+/// The following distance rho_d of the world's controller (the paper's 1 m for controllers
+/// that have none), which the metrics measure errors against.
+pub fn desired_distance_m(spec: &WorldSpec) -> f64 {
+    let c = &spec.controller;
+    match c.kind {
+        ControllerKind::Impedance => c.impedance.clone().unwrap_or_default().rho_d_m,
+        ControllerKind::Pid => c.pid.unwrap_or_default().desired_distance_m,
+        ControllerKind::PotentialField => c.potential_field.unwrap_or_default().desired_distance_m,
+        ControllerKind::OpenLoop => crate::metrics::DEFAULT_DESIRED_DISTANCE_M,
+    }
+}
+
 /// Builds the controller a validated world names.
 pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
     match spec.controller.kind {

@@ -119,7 +119,8 @@ pub fn run_headless(
         (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
         _ => None,
     };
-    let mut metrics = Metrics::new(&sim, crate::metrics::DEFAULT_DESIRED_DISTANCE_M);
+    let rho_d = crate::control::desired_distance_m(&sim.world().spec);
+    let mut metrics = Metrics::new(&sim, rho_d);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
