@@ -10,6 +10,7 @@ pub mod math;
 pub mod metrics;
 pub mod plant;
 pub mod record;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod world;

@@ -1,0 +1,310 @@
+//! Offscreen rendering: a GPU context, a texture to draw into, readback with rows padded to
+//! 256 bytes, and PNG encoding.
+
+use super::RenderError;
+use super::frame::{Camera, Frame};
+use super::gpu::Renderer;
+use std::path::Path;
+
+/// The texture format of offscreen images: 8-bit RGBA whose values are the sRGB-encoded
+/// colours of the frame, so blending happens in sRGB space as in most 2D drawing tools and
+/// the bytes read back go straight into a PNG.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// A device and queue, with what was picked.
+pub struct Gpu {
+    /// The logical device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// The adapter it runs on (name, backend, device type).
+    pub adapter_info: wgpu::AdapterInfo,
+}
+
+impl Gpu {
+    /// Opens the first suitable adapter of the backends `WGPU_BACKEND` allows (all by
+    /// default). Without one the error says which packages provide a software adapter.
+    pub fn new() -> Result<Gpu, RenderError> {
+        let desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        let backends = desc.backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| RenderError::NoAdapter {
+            backends: if backends.is_empty() {
+                "none: WGPU_BACKEND names no backend".to_string()
+            } else {
+                format!("{backends:?}")
+            },
+            reason: e.to_string(),
+        })?;
+        let adapter_info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("proxemic"),
+            required_features: wgpu::Features::empty(),
+            // WebGL2-level limits run on GL through llvmpipe too; image sizes up to the
+            // adapter's own maximum.
+            required_limits:
+                wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::Device(e.to_string()))?;
+        Ok(Gpu {
+            device,
+            queue,
+            adapter_info,
+        })
+    }
+
+    /// `"<adapter name> (<backend>, <device type>)"`, for logs and benchmark reports.
+    pub fn describe(&self) -> String {
+        let i = &self.adapter_info;
+        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+    }
+}
+
+/// An RGBA8 image, rows top to bottom, no padding.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Image {
+    /// `[width, height]`, pixels.
+    pub size_px: [u32; 2],
+    /// `width * height * 4` bytes, sRGB-encoded, straight alpha.
+    pub rgba: Vec<u8>,
+}
+
+impl Image {
+    /// The pixel at column `x`, row `y` (from the top).
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        let i = ((y * self.size_px[0] + x) * 4) as usize;
+        [
+            self.rgba[i],
+            self.rgba[i + 1],
+            self.rgba[i + 2],
+            self.rgba[i + 3],
+        ]
+    }
+
+    /// Encodes the image as a PNG.
+    pub fn encode_png(&self) -> Result<Vec<u8>, RenderError> {
+        let mut bytes = Vec::new();
+        {
+            let mut encoder = png::Encoder::new(&mut bytes, self.size_px[0], self.size_px[1]);
+            encoder.set_color(png::ColorType::Rgba);
+            encoder.set_depth(png::BitDepth::Eight);
+            // Fast compression: frames are written every few ticks during a run.
+            encoder.set_compression(png::Compression::Fast);
+            let mut writer = encoder
+                .write_header()
+                .map_err(|e| RenderError::Png(e.to_string()))?;
+            writer
+                .write_image_data(&self.rgba)
+                .map_err(|e| RenderError::Png(e.to_string()))?;
+        }
+        Ok(bytes)
+    }
+
+    /// Writes the image as a PNG file.
+    pub fn save_png(&self, path: &Path) -> Result<(), RenderError> {
+        let bytes = self.encode_png()?;
+        std::fs::write(path, bytes).map_err(|source| RenderError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Reads an 8-bit RGBA PNG (as written by [`Image::save_png`]).
+    pub fn load_png(path: &Path) -> Result<Image, RenderError> {
+        let file = std::fs::File::open(path).map_err(|source| RenderError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let decoder = png::Decoder::new(std::io::BufReader::new(file));
+        let mut reader = decoder
+            .read_info()
+            .map_err(|e| RenderError::Png(format!("{}: {e}", path.display())))?;
+        let info = reader.info();
+        if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
+            return Err(RenderError::Png(format!(
+                "{}: expected 8-bit RGBA, found {:?} {:?}",
+                path.display(),
+                info.color_type,
+                info.bit_depth
+            )));
+        }
+        let size_px = [info.width, info.height];
+        let mut rgba = vec![0; reader.output_buffer_size().unwrap_or(0)];
+        reader
+            .next_frame(&mut rgba)
+            .map_err(|e| RenderError::Png(format!("{}: {e}", path.display())))?;
+        rgba.truncate((size_px[0] * size_px[1] * 4) as usize);
+        Ok(Image { size_px, rgba })
+    }
+}
+
+/// Bytes per row of a copy from a texture `width_px` wide, padded to
+/// `COPY_BYTES_PER_ROW_ALIGNMENT` (256) as texture-to-buffer copies require.
+pub fn padded_row_bytes(width_px: u32) -> u32 {
+    let unpadded = width_px * 4;
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    unpadded.div_ceil(align) * align
+}
+
+/// A renderer with its own texture and readback buffer, for PNG frames and tests.
+pub struct Offscreen {
+    gpu: Gpu,
+    renderer: Renderer,
+    size_px: [u32; 2],
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+}
+
+impl Offscreen {
+    /// Opens a GPU (see [`Gpu::new`]) and allocates an image of `size_px`.
+    pub fn new(size_px: [u32; 2]) -> Result<Offscreen, RenderError> {
+        Ok(Offscreen::with_gpu(Gpu::new()?, size_px))
+    }
+
+    /// Allocates an image of `size_px` on an open GPU.
+    pub fn with_gpu(gpu: Gpu, size_px: [u32; 2]) -> Offscreen {
+        let size_px = [size_px[0].max(1), size_px[1].max(1)];
+        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("proxemic offscreen"),
+            size: wgpu::Extent3d {
+                width: size_px[0],
+                height: size_px[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("proxemic readback"),
+            size: padded_row_bytes(size_px[0]) as u64 * size_px[1] as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Offscreen {
+            gpu,
+            renderer,
+            size_px,
+            texture,
+            view,
+            readback,
+        }
+    }
+
+    /// The GPU this draws on.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// The image size, pixels.
+    pub fn size_px(&self) -> [u32; 2] {
+        self.size_px
+    }
+
+    /// Draws `frame` through `camera` and reads the image back (waits for the GPU).
+    pub fn render(&mut self, frame: &Frame, camera: &Camera) -> Result<Image, RenderError> {
+        let Gpu { device, queue, .. } = &self.gpu;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("proxemic offscreen"),
+        });
+        self.renderer.encode(
+            device,
+            queue,
+            &mut encoder,
+            &self.view,
+            self.size_px,
+            frame,
+            camera,
+        );
+        let row_bytes = padded_row_bytes(self.size_px[0]);
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row_bytes),
+                    rows_per_image: Some(self.size_px[1]),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.size_px[0],
+                height: self.size_px[1],
+                depth_or_array_layers: 1,
+            },
+        );
+        queue.submit(Some(encoder.finish()));
+
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            // The receiver waits below; a send can only fail if it is gone.
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let tight = (self.size_px[0] * 4) as usize;
+        let mut rgba = Vec::with_capacity(tight * self.size_px[1] as usize);
+        {
+            let mapped = self
+                .readback
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(e.to_string()))?;
+            for row in mapped.chunks_exact(row_bytes as usize) {
+                rgba.extend_from_slice(&row[..tight]);
+            }
+        }
+        self.readback.unmap();
+        Ok(Image {
+            size_px: self.size_px,
+            rgba,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_padded_to_256_bytes() {
+        assert_eq!(padded_row_bytes(64), 256);
+        assert_eq!(padded_row_bytes(65), 512);
+        assert_eq!(padded_row_bytes(320), 1280);
+        assert_eq!(padded_row_bytes(1), 256);
+    }
+
+    #[test]
+    fn png_round_trips() {
+        let image = Image {
+            size_px: [3, 2],
+            rgba: (0..24).map(|i| (i * 10) as u8).collect(),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.png");
+        image.save_png(&path).unwrap();
+        assert_eq!(Image::load_png(&path).unwrap(), image);
+        assert_eq!(image.pixel(1, 1), [160, 170, 180, 190]);
+    }
+}

@@ -1,0 +1,138 @@
+// Instanced signed-distance shapes: one quad (a 4-vertex triangle strip) per instance, the
+// shape's coverage computed per pixel from its distance field, so edges are antialiased
+// without MSAA. All positions arrive in pixels (origin top-left, y down); colours are
+// straight alpha and leave the fragment stage premultiplied.
+
+struct Globals {
+    size_px: vec2<f32>,
+    _pad: vec2<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+
+fn clip_from_px(p_px: vec2<f32>) -> vec4<f32> {
+    return vec4<f32>(
+        p_px.x / globals.size_px.x * 2.0 - 1.0,
+        1.0 - p_px.y / globals.size_px.y * 2.0,
+        0.0,
+        1.0,
+    );
+}
+
+// Strip corners (-1,-1), (1,-1), (-1,1), (1,1).
+fn corner(i: u32) -> vec2<f32> {
+    return vec2<f32>(f32(i & 1u) * 2.0 - 1.0, f32(i >> 1u) * 2.0 - 1.0);
+}
+
+const TAU: f32 = 6.283185307179586;
+
+struct DiscIn {
+    @location(0) center_px: vec2<f32>,
+    @location(1) radius_px: f32,
+    @location(2) stroke_px: f32,
+    @location(3) fill: vec4<f32>,
+    @location(4) stroke: vec4<f32>,
+    @location(5) dashes: f32,
+};
+
+// Per-instance values are passed interpolated (all four corners carry the same value)
+// rather than `flat`, whose provoking-vertex rules differ between GL and Vulkan.
+struct DiscOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) local_px: vec2<f32>,
+    @location(1) params: vec3<f32>,
+    @location(2) fill: vec4<f32>,
+    @location(3) stroke: vec4<f32>,
+};
+
+@vertex
+fn disc_vs(@builtin(vertex_index) vi: u32, d: DiscIn) -> DiscOut {
+    // One pixel beyond the outline leaves room for the antialiasing ramp.
+    let extent = d.radius_px + 0.5 * max(d.stroke_px, 1.0) + 1.0;
+    let local = corner(vi) * extent;
+    var out: DiscOut;
+    out.pos = clip_from_px(d.center_px + local);
+    out.local_px = local;
+    out.params = vec3<f32>(d.radius_px, d.stroke_px, d.dashes);
+    out.fill = d.fill;
+    out.stroke = d.stroke;
+    return out;
+}
+
+@fragment
+fn disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
+    let dist = length(in.local_px);
+    let radius = in.params.x;
+    let stroke_px = in.params.y;
+    let dashes = in.params.z;
+    let fill_cov = clamp(radius - dist + 0.5, 0.0, 1.0);
+    // Strokes thinner than a pixel are drawn one pixel wide and dimmed instead.
+    let half_w = max(0.5 * stroke_px, 0.5);
+    var stroke_cov = clamp(half_w - abs(dist - radius) + 0.5, 0.0, 1.0) * min(stroke_px, 1.0);
+    if (dashes > 0.5) {
+        let period_px = TAU * radius / dashes;
+        let turns = atan2(in.local_px.y, in.local_px.x) / TAU + 0.5;
+        let t = fract(turns * dashes) * period_px;
+        stroke_cov = stroke_cov * clamp(min(t, 0.5 * period_px - t) + 0.5, 0.0, 1.0);
+    }
+    let sa = in.stroke.a * stroke_cov;
+    let fa = in.fill.a * fill_cov;
+    let rgb = in.stroke.rgb * sa + in.fill.rgb * fa * (1.0 - sa);
+    return vec4<f32>(rgb, sa + fa * (1.0 - sa));
+}
+
+struct LineIn {
+    @location(0) from_px: vec2<f32>,
+    @location(1) to_px: vec2<f32>,
+    @location(2) half_width_px: f32,
+    @location(3) round: f32,
+    @location(4) color: vec4<f32>,
+};
+
+struct LineOut {
+    @builtin(position) pos: vec4<f32>,
+    // x along the segment from its start, y across it, pixels.
+    @location(0) local_px: vec2<f32>,
+    @location(1) params: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+@vertex
+fn line_vs(@builtin(vertex_index) vi: u32, l: LineIn) -> LineOut {
+    let dir = l.to_px - l.from_px;
+    let len = length(dir);
+    var u = vec2<f32>(1.0, 0.0);
+    if (len > 1e-6) {
+        u = dir / len;
+    }
+    let n = vec2<f32>(-u.y, u.x);
+    let ext = max(l.half_width_px, 0.5) + 1.0;
+    let c = corner(vi);
+    let along = select(-ext, len + ext, c.x > 0.0);
+    let across = c.y * ext;
+    var out: LineOut;
+    out.pos = clip_from_px(l.from_px + u * along + n * across);
+    out.local_px = vec2<f32>(along, across);
+    out.params = vec3<f32>(len, l.half_width_px, l.round);
+    out.color = l.color;
+    return out;
+}
+
+@fragment
+fn line_fs(in: LineOut) -> @location(0) vec4<f32> {
+    let len = in.params.x;
+    let half_w = max(in.params.y, 0.5);
+    // Lines thinner than a pixel are drawn one pixel wide and dimmed instead.
+    let dim = min(2.0 * in.params.y, 1.0);
+    let x = in.local_px.x;
+    let y = in.local_px.y;
+    var cov: f32;
+    if (in.params.z > 0.5) {
+        let dx = max(max(-x, x - len), 0.0);
+        cov = clamp(half_w - length(vec2<f32>(dx, y)) + 0.5, 0.0, 1.0);
+    } else {
+        cov = clamp(half_w - abs(y) + 0.5, 0.0, 1.0) * clamp(min(x, len - x) + 0.5, 0.0, 1.0);
+    }
+    let a = in.color.a * cov * dim;
+    return vec4<f32>(in.color.rgb * a, a);
+}
