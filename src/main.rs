@@ -2,7 +2,8 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
-use proxemic::record::{RunOptions, RunReport, run_headless};
+use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
+use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs, Traces};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,6 +34,35 @@ enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+        /// Render a PNG every EVERY control ticks into OUT/frames/ (needs a GPU adapter; Mesa's
+        /// software ones do).
+        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
+        frames: Option<u64>,
+        /// Write OUT/animation.gif of the run, one frame every --frames ticks (5 without it).
+        #[arg(long)]
+        animation: bool,
+        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Render one moment of a world to a PNG.
+    Snapshot {
+        /// The world file.
+        world: PathBuf,
+        /// Simulation time to show, seconds (the run is simulated up to it).
+        #[arg(long, default_value_t = 0.0)]
+        at: f64,
+        /// The PNG file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Centre on the robot at this zoom (pixels per metre) instead of fitting the arena.
+        #[arg(long, value_name = "PX_PER_M")]
+        follow: Option<f64>,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -69,6 +99,31 @@ enum Bench {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Time offscreen frames (build, draw, readback) of crowds of several sizes and report the
+    /// median frame time of each.
+    Render {
+        /// Crowd sizes to time, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
+        people: Vec<usize>,
+        /// Image size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Timed frames per crowd size.
+        #[arg(long, default_value_t = 30)]
+        repeats: usize,
+    },
+}
+
+fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
+    let parsed = s
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some([w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?]));
+    match parsed {
+        Some([w, h]) if (1..=8192).contains(&w) && (1..=8192).contains(&h) => Ok([w, h]),
+        _ => Err(format!(
+            "expected WIDTHxHEIGHT with each between 1 and 8192, got {s:?}"
+        )),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -193,22 +248,81 @@ fn main() -> Result<()> {
         Command::Run {
             world,
             out,
+            frames,
+            animation,
+            size,
             overrides,
         } => {
             let world = load(&world, &overrides)?;
             ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
                 .into_diagnostic()
                 .wrap_err("cannot install the Ctrl-C handler")?;
-            let report = run_headless(
-                world,
-                &out,
-                RunOptions {
-                    progress: true,
-                    stop: Some(&STOP),
-                },
-            )
+            let options = RunOptions {
+                progress: true,
+                stop: Some(&STOP),
+            };
+            if frames.is_none() && !animation {
+                // Headless runs never touch the GPU unless frames are asked for.
+                let report = run_headless(world, &out, options).into_diagnostic()?;
+                print_run(&report);
+                return Ok(());
+            }
+            let every = frames.unwrap_or(5);
+            let outputs = RecorderOutputs {
+                png_dir: frames.map(|_| out.join("frames")),
+                gif: animation.then(|| out.join("animation.gif")),
+                frame_interval_s: every as f64 / world.spec.run.control_hz,
+            };
+            std::fs::create_dir_all(&out)
+                .into_diagnostic()
+                .wrap_err_with(|| format!("cannot create {}", out.display()))?;
+            let offscreen = Offscreen::new(size).into_diagnostic()?;
+            tracing::info!("rendering on {}", offscreen.gpu().describe());
+            let mut recorder = FrameRecorder::new(offscreen, every, outputs).into_diagnostic()?;
+            let report = run_headless_with(world, &out, options, &mut |sim| {
+                recorder.tick(sim).map_err(std::io::Error::other)
+            })
             .into_diagnostic()?;
+            let written = recorder.finish().into_diagnostic()?;
             print_run(&report);
+            if frames.is_some() {
+                println!(
+                    "  wrote {written} frame(s) into {}",
+                    out.join("frames").display()
+                );
+            }
+            if animation {
+                println!("  wrote {}", out.join("animation.gif").display());
+            }
+            Ok(())
+        }
+        Command::Snapshot {
+            world,
+            at,
+            out,
+            size,
+            follow,
+            overrides,
+        } => {
+            let world = load(&world, &overrides)?;
+            let mut traces = Traces::default();
+            let sim = render::simulate_to(world, at, &mut traces);
+            let frame = render::build_frame(&sim, &Layers::default(), Some(&traces));
+            let camera = match follow {
+                Some(px_per_m) => Camera::Follow { px_per_m },
+                None => Camera::default(),
+            };
+            let mut offscreen = Offscreen::new(size).into_diagnostic()?;
+            let image = offscreen.render(&frame, &camera).into_diagnostic()?;
+            image.save_png(&out).into_diagnostic()?;
+            println!(
+                "wrote {} ({}x{}, t = {:.3} s, {})",
+                out.display(),
+                size[0],
+                size[1],
+                sim.time_s(),
+                offscreen.gpu().describe()
+            );
             Ok(())
         }
         Command::Bench {
@@ -219,6 +333,14 @@ fn main() -> Result<()> {
                     overrides,
                 },
         } => bench_run(&world, repeats.max(1), &overrides),
+        Command::Bench {
+            what:
+                Bench::Render {
+                    people,
+                    size,
+                    repeats,
+                },
+        } => bench_render(&people, size, repeats.max(1)),
     }
 }
 
@@ -302,5 +424,98 @@ fn bench_run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {
         factors[0],
         factors[factors.len() - 1]
     );
+    Ok(())
+}
+
+/// A world of `n` people (one target) walking across a 40 m x 24 m hall on a grid, for timing
+/// frames of crowds of any size.
+fn crowd_world(n: usize) -> Result<World> {
+    use std::fmt::Write;
+    let mut text = String::from(
+        "name = \"bench_crowd\"\n[run]\nduration_s = 10.0\n[arena]\nwalls = [\n  \
+         { from = [0, 0], to = [40, 0] }, { from = [40, 0], to = [40, 24] },\n  \
+         { from = [40, 24], to = [0, 24] }, { from = [0, 24], to = [0, 0] },\n]\n\
+         obstacles = [{ center = [20, 12], radius_m = 0.4 }]\n",
+    );
+    let columns = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let pitch_x = 36.0 / columns as f64;
+    let rows = n.div_ceil(columns).max(1);
+    let pitch_y = 20.0 / rows as f64;
+    for i in 0..n {
+        let (x, y) = (
+            2.0 + pitch_x * (i % columns) as f64,
+            2.0 + pitch_y * (i / columns) as f64,
+        );
+        let role = if i == 0 { "target" } else { "bystander" };
+        let radius = (0.4 * pitch_x.min(pitch_y)).min(0.25);
+        // Everyone walks 1 m right while turning, so traces and headings vary.
+        writeln!(
+            text,
+            "[[people]]\nid = \"p{i}\"\nrole = \"{role}\"\nradius_m = {radius}\n\
+             start = {{ x_m = {x}, y_m = {y}, theta_rad = {} }}\n\
+             route = [{{ walk_to = {{ to = [{}, {}], speed_mps = 1.0 }} }}]",
+            (i % 7) as f64 * 0.9,
+            x + 1.0,
+            y + 0.3,
+        )
+        .expect("writing to a String cannot fail");
+    }
+    text.push_str(
+        "[robot]\nstart = { x_m = 1.0, y_m = 1.0 }\n[controller]\nkind = \"open_loop\"\n\
+         open_loop = { v_mps = 0.5, w_radps = 0.1 }\n",
+    );
+    World::from_source(format!("bench_crowd_{n}.toml"), &text).map_err(world_report)
+}
+
+fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
+    use std::time::Instant;
+    let started = Instant::now();
+    let mut offscreen = Offscreen::new(size).into_diagnostic()?;
+    println!(
+        "bench render: {}x{} offscreen on {}, readback included, {repeats} frames per size \
+         (GPU opened in {:.0} ms)",
+        size[0],
+        size[1],
+        offscreen.gpu().describe(),
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    for &n in people {
+        let world = crowd_world(n)?;
+        let mut traces = Traces::default();
+        // One second of walking gives everyone a trace.
+        let sim = render::simulate_to(world, 1.0, &mut traces);
+        let layers = Layers::default();
+        let camera = Camera::default();
+        let mut build_ms = Vec::with_capacity(repeats);
+        let mut frame_ms = Vec::with_capacity(repeats);
+        let mut shapes = (0, 0);
+        // The first frame compiles shaders and grows buffers: run it untimed.
+        for i in 0..=repeats {
+            let t0 = Instant::now();
+            let frame = render::build_frame(&sim, &layers, Some(&traces));
+            let t1 = Instant::now();
+            let image = offscreen.render(&frame, &camera).into_diagnostic()?;
+            let t2 = Instant::now();
+            std::hint::black_box(&image);
+            shapes = (frame.discs.len(), frame.lines.len());
+            if i > 0 {
+                build_ms.push((t1 - t0).as_secs_f64() * 1e3);
+                frame_ms.push((t2 - t0).as_secs_f64() * 1e3);
+            }
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (b, f) = (median(&mut build_ms), median(&mut frame_ms));
+        println!(
+            "  {n:>5} people: {} discs, {} lines: median {f:.2} ms per frame \
+             (Frame built in {b:.2} ms; min {:.2}, max {:.2} ms)",
+            shapes.0,
+            shapes.1,
+            frame_ms[0],
+            frame_ms[frame_ms.len() - 1]
+        );
+    }
     Ok(())
 }

@@ -107,6 +107,17 @@ pub fn run_headless(
     out_dir: &Path,
     options: RunOptions<'_>,
 ) -> Result<RunReport, RecordError> {
+    run_headless_with(world, out_dir, options, &mut |_| Ok(()))
+}
+
+/// [`run_headless`] with `on_tick` called after every control tick (after its trace row), for
+/// extra outputs such as rendered frames; an error from it ends the run with that error.
+pub fn run_headless_with(
+    world: World,
+    out_dir: &Path,
+    options: RunOptions<'_>,
+    on_tick: &mut dyn FnMut(&Sim) -> std::io::Result<()>,
+) -> Result<RunReport, RecordError> {
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
     let mut sim = Sim::new(world);
     let mut trace = io(TraceWriter::create(out_dir, &sim), "cannot write", out_dir)?;
@@ -118,6 +129,7 @@ pub fn run_headless(
     loop {
         if sim.tick_if_due() {
             io(trace.row(&sim), "cannot write", out_dir)?;
+            io(on_tick(&sim), "cannot write a frame into", out_dir)?;
         }
         if sim.finished() {
             break;
@@ -128,7 +140,7 @@ pub fn run_headless(
         }
         metrics.observe_step(&sim);
         sim.advance();
-        if options.progress && sim.step_index() % 512 == 0 {
+        if options.progress && sim.step_index().is_multiple_of(512) {
             update_progress(&mut bar, started, sim.step_index(), total_steps);
         }
     }
