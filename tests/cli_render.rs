@@ -1,0 +1,125 @@
+//! The rendering command line: `run --frames/--animation` writes PNG frames and a GIF next to
+//! the usual trace and summary, `snapshot` writes one PNG, and without any GPU backend a
+//! headless run still works while asking for frames fails with an error that says what to
+//! install.
+
+use std::path::Path;
+use std::process::Command;
+
+fn proxemic() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_proxemic"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn png_size(path: &Path) -> [u32; 2] {
+    proxemic::render::Image::load_png(path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .size_px
+}
+
+#[test]
+fn run_writes_frames_every_n_ticks_and_an_animation() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let status = proxemic()
+        .args([
+            "run",
+            "worlds/straight.toml",
+            "--duration",
+            "1",
+            "--frames",
+            "10",
+        ])
+        .args(["--animation", "--size", "160x90", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    assert!(out.join("trace.csv").is_file() && out.join("summary.json").is_file());
+    // 1 s at 50 Hz is 51 ticks (t = 0 and t = 1 s included): frames at ticks 0, 10, .., 50.
+    let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    frames.sort();
+    assert_eq!(frames.len(), 6, "{frames:?}");
+    assert_eq!(frames[0], "frame_000000.png");
+    assert_eq!(png_size(&out.join("frames").join(&frames[5])), [160, 90]);
+    let gif = std::fs::read(out.join("animation.gif")).unwrap();
+    assert!(gif.starts_with(b"GIF89a"));
+    // The logical screen size sits right after the signature, little-endian.
+    assert_eq!(u16::from_le_bytes([gif[6], gif[7]]), 160);
+    assert_eq!(u16::from_le_bytes([gif[8], gif[9]]), 90);
+    let frame_count = gif.windows(2).filter(|w| w == &[0x21, 0xF9]).count();
+    assert!(frame_count >= 6, "{frame_count} graphic control blocks");
+}
+
+#[test]
+fn snapshot_writes_one_png_of_the_asked_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("s.png");
+    let status = proxemic()
+        .args([
+            "snapshot",
+            "worlds/s_curve.toml",
+            "--at",
+            "3",
+            "--size",
+            "200x100",
+            "--out",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    assert_eq!(png_size(&png), [200, 100]);
+    assert!(String::from_utf8_lossy(&status.stdout).contains("t = 3.000 s"));
+}
+
+#[test]
+fn without_a_backend_frames_fail_clearly_and_plain_runs_still_work() {
+    let dir = tempfile::tempdir().unwrap();
+    // An empty WGPU_BACKEND enables no backend at all: the machine looks GPU-less.
+    let plain = proxemic()
+        .env("WGPU_BACKEND", "")
+        .args(["run", "worlds/straight.toml", "--duration", "0.5", "--out"])
+        .arg(dir.path().join("plain"))
+        .output()
+        .unwrap();
+    assert!(
+        plain.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plain.stderr)
+    );
+    assert!(dir.path().join("plain/summary.json").is_file());
+
+    let framed = proxemic()
+        .env("WGPU_BACKEND", "")
+        .args([
+            "run",
+            "worlds/straight.toml",
+            "--duration",
+            "0.5",
+            "--frames",
+            "5",
+        ])
+        .arg("--out")
+        .arg(dir.path().join("framed"))
+        .output()
+        .unwrap();
+    assert!(!framed.status.success());
+    let stderr = String::from_utf8_lossy(&framed.stderr);
+    // miette wraps the message to the terminal: compare with the frame and spaces removed.
+    let flat: String = stderr.split_whitespace().filter(|t| *t != "│").collect();
+    assert!(flat.contains("noGPUadapter"), "{stderr}");
+    assert!(flat.contains("mesa-vulkan-drivers"), "{stderr}");
+}

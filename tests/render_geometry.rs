@@ -1,0 +1,157 @@
+//! The renderer puts things where the camera says: a person at a known world position lands on
+//! the expected pixel, the intimate zone has the expected radius in pixels, and a crowd of
+//! 1000 people is drawn in one frame. Runs on Mesa's software adapters; without any adapter it
+//! fails and says what to install.
+
+use proxemic::render::frame::{palette, zones};
+use proxemic::render::{Camera, Disc, Frame, Image, Layers, Offscreen, build_frame};
+use proxemic::sim::Sim;
+use proxemic::world::World;
+
+fn offscreen(size_px: [u32; 2]) -> Offscreen {
+    Offscreen::new(size_px).unwrap_or_else(|e| panic!("rendering tests need an adapter: {e}"))
+}
+
+fn rgb(c: proxemic::render::Rgba) -> [i32; 3] {
+    let [r, g, b, _] = c.0;
+    [r, g, b].map(|v| (v * 255.0).round() as i32)
+}
+
+fn distance(p: [u8; 4], c: [i32; 3]) -> i32 {
+    (0..3).map(|i| (p[i] as i32 - c[i]).abs()).max().unwrap()
+}
+
+const WORLD: &str = r#"
+[[people]]
+id = "t"
+role = "target"
+start = { x_m = 3.0, y_m = 2.0, theta_rad = 1.5707963 }
+
+[robot]
+start = { x_m = -1.0, y_m = -1.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0, w_radps = 0.0 }
+"#;
+
+fn only_people_and_zones() -> Layers {
+    Layers {
+        walls: false,
+        obstacles: false,
+        obstacle_safe_range: false,
+        people: true,
+        target_zones: true,
+        proxemic_rings: false,
+        robot: false,
+        forces: false,
+        traces: false,
+        time_stamp: false,
+        scale_bar: false,
+        ..Layers::default()
+    }
+}
+
+#[test]
+fn person_lands_on_its_pixel_and_the_intimate_ring_has_its_radius() {
+    let sim = Sim::new(World::from_source("geometry.toml", WORLD).unwrap());
+    let frame = build_frame(&sim, &only_people_and_zones(), None);
+    let px_per_m = 50.0;
+    // The image centre (160, 90) shows world (2, 1): the person at (3, 2) is at (210, 40).
+    let camera = Camera::Fixed {
+        center_in_world_m: [2.0, 1.0],
+        px_per_m,
+    };
+    let image = offscreen([320, 180]).render(&frame, &camera).unwrap();
+    let (cx, cy) = (210u32, 40u32);
+    let person = rgb(palette::BLUE);
+    // The heading mark runs from the centre up the image (theta = pi/2 is world +y), so the
+    // body colour shows just below the centre and the mark's yellow just above it.
+    assert!(
+        distance(image.pixel(cx, cy + 4), person) <= 2,
+        "person pixel below the centre is {:?}, expected {person:?}",
+        image.pixel(cx, cy + 4)
+    );
+    let mark = image.pixel(cx, cy - 6);
+    assert!(
+        distance(mark, rgb(palette::YELLOW)) <= 40,
+        "heading mark pixel {mark:?}"
+    );
+    // Ten pixels off the centre is still the person (radius 0.25 m = 12.5 px), fifteen is not.
+    assert!(distance(image.pixel(cx - 10, cy), person) <= 2);
+    assert!(distance(image.pixel(cx - 15, cy), person) > 40);
+    // Far away: background.
+    assert!(distance(image.pixel(5, 170), rgb(palette::BACKGROUND)) <= 1);
+
+    // Along the row to the right, the intimate zone's outline is the most vermillion pixel.
+    let red = rgb(palette::VERMILLION);
+    let ring_x = (cx + 14..cx + 45)
+        .min_by_key(|&x| distance(image.pixel(x, cy), red))
+        .unwrap();
+    let radius_px = ring_x as f64 + 0.5 - cx as f64;
+    let expected_px = zones::INTIMATE_M * px_per_m;
+    assert!(
+        (radius_px - expected_px).abs() <= 1.0,
+        "intimate ring at {radius_px} px, expected {expected_px} px"
+    );
+    assert!(distance(image.pixel(ring_x, cy), red) <= 3);
+    // Inside the ring the vermillion fill tints the threshold zone (less blue); outside it
+    // only the sky-blue fill shows.
+    let inside = image.pixel(cx + 18, cy);
+    let outside = image.pixel(cx + 35, cy);
+    assert!(
+        outside[2] > inside[2] + 40,
+        "inside {inside:?} outside {outside:?}"
+    );
+    // The threshold zone (rho_d = 1 m = 50 px) ends: beyond it, background again.
+    assert!(distance(image.pixel(cx + 45, cy), rgb(palette::BACKGROUND)) > 5);
+    assert!(distance(image.pixel(cx + 55, cy), rgb(palette::BACKGROUND)) <= 1);
+}
+
+#[test]
+fn a_thousand_people_are_drawn_in_one_frame() {
+    // A 40 x 25 grid of discs 0.25 m across, 0.5 m apart, at 40 px/m: 20 px apart.
+    let mut frame = Frame {
+        background: palette::BACKGROUND,
+        ..Frame::default()
+    };
+    for i in 0..1000 {
+        let (col, row) = ((i % 40) as f64, (i / 40) as f64);
+        frame.discs.push(Disc {
+            center_in_world_m: [col * 0.5, row * 0.5],
+            radius_m: 0.125,
+            fill: if i % 2 == 0 {
+                palette::BLUE
+            } else {
+                palette::ORANGE
+            },
+            stroke: palette::BLACK,
+            stroke_px: 0.0,
+            dashes: 0,
+        });
+    }
+    let camera = Camera::Fixed {
+        // The image centre (400, 250) shows (9.75, 6): disc 0 at (0, 0) is at pixel (10, 490),
+        // columns go right and rows up, 20 px apart.
+        center_in_world_m: [9.75, 6.0],
+        px_per_m: 40.0,
+    };
+    let image: Image = offscreen([800, 500]).render(&frame, &camera).unwrap();
+    for i in [0usize, 1, 39, 40, 517, 998, 999] {
+        let (col, row) = ((i % 40) as u32, (i / 40) as u32);
+        let x = 10 + 20 * col;
+        let y = 490 - 20 * row;
+        let want = if i % 2 == 0 {
+            rgb(palette::BLUE)
+        } else {
+            rgb(palette::ORANGE)
+        };
+        let got = image.pixel(x, y);
+        assert!(
+            distance(got, want) <= 2,
+            "disc {i} at ({x}, {y}) is {got:?}"
+        );
+        // Between two rows: background.
+        assert!(distance(image.pixel(x, y - 10), rgb(palette::BACKGROUND)) <= 1);
+    }
+}
