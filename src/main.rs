@@ -44,6 +44,10 @@ enum Command {
         /// Image size of frames and animation, WIDTHxHEIGHT pixels.
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: [u32; 2],
+        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
+        /// arena.
+        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
+        follow: Option<f64>,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -61,7 +65,7 @@ enum Command {
         #[arg(long, default_value = "1280x720", value_parser = parse_size)]
         size: [u32; 2],
         /// Centre on the robot at this zoom (pixels per metre) instead of fitting the arena.
-        #[arg(long, value_name = "PX_PER_M")]
+        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
         follow: Option<f64>,
         #[command(flatten)]
         overrides: Overrides,
@@ -112,6 +116,23 @@ enum Bench {
         #[arg(long, default_value_t = 30)]
         repeats: usize,
     },
+}
+
+fn positive_px_per_m(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "expected a positive zoom in pixels per metre, got {s:?}"
+        )),
+    }
+}
+
+/// Follows the robot at `follow` pixels per metre, else fits the arena.
+fn camera_for(follow: Option<f64>) -> Camera {
+    match follow {
+        Some(px_per_m) => Camera::Follow { px_per_m },
+        None => Camera::default(),
+    }
 }
 
 fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
@@ -251,6 +272,7 @@ fn main() -> Result<()> {
             frames,
             animation,
             size,
+            follow,
             overrides,
         } => {
             let world = load(&world, &overrides)?;
@@ -279,6 +301,7 @@ fn main() -> Result<()> {
             let offscreen = Offscreen::new(size).into_diagnostic()?;
             tracing::info!("rendering on {}", offscreen.gpu().describe());
             let mut recorder = FrameRecorder::new(offscreen, every, outputs).into_diagnostic()?;
+            recorder.camera = camera_for(follow);
             let report = run_headless_with(world, &out, options, &mut |sim| {
                 recorder.tick(sim).map_err(std::io::Error::other)
             })
@@ -308,10 +331,7 @@ fn main() -> Result<()> {
             let mut traces = Traces::default();
             let sim = render::simulate_to(world, at, &mut traces);
             let frame = render::build_frame(&sim, &Layers::default(), Some(&traces));
-            let camera = match follow {
-                Some(px_per_m) => Camera::Follow { px_per_m },
-                None => Camera::default(),
-            };
+            let camera = camera_for(follow);
             let mut offscreen = Offscreen::new(size).into_diagnostic()?;
             let image = offscreen.render(&frame, &camera).into_diagnostic()?;
             image.save_png(&out).into_diagnostic()?;

@@ -4,7 +4,7 @@
 //! fails and says what to install.
 
 use proxemic::render::frame::{palette, zones};
-use proxemic::render::{Camera, Disc, Frame, Image, Layers, Offscreen, build_frame};
+use proxemic::render::{Camera, Disc, Frame, Gpu, Image, Layers, Offscreen, build_frame};
 use proxemic::sim::Sim;
 use proxemic::world::World;
 
@@ -153,5 +153,31 @@ fn a_thousand_people_are_drawn_in_one_frame() {
         );
         // Between two rows: background.
         assert!(distance(image.pixel(x, y - 10), rgb(palette::BACKGROUND)) <= 1);
+    }
+}
+
+#[test]
+fn an_srgb_target_shows_the_same_opaque_colours() {
+    // A window surface is usually sRGB: the renderer then hands the shader linear colours
+    // and the GPU encodes them on write, so opaque colours must come out as on Rgba8Unorm.
+    let sim = Sim::new(World::from_source("geometry.toml", WORLD).unwrap());
+    let frame = build_frame(&sim, &only_people_and_zones(), None);
+    let camera = Camera::Fixed {
+        center_in_world_m: [2.0, 1.0],
+        px_per_m: 50.0,
+    };
+    let gpu = || Gpu::new().unwrap_or_else(|e| panic!("rendering tests need an adapter: {e}"));
+    let unorm = Offscreen::with_format(gpu(), [320, 180], wgpu::TextureFormat::Rgba8Unorm)
+        .render(&frame, &camera)
+        .unwrap();
+    let srgb = Offscreen::with_format(gpu(), [320, 180], wgpu::TextureFormat::Rgba8UnormSrgb)
+        .render(&frame, &camera)
+        .unwrap();
+    for (x, y) in [(210, 44), (5, 170), (300, 10)] {
+        let (a, b) = (unorm.pixel(x, y), srgb.pixel(x, y));
+        assert!(
+            distance(a, [b[0], b[1], b[2]].map(i32::from)) <= 1,
+            "({x}, {y}): {a:?} vs {b:?}"
+        );
     }
 }

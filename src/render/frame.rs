@@ -510,13 +510,19 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
         && let Some([fx, fy]) = sim.output().diagnostics.interaction_force_n
     {
         let from = robot.pose.position();
-        let to = [
-            from[0] + fx / layers.force_n_per_m,
-            from[1] + fy / layers.force_n_per_m,
-        ];
+        let to = force_arrow_tip(from, [fx, fy], layers.force_n_per_m);
         frame.arrow(from, to, 2.5, 0.15, palette::BLUISH_GREEN);
     }
     frame
+}
+
+/// Where an arrow for `force_n` (world frame, newtons) drawn from `from_in_world_m` ends, at
+/// `n_per_m` newtons per metre of arrow.
+pub fn force_arrow_tip(from_in_world_m: [f64; 2], force_n: [f64; 2], n_per_m: f64) -> [f64; 2] {
+    [
+        from_in_world_m[0] + force_n[0] / n_per_m,
+        from_in_world_m[1] + force_n[1] / n_per_m,
+    ]
 }
 
 /// The static arena's extent, or the people's and robot's positions when it has none.
@@ -733,6 +739,12 @@ open_loop = { v_mps = 0.5 }
         // Oldest first within each trace, so the robot trace's alpha rises along it.
         let robot_segments = traces.robot.len() - 1;
         assert!(alphas[0] < alphas[robot_segments - 1]);
+    }
+
+    #[test]
+    fn force_arrows_scale_with_newtons_per_metre() {
+        let tip = force_arrow_tip([1.0, 2.0], [30.0, -40.0], 50.0);
+        assert!((tip[0] - 1.6).abs() < 1e-12 && (tip[1] - 1.2).abs() < 1e-12);
     }
 
     #[test]

@@ -169,10 +169,24 @@ impl Offscreen {
         Ok(Offscreen::with_gpu(Gpu::new()?, size_px))
     }
 
-    /// Allocates an image of `size_px` on an open GPU.
+    /// Allocates an image of `size_px` in [`OFFSCREEN_FORMAT`] on an open GPU.
     pub fn with_gpu(gpu: Gpu, size_px: [u32; 2]) -> Offscreen {
+        Offscreen::with_format(gpu, size_px, OFFSCREEN_FORMAT)
+    }
+
+    /// Allocates an image of `size_px` in `format`, one of `Rgba8Unorm` and `Rgba8UnormSrgb`
+    /// (the readback assumes 4 bytes per pixel in RGBA order). With the sRGB format the GPU
+    /// encodes on write, as it does for a window's sRGB surface.
+    pub fn with_format(gpu: Gpu, size_px: [u32; 2], format: wgpu::TextureFormat) -> Offscreen {
+        assert!(
+            matches!(
+                format,
+                wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb
+            ),
+            "offscreen images are RGBA8, got {format:?}"
+        );
         let size_px = [size_px[0].max(1), size_px[1].max(1)];
-        let renderer = Renderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let renderer = Renderer::new(&gpu.device, format);
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("proxemic offscreen"),
             size: wgpu::Extent3d {
@@ -183,7 +197,7 @@ impl Offscreen {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: OFFSCREEN_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
