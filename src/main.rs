@@ -487,6 +487,31 @@ fn crowd_world(n: usize) -> Result<World> {
     World::from_source(format!("bench_crowd_{n}.toml"), &text).map_err(world_report)
 }
 
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Times `repeats` frames (each built by `frame`, drawn and read back) after one untimed
+/// frame, which compiles shaders and grows buffers; milliseconds per frame.
+fn time_frames(
+    offscreen: &mut Offscreen,
+    repeats: usize,
+    camera: &Camera,
+    mut frame: impl FnMut() -> render::Frame,
+) -> Result<Vec<f64>> {
+    let mut ms = Vec::with_capacity(repeats);
+    for i in 0..=repeats {
+        let t0 = std::time::Instant::now();
+        let image = offscreen.render(&frame(), camera).into_diagnostic()?;
+        std::hint::black_box(&image);
+        if i > 0 {
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    Ok(ms)
+}
+
 fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
     use std::time::Instant;
     let started = Instant::now();
@@ -499,43 +524,47 @@ fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> 
         offscreen.gpu().describe(),
         started.elapsed().as_secs_f64() * 1e3
     );
+    // The fixed cost: clearing and reading back an empty image.
+    let empty = render::Frame {
+        background: render::frame::palette::BACKGROUND,
+        ..render::Frame::default()
+    };
+    let mut empty_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
+        empty.clone()
+    })?;
+    println!(
+        "  empty frame (clear + readback): median {:.2} ms",
+        median(&mut empty_ms)
+    );
+    let no_traces = Layers {
+        traces: false,
+        ..Layers::default()
+    };
     for &n in people {
         let world = crowd_world(n)?;
         let mut traces = Traces::default();
         // One second of walking gives everyone a trace.
         let sim = render::simulate_to(world, 1.0, &mut traces);
-        let layers = Layers::default();
-        let camera = Camera::default();
-        let mut build_ms = Vec::with_capacity(repeats);
-        let mut frame_ms = Vec::with_capacity(repeats);
-        let mut shapes = (0, 0);
-        // The first frame compiles shaders and grows buffers: run it untimed.
-        for i in 0..=repeats {
-            let t0 = Instant::now();
+        for (what, layers) in [("all layers", Layers::default()), ("no traces", no_traces)] {
             let frame = render::build_frame(&sim, &layers, Some(&traces));
-            let t1 = Instant::now();
-            let image = offscreen.render(&frame, &camera).into_diagnostic()?;
-            let t2 = Instant::now();
-            std::hint::black_box(&image);
-            shapes = (frame.discs.len(), frame.lines.len());
-            if i > 0 {
-                build_ms.push((t1 - t0).as_secs_f64() * 1e3);
-                frame_ms.push((t2 - t0).as_secs_f64() * 1e3);
+            let started = Instant::now();
+            for _ in 0..repeats {
+                std::hint::black_box(render::build_frame(&sim, &layers, Some(&traces)));
             }
+            let build_ms = started.elapsed().as_secs_f64() * 1e3 / repeats as f64;
+            let mut frame_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
+                render::build_frame(&sim, &layers, Some(&traces))
+            })?;
+            let f = median(&mut frame_ms);
+            println!(
+                "  {n:>5} people, {what:<10}: {:>5} discs, {:>6} lines: median {f:.2} ms per \
+                 frame (min {:.2}, max {:.2}; building the Frame takes {build_ms:.2} of it)",
+                frame.discs.len(),
+                frame.lines.len(),
+                frame_ms[0],
+                frame_ms[frame_ms.len() - 1]
+            );
         }
-        let median = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
-        let (b, f) = (median(&mut build_ms), median(&mut frame_ms));
-        println!(
-            "  {n:>5} people: {} discs, {} lines: median {f:.2} ms per frame \
-             (Frame built in {b:.2} ms; min {:.2}, max {:.2} ms)",
-            shapes.0,
-            shapes.1,
-            frame_ms[0],
-            frame_ms[frame_ms.len() - 1]
-        );
     }
     Ok(())
 }

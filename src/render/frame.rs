@@ -176,6 +176,9 @@ pub struct Layers {
     pub force_n_per_m: f64,
     /// Paths of the robot and the people from [`Traces`].
     pub traces: bool,
+    /// Shortest trace segment drawn, metres: samples closer than this to the previous drawn
+    /// point are merged, which keeps crowds' traces cheap (the newest sample is always kept).
+    pub trace_segment_m: f64,
     /// The simulation time stamp.
     pub time_stamp: bool,
     /// The scale bar.
@@ -195,6 +198,7 @@ impl Default for Layers {
             forces: true,
             force_n_per_m: 50.0,
             traces: true,
+            trace_segment_m: 0.1,
             time_stamp: true,
             scale_bar: true,
         }
@@ -452,13 +456,12 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
 
     if let (true, Some(traces)) = (layers.traces, traces) {
         let now = sim.time_s();
-        push_trace(
-            &mut frame,
-            &traces.robot,
-            now,
-            traces.max_age_s,
-            palette::ORANGE,
-        );
+        let style = TraceStyle {
+            now_s: now,
+            max_age_s: traces.max_age_s,
+            segment_m: layers.trace_segment_m,
+        };
+        push_trace(&mut frame, &traces.robot, &style, palette::ORANGE);
         for (i, trace) in traces.people.iter().enumerate() {
             let is_target = sim.people().get(i).is_some_and(|p| p.role == Role::Target);
             let color = if is_target {
@@ -466,7 +469,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             } else {
                 palette::REDDISH_PURPLE
             };
-            push_trace(&mut frame, trace, now, traces.max_age_s, color);
+            push_trace(&mut frame, trace, &style, color);
         }
     }
 
@@ -565,24 +568,39 @@ fn arena_bounds(sim: &Sim) -> [f64; 4] {
     b
 }
 
-/// A trace as a run of segments whose alpha falls linearly with age.
+/// How traces are turned into segments.
+struct TraceStyle {
+    now_s: f64,
+    max_age_s: f64,
+    segment_m: f64,
+}
+
+/// A trace as a run of segments at least `segment_m` long whose alpha falls linearly with age.
 fn push_trace(
     frame: &mut Frame,
     trace: &VecDeque<(f64, [f64; 2])>,
-    now_s: f64,
-    max_age_s: f64,
+    style: &TraceStyle,
     color: Rgba,
 ) {
-    for ((t0, a), (_, b)) in trace.iter().zip(trace.iter().skip(1)) {
-        let fresh = (1.0 - (now_s - t0) / max_age_s.max(1e-9)).clamp(0.0, 1.0);
+    let Some(&(mut t0, mut a)) = trace.front() else {
+        return;
+    };
+    let last = trace.len() - 1;
+    for (i, &(t, b)) in trace.iter().enumerate().skip(1) {
+        let long_enough = (b[0] - a[0]).hypot(b[1] - a[1]) >= style.segment_m;
+        if !long_enough && i != last {
+            continue;
+        }
+        let fresh = (1.0 - (style.now_s - t0) / style.max_age_s.max(1e-9)).clamp(0.0, 1.0);
         frame.lines.push(Line {
-            from_in_world_m: *a,
-            to_in_world_m: *b,
+            from_in_world_m: a,
+            to_in_world_m: b,
             width: 2.0,
             width_in_m: false,
             color: color.with_alpha((0.8 * fresh) as f32),
             round: true,
         });
+        (t0, a) = (t, b);
     }
 }
 
@@ -707,6 +725,7 @@ open_loop = { v_mps = 0.5 }
             forces: false,
             force_n_per_m: 50.0,
             traces: false,
+            trace_segment_m: 0.1,
             time_stamp: false,
             scale_bar: false,
         };
@@ -735,10 +754,32 @@ open_loop = { v_mps = 0.5 }
         };
         let frame = build_frame(&s, &layers, Some(&traces));
         let alphas: Vec<f32> = frame.lines.iter().map(|l| l.color.0[3]).collect();
-        assert!(alphas.len() > 10);
+        // The robot (0.5 m/s) and the person (1 m/s) walk 0.5 m and 1 m in the last second:
+        // about 5 and 10 segments of at least 0.1 m.
+        assert!(
+            (13..=17).contains(&alphas.len()),
+            "{} segments",
+            alphas.len()
+        );
+        // Only the segment that joins each trace's newest sample may be shorter.
+        let short = frame
+            .lines
+            .iter()
+            .filter(|l| {
+                let [a, b] = [l.from_in_world_m, l.to_in_world_m];
+                (a[0] - b[0]).hypot(a[1] - b[1]) < 0.1 - 1e-9
+            })
+            .count();
+        assert!(short <= 2, "{short} short segments");
         // Oldest first within each trace, so the robot trace's alpha rises along it.
-        let robot_segments = traces.robot.len() - 1;
-        assert!(alphas[0] < alphas[robot_segments - 1]);
+        assert!(alphas[0] < alphas[3]);
+        // The newest sample is always joined, so each trace ends where its owner last was.
+        let robot_end = frame
+            .lines
+            .iter()
+            .map(|l| l.to_in_world_m)
+            .find(|p| *p == traces.robot.back().unwrap().1);
+        assert!(robot_end.is_some());
     }
 
     #[test]
