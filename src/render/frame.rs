@@ -709,6 +709,14 @@ open_loop = { v_mps = 0.5 }
     }
 
     #[test]
+    fn follow_camera_puts_the_robot_at_the_image_centre() {
+        let frame = build_frame(&sim(), &Layers::default(), None);
+        let view = View::new(&Camera::Follow { px_per_m: 80.0 }, &frame, [320, 180]);
+        assert_eq!(view.px_from_world([1.0, 2.0]), [160.0, 90.0]);
+        assert_eq!(view.px_from_world([2.0, 2.0]), [240.0, 90.0]);
+    }
+
+    #[test]
     fn layers_switch_their_shapes_off() {
         let s = sim();
         let all = build_frame(&s, &Layers::default(), None);
