@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod experiment;
 pub mod math;
 pub mod metrics;
 pub mod plant;

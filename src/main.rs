@@ -70,10 +70,60 @@ enum Command {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Run one world with several controllers and compare their metrics side by side.
+    Compare {
+        /// The world file.
+        world: PathBuf,
+        /// Controllers, comma-separated (open_loop, impedance, pid, potential_field, ...).
+        #[arg(long, value_delimiter = ',', required = true)]
+        controllers: Vec<String>,
+        /// Output folder: one sub-folder per controller, compare.csv and compare.png.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Run a grid of world edits in parallel, one CSV row of metrics per run.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The world file.
+        world: Option<PathBuf>,
+        /// PATH=VALUES, e.g. controller.impedance.stiffness_npm=0.1:0.5:5, seed=1..20 or
+        /// plant=physics,model; several give the grid (the last varies fastest).
+        #[arg(long = "set", value_name = "PATH=VALUES")]
+        set: Vec<String>,
+        /// Run only every N-th job starting at I (I/N), e.g. one task of a Slurm job array.
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// The CSV to write.
+        #[arg(long, default_value = "sweep.csv")]
+        out: PathBuf,
+        /// Keep each run's trace.csv and summary.json under this folder.
+        #[arg(long)]
+        keep_runs: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
         what: Bench,
+    },
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the CSVs of a sweep's shards into one, sorted by job.
+    Merge {
+        /// The CSV to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' CSVs.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
     },
 }
 
@@ -357,6 +407,37 @@ fn main() -> Result<()> {
                 offscreen.gpu().describe()
             );
             Ok(())
+        }
+        Command::Compare {
+            world,
+            controllers,
+            out,
+            overrides,
+        } => compare_cmd(&world, &controllers, out, &overrides),
+        Command::Sweep {
+            merge: Some(SweepCommand::Merge { out, inputs }),
+            ..
+        } => {
+            let n = proxemic::experiment::merge_csv(&inputs, &out).into_diagnostic()?;
+            println!(
+                "merged {n} rows from {} file(s) into {}",
+                inputs.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Sweep {
+            merge: None,
+            world,
+            set,
+            shard,
+            out,
+            keep_runs,
+            jobs,
+        } => {
+            let world =
+                world.ok_or_else(|| miette::miette!("sweep needs a WORLD (or `sweep merge`)"))?;
+            sweep_cmd(&world, &set, &shard, &out, keep_runs, jobs)
         }
         Command::Bench {
             what:
@@ -669,6 +750,233 @@ fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> 
                 frame_ms[0],
                 frame_ms[frame_ms.len() - 1]
             );
+        }
+    }
+    Ok(())
+}
+
+fn compare_cmd(
+    path: &Path,
+    names: &[String],
+    out: Option<PathBuf>,
+    overrides: &Overrides,
+) -> Result<()> {
+    use proxemic::world::ControllerKind;
+    let world = load(path, overrides)?;
+    let kinds = names
+        .iter()
+        .map(|n| {
+            ControllerKind::from_name(n.trim()).ok_or_else(|| {
+                let known: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.as_str()).collect();
+                miette::miette!("unknown controller {n:?}; known: {}", known.join(", "))
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("compare-{}", world.name())));
+    let runs = proxemic::experiment::compare(&world, &kinds, &out).into_diagnostic()?;
+    let rows: [(&str, fn(&proxemic::metrics::Metrics) -> String); 9] = [
+        ("settling time (s)", |m| {
+            m.following
+                .as_ref()
+                .and_then(|f| f.settling_time_s)
+                .map_or("never".into(), |t| format!("{t:.2}"))
+        }),
+        ("rho error RMS after settling (m)", |m| {
+            m.following
+                .as_ref()
+                .and_then(|f| f.rho_error_rms_m)
+                .map_or("-".into(), |v| format!("{v:.3}"))
+        }),
+        ("min rho (m)", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| format!("{:.3}", f.min_rho_m))
+        }),
+        ("intimate-zone entries", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| f.intimate_zone_entries.to_string())
+        }),
+        ("threshold-zone entries", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| f.threshold_zone_entries.to_string())
+        }),
+        ("collisions", |m| {
+            m.collisions
+                .iter()
+                .map(|c| c.count)
+                .sum::<u64>()
+                .to_string()
+        }),
+        ("min obstacle clearance (m)", |m| {
+            format!("{:.3}", m.motion.min_obstacle_clearance_m)
+        }),
+        ("peak |w| (rad/s)", |m| {
+            format!("{:.2}", m.motion.peak_turn_rate_radps)
+        }),
+        ("peak jerk (m/s^3)", |m| {
+            format!("{:.1}", m.motion.peak_jerk_mps3)
+        }),
+    ];
+    print!("{:<34}", world.name());
+    for r in &runs {
+        print!("{:>16}", r.kind.as_str());
+    }
+    println!();
+    for (label, value) in rows {
+        print!("{label:<34}");
+        for r in &runs {
+            print!("{:>16}", value(&r.summary.metrics));
+        }
+        println!();
+    }
+    println!("wrote {}", out.join("compare.csv").display());
+    match compare_image(&world, &runs, &out.join("compare.png")) {
+        Ok(()) => println!("wrote {}", out.join("compare.png").display()),
+        Err(e) => eprintln!("no compare.png: {e}"),
+    }
+    Ok(())
+}
+
+/// One image of the world at its end with every controller's robot path in its own colour.
+fn compare_image(
+    world: &World,
+    runs: &[proxemic::experiment::CompareRun],
+    file: &Path,
+) -> std::result::Result<(), String> {
+    use proxemic::render::frame::{Line, Rgba};
+    let mut traces = Traces::new(f64::INFINITY);
+    let end = world.spec.run.duration_s;
+    let sim = render::simulate_to(world.clone(), end, &mut traces);
+    let layers = Layers::default();
+    let mut frame = render::build_frame(&sim, &layers, Some(&traces));
+    // Okabe-Ito, skipping the colours the scene already uses for people and the robot.
+    let palette = [
+        Rgba::rgb8(0xd5, 0x5e, 0x00),
+        Rgba::rgb8(0x00, 0x9e, 0x73),
+        Rgba::rgb8(0xcc, 0x79, 0xa7),
+        Rgba::rgb8(0x56, 0xb4, 0xe9),
+        Rgba::rgb8(0xf0, 0xe4, 0x42),
+        Rgba::rgb8(0x00, 0x00, 0x00),
+    ];
+    for (run, color) in runs.iter().zip(palette.iter().cycle()) {
+        let mut reader =
+            csv::Reader::from_path(run.dir.join("trace.csv")).map_err(|e| e.to_string())?;
+        let header = reader.headers().map_err(|e| e.to_string())?.clone();
+        let col = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or(format!("no {name} column"))
+        };
+        let (ix, iy) = (col("robot_x_m")?, col("robot_y_m")?);
+        let mut last: Option<[f64; 2]> = None;
+        for r in reader.records() {
+            let r = r.map_err(|e| e.to_string())?;
+            let p = [
+                r[ix].parse().unwrap_or(f64::NAN),
+                r[iy].parse().unwrap_or(f64::NAN),
+            ];
+            if let Some(q) = last
+                && (p[0] - q[0]).hypot(p[1] - q[1]) >= 0.05
+            {
+                frame.lines.push(Line {
+                    from_in_world_m: q,
+                    to_in_world_m: p,
+                    width: 2.5,
+                    width_in_m: false,
+                    color: *color,
+                    round: true,
+                });
+                last = Some(p);
+            } else if last.is_none() {
+                last = Some(p);
+            }
+        }
+    }
+    let mut offscreen = Offscreen::new([1280, 720]).map_err(|e| e.to_string())?;
+    let image = offscreen
+        .render(&frame, &Camera::default())
+        .map_err(|e| e.to_string())?;
+    image.save_png(file).map_err(|e| e.to_string())?;
+    let legend: Vec<String> = runs
+        .iter()
+        .zip(
+            [
+                "vermillion",
+                "bluish green",
+                "reddish purple",
+                "sky blue",
+                "yellow",
+                "black",
+            ]
+            .iter()
+            .cycle(),
+        )
+        .map(|(r, c)| format!("{} = {c}", r.kind.as_str()))
+        .collect();
+    println!("compare.png paths: {}", legend.join(", "));
+    Ok(())
+}
+
+fn sweep_cmd(
+    path: &Path,
+    set: &[String],
+    shard: &str,
+    out: &Path,
+    keep_runs: Option<PathBuf>,
+    jobs: Option<usize>,
+) -> Result<()> {
+    use proxemic::experiment::{Param, Shard, Sweep};
+    // Validate the base world first, so a typo shows its line and column once.
+    World::load(path).map_err(world_report)?;
+    let params = set
+        .iter()
+        .map(|s| Param::parse(s))
+        .collect::<std::result::Result<Vec<_>, _>>()
+        .into_diagnostic()?;
+    let shard = Shard::parse(shard).into_diagnostic()?;
+    let text = std::fs::read_to_string(path).into_diagnostic()?;
+    let sweep = Sweep {
+        file: path.to_path_buf(),
+        text,
+        params,
+        keep_runs_in: keep_runs,
+    };
+    let mine = (0..sweep.job_count()).filter(|&j| shard.holds(j)).count() as u64;
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let b = indicatif::ProgressBar::new(mine);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs (eta {eta})",
+            )
+            .expect("a valid template"),
+        );
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .into_diagnostic()?;
+    let rows = pool.install(|| sweep.run(shard, &|done| bar.set_position(done)));
+    bar.finish_and_clear();
+    sweep.write_csv(out, &rows).into_diagnostic()?;
+    let failed = rows.iter().filter(|r| r.result.is_err()).count();
+    println!(
+        "sweep {}: {} of {} jobs (shard {}/{}), {failed} failed; wrote {}",
+        path.display(),
+        rows.len(),
+        sweep.job_count(),
+        shard.index,
+        shard.count,
+        out.display()
+    );
+    for r in rows.iter().filter(|r| r.result.is_err()).take(5) {
+        if let Err(e) = &r.result {
+            println!("  job {} failed: {}", r.job, e.lines().next().unwrap_or(""));
         }
     }
     Ok(())

@@ -450,6 +450,19 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// Every controller, in the order they are listed to users.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::OpenLoop,
+        ControllerKind::Impedance,
+        ControllerKind::Pid,
+        ControllerKind::PotentialField,
+    ];
+
+    /// The controller a world-file name stands for.
+    pub fn from_name(name: &str) -> Option<ControllerKind> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+
     /// The name used in world files.
     pub fn as_str(self) -> &'static str {
         match self {
