@@ -755,6 +755,9 @@ fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> 
     Ok(())
 }
 
+/// How one cell of the comparison table is read from a run's metrics.
+type MetricCell = fn(&proxemic::metrics::Metrics) -> String;
+
 fn compare_cmd(
     path: &Path,
     names: &[String],
@@ -774,7 +777,7 @@ fn compare_cmd(
         .collect::<Result<Vec<_>>>()?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("compare-{}", world.name())));
     let runs = proxemic::experiment::compare(&world, &kinds, &out).into_diagnostic()?;
-    let rows: [(&str, fn(&proxemic::metrics::Metrics) -> String); 9] = [
+    let rows: [(&str, MetricCell); 9] = [
         ("settling time (s)", |m| {
             m.following
                 .as_ref()
