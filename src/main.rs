@@ -67,6 +67,9 @@ enum Command {
         /// Centre on the robot at this zoom (pixels per metre) instead of fitting the arena.
         #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
         follow: Option<f64>,
+        /// Seconds of path history drawn behind everyone (traces fade with age).
+        #[arg(long, default_value_t = 10.0, value_parser = positive_seconds)]
+        trace_s: f64,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -388,10 +391,11 @@ fn main() -> Result<()> {
             out,
             size,
             follow,
+            trace_s,
             overrides,
         } => {
             let world = load(&world, &overrides)?;
-            let mut traces = Traces::default();
+            let mut traces = Traces::new(trace_s);
             let sim = render::simulate_to(world, at, &mut traces);
             let frame = render::build_frame(&sim, &Layers::default(), Some(&traces));
             let camera = camera_for(follow);
