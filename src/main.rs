@@ -157,7 +157,8 @@ enum Bench {
         overrides: Overrides,
     },
     /// Time the crowd in a 40 m x 40 m walled room (dt 0.01 s, random goals, the robot in the
-    /// middle): agent-steps per second, real-time factor and peak memory, on one core.
+    /// middle following a target through the crowd with the paper's follower and its lidar):
+    /// agent-steps per second, real-time factor and peak memory, on one core.
     Crowd {
         /// Crowd sizes to measure, in order.
         #[arg(long, value_delimiter = ',', default_values_t = [100, 1000, 5000])]
@@ -490,12 +491,25 @@ id = "walker"
 count = {count}
 region = {{ min = [0.3, 0.3], max = [39.7, 39.7] }}
 
+[[people]]
+id = "target"
+role = "target"
+start = {{ x_m = 21.5, y_m = 20.0 }}
+motion = "crowd"
+route = [
+  {{ walk_to = {{ to = [35.0, 20.0] }} }}, {{ walk_to = {{ to = [35.0, 35.0] }} }},
+  {{ walk_to = {{ to = [5.0, 35.0] }} }}, {{ walk_to = {{ to = [5.0, 5.0] }} }},
+]
+
 [robot]
 start = {{ x_m = 20.0, y_m = 20.0 }}
 
 [controller]
-kind = "open_loop"
-open_loop = {{ v_mps = 0.0 }}
+kind = "impedance"
+
+[controller.impedance]
+max_speed_mps = 1.5
+max_turn_rate_radps = 5.0
 "#
     )
 }
@@ -520,7 +534,8 @@ fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
         let mut search = None;
         for _ in 0..repeats {
             let mut sim = proxemic::sim::Sim::new(world.clone());
-            placed = sim.crowd().len();
+            // Everyone the crowd model moves: the group and the target walking among them.
+            placed = sim.crowd().len() + sim.people().len();
             // Let the crowd get going before timing it.
             for _ in 0..50 {
                 sim.tick_if_due();
@@ -536,7 +551,7 @@ fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
         }
         rates.sort_by(f64::total_cmp);
         let wall_s = rates[rates.len() / 2];
-        let agents = placed as f64 + 1.0;
+        let agents = placed as f64;
         let s = search.expect("at least one run");
         println!(
             "  N = {placed:>5}: {:>9.0} agent-steps/s, {:>6.1}x real time, {:.3} ms/step; \
