@@ -167,11 +167,7 @@ pub fn compare(
 
 /// Writes rows of leading fields and `(column, value)` pairs; the header is the leading
 /// names then the union of columns in first-seen order, missing values left empty.
-fn write_rows(
-    path: &Path,
-    leading: &[&str],
-    rows: &[CsvRow],
-) -> Result<(), ExperimentError> {
+fn write_rows(path: &Path, leading: &[&str], rows: &[CsvRow]) -> Result<(), ExperimentError> {
     let mut columns: Vec<String> = Vec::new();
     for (_, pairs) in rows {
         for (k, _) in pairs {

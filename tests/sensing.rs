@@ -121,3 +121,23 @@ fn a_noisy_late_tracker_is_repeatable_per_seed() {
     let lag = truth_end - a.last().unwrap();
     assert!(lag > 0.08 - 0.1 && lag < 0.12 + 0.1, "lag {lag}");
 }
+
+#[test]
+fn a_lidar_with_a_rate_holds_its_last_scan_between_scans() {
+    let mut w = World::load("worlds/s_curve.toml").unwrap();
+    w.spec.sensing.lidar.rate_hz = Some(10.0);
+    w.spec.robot.start = proxemic::math::Pose2::new(6.0, 4.0, 0.0);
+    let mut sim = Sim::new(w);
+    // Ticks at 50 Hz, scans at 10 Hz: five ticks share a scan while the robot moves.
+    let mut seen = Vec::new();
+    for _ in 0..(0.5 / sim.dt_s()).round() as usize {
+        if sim.tick_if_due() {
+            seen.push((sim.time_s(), sim.observe().obstacles));
+        }
+        sim.advance();
+    }
+    let distinct = seen.windows(2).filter(|w| w[0].1 != w[1].1).count();
+    assert_eq!(seen.len(), 25);
+    assert!((4..=5).contains(&distinct), "{distinct} changes in 0.5 s");
+    assert!(seen[0].1 == seen[1].1 && seen[0].1 == seen[4].1);
+}

@@ -106,6 +106,9 @@ pub struct Sim {
     torque_override: Option<(f64, f64)>,
     crowd: CrowdState,
     tracker: sensing::Tracker,
+    /// The latest lidar scan the controller has, and when the next one is due.
+    scan: Option<sensing::LidarScan>,
+    next_scan_s: f64,
 }
 
 /// One neighbour search timed two ways; see [`Sim::compare_neighbour_search`].
@@ -340,6 +343,8 @@ impl Sim {
             torque_override: None,
             crowd,
             tracker,
+            scan: None,
+            next_scan_s: 0.0,
         }
     }
 
@@ -518,7 +523,11 @@ impl Sim {
             period_s: self.last_tick_s.map_or(period_s, |t| self.time_s() - t),
             robot: self.robot_state(),
             target: self.target.and_then(|_| self.tracker.observation()),
-            obstacles: self.lidar_scan().map(|s| s.obstacles).unwrap_or_default(),
+            obstacles: match (&self.scan, self.world.spec.sensing.lidar.rate_hz) {
+                (Some(scan), Some(_)) => scan.obstacles.clone(),
+                // Without a rate every observation is a fresh scan.
+                _ => self.lidar_scan().map(|s| s.obstacles).unwrap_or_default(),
+            },
         }
     }
 
@@ -585,6 +594,12 @@ impl Sim {
         let due_step = (self.ticks as f64 * self.steps_per_tick).round() as u64;
         if self.step_index < due_step {
             return false;
+        }
+        if let Some(rate) = self.world.spec.sensing.lidar.rate_hz
+            && self.time_s() + 1e-9 >= self.next_scan_s
+        {
+            self.scan = self.lidar_scan();
+            self.next_scan_s += 1.0 / rate;
         }
         let observation = self.observe();
         self.output = self.controller.tick(&observation);

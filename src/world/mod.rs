@@ -320,6 +320,9 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
         }
     }
     let l = &spec.sensing.lidar;
+    if let Some(rate) = l.rate_hz {
+        c.positive("sensing.lidar.rate_hz", rate, "the scan rate");
+    }
     if l.beams == 0 {
         c.fail(
             "sensing.lidar.beams",

@@ -736,6 +736,10 @@ pub struct LidarSpec {
     /// Whether the robot has one.
     #[serde(default = "yes")]
     pub enabled: bool,
+    /// Scan rate, Hz; absent = a fresh scan at every control tick. Between scans the
+    /// controller sees the last one (real 2D lidars turn at 5-40 Hz).
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
     /// Number of beams over the field of view.
     #[serde(default = "lidar_beams")]
     pub beams: u32,
@@ -782,6 +786,7 @@ impl Default for LidarSpec {
     fn default() -> Self {
         Self {
             enabled: true,
+            rate_hz: None,
             beams: lidar_beams(),
             fov_rad: lidar_fov(),
             range_m: lidar_range(),
