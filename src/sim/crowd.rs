@@ -8,6 +8,13 @@
 
 use crate::world::{ArenaSpec, Region, SocialForceSpec};
 
+/// Euclidean length without libm's overflow-safe `hypot`, which costs several times more and
+/// guards against magnitudes (1e150) no scene has.
+#[inline]
+fn len(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// What a crowd member is walking towards.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Goal {
@@ -140,14 +147,14 @@ impl Surfaces {
             let t = (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0);
             let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
             let r = [p[0] - q[0], p[1] - q[1]];
-            let d = r[0].hypot(r[1]);
+            let d = len(r[0], r[1]);
             if d < range_m && d > 1e-9 {
                 f(d, [r[0] / d, r[1] / d]);
             }
         }
         for &(c, radius) in &self.circles {
             let r = [p[0] - c[0], p[1] - c[1]];
-            let dc = r[0].hypot(r[1]);
+            let dc = len(r[0], r[1]);
             let d = (dc - radius).max(1e-6);
             if d < range_m && dc > 1e-9 {
                 f(d, [r[0] / dc, r[1] / dc]);
@@ -279,7 +286,7 @@ pub fn person_repulsion(
     let r = [a.pos[0] - b.pos[0], a.pos[1] - b.pos[1]];
     let s = [b.vel[0] * step_s, b.vel[1] * step_s];
     let rs = [r[0] - s[0], r[1] - s[1]];
-    let (rn, rsn, sn) = (r[0].hypot(r[1]), rs[0].hypot(rs[1]), s[0].hypot(s[1]));
+    let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), len(s[0], s[1]));
     if rn < 1e-9 {
         return [0.0, 0.0];
     }
@@ -307,7 +314,7 @@ pub fn accelerations(
     let cos_fov = params.fov_half_angle_rad.cos();
     let weight = |a: &AgentState, toward: [f64; 2]| {
         // In view when the source lies within the half-angle round the heading.
-        let d = toward[0].hypot(toward[1]);
+        let d = len(toward[0], toward[1]);
         if d < 1e-9 || a.heading[0] * toward[0] + a.heading[1] * toward[1] >= d * cos_fov {
             1.0
         } else {
@@ -329,7 +336,7 @@ pub fn accelerations(
                 }
                 let b = &agents[j];
                 let toward = [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]];
-                if toward[0].hypot(toward[1]) > cell_m {
+                if toward[0] * toward[0] + toward[1] * toward[1] > cell_m * cell_m {
                     return;
                 }
                 let f = person_repulsion(
@@ -344,7 +351,7 @@ pub fn accelerations(
                 acc[1] += w * f[1];
             });
             let to_robot = [robot.pos[0] - a.pos[0], robot.pos[1] - a.pos[1]];
-            if to_robot[0].hypot(to_robot[1]) < cell_m {
+            if len(to_robot[0], to_robot[1]) < cell_m {
                 let f = person_repulsion(
                     a,
                     robot,
