@@ -92,5 +92,85 @@ pub fn describe(world: &World) -> String {
         r.model.psi4
     );
     let _ = write!(o, "  controller: {}", s.controller.kind.as_str());
+    let c = &s.controller;
+    match c.kind {
+        super::ControllerKind::Impedance => {
+            let p = c.impedance.clone().unwrap_or_default();
+            let on = |b: bool| if b { "on" } else { "off" };
+            let limit = |v: Option<f64>, unit: &str| {
+                v.map_or("none".to_string(), |v| format!("{v} {unit}"))
+            };
+            let _ = write!(
+                o,
+                ", rho_d {} m, i/b/k {}/{}/{}, repulsion {} (gamma {} N, n {}), compensator {} (K_w {}), \
+                 avoidance {} (d_s {} m, k0 {}), limits |v| {}, |w| {}",
+                p.rho_d_m,
+                p.inertia_kg,
+                p.damping_nspm,
+                p.stiffness_npm,
+                on(p.repulsion),
+                p.repulsion_gain_n,
+                p.repulsion_exponent,
+                on(p.compensator),
+                p.heading_gain_per_s,
+                on(p.avoidance),
+                p.safe_distance_m,
+                p.avoidance_gain_per_s2,
+                limit(p.max_speed_mps, "m/s"),
+                limit(p.max_turn_rate_radps, "rad/s"),
+            );
+        }
+        super::ControllerKind::Pid => {
+            let p = c.pid.unwrap_or_default();
+            let _ = write!(
+                o,
+                ", rho_d {} m, max {} m/s, {} rad/s",
+                p.desired_distance_m, p.max_speed_mps, p.max_turn_rate_radps
+            );
+        }
+        super::ControllerKind::PotentialField => {
+            let p = c.potential_field.unwrap_or_default();
+            let _ = write!(
+                o,
+                ", rho_d {} m, max {} m/s, {} rad/s",
+                p.desired_distance_m, p.max_speed_mps, p.max_turn_rate_radps
+            );
+        }
+        super::ControllerKind::OpenLoop => {}
+    }
+    let cr = &s.crowd;
+    if !cr.groups.is_empty() || !cr.flows.is_empty() {
+        let walkers: u32 = cr.groups.iter().map(|g| g.count).sum();
+        let _ = write!(
+            o,
+            "\n  crowd: {} group(s) of {walkers} walker(s), {} flow(s); social force v0 {} m/s",
+            cr.groups.len(),
+            cr.flows.len(),
+            cr.model.desired_speed_mps
+        );
+    }
+    let l = &s.sensing.lidar;
+    let t = &s.sensing.tracker;
+    let _ = write!(
+        o,
+        "\n  sensing: tracker {}; lidar {}",
+        match t.rate_hz {
+            Some(hz) => format!(
+                "{hz} Hz, {} s late, noise {} m",
+                t.latency_s, t.position_noise_m
+            ),
+            None => "exact".into(),
+        },
+        if l.enabled {
+            format!(
+                "{} beams, {} m range{}",
+                l.beams,
+                l.range_m,
+                l.rate_hz.map_or(String::new(), |r| format!(", {r} Hz"))
+            )
+        } else {
+            "off".into()
+        }
+    );
     o
 }
