@@ -5,6 +5,8 @@
 //! "behind": from an offset start it closes the lateral gap only along a pursuit curve, so it
 //! is only required to end near rho_d and nearly aligned.
 
+mod common;
+
 use proxemic::math::Pose2;
 use proxemic::metrics::Metrics;
 use proxemic::sim::{Sim, relative_state};
@@ -16,18 +18,7 @@ fn follow(kind: ControllerKind, plant: PlantKind, start: Pose2) -> (Metrics, (f6
     w.spec.plant = plant;
     w.spec.robot.start = start;
     let mut sim = Sim::new(w);
-    let mut m = Metrics::new(&sim, 1.0);
-    loop {
-        if sim.tick_if_due() {
-            m.observe_tick(&sim);
-        }
-        if sim.finished() {
-            break;
-        }
-        m.observe_step(&sim);
-        sim.advance();
-    }
-    m.finish(&sim);
+    let m = common::run_with_metrics(&mut sim, 1.0);
     let end = relative_state(&sim.robot_state().pose, &sim.people()[0].motion.pose);
     (m, end)
 }

@@ -7,20 +7,7 @@ use proxemic::metrics::Metrics;
 use proxemic::sim::Sim;
 
 fn run(text: &str) -> Metrics {
-    let mut sim = Sim::new(world("metrics.toml", text));
-    let mut m = Metrics::new(&sim, 1.0);
-    loop {
-        if sim.tick_if_due() {
-            m.observe_tick(&sim);
-        }
-        if sim.finished() {
-            break;
-        }
-        m.observe_step(&sim);
-        sim.advance();
-    }
-    m.finish(&sim);
-    m
+    run_with_metrics(&mut Sim::new(world("metrics.toml", text)), 1.0)
 }
 
 #[test]

@@ -25,6 +25,24 @@ pub fn run_to_end(sim: &mut Sim, mut each_tick: impl FnMut(&Sim)) {
     }
 }
 
+/// Runs `sim` to its end with metrics sampled as a headless run samples them (every step,
+/// and at every tick), against the desired distance `rho_d_m`.
+pub fn run_with_metrics(sim: &mut Sim, rho_d_m: f64) -> proxemic::metrics::Metrics {
+    let mut m = proxemic::metrics::Metrics::new(sim, rho_d_m);
+    loop {
+        if sim.tick_if_due() {
+            m.observe_tick(sim);
+        }
+        if sim.finished() {
+            break;
+        }
+        m.observe_step(sim);
+        sim.advance();
+    }
+    m.finish(sim);
+    m
+}
+
 /// Advances `sim` by `steps` physics steps, ticking the controller when due.
 pub fn steps(sim: &mut Sim, steps: u64) {
     for _ in 0..steps {
