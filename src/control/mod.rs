@@ -4,11 +4,13 @@
 //! Rapier plant, on the model plant, and in unit tests.
 
 pub mod impedance;
+pub mod impedance_plus;
 mod open_loop;
 mod pid;
 mod potential_field;
 
 pub use impedance::Impedance;
+pub use impedance_plus::ImpedancePlus;
 pub use open_loop::OpenLoop;
 pub use pid::Pid;
 pub use potential_field::PotentialField;
@@ -146,6 +148,7 @@ pub fn desired_distance_m(spec: &WorldSpec) -> f64 {
     let c = &spec.controller;
     match c.kind {
         ControllerKind::Impedance => c.impedance.clone().unwrap_or_default().rho_d_m,
+        ControllerKind::ImpedancePlus => c.impedance_plus.unwrap_or_default().rho_d_m,
         ControllerKind::Pid => c.pid.unwrap_or_default().desired_distance_m,
         ControllerKind::PotentialField => c.potential_field.unwrap_or_default().desired_distance_m,
         ControllerKind::OpenLoop => crate::metrics::DEFAULT_DESIRED_DISTANCE_M,
@@ -171,6 +174,12 @@ pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
             spec.controller.impedance.clone().unwrap_or_default(),
             spec.robot.model,
             spec.robot.centroid_offset_m,
+        )),
+        ControllerKind::ImpedancePlus => Box::new(ImpedancePlus::new(
+            spec.controller.impedance_plus.unwrap_or_default(),
+            spec.robot.model,
+            spec.robot.centroid_offset_m,
+            spec.robot.footprint.bounding_radius_m(),
         )),
     }
 }

@@ -558,6 +558,18 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 check_impedance(&mut c, imp);
             }
         }
+        ControllerKind::ImpedancePlus => {
+            if target.is_none() {
+                c.fail(
+                    "controller.kind",
+                    "kind = \"impedance_plus\" follows a person, and no person has role = \"target\"",
+                    "give one person role = \"target\"",
+                );
+            }
+            if let Some(plus) = &spec.controller.impedance_plus {
+                check_impedance_plus(&mut c, plus);
+            }
+        }
     }
     if spec.controller.kind != ControllerKind::Impedance && spec.controller.impedance.is_some() {
         c.fail(
@@ -574,6 +586,10 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
         (
             ControllerKind::PotentialField,
             spec.controller.potential_field.is_some(),
+        ),
+        (
+            ControllerKind::ImpedancePlus,
+            spec.controller.impedance_plus.is_some(),
         ),
     ] {
         if given && spec.controller.kind != kind {
@@ -802,6 +818,69 @@ fn check_impedance(c: &mut Checker, imp: &ImpedanceSpec) {
         if let Some(v) = value {
             c.positive(&p(field), v, what);
         }
+    }
+}
+
+/// Checks the values of `[controller.impedance_plus]`.
+fn check_impedance_plus(c: &mut Checker, plus: &ImpedancePlusSpec) {
+    let p = |field: &str| format!("controller.impedance_plus.{field}");
+    if c.finite(&p("rho_d_m"), plus.rho_d_m) && plus.rho_d_m <= INTIMATE_ZONE_M {
+        c.fail(
+            &p("rho_d_m"),
+            format!(
+                "rho_d = {} m lies inside the intimate zone (< {INTIMATE_ZONE_M} m)",
+                plus.rho_d_m
+            ),
+            "use more than 0.45 m; Table I uses 1.0 m",
+        );
+    }
+    for (field, value) in [
+        ("inertia_kg", plus.inertia_kg),
+        ("damping_nspm", plus.damping_nspm),
+        ("stiffness_npm", plus.stiffness_npm),
+        ("repulsion_exponent", plus.repulsion_exponent),
+        ("obstacle_range_m", plus.obstacle_range_m),
+        ("tracking_gain_per_s", plus.tracking_gain_per_s),
+        ("direction_gain_per_s", plus.direction_gain_per_s),
+        ("blend_speed_mps", plus.blend_speed_mps),
+        ("barrier_rate_per_s", plus.barrier_rate_per_s),
+        ("max_speed_mps", plus.max_speed_mps),
+        ("max_reverse_mps", plus.max_reverse_mps),
+        ("max_turn_rate_radps", plus.max_turn_rate_radps),
+        ("max_accel_mps2", plus.max_accel_mps2),
+        ("max_angular_accel_radps2", plus.max_angular_accel_radps2),
+        ("max_brake_mps2", plus.max_brake_mps2),
+        ("max_lead_m", plus.max_lead_m),
+        ("response_time_s", plus.response_time_s),
+    ] {
+        c.positive(&p(field), value, field);
+    }
+    for (field, value) in [
+        ("repulsion_gain_n", plus.repulsion_gain_n),
+        ("obstacle_gain_n", plus.obstacle_gain_n),
+        (
+            "obstacle_angle_decay_per_rad",
+            plus.obstacle_angle_decay_per_rad,
+        ),
+        ("heading_gain_per_s", plus.heading_gain_per_s),
+        ("min_obstacle_gap_m", plus.min_obstacle_gap_m),
+    ] {
+        c.non_negative(&p(field), value, field);
+    }
+    // The barrier's bound must lie outside the intimate zone and inside the following
+    // distance, or it would either allow intrusion or forbid the follow point itself.
+    if c.finite(&p("min_person_distance_m"), plus.min_person_distance_m)
+        && (plus.min_person_distance_m < INTIMATE_ZONE_M
+            || plus.min_person_distance_m >= plus.rho_d_m)
+    {
+        c.fail(
+            &p("min_person_distance_m"),
+            format!(
+                "min_person_distance_m = {} m is not between the intimate zone ({INTIMATE_ZONE_M} m) and rho_d ({} m)",
+                plus.min_person_distance_m, plus.rho_d_m
+            ),
+            "use a value in [0.45, rho_d); the default is 0.65 m",
+        );
     }
 }
 

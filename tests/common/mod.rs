@@ -275,3 +275,119 @@ pub fn settled_for_good_since_s(samples: &[Sample], rho_d_m: f64) -> Option<f64>
         Some(_) => None,
     }
 }
+
+/// A run of a shipped world with the metrics a recorded run would report.
+pub struct MetricsRun {
+    /// The run's metrics.
+    pub metrics: proxemic::metrics::Metrics,
+    /// The control-tick samples (rho_d 1 m for x_e).
+    pub samples: Vec<Sample>,
+    /// Largest |beta| over the run, rad.
+    pub max_abs_beta_rad: f64,
+    /// Whether the robot's state stayed finite.
+    pub all_finite: bool,
+}
+
+impl MetricsRun {
+    /// The following metrics (every shipped follower world has a target).
+    pub fn following(&self) -> &proxemic::metrics::Following {
+        self.metrics.following.as_ref().expect("a target")
+    }
+
+    /// Robot contacts of every kind.
+    pub fn collisions(&self) -> u64 {
+        self.metrics.collisions.iter().map(|c| c.count).sum()
+    }
+
+    /// One line for test output.
+    pub fn describe(&self, label: &str) -> String {
+        let m = &self.metrics;
+        let f = self.following();
+        format!(
+            "{label}: collisions {}, intimate entries {}, threshold entries {}, settling {:?}, \
+             settled at end {}, peak jerk {:.1} m/s^3, min rho {:.3} m, clearance {:.3} m, \
+             peak v {:.2}, peak w {:.2}, max |beta| {:.2}",
+            self.collisions(),
+            f.intimate_zone_entries,
+            f.threshold_zone_entries,
+            f.settling_time_s,
+            f.settled_at_end,
+            m.motion.peak_jerk_mps3,
+            f.min_rho_m,
+            m.motion.min_obstacle_clearance_m,
+            m.motion.peak_speed_mps,
+            m.motion.peak_turn_rate_radps,
+            self.max_abs_beta_rad,
+        )
+    }
+}
+
+/// Runs `worlds/<name>.toml` with `kind` and whatever `tweak` changes, collecting the metrics
+/// exactly as `record::run_headless` does (rho_d from the world's controller).
+pub fn shipped_run(
+    name: &str,
+    kind: proxemic::world::ControllerKind,
+    tweak: impl FnOnce(&mut World),
+) -> MetricsRun {
+    let mut w = World::load(format!("{}/worlds/{name}.toml", env!("CARGO_MANIFEST_DIR")))
+        .unwrap_or_else(|e| panic!("{e:?}"));
+    w.spec.controller.kind = kind;
+    tweak(&mut w);
+    let rho_d = proxemic::control::desired_distance_m(&w.spec);
+    let mut sim = Sim::new(w);
+    let mut m = proxemic::metrics::Metrics::new(&sim, rho_d);
+    let target = sim.target_index().expect("a target");
+    let mut samples = Vec::new();
+    let mut max_abs_beta_rad = 0.0f64;
+    let mut all_finite = true;
+    loop {
+        if sim.tick_if_due() {
+            m.observe_tick(&sim);
+            let r = sim.robot_state();
+            let person = sim.people()[target].motion.pose;
+            let (rho, alpha, beta) = relative_state(&r.pose, &person);
+            max_abs_beta_rad = max_abs_beta_rad.max(beta.abs());
+            all_finite &= [r.pose.x_m, r.pose.y_m, r.v_mps, r.w_radps]
+                .iter()
+                .all(|x| x.is_finite());
+            let d = &sim.output().diagnostics;
+            samples.push(Sample {
+                time_s: sim.time_s(),
+                rho_m: rho,
+                alpha_rad: alpha,
+                beta_rad: beta,
+                x_e_in_world_m: [
+                    r.pose.x_m - (person.x_m - rho_d * person.theta_rad.cos()),
+                    r.pose.y_m - (person.y_m - rho_d * person.theta_rad.sin()),
+                ],
+                v_mps: r.v_mps,
+                w_radps: r.w_radps,
+                compensator_active: d.compensator_active.unwrap_or(false),
+                repulsion_n: d.repulsion_n.unwrap_or(0.0),
+                person_vel_in_world_mps: sim.people()[target].motion.velocity_mps,
+            });
+        }
+        if sim.finished() {
+            break;
+        }
+        m.observe_step(&sim);
+        sim.advance();
+    }
+    m.finish(&sim);
+    MetricsRun {
+        metrics: m,
+        samples,
+        max_abs_beta_rad,
+        all_finite,
+    }
+}
+
+/// RMS of rho - rho_d over all samples, m.
+pub fn rho_error_rms_m(samples: &[Sample], rho_d_m: f64) -> f64 {
+    (samples
+        .iter()
+        .map(|s| (s.rho_m - rho_d_m).powi(2))
+        .sum::<f64>()
+        / samples.len() as f64)
+        .sqrt()
+}
