@@ -115,3 +115,24 @@ fn plus_backs_off_on_the_step_back_without_turning_round() {
         .fold(f64::INFINITY, f64::min);
     assert!(min_v < -0.2, "{d}: min v {min_v}");
 }
+
+/// Head-on (worlds/head_on.toml, model plant, 240 Hz): the faithful robot is held in front of
+/// the person by the repulsion and never gets behind (settling None; min rho 0.842 m). The
+/// plus reference orbits the person on the rho_d ring, so the robot goes round them and
+/// settles behind. Measured: settled at 4.15 s and at the end, min rho 0.727 m, no intimate
+/// entry. Required: settled within 6 s, min rho above the 0.65 m barrier less 0.05 m.
+#[test]
+fn plus_goes_round_a_person_walking_at_it() {
+    let faithful = shipped_run("head_on", ControllerKind::Impedance, |_| {});
+    let plus = shipped_run("head_on", ControllerKind::ImpedancePlus, |_| {});
+    let a = faithful.describe("head_on impedance");
+    let b = plus.describe("head_on impedance_plus");
+    println!("{a}\n{b}");
+    assert_eq!(faithful.following().settling_time_s, None, "{a}");
+    let f = plus.following();
+    assert!(f.settling_time_s.is_some_and(|t| t < 6.0), "{b}");
+    assert!(f.settled_at_end, "{b}");
+    assert_eq!(f.intimate_zone_entries, 0, "{b}");
+    assert!(f.min_rho_m > 0.6, "{b}");
+    assert_eq!(plus.collisions(), 0, "{b}");
+}
