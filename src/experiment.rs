@@ -111,6 +111,9 @@ pub fn with_controller(world: &World, kind: ControllerKind) -> World {
         if kind != ControllerKind::Impedance {
             c.impedance = None;
         }
+        if kind != ControllerKind::ImpedancePlus {
+            c.impedance_plus = None;
+        }
         if kind != ControllerKind::Pid {
             c.pid = None;
         }

@@ -458,9 +458,10 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, in the order they are listed to users.
-    pub const ALL: [ControllerKind; 4] = [
+    pub const ALL: [ControllerKind; 5] = [
         ControllerKind::OpenLoop,
         ControllerKind::Impedance,
+        ControllerKind::ImpedancePlus,
         ControllerKind::Pid,
         ControllerKind::PotentialField,
     ];

@@ -136,6 +136,19 @@ pub fn describe(world: &World) -> String {
                 p.desired_distance_m, p.max_speed_mps, p.max_turn_rate_radps
             );
         }
+        super::ControllerKind::ImpedancePlus => {
+            let p = c.impedance_plus.unwrap_or_default();
+            let _ = write!(
+                o,
+                ", rho_d {} m, i/b/k {}/{}/{}, gamma {} N, max {} m/s",
+                p.rho_d_m,
+                p.inertia_kg,
+                p.damping_nspm,
+                p.stiffness_npm,
+                p.repulsion_gain_n,
+                p.max_speed_mps
+            );
+        }
         super::ControllerKind::OpenLoop => {}
     }
     let cr = &s.crowd;
