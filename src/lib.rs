@@ -7,6 +7,7 @@
 
 #![warn(missing_docs)]
 
+pub mod app;
 pub mod control;
 pub mod math;
 pub mod metrics;

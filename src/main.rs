@@ -70,6 +70,29 @@ enum Command {
         #[command(flatten)]
         overrides: Overrides,
     },
+    /// Open the interactive viewer on a world (default worlds/s_curve.toml).
+    View {
+        /// The world file.
+        #[arg(default_value = "worlds/s_curve.toml")]
+        world: PathBuf,
+        /// Write a PNG of the window (read back from its surface texture) after N frames.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        screenshot_after: Option<u64>,
+        /// The screenshot file, for --screenshot-after and the panel's button.
+        #[arg(long, value_name = "FILE", default_value = "screenshot.png")]
+        screenshot: PathBuf,
+        /// Close the window once the --screenshot-after PNG is written.
+        #[arg(long, requires = "screenshot_after")]
+        exit: bool,
+        /// Window size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Folder whose world files the picker lists (default: the world's own folder).
+        #[arg(long)]
+        worlds_dir: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -356,6 +379,45 @@ fn main() -> Result<()> {
                 sim.time_s(),
                 offscreen.gpu().describe()
             );
+            Ok(())
+        }
+        Command::View {
+            world,
+            screenshot_after,
+            screenshot,
+            exit,
+            size,
+            worlds_dir,
+            overrides,
+        } => {
+            let worlds_dir = worlds_dir.or_else(|| {
+                world
+                    .parent()
+                    .map(|p| {
+                        if p.as_os_str().is_empty() {
+                            Path::new(".")
+                        } else {
+                            p
+                        }
+                    })
+                    .map(Path::to_path_buf)
+            });
+            let world = load(&world, &overrides)?;
+            let options = proxemic::app::ViewOptions {
+                size_px: size,
+                screenshot_after_frames: screenshot_after,
+                screenshot_path: screenshot,
+                exit_after_screenshot: exit,
+                worlds_dir,
+            };
+            let report = proxemic::app::run(world, options).into_diagnostic()?;
+            println!(
+                "view: {} frames at {:.1} fps mean on {}, t = {:.2} s simulated",
+                report.frames, report.mean_fps, report.adapter, report.sim_time_s
+            );
+            if let Some(p) = report.screenshot {
+                println!("  wrote {}", p.display());
+            }
             Ok(())
         }
         Command::Bench {

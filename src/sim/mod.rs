@@ -479,6 +479,37 @@ impl Sim {
         }
     }
 
+    /// Hands person `index` to the keyboard (the viewer's take-over key): from now on they
+    /// integrate [`KeyboardInput`], starting at rest where they stand. Returns whether the
+    /// person is now keyboard-driven; crowd members are refused, because their bodies are
+    /// dynamic (pushed by the social force model) and the keyboard moves kinematic ones.
+    pub fn take_keyboard_control(&mut self, index: usize) -> bool {
+        match self.people.get_mut(index) {
+            Some(Person {
+                driver: Driver::Keyboard(_),
+                ..
+            }) => true,
+            Some(
+                person @ Person {
+                    driver: Driver::Script(_),
+                    ..
+                },
+            ) => {
+                person.driver = Driver::Keyboard(KeyboardInput::default());
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Replaces the world's controller section and rebuilds the controller from it, effective
+    /// at the next control tick (the viewer's live parameters). The new controller starts from
+    /// its initial state, as at t = 0; the control rate is not changed by this.
+    pub fn set_controller_spec(&mut self, spec: crate::world::ControllerSpec) {
+        self.world.spec.controller = spec;
+        self.controller = control::from_world(&self.world.spec);
+    }
+
     /// The rapier body's velocity in the robot frame.
     fn body_velocity(&self) -> BodyVelocity {
         let body = &self.scene.physics.bodies[self.scene.robot_body];

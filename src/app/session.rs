@@ -1,0 +1,839 @@
+//! The viewer's state without a window: the running [`Sim`], its metrics, plot history and
+//! recording, changed only by [`UiCommand`]s applied between physics steps. Everything here
+//! runs headless, so the commands are tested without a window or a GPU.
+
+use crate::control::desired_distance_m;
+use crate::math::wrap_angle;
+use crate::metrics::{Metrics, Zone};
+use crate::record::TraceWriter;
+use crate::record::{Summary, WorldInfo};
+use crate::render::frame::palette;
+use crate::render::{self, Disc, Frame, Layers, Line, Rgba, Traces};
+use crate::sim::people::{Driver, KeyboardInput};
+use crate::sim::{Sim, relative_state};
+use crate::world::{ControllerKind, ImpedanceSpec, World, WorldError};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Slowest and fastest speed factors (simulated seconds per real second).
+pub const SPEED_RANGE: (f64, f64) = (0.1, 8.0);
+
+/// Seconds of history the live plots keep.
+pub const HISTORY_S: f64 = 20.0;
+
+/// Most simulated time one frame may catch up, seconds of real time (times the speed): a slow
+/// frame drops time instead of stepping ever more to catch up (the spiral of death).
+pub const MAX_CATCH_UP_S: f64 = 0.1;
+
+/// A numeric parameter of the impedance follower (or of the run) that a slider sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Param {
+    /// rho_d, m.
+    RhoD,
+    /// Impedance inertia i, kg.
+    Inertia,
+    /// Impedance damping b, N s/m.
+    Damping,
+    /// Impedance stiffness k, N/m.
+    Stiffness,
+    /// Repulsion at contact gamma, N.
+    Gamma,
+    /// Repulsion exponent n.
+    Exponent,
+    /// Compensator gain K_w, 1/s.
+    HeadingGain,
+    /// Compensator threshold delta along x, m.
+    DeltaX,
+    /// Compensator threshold delta along y, m.
+    DeltaY,
+    /// Avoidance gain k0, rad/s^2 per rad.
+    K0,
+    /// Avoidance angular decay c1, 1/rad.
+    C1,
+    /// Avoidance distance decay c2, 1/m.
+    C2,
+    /// Safe distance d_s, m.
+    SafeDistance,
+    /// Control rate, Hz (a run setting; takes effect at the next restart).
+    ControlHz,
+}
+
+/// An optional limit of the impedance follower's commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Limit {
+    /// |v|, m/s.
+    Speed,
+    /// |w|, rad/s.
+    TurnRate,
+    /// |v'|, m/s^2.
+    Accel,
+    /// |w'|, rad/s^2.
+    AngularAccel,
+}
+
+/// A part of the impedance follower that can be switched off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Switch {
+    /// The social repulsion (3)-(4).
+    Repulsion,
+    /// The heading compensator (13)-(14).
+    Compensator,
+    /// The behavioural-dynamics avoidance (15)-(17).
+    Avoidance,
+}
+
+/// A layer of the scene the viewer can hide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layer {
+    /// The target's zones and proxemic rings.
+    Zones,
+    /// The interaction force arrow.
+    Forces,
+    /// The lidar's beams and clustered obstacles.
+    Lidar,
+    /// Fading paths.
+    Traces,
+    /// The follower's desired position X_d.
+    DesiredPosition,
+}
+
+/// What "reset parameters" goes back to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ResetTo {
+    /// The values of the loaded world file.
+    World,
+    /// The paper's Table I (every part on, no limits) at the world's control rate.
+    Paper,
+}
+
+/// Every change the user can make, applied between physics steps by [`Session::apply`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum UiCommand {
+    /// Stop stepping.
+    Pause,
+    /// Step in real time (times the speed factor).
+    Resume,
+    /// One physics step while paused.
+    Step,
+    /// Simulated seconds per real second, clamped to [`SPEED_RANGE`].
+    SetSpeed(f64),
+    /// Start the world again at t = 0 with the current parameters.
+    Restart,
+    /// Load a world file; a broken one leaves the old world running and sets the error.
+    LoadWorld(PathBuf),
+    /// Set a parameter (see [`Param`] for units); restarts when nothing has been simulated yet.
+    SetParam(Param, f64),
+    /// Set or lift (`None`) a command limit.
+    SetLimit(Limit, Option<f64>),
+    /// Switch a part of the follower on or off.
+    SetSwitch(Switch, bool),
+    /// Reset every follower parameter.
+    ResetParams(ResetTo),
+    /// What the keyboard asks of the keyboard-driven person now.
+    KeyInput(KeyboardInput),
+    /// Switch the target's driver to the keyboard.
+    TakeOverTarget,
+    /// Show or hide a layer.
+    SetLayer(Layer, bool),
+    /// Record the session from now on into this folder (trace.csv; summary.json at the stop).
+    StartRecording(PathBuf),
+    /// Finish the recording.
+    StopRecording,
+}
+
+/// One control tick's sample for the live plots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Simulation time, s.
+    pub time_s: f64,
+    /// rho - rho_d, m (`None` without a target).
+    pub rho_error_m: Option<f64>,
+    /// alpha - pi, rad: the bearing error (alpha = pi is straight behind the person).
+    pub alpha_error_rad: Option<f64>,
+    /// beta, rad (its desired value is 0).
+    pub beta_rad: Option<f64>,
+    /// Robot forward speed, m/s.
+    pub v_mps: f64,
+    /// Robot turning rate, rad/s.
+    pub w_radps: f64,
+    /// The target's zone the robot is in: 0 intimate, 1 personal, 2 social, 3 public.
+    pub zone: Option<u8>,
+}
+
+/// Which of the viewer's layers are shown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewLayers {
+    /// Zones and rings round the target.
+    pub zones: bool,
+    /// The interaction force arrow.
+    pub forces: bool,
+    /// Lidar beams and obstacles.
+    pub lidar: bool,
+    /// Fading paths.
+    pub traces: bool,
+    /// The desired position X_d.
+    pub desired_position: bool,
+}
+
+impl Default for ViewLayers {
+    fn default() -> Self {
+        Self {
+            zones: true,
+            forces: true,
+            lidar: false,
+            traces: true,
+            desired_position: true,
+        }
+    }
+}
+
+struct Recording {
+    dir: PathBuf,
+    trace: TraceWriter,
+    started: Instant,
+    started_at_s: f64,
+}
+
+/// The viewer's state: the world, its simulation, and what the panels show.
+pub struct Session {
+    /// The world as loaded (what [`ResetTo::World`] goes back to).
+    loaded: World,
+    /// The world with the user's parameters, which restarts use.
+    world: World,
+    sim: Sim,
+    metrics: Metrics,
+    traces: Traces,
+    history: VecDeque<Sample>,
+    /// Shown layers.
+    pub layers: ViewLayers,
+    paused: bool,
+    speed: f64,
+    accumulator_s: f64,
+    recording: Option<Recording>,
+    keyboard: KeyboardInput,
+    /// The latest problem to show (broken world file, refused command, failed write).
+    pub message: Option<String>,
+    /// Summaries of recordings finished in this session: (folder, trace rows).
+    pub finished_recordings: Vec<(PathBuf, u64)>,
+}
+
+/// `file:line:column: message` lines for a world that failed to load.
+pub fn describe_world_error(err: &WorldError) -> String {
+    match err {
+        WorldError::Invalid { file, problems, .. } => problems
+            .iter()
+            .map(|p| {
+                let path = if p.path.is_empty() {
+                    String::new()
+                } else {
+                    format!("{}: ", p.path)
+                };
+                format!(
+                    "{}:{}:{}: {path}{}",
+                    file.display(),
+                    p.line,
+                    p.column,
+                    p.message
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("\n"),
+        other => other.to_string(),
+    }
+}
+
+impl Session {
+    /// A paused-or-running session of `world` at t = 0 (running: the viewer starts playing).
+    pub fn new(world: World) -> Session {
+        let sim = Sim::new(world.clone());
+        let metrics = Metrics::new(&sim, desired_distance_m(&sim.world().spec));
+        let mut session = Session {
+            loaded: world.clone(),
+            world,
+            sim,
+            metrics,
+            traces: Traces::default(),
+            history: VecDeque::new(),
+            layers: ViewLayers::default(),
+            paused: false,
+            speed: 1.0,
+            accumulator_s: 0.0,
+            recording: None,
+            keyboard: KeyboardInput::default(),
+            message: None,
+            finished_recordings: Vec::new(),
+        };
+        session.after_step();
+        session
+    }
+
+    /// The running simulation.
+    pub fn sim(&self) -> &Sim {
+        &self.sim
+    }
+
+    /// Running metrics of the current run.
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// The live-plot samples, oldest first (the last [`HISTORY_S`] seconds).
+    pub fn history(&self) -> &VecDeque<Sample> {
+        &self.history
+    }
+
+    /// Whether stepping is paused.
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// Simulated seconds per real second.
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The world with the user's parameters (what a restart runs).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The folder being recorded into, if any.
+    pub fn recording_dir(&self) -> Option<&Path> {
+        self.recording.as_ref().map(|r| r.dir.as_path())
+    }
+
+    /// The follower's current parameters (the paper's when the world names none); `None` when
+    /// the world's controller is not the impedance follower.
+    pub fn impedance(&self) -> Option<ImpedanceSpec> {
+        let c = &self.world.spec.controller;
+        (c.kind == ControllerKind::Impedance).then(|| c.impedance.clone().unwrap_or_default())
+    }
+
+    /// The keyboard-driven person (the first one, in world-file order), if any.
+    pub fn keyboard_person(&self) -> Option<usize> {
+        self.sim
+            .people()
+            .iter()
+            .position(|p| matches!(p.driver, Driver::Keyboard(_)))
+    }
+
+    /// Applies one command. Nothing here panics on bad input: refused commands set
+    /// [`Session::message`].
+    pub fn apply(&mut self, command: UiCommand) {
+        match command {
+            UiCommand::Pause => self.paused = true,
+            UiCommand::Resume => {
+                self.paused = false;
+                self.accumulator_s = 0.0;
+            }
+            UiCommand::Step => {
+                self.paused = true;
+                self.step();
+            }
+            UiCommand::SetSpeed(s) if s.is_finite() => {
+                self.speed = s.clamp(SPEED_RANGE.0, SPEED_RANGE.1);
+            }
+            UiCommand::SetSpeed(s) => self.message = Some(format!("speed {s} is not a number")),
+            UiCommand::Restart => self.restart(),
+            UiCommand::LoadWorld(path) => match World::load(&path) {
+                Ok(world) => {
+                    self.loaded = world.clone();
+                    self.world = world;
+                    self.message = None;
+                    self.restart();
+                }
+                Err(e) => self.message = Some(describe_world_error(&e)),
+            },
+            UiCommand::SetParam(Param::ControlHz, hz) => {
+                if !(hz.is_finite() && hz > 0.0) {
+                    self.message = Some(format!("control rate {hz} Hz must be positive"));
+                } else {
+                    self.world.spec.run.control_hz = hz;
+                    // The tick schedule is fixed at t = 0, so a new rate needs a new run.
+                    if self.sim.step_index() == 0 {
+                        self.restart();
+                    }
+                }
+            }
+            UiCommand::SetParam(param, value) => self.edit_impedance(|s| {
+                let slot = match param {
+                    Param::RhoD => &mut s.rho_d_m,
+                    Param::Inertia => &mut s.inertia_kg,
+                    Param::Damping => &mut s.damping_nspm,
+                    Param::Stiffness => &mut s.stiffness_npm,
+                    Param::Gamma => &mut s.repulsion_gain_n,
+                    Param::Exponent => &mut s.repulsion_exponent,
+                    Param::HeadingGain => &mut s.heading_gain_per_s,
+                    Param::DeltaX => &mut s.compensator_threshold_m[0],
+                    Param::DeltaY => &mut s.compensator_threshold_m[1],
+                    Param::K0 => &mut s.avoidance_gain_per_s2,
+                    Param::C1 => &mut s.avoidance_angle_decay_per_rad,
+                    Param::C2 => &mut s.avoidance_distance_decay_per_m,
+                    Param::SafeDistance => &mut s.safe_distance_m,
+                    Param::ControlHz => unreachable!("handled above"),
+                };
+                *slot = value;
+            }),
+            UiCommand::SetLimit(limit, value) => self.edit_impedance(|s| {
+                let slot = match limit {
+                    Limit::Speed => &mut s.max_speed_mps,
+                    Limit::TurnRate => &mut s.max_turn_rate_radps,
+                    Limit::Accel => &mut s.max_accel_mps2,
+                    Limit::AngularAccel => &mut s.max_angular_accel_radps2,
+                };
+                *slot = value;
+            }),
+            UiCommand::SetSwitch(switch, on) => self.edit_impedance(|s| match switch {
+                Switch::Repulsion => s.repulsion = on,
+                Switch::Compensator => s.compensator = on,
+                Switch::Avoidance => s.avoidance = on,
+            }),
+            UiCommand::ResetParams(to) => {
+                let hz = self.loaded.spec.run.control_hz;
+                self.world.spec.run.control_hz = hz;
+                let controller = match to {
+                    ResetTo::World => self.loaded.spec.controller.clone(),
+                    ResetTo::Paper => {
+                        let mut c = self.world.spec.controller.clone();
+                        c.impedance = Some(ImpedanceSpec::default());
+                        c
+                    }
+                };
+                self.set_controller(controller);
+            }
+            UiCommand::KeyInput(input) => {
+                self.keyboard = input;
+                match self.keyboard_person() {
+                    Some(i) => self.sim.set_keyboard_input(i, input),
+                    None if input != KeyboardInput::default() => {
+                        self.message = Some(
+                            "nobody is keyboard-driven: press T to take over the target".into(),
+                        )
+                    }
+                    None => {}
+                }
+            }
+            UiCommand::TakeOverTarget => match self.sim.target_index() {
+                Some(t) if self.sim.take_keyboard_control(t) => {
+                    self.sim.set_keyboard_input(t, self.keyboard);
+                }
+                Some(_) => self.message = Some("the target is a crowd member".into()),
+                None => self.message = Some("this world has no target".into()),
+            },
+            UiCommand::SetLayer(layer, on) => {
+                let l = &mut self.layers;
+                match layer {
+                    Layer::Zones => l.zones = on,
+                    Layer::Forces => l.forces = on,
+                    Layer::Lidar => l.lidar = on,
+                    Layer::Traces => l.traces = on,
+                    Layer::DesiredPosition => l.desired_position = on,
+                }
+            }
+            UiCommand::StartRecording(dir) => {
+                self.stop_recording();
+                if let Err(e) = self.start_recording(&dir) {
+                    self.message = Some(format!("cannot record into {}: {e}", dir.display()));
+                }
+            }
+            UiCommand::StopRecording => self.stop_recording(),
+        }
+    }
+
+    /// Advances by `real_dt_s` of wall-clock time times the speed factor, in whole physics
+    /// steps (the remainder carries to the next frame). Returns the steps taken.
+    pub fn advance_real(&mut self, real_dt_s: f64) -> u64 {
+        if self.paused || self.sim.finished() {
+            self.accumulator_s = 0.0;
+            return 0;
+        }
+        let dt = self.sim.dt_s();
+        self.accumulator_s += real_dt_s.clamp(0.0, MAX_CATCH_UP_S) * self.speed;
+        let mut steps = 0;
+        while self.accumulator_s >= dt && !self.sim.finished() {
+            self.step();
+            self.accumulator_s -= dt;
+            steps += 1;
+        }
+        steps
+    }
+
+    /// One physics step, then the control tick if one is due, in the order of the headless
+    /// run so that a recording matches `proxemic run`.
+    pub fn step(&mut self) {
+        if self.sim.finished() {
+            return;
+        }
+        self.metrics.observe_step(&self.sim);
+        self.sim.advance();
+        self.after_step();
+    }
+
+    /// The tick at the current step, if due: trace row, metrics, plots and render traces.
+    fn after_step(&mut self) {
+        if !self.sim.tick_if_due() {
+            return;
+        }
+        if let Some(r) = self.recording.as_mut()
+            && let Err(e) = r.trace.row(&self.sim)
+        {
+            self.message = Some(format!("recording stopped: {e}"));
+            self.recording = None;
+        }
+        self.metrics.observe_tick(&self.sim);
+        self.traces.record(&self.sim);
+        let sample = self.sample();
+        self.history.push_back(sample);
+        while self
+            .history
+            .front()
+            .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
+        {
+            self.history.pop_front();
+        }
+    }
+
+    fn sample(&self) -> Sample {
+        let robot = self.sim.robot_state();
+        let rho_d = desired_distance_m(&self.sim.world().spec);
+        let rel = self
+            .sim
+            .target_index()
+            .map(|t| relative_state(&robot.pose, &self.sim.people()[t].motion.pose));
+        Sample {
+            time_s: self.sim.time_s(),
+            rho_error_m: rel.map(|(rho, _, _)| rho - rho_d),
+            alpha_error_rad: rel.map(|(_, a, _)| wrap_angle(a - std::f64::consts::PI)),
+            beta_rad: rel.map(|(_, _, b)| b),
+            v_mps: robot.v_mps,
+            w_radps: robot.w_radps,
+            zone: rel.map(|(rho, _, _)| match Zone::of_distance(rho) {
+                Zone::Intimate => 0,
+                Zone::Personal => 1,
+                Zone::Social => 2,
+                Zone::Public => 3,
+            }),
+        }
+    }
+
+    fn restart(&mut self) {
+        let recording = self.recording.as_ref().map(|r| r.dir.clone());
+        self.stop_recording();
+        self.sim = Sim::new(self.world.clone());
+        self.metrics = Metrics::new(&self.sim, desired_distance_m(&self.world.spec));
+        self.traces = Traces::default();
+        self.history.clear();
+        self.accumulator_s = 0.0;
+        self.keyboard = KeyboardInput::default();
+        self.after_step();
+        // A restart while recording starts a fresh recording of the new run.
+        if let Some(dir) = recording
+            && let Err(e) = self.start_recording(&dir)
+        {
+            self.message = Some(format!("cannot record into {}: {e}", dir.display()));
+        }
+    }
+
+    fn edit_impedance(&mut self, edit: impl FnOnce(&mut ImpedanceSpec)) {
+        let Some(mut spec) = self.impedance() else {
+            self.message = Some(format!(
+                "the follower parameters belong to the impedance controller; this world runs {}",
+                self.world.spec.controller.kind.as_str()
+            ));
+            return;
+        };
+        edit(&mut spec);
+        let mut controller = self.world.spec.controller.clone();
+        controller.impedance = Some(spec);
+        self.set_controller(controller);
+    }
+
+    /// Makes `controller` the world's: before anything is simulated the run restarts from the
+    /// changed world (so it is exactly the run of a file with these values); later the
+    /// simulation keeps going and only its controller is rebuilt.
+    fn set_controller(&mut self, controller: crate::world::ControllerSpec) {
+        self.world.spec.controller = controller.clone();
+        if self.sim.step_index() == 0 {
+            self.restart();
+        } else {
+            self.sim.set_controller_spec(controller);
+        }
+        self.message = None;
+    }
+
+    fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let mut trace = TraceWriter::create(dir, &self.sim)?;
+        // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
+        if self.sim.step_index() == 0 {
+            trace.row(&self.sim)?;
+        }
+        self.recording = Some(Recording {
+            dir: dir.to_path_buf(),
+            trace,
+            started: Instant::now(),
+            started_at_s: self.sim.time_s(),
+        });
+        Ok(())
+    }
+
+    fn stop_recording(&mut self) {
+        let Some(r) = self.recording.take() else {
+            return;
+        };
+        let rows = r.trace.rows();
+        let dir = r.dir.clone();
+        if let Err(e) = self.finish_recording(r) {
+            self.message = Some(format!("cannot finish the recording: {e}"));
+        } else {
+            self.finished_recordings.push((dir, rows));
+        }
+    }
+
+    fn finish_recording(&self, r: Recording) -> std::io::Result<()> {
+        let trace_rows = r.trace.rows();
+        r.trace.finish()?;
+        let mut metrics = self.metrics.clone();
+        metrics.finish(&self.sim);
+        let wall_time_s = r.started.elapsed().as_secs_f64();
+        let w = self.sim.world();
+        let spec = &w.spec;
+        let duration_s = self.sim.time_s() - r.started_at_s;
+        let summary = Summary {
+            world: WorldInfo {
+                name: w.name(),
+                file: w.file.display().to_string(),
+                sha256: w.sha256.clone(),
+            },
+            seed: spec.run.seed,
+            plant: spec.plant.as_str(),
+            controller: spec.controller.kind.as_str(),
+            dt_s: spec.run.dt_s,
+            control_hz: spec.run.control_hz,
+            requested_duration_s: spec.run.duration_s,
+            duration_s,
+            physics_steps: self.sim.step_index(),
+            trace_rows,
+            wall_time_s,
+            real_time_factor: duration_s / wall_time_s.max(1e-9),
+            // A viewer recording ends when the user stops it, not at the world's end.
+            interrupted: !self.sim.finished(),
+            metrics,
+        };
+        let json = serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?;
+        std::fs::write(r.dir.join("summary.json"), json + "\n")
+    }
+
+    /// The frame to draw now: the headless renderer's frame with the viewer's layers, plus the
+    /// lidar sweep and the desired position X_d when shown.
+    pub fn frame(&self) -> Frame {
+        let l = self.layers;
+        let layers = Layers {
+            target_zones: l.zones,
+            proxemic_rings: l.zones,
+            forces: l.forces,
+            traces: l.traces,
+            ..Layers::default()
+        };
+        let mut frame = render::build_frame(&self.sim, &layers, Some(&self.traces));
+        if l.lidar
+            && let Some(scan) = self.sim.lidar_scan()
+        {
+            for (_, hit) in &scan.beams {
+                if let Some(p) = hit {
+                    frame.lines.push(Line {
+                        from_in_world_m: scan.origin_in_world_m,
+                        to_in_world_m: *p,
+                        width: 1.0,
+                        width_in_m: false,
+                        color: palette::VERMILLION.with_alpha(0.25),
+                        round: false,
+                    });
+                    frame.discs.push(point(*p, 0.03, palette::VERMILLION));
+                }
+            }
+        }
+        if l.desired_position
+            && let Some(x_d) = self.desired_position_in_world_m()
+        {
+            frame.discs.push(Disc {
+                center_in_world_m: x_d,
+                radius_m: 0.08,
+                fill: Rgba::NONE,
+                stroke: palette::BLUISH_GREEN,
+                stroke_px: 2.0,
+                dashes: 0,
+            });
+            let a = 0.08;
+            for (dx, dy) in [(a, 0.0), (0.0, a)] {
+                frame.lines.push(Line {
+                    from_in_world_m: [x_d[0] - dx, x_d[1] - dy],
+                    to_in_world_m: [x_d[0] + dx, x_d[1] + dy],
+                    width: 2.0,
+                    width_in_m: false,
+                    color: palette::BLUISH_GREEN,
+                    round: false,
+                });
+            }
+        }
+        frame
+    }
+
+    /// X_d in the world, from the follower's body-frame position error `R^T (X_d - X_r)` and
+    /// the centroid X_r (the point the offset d ahead of the axle); `None` when the controller
+    /// reports no error.
+    pub fn desired_position_in_world_m(&self) -> Option<[f64; 2]> {
+        let [e_x, e_y] = self.sim.output().diagnostics.position_error_in_robot_m?;
+        let pose = self.sim.robot_state().pose;
+        let d = self.sim.world().spec.robot.centroid_offset_m;
+        let (s, c) = pose.theta_rad.sin_cos();
+        let x_r = [pose.x_m + d * c, pose.y_m + d * s];
+        Some([x_r[0] + c * e_x - s * e_y, x_r[1] + s * e_x + c * e_y])
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        // Closing the window mid-recording still leaves a complete trace and summary.
+        self.stop_recording();
+    }
+}
+
+fn point(center: [f64; 2], radius_m: f64, color: Rgba) -> Disc {
+    Disc {
+        center_in_world_m: center,
+        radius_m,
+        fill: color,
+        stroke: color,
+        stroke_px: 0.0,
+        dashes: 0,
+    }
+}
+
+/// A short "what to watch" for each shipped world, by file stem, for the caption bar.
+pub fn what_to_watch(world: &World) -> &'static str {
+    let stem = world
+        .file
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    match stem.as_str() {
+        "straight" | "straight_follow" => {
+            "Watch rho settle to rho_d behind the target and alpha, beta go to zero."
+        }
+        "straight_follow_20hz" => {
+            "At 20 Hz the limits keep the law stable: compare v and w with the 240 Hz world."
+        }
+        "s_curve" => {
+            "Watch the robot keep its distance through the bends while avoidance swings it past \
+             the obstacles (the w plot spikes)."
+        }
+        "stop_and_step_back" => {
+            "When the target stops and steps back, the repulsion pushes the robot back: rho \
+             stays out of the intimate zone."
+        }
+        "u_turn" => "The target turns on the spot: watch beta jump and the compensator act.",
+        "head_on" => "A person walks at the robot: the repulsion (green arrow) pushes it ahead.",
+        "open_loop_s" => "Open loop: no feedback, so the errors grow; compare with s_curve.",
+        "corridor_crowd" => "A counter-flow: watch the clearance and contacts in the metrics.",
+        "doorway" => "A bottleneck: watch the zone plot as the crowd squeezes the follower.",
+        "plaza" => "Random walkers cross between the robot and the target: watch the lidar.",
+        _ => "Press T to drive the target with the arrows or WASD.",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn world() -> World {
+        World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/straight.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_accumulator_steps_whole_physics_steps_and_carries_the_rest() {
+        let mut s = Session::new(world());
+        let dt = s.sim().dt_s();
+        s.apply(UiCommand::SetSpeed(2.0));
+        let steps = s.advance_real(2.5 * dt);
+        assert_eq!(steps, 5);
+        let steps = s.advance_real(0.25 * dt);
+        assert_eq!(steps, 0);
+        assert_eq!(s.advance_real(0.25 * dt), 1);
+        s.apply(UiCommand::Pause);
+        assert_eq!(s.advance_real(0.05), 0);
+        s.apply(UiCommand::Step);
+        assert_eq!(s.sim().step_index(), 7);
+    }
+
+    #[test]
+    fn a_broken_world_keeps_the_old_one_running_and_says_where() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("broken.toml");
+        let text = std::fs::read_to_string(&world().file).unwrap();
+        let line = 1 + text
+            .lines()
+            .position(|l| l.starts_with("duration_s"))
+            .unwrap();
+        std::fs::write(
+            &path,
+            text.replace("duration_s = 20.0", "duration_s = -20.0"),
+        )
+        .unwrap();
+        let mut s = Session::new(world());
+        s.advance_real(0.05);
+        let t = s.sim().time_s();
+        s.apply(UiCommand::LoadWorld(path.clone()));
+        let msg = s.message.clone().unwrap();
+        assert!(msg.starts_with(&format!("{}:", path.display())), "{msg}");
+        assert!(msg.contains(&format!(":{line}:")), "{msg}");
+        assert_eq!(s.sim().time_s(), t);
+        assert_eq!(s.world().name(), world().name());
+    }
+
+    #[test]
+    fn take_over_makes_the_keyboard_move_the_target() {
+        let mut s = Session::new(world());
+        let t = s.sim().target_index().unwrap();
+        assert_eq!(s.keyboard_person(), None);
+        s.apply(UiCommand::TakeOverTarget);
+        assert_eq!(s.keyboard_person(), Some(t));
+        let start = s.sim().people()[t].motion.pose;
+        // Step back at 0.5 m/s for 0.5 s: the target moves 0.25 m against its heading.
+        s.apply(UiCommand::KeyInput(KeyboardInput {
+            forward_mps: -0.5,
+            turn_radps: 0.0,
+        }));
+        let steps = (0.5 / s.sim().dt_s()).round() as u64;
+        for _ in 0..steps {
+            s.step();
+        }
+        let end = s.sim().people()[t].motion.pose;
+        let moved = (end.x_m - start.x_m) * start.theta_rad.cos()
+            + (end.y_m - start.y_m) * start.theta_rad.sin();
+        assert!((moved + 0.25).abs() < 1e-6, "moved {moved}");
+    }
+
+    #[test]
+    fn a_parameter_change_mid_run_rebuilds_the_controller_without_restarting() {
+        let mut s = Session::new(world());
+        s.advance_real(0.05);
+        let t = s.sim().time_s();
+        s.apply(UiCommand::SetParam(Param::Stiffness, 0.7));
+        assert_eq!(s.sim().time_s(), t);
+        assert_eq!(
+            s.sim()
+                .world()
+                .spec
+                .controller
+                .impedance
+                .as_ref()
+                .unwrap()
+                .stiffness_npm,
+            0.7
+        );
+        s.apply(UiCommand::ResetParams(ResetTo::Paper));
+        assert_eq!(s.impedance().unwrap(), ImpedanceSpec::default());
+    }
+}
