@@ -6,7 +6,7 @@ use crate::control::desired_distance_m;
 use crate::math::wrap_angle;
 use crate::metrics::{Metrics, Zone};
 use crate::record::TraceWriter;
-use crate::record::{Summary, WorldInfo};
+use crate::record::{RunTiming, Summary};
 use crate::render::frame::palette;
 use crate::render::{self, Disc, Frame, Layers, Line, Rgba, Traces};
 use crate::sim::people::{Driver, KeyboardInput};
@@ -597,30 +597,17 @@ impl Session {
         let mut metrics = self.metrics.clone();
         metrics.finish(&self.sim);
         let wall_time_s = r.started.elapsed().as_secs_f64();
-        let w = self.sim.world();
-        let spec = &w.spec;
-        let duration_s = self.sim.time_s() - r.started_at_s;
-        let summary = Summary {
-            world: WorldInfo {
-                name: w.name(),
-                file: w.file.display().to_string(),
-                sha256: w.sha256.clone(),
-            },
-            seed: spec.run.seed,
-            plant: spec.plant.as_str(),
-            controller: spec.controller.kind.as_str(),
-            dt_s: spec.run.dt_s,
-            control_hz: spec.run.control_hz,
-            requested_duration_s: spec.run.duration_s,
-            duration_s,
-            physics_steps: self.sim.step_index(),
-            trace_rows,
-            wall_time_s,
-            real_time_factor: duration_s / wall_time_s.max(1e-9),
-            // A viewer recording ends when the user stops it, not at the world's end.
-            interrupted: !self.sim.finished(),
+        let summary = Summary::of(
+            &self.sim,
             metrics,
-        };
+            RunTiming {
+                duration_s: self.sim.time_s() - r.started_at_s,
+                trace_rows,
+                wall_time_s,
+                // A viewer recording ends when the user stops it, not at the world's end.
+                interrupted: !self.sim.finished(),
+            },
+        );
         let json = serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?;
         std::fs::write(r.dir.join("summary.json"), json + "\n")
     }

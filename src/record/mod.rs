@@ -61,6 +61,47 @@ pub struct Summary {
     pub metrics: Metrics,
 }
 
+/// How much of a run a summary covers and how long it took.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunTiming {
+    /// Simulated time covered, s.
+    pub duration_s: f64,
+    /// Trace rows written.
+    pub trace_rows: u64,
+    /// Wall-clock time, s.
+    pub wall_time_s: f64,
+    /// Whether the run stopped before the world's end.
+    pub interrupted: bool,
+}
+
+impl Summary {
+    /// The summary of `sim`'s run so far with its `metrics` (finished by the caller).
+    pub fn of(sim: &Sim, metrics: Metrics, timing: RunTiming) -> Summary {
+        let w = sim.world();
+        let spec = &w.spec;
+        Summary {
+            world: WorldInfo {
+                name: w.name(),
+                file: w.file.display().to_string(),
+                sha256: w.sha256.clone(),
+            },
+            seed: spec.run.seed,
+            plant: spec.plant.as_str(),
+            controller: spec.controller.kind.as_str(),
+            dt_s: spec.run.dt_s,
+            control_hz: spec.run.control_hz,
+            requested_duration_s: spec.run.duration_s,
+            duration_s: timing.duration_s,
+            physics_steps: sim.step_index(),
+            trace_rows: timing.trace_rows,
+            wall_time_s: timing.wall_time_s,
+            real_time_factor: timing.duration_s / timing.wall_time_s.max(1e-9),
+            interrupted: timing.interrupted,
+            metrics,
+        }
+    }
+}
+
 /// Options of a headless run.
 #[derive(Default)]
 pub struct RunOptions<'a> {
@@ -171,28 +212,16 @@ pub fn run_headless_with(
         io(c.finish(), "cannot finish", out_dir)?;
     }
 
-    let w = sim.world();
-    let spec = &w.spec;
-    let summary = Summary {
-        world: WorldInfo {
-            name: w.name(),
-            file: w.file.display().to_string(),
-            sha256: w.sha256.clone(),
-        },
-        seed: spec.run.seed,
-        plant: spec.plant.as_str(),
-        controller: spec.controller.kind.as_str(),
-        dt_s: spec.run.dt_s,
-        control_hz: spec.run.control_hz,
-        requested_duration_s: spec.run.duration_s,
-        duration_s: sim.time_s(),
-        physics_steps: sim.step_index(),
-        trace_rows,
-        wall_time_s,
-        real_time_factor: sim.time_s() / wall_time_s.max(1e-9),
-        interrupted,
+    let summary = Summary::of(
+        &sim,
         metrics,
-    };
+        RunTiming {
+            duration_s: sim.time_s(),
+            trace_rows,
+            wall_time_s,
+            interrupted,
+        },
+    );
     let summary_path = out_dir.join("summary.json");
     let partial = out_dir.join("summary.json.partial");
     let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
