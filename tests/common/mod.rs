@@ -189,6 +189,31 @@ pub struct Sample {
     pub person_vel_in_world_mps: [f64; 2],
 }
 
+/// The sample of the current tick: the robot against `people[target]`, with X_d at `rho_d`
+/// straight behind the person.
+fn sample(sim: &Sim, target: usize, rho_d: f64) -> Sample {
+    let robot = sim.robot_state();
+    let person = sim.people()[target].motion.pose;
+    let (rho, alpha, beta) = relative_state(&robot.pose, &person);
+    let x_d = [
+        person.x_m - rho_d * person.theta_rad.cos(),
+        person.y_m - rho_d * person.theta_rad.sin(),
+    ];
+    let d = &sim.output().diagnostics;
+    Sample {
+        time_s: sim.time_s(),
+        rho_m: rho,
+        alpha_rad: alpha,
+        beta_rad: beta,
+        x_e_in_world_m: [robot.pose.x_m - x_d[0], robot.pose.y_m - x_d[1]],
+        v_mps: robot.v_mps,
+        w_radps: robot.w_radps,
+        compensator_active: d.compensator_active.unwrap_or(false),
+        repulsion_n: d.repulsion_n.unwrap_or(0.0),
+        person_vel_in_world_mps: sim.people()[target].motion.velocity_mps,
+    }
+}
+
 /// Steps `world` to its end, sampling at every control tick.
 pub fn run_world(world: World) -> Vec<Sample> {
     let rho_d = world
@@ -202,26 +227,7 @@ pub fn run_world(world: World) -> Vec<Sample> {
     let mut out = Vec::new();
     loop {
         if sim.tick_if_due() {
-            let robot = sim.robot_state();
-            let person = sim.people()[target].motion.pose;
-            let (rho, alpha, beta) = relative_state(&robot.pose, &person);
-            let x_d = [
-                person.x_m - rho_d * person.theta_rad.cos(),
-                person.y_m - rho_d * person.theta_rad.sin(),
-            ];
-            let d = &sim.output().diagnostics;
-            out.push(Sample {
-                time_s: sim.time_s(),
-                rho_m: rho,
-                alpha_rad: alpha,
-                beta_rad: beta,
-                x_e_in_world_m: [robot.pose.x_m - x_d[0], robot.pose.y_m - x_d[1]],
-                v_mps: robot.v_mps,
-                w_radps: robot.w_radps,
-                compensator_active: d.compensator_active.unwrap_or(false),
-                repulsion_n: d.repulsion_n.unwrap_or(0.0),
-                person_vel_in_world_mps: sim.people()[target].motion.velocity_mps,
-            });
+            out.push(sample(&sim, target, rho_d));
         }
         if sim.finished() {
             break;
@@ -362,28 +368,12 @@ pub fn shipped_run(
         if sim.tick_if_due() {
             m.observe_tick(&sim);
             let r = sim.robot_state();
-            let person = sim.people()[target].motion.pose;
-            let (rho, alpha, beta) = relative_state(&r.pose, &person);
-            max_abs_beta_rad = max_abs_beta_rad.max(beta.abs());
+            let s = sample(&sim, target, rho_d);
+            max_abs_beta_rad = max_abs_beta_rad.max(s.beta_rad.abs());
             all_finite &= [r.pose.x_m, r.pose.y_m, r.v_mps, r.w_radps]
                 .iter()
                 .all(|x| x.is_finite());
-            let d = &sim.output().diagnostics;
-            samples.push(Sample {
-                time_s: sim.time_s(),
-                rho_m: rho,
-                alpha_rad: alpha,
-                beta_rad: beta,
-                x_e_in_world_m: [
-                    r.pose.x_m - (person.x_m - rho_d * person.theta_rad.cos()),
-                    r.pose.y_m - (person.y_m - rho_d * person.theta_rad.sin()),
-                ],
-                v_mps: r.v_mps,
-                w_radps: r.w_radps,
-                compensator_active: d.compensator_active.unwrap_or(false),
-                repulsion_n: d.repulsion_n.unwrap_or(0.0),
-                person_vel_in_world_mps: sim.people()[target].motion.velocity_mps,
-            });
+            samples.push(s);
         }
         if sim.finished() {
             break;
