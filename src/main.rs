@@ -660,26 +660,40 @@ fn print_run(report: &RunReport) {
             z.intimate_s, z.personal_s, z.social_s, z.public_s
         );
     }
-    let hits: Vec<String> = s
-        .metrics
-        .collisions
-        .iter()
-        .filter(|c| c.count > 0)
-        .map(|c| format!("{} x{} ({:.2} s)", c.with, c.count, c.duration_s))
-        .collect();
-    println!(
-        "  collisions: {}",
-        if hits.is_empty() {
-            "none".to_string()
-        } else {
-            hits.join(", ")
-        }
-    );
+    println!("  collisions: {}", collisions_line(&s.metrics));
+    for r in &s.robots {
+        let f = r.metrics.following.as_ref();
+        println!(
+            "  robot {}{} ({}): min rho {}, intimate-zone entries {}, collisions: {}; in {}",
+            r.id,
+            if r.ghost { " (ghost)" } else { "" },
+            r.controller,
+            f.map_or("-".to_string(), |f| format!("{:.3} m", f.min_rho_m)),
+            f.map_or("-".to_string(), |f| f.intimate_zone_entries.to_string()),
+            collisions_line(&r.metrics),
+            r.trace
+        );
+    }
     println!(
         "  wrote {} and {}",
         report.trace.display(),
         report.summary_path.display()
     );
+}
+
+/// `"none"`, or each kind of partner touched with its count and time.
+fn collisions_line(m: &proxemic::metrics::Metrics) -> String {
+    let hits: Vec<String> = m
+        .collisions
+        .iter()
+        .filter(|c| c.count > 0)
+        .map(|c| format!("{} x{} ({:.2} s)", c.with, c.count, c.duration_s))
+        .collect();
+    if hits.is_empty() {
+        "none".to_string()
+    } else {
+        hits.join(", ")
+    }
 }
 
 fn bench_run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {

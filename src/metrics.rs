@@ -190,6 +190,8 @@ pub struct Metrics {
 /// Running state that is not itself a metric.
 #[derive(Debug, Clone, Default, PartialEq)]
 struct Work {
+    /// Which robot is measured.
+    robot: usize,
     surfaces: Surfaces,
     footprint_m: f64,
     in_band_since: Option<f64>,
@@ -207,9 +209,14 @@ struct Work {
 }
 
 impl Metrics {
-    /// Empty metrics for the people of `sim`; `desired_distance_m` is rho_d of the follower
-    /// (1 m, the paper's, for controllers that have none).
+    /// Empty metrics of `[robot]` for the people of `sim`; `desired_distance_m` is rho_d of
+    /// the follower (1 m, the paper's, for controllers that have none).
     pub fn new(sim: &Sim, desired_distance_m: f64) -> Metrics {
+        Metrics::for_robot(sim, 0, desired_distance_m)
+    }
+
+    /// Empty metrics of robot `index` of `sim` (0 is `[robot]`).
+    pub fn for_robot(sim: &Sim, index: usize, desired_distance_m: f64) -> Metrics {
         let spec = &sim.world().spec;
         Metrics {
             min_distance: sim
@@ -253,6 +260,7 @@ impl Metrics {
             collisions: Vec::new(),
             covered_s: 0.0,
             work: Work {
+                robot: index,
                 surfaces: Surfaces::from_arena(&spec.arena),
                 footprint_m: spec.robot.footprint.bounding_radius_m(),
                 ..Work::default()
@@ -264,7 +272,7 @@ impl Metrics {
     pub fn observe_step(&mut self, sim: &Sim) {
         let dt = sim.dt_s();
         let now = sim.time_s();
-        let robot_state = sim.robot_state();
+        let robot_state = sim.robot_state_of(self.work.robot);
         let robot = robot_state.pose;
         for (m, p) in self.min_distance.iter_mut().zip(sim.people()) {
             let d = robot.distance_to(&p.motion.pose);
@@ -342,7 +350,7 @@ impl Metrics {
     /// Samples velocities at a control tick, for accelerations and jerk as a user would
     /// compute them from the trace.
     pub fn observe_tick(&mut self, sim: &Sim) {
-        let s = sim.robot_state();
+        let s = sim.robot_state_of(self.work.robot);
         let now = sim.time_s();
         let w = &mut self.work;
         if let Some((t0, v0, w0, a0)) = w.last_tick {
@@ -366,9 +374,12 @@ impl Metrics {
 
     /// Copies the contact log and folds the error statistics at the end of a run.
     pub fn finish(&mut self, sim: &Sim) {
-        let log = sim.contacts();
+        let log = sim.contacts_of(self.work.robot);
+        // Robots meet each other only in worlds with several.
+        let robots = (sim.robot_count() > 1).then_some("robot");
         self.collisions = ["wall", "box", "obstacle", "person"]
             .into_iter()
+            .chain(robots)
             .map(|with| Collisions {
                 with,
                 count: log.count(with),

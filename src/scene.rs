@@ -17,8 +17,8 @@ pub enum Partner {
     Person(usize),
     /// A member of a crowd group or flow, by its serial number (never reused).
     CrowdMember(usize),
-    /// The robot itself.
-    Robot,
+    /// Robot `i`: 0 is `[robot]`, then `[[robots]]` in order.
+    Robot(usize),
 }
 
 impl Partner {
@@ -28,7 +28,7 @@ impl Partner {
             Partner::Box(i) => (2, i),
             Partner::Obstacle(i) => (3, i),
             Partner::Person(i) => (4, i),
-            Partner::Robot => (5, 0),
+            Partner::Robot(i) => (5, i),
             Partner::CrowdMember(i) => (6, i),
         };
         (tag << 64) | index as u128
@@ -42,7 +42,7 @@ impl Partner {
             2 => Some(Partner::Box(index)),
             3 => Some(Partner::Obstacle(index)),
             4 => Some(Partner::Person(index)),
-            5 => Some(Partner::Robot),
+            5 => Some(Partner::Robot(index)),
             6 => Some(Partner::CrowdMember(index)),
             _ => None,
         }
@@ -55,7 +55,7 @@ impl Partner {
             Partner::Box(_) => "box",
             Partner::Obstacle(_) => "obstacle",
             Partner::Person(_) | Partner::CrowdMember(_) => "person",
-            Partner::Robot => "robot",
+            Partner::Robot(_) => "robot",
         }
     }
 }
@@ -64,10 +64,11 @@ impl Partner {
 pub struct Scene {
     /// Bodies, colliders, pipeline and parameters.
     pub physics: PhysicsWorld,
-    /// The robot's body: dynamic on the physics plant, kinematic (moved by the model) otherwise.
-    pub robot_body: RigidBodyHandle,
-    /// The robot's footprint collider.
-    pub robot_collider: ColliderHandle,
+    /// One body per robot (`[robot]` first, then `[[robots]]`): dynamic on the physics plant,
+    /// kinematic (moved by the model) otherwise.
+    pub robot_bodies: Vec<RigidBodyHandle>,
+    /// The robots' footprint colliders, in the same order.
+    pub robot_colliders: Vec<ColliderHandle>,
     /// One kinematic body per person, in `spec.people` order.
     pub person_bodies: Vec<RigidBodyHandle>,
 }
@@ -134,8 +135,43 @@ pub fn build(world: &World) -> Scene {
         })
         .collect();
 
+    let (robot_bodies, robot_colliders) = (0..spec.robot_count())
+        .map(|i| insert_robot(&mut physics, world, i))
+        .unzip();
+    // Fill the broad phase now, so ray casts and contacts work before the first step.
+    physics.detect_collisions(&(), &());
+    Scene {
+        physics,
+        robot_bodies,
+        robot_colliders,
+        person_bodies,
+    }
+}
+
+/// The collision group every robot belongs to; a ghost's filter leaves it out, so ghosts
+/// and other robots pass through each other (the test needs both sides to agree).
+const ROBOTS: Group = Group::GROUP_2;
+
+/// The collision groups of robot `index`: robots are in [`ROBOTS`] only; solid ones
+/// interact with everything, ghosts with everything but robots.
+pub fn robot_groups(spec: &crate::world::WorldSpec, index: usize) -> InteractionGroups {
+    let filter = if spec.robot_is_ghost(index) {
+        Group::ALL.difference(ROBOTS)
+    } else {
+        Group::ALL
+    };
+    InteractionGroups::new(ROBOTS, filter, InteractionTestMode::And)
+}
+
+/// Inserts robot `index` of `world` at its start pose.
+fn insert_robot(
+    physics: &mut PhysicsWorld,
+    world: &World,
+    index: usize,
+) -> (RigidBodyHandle, ColliderHandle) {
+    let spec = &world.spec;
     let r = &spec.robot;
-    let start = Vector::new(r.start.x_m as f32, r.start.y_m as f32);
+    let pose = spec.robot_start(index);
     let shape = match r.footprint {
         Footprint::Disc { radius_m } => ColliderBuilder::ball(radius_m as f32),
         Footprint::Box {
@@ -155,23 +191,16 @@ pub fn build(world: &World) -> Scene {
             .can_sleep(false),
         PlantKind::Model => RigidBodyBuilder::kinematic_position_based(),
     }
-    .translation(start)
-    .rotation(r.start.theta_rad as f32);
+    .translation(Vector::new(pose.x_m as f32, pose.y_m as f32))
+    .rotation(pose.theta_rad as f32);
     let collider = shape
         .density(0.0)
         // The model robot is kinematic: ask for its contacts with static and kinematic things
         // too, so overlaps are counted the same way on both plants.
         .active_collision_types(ActiveCollisionTypes::all())
-        .user_data(Partner::Robot.encode());
-    let (robot_body, robot_collider) = physics.insert(body, collider);
-    // Fill the broad phase now, so ray casts and contacts work before the first step.
-    physics.detect_collisions(&(), &());
-    Scene {
-        physics,
-        robot_body,
-        robot_collider,
-        person_bodies,
-    }
+        .collision_groups(robot_groups(spec, index))
+        .user_data(Partner::Robot(index).encode());
+    physics.insert(body, collider)
 }
 
 /// Inserts a crowd walker: a dynamic disc of `mass_kg` that does not rotate (its heading is

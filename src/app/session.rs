@@ -597,9 +597,10 @@ impl Session {
         let mut metrics = self.metrics.clone();
         metrics.finish(&self.sim);
         let wall_time_s = r.started.elapsed().as_secs_f64();
+        // The viewer measures and records `[robot]` only; `proxemic run` records every robot.
         let summary = Summary::of(
             &self.sim,
-            metrics,
+            vec![metrics],
             RunTiming {
                 duration_s: self.sim.time_s() - r.started_at_s,
                 trace_rows,

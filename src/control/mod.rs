@@ -16,7 +16,7 @@ pub use pid::Pid;
 pub use potential_field::PotentialField;
 
 use crate::math::Pose2;
-use crate::world::{ControllerKind, ModelSpec, WorldSpec};
+use crate::world::{ControllerKind, ControllerSpec, ModelSpec, WorldSpec};
 
 /// The robot's own state as its odometry reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -145,7 +145,11 @@ pub trait Controller: Send {
 /// The following distance rho_d of the world's controller (the paper's 1 m for controllers
 /// that have none), which the metrics measure errors against.
 pub fn desired_distance_m(spec: &WorldSpec) -> f64 {
-    let c = &spec.controller;
+    controller_distance_m(&spec.controller)
+}
+
+/// rho_d of one controller section (the paper's 1 m for controllers that have none).
+pub fn controller_distance_m(c: &ControllerSpec) -> f64 {
     match c.kind {
         ControllerKind::Impedance => c.impedance.clone().unwrap_or_default().rho_d_m,
         ControllerKind::ImpedancePlus => c.impedance_plus.unwrap_or_default().rho_d_m,
@@ -157,29 +161,32 @@ pub fn desired_distance_m(spec: &WorldSpec) -> f64 {
 
 /// Builds the controller a validated world names.
 pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
-    match spec.controller.kind {
+    build(spec, &spec.controller)
+}
+
+/// Builds the controller `controller` for a robot with `spec.robot`'s hardware.
+pub fn build(spec: &WorldSpec, controller: &ControllerSpec) -> Box<dyn Controller> {
+    let robot = &spec.robot;
+    match controller.kind {
         ControllerKind::OpenLoop => Box::new(OpenLoop::new(
-            spec.controller.open_loop.clone().unwrap_or_default(),
-            spec.robot.model,
+            controller.open_loop.clone().unwrap_or_default(),
+            robot.model,
         )),
-        ControllerKind::Pid => Box::new(Pid::new(
-            spec.controller.pid.unwrap_or_default(),
-            spec.robot.model,
-        )),
+        ControllerKind::Pid => Box::new(Pid::new(controller.pid.unwrap_or_default(), robot.model)),
         ControllerKind::PotentialField => Box::new(PotentialField::new(
-            spec.controller.potential_field.unwrap_or_default(),
-            spec.robot.model,
+            controller.potential_field.unwrap_or_default(),
+            robot.model,
         )),
         ControllerKind::Impedance => Box::new(Impedance::new(
-            spec.controller.impedance.clone().unwrap_or_default(),
-            spec.robot.model,
-            spec.robot.centroid_offset_m,
+            controller.impedance.clone().unwrap_or_default(),
+            robot.model,
+            robot.centroid_offset_m,
         )),
         ControllerKind::ImpedancePlus => Box::new(ImpedancePlus::new(
-            spec.controller.impedance_plus.unwrap_or_default(),
-            spec.robot.model,
-            spec.robot.centroid_offset_m,
-            spec.robot.footprint.bounding_radius_m(),
+            controller.impedance_plus.unwrap_or_default(),
+            robot.model,
+            robot.centroid_offset_m,
+            robot.footprint.bounding_radius_m(),
         )),
     }
 }

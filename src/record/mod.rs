@@ -4,7 +4,7 @@
 
 mod trace;
 
-pub use trace::{CrowdWriter, TraceWriter, columns};
+pub use trace::{CrowdWriter, TraceWriter, columns, trace_file_name};
 
 use crate::metrics::Metrics;
 use crate::sim::Sim;
@@ -57,7 +57,25 @@ pub struct Summary {
     pub real_time_factor: f64,
     /// True when the run was stopped before its end (Ctrl-C); the trace covers `duration_s`.
     pub interrupted: bool,
-    /// Metrics of the run.
+    /// Metrics of the run (of `[robot]`).
+    pub metrics: Metrics,
+    /// The `[[robots]]` of the world, each with its trace and metrics; left out when none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub robots: Vec<RobotSummary>,
+}
+
+/// One of the further robots in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotSummary {
+    /// The robot's id.
+    pub id: String,
+    /// Its controller's name.
+    pub controller: &'static str,
+    /// Whether it passes through the other robots.
+    pub ghost: bool,
+    /// Its trace file, next to `trace.csv`.
+    pub trace: String,
+    /// Its metrics.
     pub metrics: Metrics,
 }
 
@@ -75,8 +93,21 @@ pub struct RunTiming {
 }
 
 impl Summary {
-    /// The summary of `sim`'s run so far with its `metrics` (finished by the caller).
-    pub fn of(sim: &Sim, metrics: Metrics, timing: RunTiming) -> Summary {
+    /// The summary of `sim`'s run so far with the `metrics` of each robot, `[robot]` first
+    /// (finished by the caller).
+    pub fn of(sim: &Sim, metrics: Vec<Metrics>, timing: RunTiming) -> Summary {
+        let mut metrics = metrics.into_iter();
+        let primary = metrics.next().expect("the metrics of [robot]");
+        let robots = metrics
+            .enumerate()
+            .map(|(k, m)| RobotSummary {
+                id: sim.robot_id(k + 1).to_string(),
+                controller: sim.controller_name(k + 1),
+                ghost: sim.world().spec.robot_is_ghost(k + 1),
+                trace: trace_file_name(sim, k + 1),
+                metrics: m,
+            })
+            .collect();
         let w = sim.world();
         let spec = &w.spec;
         Summary {
@@ -97,7 +128,8 @@ impl Summary {
             wall_time_s: timing.wall_time_s,
             real_time_factor: timing.duration_s / timing.wall_time_s.max(1e-9),
             interrupted: timing.interrupted,
-            metrics,
+            metrics: primary,
+            robots,
         }
     }
 }
@@ -163,7 +195,15 @@ pub fn run_headless_with(
 ) -> Result<RunReport, RecordError> {
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
     let mut sim = Sim::new(world);
-    let mut trace = io(TraceWriter::create(out_dir, &sim), "cannot write", out_dir)?;
+    let mut traces = (0..sim.robot_count())
+        .map(|i| {
+            io(
+                TraceWriter::create_for(out_dir, &sim, i),
+                "cannot write",
+                out_dir,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let crowd_every = sim.world().spec.crowd.trace_every_ticks as u64;
     let has_crowd =
         !sim.world().spec.crowd.groups.is_empty() || !sim.world().spec.crowd.flows.is_empty();
@@ -171,18 +211,24 @@ pub fn run_headless_with(
         (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
         _ => None,
     };
-    let rho_d = crate::control::desired_distance_m(&sim.world().spec);
-    let mut metrics = Metrics::new(&sim, rho_d);
+    let mut metrics: Vec<Metrics> = (0..sim.robot_count())
+        .map(|i| {
+            let rho_d = crate::control::controller_distance_m(sim.world().spec.controller_of(i));
+            Metrics::for_robot(&sim, i, rho_d)
+        })
+        .collect();
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
     let mut interrupted = false;
     loop {
         if sim.tick_if_due() {
-            io(trace.row(&sim), "cannot write", out_dir)?;
-            metrics.observe_tick(&sim);
+            for (trace, m) in traces.iter_mut().zip(&mut metrics) {
+                io(trace.row(&sim), "cannot write", out_dir)?;
+                m.observe_tick(&sim);
+            }
             if let Some(c) = crowd.as_mut()
-                && (trace.rows() - 1).is_multiple_of(crowd_every)
+                && (traces[0].rows() - 1).is_multiple_of(crowd_every)
             {
                 io(c.rows(&sim), "cannot write", out_dir)?;
             }
@@ -195,7 +241,9 @@ pub fn run_headless_with(
             interrupted = true;
             break;
         }
-        metrics.observe_step(&sim);
+        for m in &mut metrics {
+            m.observe_step(&sim);
+        }
         sim.advance();
         if options.progress && sim.step_index().is_multiple_of(512) {
             update_progress(&mut bar, started, sim.step_index(), total_steps);
@@ -205,9 +253,15 @@ pub fn run_headless_with(
         bar.finish_and_clear();
     }
     let wall_time_s = started.elapsed().as_secs_f64();
-    metrics.finish(&sim);
-    let trace_rows = trace.rows();
-    let trace_path = io(trace.finish(), "cannot finish", out_dir)?;
+    for m in &mut metrics {
+        m.finish(&sim);
+    }
+    let trace_rows = traces[0].rows();
+    let mut trace_paths = Vec::with_capacity(traces.len());
+    for trace in traces {
+        trace_paths.push(io(trace.finish(), "cannot finish", out_dir)?);
+    }
+    let trace_path = trace_paths[0].clone();
     if let Some(c) = crowd {
         io(c.finish(), "cannot finish", out_dir)?;
     }

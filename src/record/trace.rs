@@ -13,6 +13,16 @@ pub struct TraceWriter {
     done: PathBuf,
     rows: u64,
     has_target: bool,
+    robot: usize,
+}
+
+/// The trace file of robot `index` of `sim`: `trace.csv` for `[robot]`, `trace_<id>.csv`
+/// for the others.
+pub fn trace_file_name(sim: &Sim, index: usize) -> String {
+    match index {
+        0 => "trace.csv".to_string(),
+        i => format!("trace_{}.csv", sim.robot_id(i)),
+    }
 }
 
 /// The trace's column names for `sim`, in order.
@@ -70,10 +80,17 @@ fn opt(x: Option<f64>) -> String {
 }
 
 impl TraceWriter {
-    /// Creates `dir/trace.csv.partial` and writes the header.
+    /// Creates `dir/trace.csv.partial` (for `[robot]`) and writes the header.
     pub fn create(dir: &Path, sim: &Sim) -> std::io::Result<TraceWriter> {
-        let partial = dir.join("trace.csv.partial");
-        let done = dir.join("trace.csv");
+        TraceWriter::create_for(dir, sim, 0)
+    }
+
+    /// Creates the partial trace of robot `index` in `dir` (see [`trace_file_name`]) and
+    /// writes the header; the columns are the same for every robot.
+    pub fn create_for(dir: &Path, sim: &Sim, index: usize) -> std::io::Result<TraceWriter> {
+        let name = trace_file_name(sim, index);
+        let partial = dir.join(format!("{name}.partial"));
+        let done = dir.join(name);
         let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(&partial)?));
         writer.write_record(columns(sim))?;
         Ok(TraceWriter {
@@ -82,14 +99,15 @@ impl TraceWriter {
             done,
             rows: 0,
             has_target: sim.target_index().is_some(),
+            robot: index,
         })
     }
 
     /// Appends the row of the tick that just ran.
     pub fn row(&mut self, sim: &Sim) -> std::io::Result<()> {
-        let robot = sim.robot_state();
-        let out = sim.output();
-        let forces = sim.wheel_forces();
+        let robot = sim.robot_state_of(self.robot);
+        let out = sim.output_of(self.robot);
+        let forces = sim.wheel_forces_of(self.robot);
         let drive = sim.drive();
         let mut rec: Vec<String> = vec![
             num(sim.time_s()),
@@ -102,7 +120,7 @@ impl TraceWriter {
             num(out.command.w_ref),
             opt(forces.map(|f| f.left_torque_nm(drive))),
             opt(forces.map(|f| f.right_torque_nm(drive))),
-            sim.contacts().touching().len().to_string(),
+            sim.contacts_of(self.robot).touching().len().to_string(),
         ];
         for p in sim.people() {
             let pose = p.motion.pose;

@@ -48,6 +48,10 @@ pub mod palette {
     pub const VERMILLION: Rgba = Rgba::rgb8(213, 94, 0);
     /// Reddish purple.
     pub const REDDISH_PURPLE: Rgba = Rgba::rgb8(204, 121, 167);
+    /// Robot `index`'s colour: orange for `[robot]`, then the others in turn.
+    pub fn robot(index: usize) -> Rgba {
+        [ORANGE, VERMILLION, SKY_BLUE, YELLOW][index % 4]
+    }
     /// The background: a light grey so white-ish fills still show.
     pub const BACKGROUND: Rgba = Rgba::rgb8(245, 245, 242);
     /// Walls and boxes.
@@ -213,8 +217,10 @@ pub struct Traces {
     pub max_age_s: f64,
     /// Samples closer than this to the previous one are skipped, metres (keeps long stops cheap).
     pub min_spacing_m: f64,
-    /// `(time_s, position in the world, metres)` of the robot, oldest first.
+    /// `(time_s, position in the world, metres)` of `[robot]`, oldest first.
     pub robot: VecDeque<(f64, [f64; 2])>,
+    /// The same for each of the `[[robots]]`, in world-file order.
+    pub other_robots: Vec<VecDeque<(f64, [f64; 2])>>,
     /// The same for each person, in world-file order.
     pub people: Vec<VecDeque<(f64, [f64; 2])>>,
 }
@@ -232,6 +238,7 @@ impl Traces {
             max_age_s,
             min_spacing_m: 0.02,
             robot: VecDeque::new(),
+            other_robots: Vec::new(),
             people: Vec::new(),
         }
     }
@@ -247,6 +254,12 @@ impl Traces {
             self.max_age_s,
             self.min_spacing_m,
         );
+        self.other_robots
+            .resize_with(sim.robot_count() - 1, VecDeque::new);
+        for (k, trace) in self.other_robots.iter_mut().enumerate() {
+            let p = sim.robot_state_of(k + 1).pose.position();
+            push_sample(trace, now, p, self.max_age_s, self.min_spacing_m);
+        }
         self.people.resize_with(sim.people().len(), VecDeque::new);
         for (trace, person) in self.people.iter_mut().zip(sim.people()) {
             let p = person.motion.pose.position();
@@ -461,7 +474,10 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             max_age_s: traces.max_age_s,
             segment_m: layers.trace_segment_m,
         };
-        push_trace(&mut frame, &traces.robot, &style, palette::ORANGE);
+        push_trace(&mut frame, &traces.robot, &style, palette::robot(0));
+        for (k, trace) in traces.other_robots.iter().enumerate() {
+            push_trace(&mut frame, trace, &style, palette::robot(k + 1));
+        }
         for (i, trace) in traces.people.iter().enumerate() {
             let is_target = sim.people().get(i).is_some_and(|p| p.role == Role::Target);
             let color = if is_target {
@@ -505,16 +521,19 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     }
 
     if layers.robot {
-        push_robot(&mut frame, sim);
+        for i in 0..sim.robot_count() {
+            push_robot(&mut frame, sim, i);
+        }
     }
 
-    if layers.forces
-        && layers.force_n_per_m > 0.0
-        && let Some([fx, fy]) = sim.output().diagnostics.interaction_force_n
-    {
-        let from = robot.pose.position();
-        let to = force_arrow_tip(from, [fx, fy], layers.force_n_per_m);
-        frame.arrow(from, to, 2.5, 0.15, palette::BLUISH_GREEN);
+    if layers.forces && layers.force_n_per_m > 0.0 {
+        for i in 0..sim.robot_count() {
+            if let Some([fx, fy]) = sim.output_of(i).diagnostics.interaction_force_n {
+                let from = sim.robot_state_of(i).pose.position();
+                let to = force_arrow_tip(from, [fx, fy], layers.force_n_per_m);
+                frame.arrow(from, to, 2.5, 0.15, palette::BLUISH_GREEN);
+            }
+        }
     }
     frame
 }
@@ -558,12 +577,13 @@ fn arena_bounds(sim: &Sim) -> [f64; 4] {
         for p in sim.people() {
             add_to(&mut b, p.motion.pose.position(), p.radius_m);
         }
-        let robot = sim.robot_state().pose.position();
-        add_to(
-            &mut b,
-            robot,
-            sim.world().spec.robot.footprint.bounding_radius_m(),
-        );
+        for i in 0..sim.robot_count() {
+            add_to(
+                &mut b,
+                sim.robot_state_of(i).pose.position(),
+                sim.world().spec.robot.footprint.bounding_radius_m(),
+            );
+        }
     }
     b
 }
@@ -604,10 +624,11 @@ fn push_trace(
     }
 }
 
-/// The robot: footprint, a heading mark, and the two wheels on the axle (d behind the centroid).
-fn push_robot(frame: &mut Frame, sim: &Sim) {
+/// Robot `index`: footprint, a heading mark, and the two wheels on the axle (d behind the
+/// centroid). A ghost's footprint is translucent.
+fn push_robot(frame: &mut Frame, sim: &Sim, index: usize) {
     let spec = &sim.world().spec.robot;
-    let pose = sim.robot_state().pose;
+    let pose = sim.robot_state_of(index).pose;
     let [hx, hy] = pose.heading_in_world();
     let (lx, ly) = (-hy, hx);
     let at = |along: f64, left: f64| {
@@ -616,7 +637,11 @@ fn push_robot(frame: &mut Frame, sim: &Sim) {
             pose.y_m + along * hy + left * ly,
         ]
     };
-    let fill = palette::ORANGE;
+    let fill = if sim.world().spec.robot_is_ghost(index) {
+        palette::robot(index).with_alpha(0.5)
+    } else {
+        palette::robot(index)
+    };
     let front_m = match spec.footprint {
         Footprint::Disc { radius_m } => {
             frame.discs.push(Disc {
@@ -714,6 +739,45 @@ open_loop = { v_mps = 0.5 }
         let view = View::new(&Camera::Follow { px_per_m: 80.0 }, &frame, [320, 180]);
         assert_eq!(view.px_from_world([1.0, 2.0]), [160.0, 90.0]);
         assert_eq!(view.px_from_world([2.0, 2.0]), [240.0, 90.0]);
+    }
+
+    #[test]
+    fn every_robot_is_drawn_in_its_own_colour_and_a_ghost_translucent() {
+        let text = format!(
+            "{WORLD}
+[[robots]]
+id = \"second\"
+start = {{ x_m = 1.0, y_m = 4.0 }}
+ghost = true
+[robots.controller]
+kind = \"open_loop\"
+open_loop = {{ v_mps = 0.5 }}
+"
+        );
+        let mut s = Sim::new(World::from_source("two.toml", &text).unwrap());
+        let mut traces = Traces::default();
+        for _ in 0..240 {
+            s.tick_if_due();
+            s.advance();
+            traces.record(&s);
+        }
+        let frame = build_frame(&s, &Layers::default(), Some(&traces));
+        let robot_disc = |i: usize| {
+            let at = s.robot_state_of(i).pose.position();
+            frame
+                .discs
+                .iter()
+                .find(|d| d.center_in_world_m == at && d.radius_m == 0.3)
+                .copied()
+        };
+        let (first, second) = (robot_disc(0).unwrap(), robot_disc(1).unwrap());
+        assert_eq!(first.fill, palette::robot(0));
+        assert_eq!(second.fill, palette::robot(1).with_alpha(0.5));
+        assert_ne!(palette::robot(0), palette::robot(1));
+        // Each robot leaves a trace in its colour.
+        assert_eq!(traces.other_robots.len(), 1);
+        let drew = |c: Rgba| frame.lines.iter().any(|l| l.color.with_alpha(1.0) == c);
+        assert!(drew(palette::robot(0)) && drew(palette::robot(1)));
     }
 
     #[test]

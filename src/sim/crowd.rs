@@ -298,8 +298,8 @@ pub fn person_repulsion(
 }
 
 /// Accelerations of the crowd members `members` (indices into `agents`) for one step.
-/// `agents` holds everyone (scripted people too, as obstacles that move); `robot` is the
-/// robot as an agent. `grid` must be built over `agents` with cells of `cell_m`.
+/// `agents` holds everyone (scripted people too, as obstacles that move); `robots` are the
+/// robots as agents. `grid` must be built over `agents` with cells of `cell_m`.
 #[allow(clippy::too_many_arguments)]
 pub fn accelerations(
     params: &SocialForceSpec,
@@ -309,7 +309,7 @@ pub fn accelerations(
     grid: &Grid,
     cell_m: f64,
     surfaces: &Surfaces,
-    robot: &AgentState,
+    robots: &[AgentState],
 ) -> Vec<[f64; 2]> {
     let cos_fov = params.fov_half_angle_rad.cos();
     let weight = |a: &AgentState, toward: [f64; 2]| {
@@ -350,18 +350,20 @@ pub fn accelerations(
                 acc[0] += w * f[0];
                 acc[1] += w * f[1];
             });
-            let to_robot = [robot.pos[0] - a.pos[0], robot.pos[1] - a.pos[1]];
-            if len(to_robot[0], to_robot[1]) < cell_m {
-                let f = person_repulsion(
-                    a,
-                    robot,
-                    params.robot_strength_m2ps2,
-                    params.person_range_m,
-                    params.step_time_s,
-                );
-                let w = weight(a, to_robot);
-                acc[0] += w * f[0];
-                acc[1] += w * f[1];
+            for robot in robots {
+                let to_robot = [robot.pos[0] - a.pos[0], robot.pos[1] - a.pos[1]];
+                if len(to_robot[0], to_robot[1]) < cell_m {
+                    let f = person_repulsion(
+                        a,
+                        robot,
+                        params.robot_strength_m2ps2,
+                        params.person_range_m,
+                        params.step_time_s,
+                    );
+                    let w = weight(a, to_robot);
+                    acc[0] += w * f[0];
+                    acc[1] += w * f[1];
+                }
             }
             let u = params.wall_strength_m2ps2 / params.wall_range_m;
             surfaces.for_each_near(a.pos, 8.0 * params.wall_range_m, |d, n| {

@@ -87,27 +87,36 @@ impl ContactLog {
     }
 }
 
+/// One robot of the world: its plant, controller, latest output, contacts and lidar scan.
+struct Rig {
+    plant: Plant,
+    controller: Box<dyn Controller>,
+    output: Output,
+    contacts: ContactLog,
+    torque_override: Option<(f64, f64)>,
+    /// The latest lidar scan its controller has.
+    scan: Option<sensing::LidarScan>,
+}
+
 /// A running simulation of one world.
+///
+/// A world may hold several robots (`[robot]`, then `[[robots]]`); methods without an index
+/// are about `[robot]`, robot 0. All robots share the control clock and the person tracker.
 pub struct Sim {
     world: World,
     scene: Scene,
-    plant: Plant,
     drive: DriveParams,
     people: Vec<Person>,
     target: Option<usize>,
-    controller: Box<dyn Controller>,
-    output: Output,
+    robots: Vec<Rig>,
     step_index: u64,
     total_steps: u64,
     ticks: u64,
     last_tick_s: Option<f64>,
     steps_per_tick: f64,
-    contacts: ContactLog,
-    torque_override: Option<(f64, f64)>,
     crowd: CrowdState,
     tracker: sensing::Tracker,
-    /// The latest lidar scan the controller has, and when the next one is due.
-    scan: Option<sensing::LidarScan>,
+    /// When the next lidar scan is due.
     next_scan_s: f64,
 }
 
@@ -230,16 +239,25 @@ impl Sim {
         let scene = scene::build(&world);
         let spec = &world.spec;
         let drive = DriveParams::from(&spec.robot);
-        let plant = match spec.plant {
-            PlantKind::Physics => Plant::Physics {
-                last: WheelForces::default(),
-            },
-            PlantKind::Model => Plant::Model(ModelPlant::new(
-                spec.robot.start,
-                spec.robot.model,
-                spec.robot.centroid_offset_m,
-            )),
-        };
+        let robots = (0..spec.robot_count())
+            .map(|i| Rig {
+                plant: match spec.plant {
+                    PlantKind::Physics => Plant::Physics {
+                        last: WheelForces::default(),
+                    },
+                    PlantKind::Model => Plant::Model(ModelPlant::new(
+                        spec.robot_start(i),
+                        spec.robot.model,
+                        spec.robot.centroid_offset_m,
+                    )),
+                },
+                controller: control::build(spec, spec.controller_of(i)),
+                output: Output::default(),
+                contacts: ContactLog::default(),
+                torque_override: None,
+                scan: None,
+            })
+            .collect();
         let mut rng = ChaCha8Rng::seed_from_u64(spec.run.seed);
         let params = spec.crowd.model;
         let people: Vec<Person> = spec
@@ -288,10 +306,12 @@ impl Sim {
             .iter()
             .map(|p| (p.motion.pose.position(), p.radius_m))
             .collect();
-        taken.push((
-            spec.robot.start.position(),
-            spec.robot.footprint.bounding_radius_m(),
-        ));
+        for i in 0..spec.robot_count() {
+            taken.push((
+                spec.robot_start(i).position(),
+                spec.robot.footprint.bounding_radius_m(),
+            ));
+        }
         for g in &spec.crowd.groups {
             let spots = place_on_lattice(
                 &mut crowd.rng,
@@ -319,7 +339,6 @@ impl Sim {
                 crowd.spawn(&mut scene, new);
             }
         }
-        let controller = control::from_world(spec);
         let dt = spec.run.dt_s;
         let mut tracker = sensing::Tracker::new(spec.sensing.tracker.clone(), spec.run.seed);
         if let Some(t) = world.target_index() {
@@ -331,19 +350,14 @@ impl Sim {
             steps_per_tick: 1.0 / (spec.run.control_hz * dt),
             world,
             scene,
-            plant,
             drive,
             people,
-            controller,
-            output: Output::default(),
+            robots,
             step_index: 0,
             ticks: 0,
             last_tick_s: None,
-            contacts: ContactLog::default(),
-            torque_override: None,
             crowd,
             tracker,
-            scan: None,
             next_scan_s: 0.0,
         }
     }
@@ -405,7 +419,7 @@ impl Sim {
     /// controller's references (physics plant only), or hands control back with `None`.
     /// For testing the drive itself; the tyres and motor limits still apply.
     pub fn set_motor_torque_override(&mut self, torques_nm: Option<(f64, f64)>) {
-        self.torque_override = torques_nm;
+        self.robots[0].torque_override = torques_nm;
     }
 
     /// Pose of person `index`'s Rapier body (where physics has them, not where the script says).
@@ -450,14 +464,39 @@ impl Sim {
         self.target
     }
 
-    /// The latest controller output (held until the next tick).
-    pub fn output(&self) -> &Output {
-        &self.output
+    /// How many robots there are (`[robot]` and `[[robots]]`).
+    pub fn robot_count(&self) -> usize {
+        self.robots.len()
     }
 
-    /// Robot contacts so far.
+    /// The id of robot `index` (`"robot"` for `[robot]`).
+    pub fn robot_id(&self, index: usize) -> &str {
+        self.world.spec.robot_id(index)
+    }
+
+    /// The name of robot `index`'s controller.
+    pub fn controller_name(&self, index: usize) -> &'static str {
+        self.robots[index].controller.name()
+    }
+
+    /// The latest controller output of `[robot]` (held until the next tick).
+    pub fn output(&self) -> &Output {
+        self.output_of(0)
+    }
+
+    /// The latest controller output of robot `index`.
+    pub fn output_of(&self, index: usize) -> &Output {
+        &self.robots[index].output
+    }
+
+    /// Contacts of `[robot]` so far.
     pub fn contacts(&self) -> &ContactLog {
-        &self.contacts
+        self.contacts_of(0)
+    }
+
+    /// Contacts of robot `index` so far.
+    pub fn contacts_of(&self, index: usize) -> &ContactLog {
+        &self.robots[index].contacts
     }
 
     /// The drive's parameters.
@@ -465,9 +504,14 @@ impl Sim {
         &self.drive
     }
 
-    /// Wheel forces applied in the last physics step (none on the model plant).
+    /// Wheel forces of `[robot]` in the last physics step (none on the model plant).
     pub fn wheel_forces(&self) -> Option<WheelForces> {
-        match &self.plant {
+        self.wheel_forces_of(0)
+    }
+
+    /// Wheel forces of robot `index` in the last physics step (none on the model plant).
+    pub fn wheel_forces_of(&self, index: usize) -> Option<WheelForces> {
+        match &self.robots[index].plant {
             Plant::Physics { last } => Some(*last),
             Plant::Model(_) => None,
         }
@@ -512,12 +556,12 @@ impl Sim {
     /// its initial state, as at t = 0; the control rate is not changed by this.
     pub fn set_controller_spec(&mut self, spec: crate::world::ControllerSpec) {
         self.world.spec.controller = spec;
-        self.controller = control::from_world(&self.world.spec);
+        self.robots[0].controller = control::from_world(&self.world.spec);
     }
 
-    /// The rapier body's velocity in the robot frame.
-    fn body_velocity(&self) -> BodyVelocity {
-        let body = &self.scene.physics.bodies[self.scene.robot_body];
+    /// Robot `index`'s Rapier body velocity in its own frame.
+    fn body_velocity(&self, index: usize) -> BodyVelocity {
+        let body = &self.scene.physics.bodies[self.scene.robot_bodies[index]];
         let theta = body.rotation().angle() as f64;
         let (s, c) = theta.sin_cos();
         let lin = body.linvel();
@@ -529,14 +573,19 @@ impl Sim {
         }
     }
 
-    /// The robot's state as odometry reports it.
+    /// The state of `[robot]` as odometry reports it.
     pub fn robot_state(&self) -> RobotState {
-        match &self.plant {
+        self.robot_state_of(0)
+    }
+
+    /// The state of robot `index` as odometry reports it.
+    pub fn robot_state_of(&self, index: usize) -> RobotState {
+        match &self.robots[index].plant {
             Plant::Model(m) => m.state(),
             Plant::Physics { .. } => {
-                let body = &self.scene.physics.bodies[self.scene.robot_body];
+                let body = &self.scene.physics.bodies[self.scene.robot_bodies[index]];
                 let t = body.translation();
-                let vel = self.body_velocity();
+                let vel = self.body_velocity(index);
                 RobotState {
                     pose: Pose2::new(t.x as f64, t.y as f64, body.rotation().angle() as f64),
                     v_mps: vel.v_mps,
@@ -546,37 +595,58 @@ impl Sim {
         }
     }
 
-    /// The observation the controller gets now.
+    /// The observation the controller of `[robot]` gets now.
     pub fn observe(&self) -> Observation {
+        self.observe_for(0)
+    }
+
+    /// The observation the controller of robot `index` gets now.
+    pub fn observe_for(&self, index: usize) -> Observation {
         let period_s = 1.0 / self.world.spec.run.control_hz;
         Observation {
             time_s: self.time_s(),
             period_s: self.last_tick_s.map_or(period_s, |t| self.time_s() - t),
-            robot: self.robot_state(),
+            robot: self.robot_state_of(index),
             target: self.target.and_then(|_| self.tracker.observation()),
-            obstacles: match (&self.scan, self.world.spec.sensing.lidar.rate_hz) {
+            obstacles: match (
+                &self.robots[index].scan,
+                self.world.spec.sensing.lidar.rate_hz,
+            ) {
                 (Some(scan), Some(_)) => scan.obstacles.clone(),
                 // Without a rate every observation is a fresh scan.
-                _ => self.lidar_scan().map(|s| s.obstacles).unwrap_or_default(),
+                _ => self
+                    .lidar_scan_for(index)
+                    .map(|s| s.obstacles)
+                    .unwrap_or_default(),
             },
         }
     }
 
-    /// A lidar sweep from the robot's centroid now, with its hits clustered; `None` when the
-    /// robot has no lidar. Noise is drawn per control tick, so a sweep is repeatable.
+    /// A lidar sweep from the centroid of `[robot]` now; see [`Sim::lidar_scan_for`].
     pub fn lidar_scan(&self) -> Option<sensing::LidarScan> {
+        self.lidar_scan_for(0)
+    }
+
+    /// A lidar sweep from robot `index`'s centroid now, with its hits clustered; `None` when
+    /// the robots have no lidar. Noise is drawn per control tick and robot, so a sweep is
+    /// repeatable. Ghosts and the robots they pass through do not see each other.
+    pub fn lidar_scan_for(&self, index: usize) -> Option<sensing::LidarScan> {
         let spec = &self.world.spec.sensing.lidar;
         if !spec.enabled {
             return None;
         }
-        let pose = self.robot_state().pose;
+        let pose = self.robot_state_of(index).pose;
         let origin = [pose.x_m, pose.y_m];
-        let mut filter = QueryFilter::default().exclude_collider(self.scene.robot_collider);
+        let mut filter = QueryFilter::default()
+            .exclude_collider(self.scene.robot_colliders[index])
+            .groups(scene::robot_groups(&self.world.spec, index));
         if let (true, Some(t)) = (spec.ignore_target, self.target) {
             filter = filter.exclude_rigid_body(self.scene.person_bodies[t]);
         }
         let query = self.scene.physics.query_pipeline_with_filter(filter);
-        let mut rng = sensing::lidar_rng(self.world.spec.run.seed, self.ticks);
+        // Robot 0 keeps the stream of a one-robot world; the others get streams of their own.
+        let seed = self.world.spec.run.seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        let mut rng = sensing::lidar_rng(seed, self.ticks);
         let full = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
         let n = spec.beams as usize;
         let step = if full {
@@ -629,13 +699,18 @@ impl Sim {
         if let Some(rate) = self.world.spec.sensing.lidar.rate_hz
             && self.time_s() + 1e-9 >= self.next_scan_s
         {
-            self.scan = self.lidar_scan();
+            for i in 0..self.robots.len() {
+                self.robots[i].scan = self.lidar_scan_for(i);
+            }
             self.next_scan_s += 1.0 / rate;
         }
-        let observation = self.observe();
-        self.output = self.controller.tick(&observation);
+        for i in 0..self.robots.len() {
+            let observation = self.observe_for(i);
+            let rig = &mut self.robots[i];
+            rig.output = rig.controller.tick(&observation);
+        }
         self.ticks += 1;
-        self.last_tick_s = Some(observation.time_s);
+        self.last_tick_s = Some(self.time_s());
         true
     }
 
@@ -657,55 +732,58 @@ impl Sim {
             person.motion = next;
         }
 
-        let command = self.output.command;
-        let vel = self.body_velocity();
         let drive = self.drive;
-        let physics = &mut self.scene.physics;
-        let body = &mut physics.bodies[self.scene.robot_body];
-        match &mut self.plant {
-            Plant::Physics { last } => {
-                let forces = match self.torque_override {
-                    Some((left_nm, right_nm)) => {
-                        drive.forces_for_torques(&vel, left_nm, right_nm, dt)
-                    }
-                    None => drive.wheel_forces(&vel, command, dt),
-                };
-                let theta = body.rotation().angle() as f64;
-                let (s, c) = theta.sin_cos();
-                let heading = [c, s];
-                let left = [-s, c];
-                let t = body.translation();
-                let d = drive.centroid_offset_m;
-                let half = drive.track_width_m / 2.0;
-                let axle = [t.x as f64 - d * c, t.y as f64 - d * s];
-                let at = |side: f64| {
-                    Vector::new(
-                        (axle[0] + side * half * left[0]) as f32,
-                        (axle[1] + side * half * left[1]) as f32,
-                    )
-                };
-                let along = |f: f64| Vector::new((f * heading[0]) as f32, (f * heading[1]) as f32);
-                body.reset_forces(true);
-                body.reset_torques(true);
-                body.add_force_at_point(along(forces.left_n), at(1.0), true);
-                body.add_force_at_point(along(forces.right_n), at(-1.0), true);
-                body.add_force_at_point(
-                    Vector::new(
-                        (forces.lateral_n * left[0]) as f32,
-                        (forces.lateral_n * left[1]) as f32,
-                    ),
-                    at(0.0),
-                    true,
-                );
-                *last = forces;
-            }
-            Plant::Model(model) => {
-                model.step(command, dt);
-                let p = model.state().pose;
-                body.set_next_kinematic_position(Pose::new(
-                    Vector::new(p.x_m as f32, p.y_m as f32),
-                    p.theta_rad as f32,
-                ));
+        for i in 0..self.robots.len() {
+            let vel = self.body_velocity(i);
+            let rig = &mut self.robots[i];
+            let command = rig.output.command;
+            let body = &mut self.scene.physics.bodies[self.scene.robot_bodies[i]];
+            match &mut rig.plant {
+                Plant::Physics { last } => {
+                    let forces = match rig.torque_override {
+                        Some((left_nm, right_nm)) => {
+                            drive.forces_for_torques(&vel, left_nm, right_nm, dt)
+                        }
+                        None => drive.wheel_forces(&vel, command, dt),
+                    };
+                    let theta = body.rotation().angle() as f64;
+                    let (s, c) = theta.sin_cos();
+                    let heading = [c, s];
+                    let left = [-s, c];
+                    let t = body.translation();
+                    let d = drive.centroid_offset_m;
+                    let half = drive.track_width_m / 2.0;
+                    let axle = [t.x as f64 - d * c, t.y as f64 - d * s];
+                    let at = |side: f64| {
+                        Vector::new(
+                            (axle[0] + side * half * left[0]) as f32,
+                            (axle[1] + side * half * left[1]) as f32,
+                        )
+                    };
+                    let along =
+                        |f: f64| Vector::new((f * heading[0]) as f32, (f * heading[1]) as f32);
+                    body.reset_forces(true);
+                    body.reset_torques(true);
+                    body.add_force_at_point(along(forces.left_n), at(1.0), true);
+                    body.add_force_at_point(along(forces.right_n), at(-1.0), true);
+                    body.add_force_at_point(
+                        Vector::new(
+                            (forces.lateral_n * left[0]) as f32,
+                            (forces.lateral_n * left[1]) as f32,
+                        ),
+                        at(0.0),
+                        true,
+                    );
+                    *last = forces;
+                }
+                Plant::Model(model) => {
+                    model.step(command, dt);
+                    let p = model.state().pose;
+                    body.set_next_kinematic_position(Pose::new(
+                        Vector::new(p.x_m as f32, p.y_m as f32),
+                        p.theta_rad as f32,
+                    ));
+                }
             }
         }
 
@@ -717,8 +795,10 @@ impl Sim {
             self.tracker
                 .on_step(self.time_s(), self.people[t].motion.pose);
         }
-        let touching = self.touching_partners();
-        self.contacts.update(touching, dt);
+        for i in 0..self.robots.len() {
+            let touching = self.touching_partners(i);
+            self.robots[i].contacts.update(touching, dt);
+        }
     }
 
     /// Social forces on every crowd-driven person for the coming step.
@@ -742,17 +822,21 @@ impl Sim {
             .chain(&self.crowd.members)
             .map(|p| agent(&p.motion))
             .collect();
-        let r = self.robot_state();
-        let (s, c) = r.pose.theta_rad.sin_cos();
         let d = self.drive.centroid_offset_m;
-        let robot = AgentState {
-            pos: r.pose.position(),
-            vel: [
-                r.v_mps * c - d * r.w_radps * s,
-                r.v_mps * s + d * r.w_radps * c,
-            ],
-            heading: [c, s],
-        };
+        let robots: Vec<AgentState> = (0..self.robots.len())
+            .map(|i| {
+                let r = self.robot_state_of(i);
+                let (s, c) = r.pose.theta_rad.sin_cos();
+                AgentState {
+                    pos: r.pose.position(),
+                    vel: [
+                        r.v_mps * c - d * r.w_radps * s,
+                        r.v_mps * s + d * r.w_radps * c,
+                    ],
+                    heading: [c, s],
+                }
+            })
+            .collect();
         let params = self.crowd.params;
         let mut members = Vec::with_capacity(named_crowd + self.crowd.members.len());
         let mut bodies = Vec::with_capacity(members.capacity());
@@ -790,7 +874,7 @@ impl Sim {
             &self.crowd.grid,
             cell_m,
             &self.crowd.surfaces,
-            &robot,
+            &robots,
         );
         let dt = self.dt_s();
         for (((&i, &body), mut a), cap) in members.iter().zip(&bodies).zip(acc).zip(caps) {
@@ -891,8 +975,10 @@ impl Sim {
         if self.world.spec.crowd.flows.is_empty() {
             return;
         }
-        let robot = self.robot_state().pose.position();
         let robot_r = self.world.spec.robot.footprint.bounding_radius_m();
+        let robots: Vec<([f64; 2], f64)> = (0..self.robots.len())
+            .map(|i| (self.robot_state_of(i).pose.position(), robot_r))
+            .collect();
         for (f, flow) in self.world.spec.crowd.flows.iter().enumerate() {
             let crowd = &mut self.crowd;
             // Poisson arrivals, one Bernoulli trial per step (rate x dt << 1).
@@ -912,7 +998,7 @@ impl Sim {
                 let p = random_point(&mut crowd.rng, &flow.from);
                 let free = occupied
                     .iter()
-                    .chain(std::iter::once(&(robot, robot_r)))
+                    .chain(&robots)
                     .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + flow.radius_m + 0.05);
                 if free && crowd.surfaces.clear(p, flow.radius_m, 0.02) {
                     let n = crowd.flows[f].0;
@@ -938,9 +1024,9 @@ impl Sim {
         }
     }
 
-    fn touching_partners(&self) -> Vec<Partner> {
+    fn touching_partners(&self, index: usize) -> Vec<Partner> {
         let physics = &self.scene.physics;
-        let me = self.scene.robot_collider;
+        let me = self.scene.robot_colliders[index];
         let mut partners: Vec<Partner> = physics
             .narrow_phase
             .contact_pairs_with(me)

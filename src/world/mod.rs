@@ -430,12 +430,92 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
         c.positive(&format!("robot.model.{name}"), v, "a model parameter");
     }
 
-    // Controller.
+    // Controllers.
     let top_speed_mps = r.max_wheel_speed_radps * r.wheel_radius_m;
-    match spec.controller.kind {
-        ControllerKind::OpenLoop => match &spec.controller.open_loop {
+    validate_controller(
+        &mut c,
+        "controller",
+        &spec.controller,
+        top_speed_mps,
+        target.is_some(),
+    );
+    validate_robots(&mut c, spec, top_speed_mps, target.is_some());
+
+    c.problems.sort_by_key(|p| p.span.start);
+    (routes, c.problems)
+}
+
+/// Checks `[[robots]]`: ids, start poses, and each robot's controller.
+fn validate_robots(c: &mut Checker, spec: &WorldSpec, top_speed_mps: f64, has_target: bool) {
+    let footprint_m = spec.robot.footprint.bounding_radius_m();
+    for (i, extra) in spec.robots.iter().enumerate() {
+        let p = format!("robots[{i}]");
+        let id_ok = !extra.id.is_empty()
+            && extra
+                .id
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        if !id_ok {
+            c.fail(
+                &format!("{p}.id"),
+                format!("id {:?} is not usable in a file name", extra.id),
+                "use letters, digits and _ only, for example \"robot_2\"",
+            );
+        }
+        if let Some(first) = (0..=i).find(|&k| spec.robot_id(k) == extra.id) {
+            let other = match first {
+                0 => "[robot]".to_string(),
+                k => format!("robots[{}]", k - 1),
+            };
+            c.fail(
+                &format!("{p}.id"),
+                format!("id {:?} is already used by {other}", extra.id),
+                "give every robot a unique id (\"robot\" is [robot]'s)",
+            );
+        }
+        c.pose(&format!("{p}.start"), &extra.start);
+        // Two solid robots that start overlapping would be thrown apart by the contact solver.
+        let here = extra.start.position();
+        for k in 0..=i {
+            if extra.ghost || spec.robot_is_ghost(k) {
+                continue;
+            }
+            let there = spec.robot_start(k).position();
+            let gap_m = (here[0] - there[0]).hypot(here[1] - there[1]) - 2.0 * footprint_m;
+            if gap_m < 0.0 {
+                c.fail(
+                    &format!("{p}.start"),
+                    format!(
+                        "it starts overlapping robot {:?} ({:.2} m too close for two footprints)",
+                        spec.robot_id(k),
+                        -gap_m
+                    ),
+                    "move it, or set ghost = true so that robots pass through each other",
+                );
+            }
+        }
+        validate_controller(
+            c,
+            &format!("{p}.controller"),
+            &extra.controller,
+            top_speed_mps,
+            has_target,
+        );
+    }
+}
+
+/// Checks one controller section; `at` is its field path (`controller`, `robots[1].controller`).
+fn validate_controller(
+    c: &mut Checker,
+    at: &str,
+    ctrl: &ControllerSpec,
+    top_speed_mps: f64,
+    has_target: bool,
+) {
+    match ctrl.kind {
+        ControllerKind::OpenLoop => match &ctrl.open_loop {
             None => c.fail(
-                "controller",
+                at,
                 "kind = \"open_loop\" needs its targets",
                 "add [controller.open_loop] with v_mps and w_radps, or a schedule",
             ),
@@ -443,14 +523,14 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 let constant = ol.v_mps.is_some() || ol.w_radps.is_some();
                 if constant && !ol.schedule.is_empty() {
                     c.fail(
-                        "controller.open_loop.schedule",
+                        &format!("{at}.open_loop.schedule"),
                         "both constant targets and a schedule are given",
                         "keep either v_mps/w_radps or schedule",
                     );
                 }
                 if !constant && ol.schedule.is_empty() {
                     c.fail(
-                        "controller.open_loop",
+                        &format!("{at}.open_loop"),
                         "no targets given",
                         "add v_mps and w_radps, or a schedule of { at_s, v_mps, w_radps }",
                     );
@@ -469,14 +549,14 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                     }
                 };
                 if let Some(v) = ol.v_mps {
-                    check_v(&mut c, "controller.open_loop.v_mps", v);
+                    check_v(c, &format!("{at}.open_loop.v_mps"), v);
                 }
                 if let Some(w) = ol.w_radps {
-                    c.finite("controller.open_loop.w_radps", w);
+                    c.finite(&format!("{at}.open_loop.w_radps"), w);
                 }
                 let mut last = f64::NEG_INFINITY;
                 for (i, sp) in ol.schedule.iter().enumerate() {
-                    let p = format!("controller.open_loop.schedule[{i}]");
+                    let p = format!("{at}.open_loop.schedule[{i}]");
                     if c.finite(&format!("{p}.at_s"), sp.at_s) && (sp.at_s < 0.0 || sp.at_s <= last)
                     {
                         c.fail(
@@ -486,20 +566,20 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                         );
                     }
                     last = sp.at_s;
-                    check_v(&mut c, &format!("{p}.v_mps"), sp.v_mps);
+                    check_v(c, &format!("{p}.v_mps"), sp.v_mps);
                     c.finite(&format!("{p}.w_radps"), sp.w_radps);
                 }
             }
         },
         ControllerKind::Pid => {
-            let p = spec.controller.pid.unwrap_or_default();
+            let p = ctrl.pid.unwrap_or_default();
             for (name, v) in [
                 ("desired_distance_m", p.desired_distance_m),
                 ("max_speed_mps", p.max_speed_mps),
                 ("max_turn_rate_radps", p.max_turn_rate_radps),
                 ("response_time_s", p.response_time_s),
             ] {
-                c.positive(&format!("controller.pid.{name}"), v, name);
+                c.positive(&format!("{at}.pid.{name}"), v, name);
             }
             for (name, v) in [
                 ("kp_distance", p.kp_distance),
@@ -511,7 +591,7 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 ("max_reverse_mps", p.max_reverse_mps),
                 ("integral_limit", p.integral_limit),
             ] {
-                let path = format!("controller.pid.{name}");
+                let path = format!("{at}.pid.{name}");
                 if c.finite(&path, v) && v < 0.0 {
                     c.fail(
                         &path,
@@ -522,7 +602,7 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
             }
         }
         ControllerKind::PotentialField => {
-            let p = spec.controller.potential_field.unwrap_or_default();
+            let p = ctrl.potential_field.unwrap_or_default();
             for (name, v) in [
                 ("desired_distance_m", p.desired_distance_m),
                 ("attraction_per_s", p.attraction_per_s),
@@ -533,13 +613,13 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
                 ("max_turn_rate_radps", p.max_turn_rate_radps),
                 ("response_time_s", p.response_time_s),
             ] {
-                c.positive(&format!("controller.potential_field.{name}"), v, name);
+                c.positive(&format!("{at}.potential_field.{name}"), v, name);
             }
             for (name, v) in [
                 ("obstacle_gain", p.obstacle_gain),
                 ("person_gain", p.person_gain),
             ] {
-                let path = format!("controller.potential_field.{name}");
+                let path = format!("{at}.potential_field.{name}");
                 if c.finite(&path, v) && v < 0.0 {
                     c.fail(
                         &path,
@@ -550,76 +630,70 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
             }
         }
         ControllerKind::Impedance => {
-            if target.is_none() {
+            if !has_target {
                 c.fail(
-                    "controller.kind",
+                    &format!("{at}.kind"),
                     "kind = \"impedance\" follows a person, and no person has role = \"target\"",
                     "give one person role = \"target\"",
                 );
             }
-            if let Some(imp) = &spec.controller.impedance {
-                check_impedance(&mut c, imp);
+            if let Some(imp) = &ctrl.impedance {
+                check_impedance(c, at, imp);
             }
         }
         ControllerKind::ImpedancePlus => {
-            if target.is_none() {
+            if !has_target {
                 c.fail(
-                    "controller.kind",
+                    &format!("{at}.kind"),
                     "kind = \"impedance_plus\" follows a person, and no person has role = \"target\"",
                     "give one person role = \"target\"",
                 );
             }
-            if let Some(plus) = &spec.controller.impedance_plus {
-                check_impedance_plus(&mut c, plus);
+            if let Some(plus) = &ctrl.impedance_plus {
+                check_impedance_plus(c, at, plus);
             }
         }
     }
-    if spec.controller.kind != ControllerKind::Impedance && spec.controller.impedance.is_some() {
+    if ctrl.kind != ControllerKind::Impedance && ctrl.impedance.is_some() {
         c.fail(
-            "controller.impedance",
+            &format!("{at}.impedance"),
             format!(
                 "[controller.impedance] is given but kind = {:?}, which ignores it",
-                spec.controller.kind.as_str()
+                ctrl.kind.as_str()
             ),
             "remove the table, or set kind = \"impedance\"",
         );
     }
     for (kind, given) in [
-        (ControllerKind::Pid, spec.controller.pid.is_some()),
+        (ControllerKind::Pid, ctrl.pid.is_some()),
         (
             ControllerKind::PotentialField,
-            spec.controller.potential_field.is_some(),
+            ctrl.potential_field.is_some(),
         ),
-        (
-            ControllerKind::ImpedancePlus,
-            spec.controller.impedance_plus.is_some(),
-        ),
+        (ControllerKind::ImpedancePlus, ctrl.impedance_plus.is_some()),
     ] {
-        if given && spec.controller.kind != kind {
+        if given && ctrl.kind != kind {
             c.fail(
-                &format!("controller.{}", kind.as_str()),
+                &format!("{at}.{}", kind.as_str()),
                 format!(
                     "[controller.{}] is given but kind = {:?}, which ignores it",
                     kind.as_str(),
-                    spec.controller.kind.as_str()
+                    ctrl.kind.as_str()
                 ),
                 format!("remove the table, or set kind = \"{}\"", kind.as_str()),
             );
         }
     }
-    if spec.controller.kind != ControllerKind::OpenLoop && spec.controller.open_loop.is_some() {
+    if ctrl.kind != ControllerKind::OpenLoop && ctrl.open_loop.is_some() {
         c.fail(
-            "controller.open_loop",
+            &format!("{at}.open_loop"),
             format!(
                 "[controller.open_loop] is given but kind = {:?}, which ignores it",
-                spec.controller.kind.as_str()
+                ctrl.kind.as_str()
             ),
             "remove the table, or set kind = \"open_loop\"",
         );
     }
-
-    c.problems.sort_by_key(|p| p.span.start);
-    (routes, c.problems)
 }
 
 fn validate_crowd(c: &mut Checker, spec: &WorldSpec) {
@@ -728,8 +802,8 @@ fn validate_crowd(c: &mut Checker, spec: &WorldSpec) {
 }
 
 /// Checks the values of `[controller.impedance]`.
-fn check_impedance(c: &mut Checker, imp: &ImpedanceSpec) {
-    let p = |field: &str| format!("controller.impedance.{field}");
+fn check_impedance(c: &mut Checker, at: &str, imp: &ImpedanceSpec) {
+    let p = |field: &str| format!("{at}.impedance.{field}");
     // rho_d is both the following distance and the edge of the repulsion zone; at or inside
     // the intimate zone (0.45 m, Hall) the follower would be told to intrude by design.
     if c.finite(&p("rho_d_m"), imp.rho_d_m) && imp.rho_d_m <= INTIMATE_ZONE_M {
@@ -825,8 +899,8 @@ fn check_impedance(c: &mut Checker, imp: &ImpedanceSpec) {
 }
 
 /// Checks the values of `[controller.impedance_plus]`.
-fn check_impedance_plus(c: &mut Checker, plus: &ImpedancePlusSpec) {
-    let p = |field: &str| format!("controller.impedance_plus.{field}");
+fn check_impedance_plus(c: &mut Checker, at: &str, plus: &ImpedancePlusSpec) {
+    let p = |field: &str| format!("{at}.impedance_plus.{field}");
     if c.finite(&p("rho_d_m"), plus.rho_d_m) && plus.rho_d_m <= INTIMATE_ZONE_M {
         c.fail(
             &p("rho_d_m"),

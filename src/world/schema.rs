@@ -36,6 +36,66 @@ pub struct WorldSpec {
     pub robot: RobotSpec,
     /// The controller that drives the robot.
     pub controller: ControllerSpec,
+    /// More robots that follow the same person, each with its own controller (the paper's
+    /// Robot-1 and Robot-2 side by side). They share `[robot]`'s hardware and the plant.
+    #[serde(default)]
+    pub robots: Vec<ExtraRobotSpec>,
+}
+
+/// The id of the `[robot]` robot in traces and summaries.
+pub const PRIMARY_ROBOT_ID: &str = "robot";
+
+/// A further robot in `[[robots]]`: the hardware of `[robot]`, its own start and controller.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraRobotSpec {
+    /// A unique id among the robots (`"robot"` is `[robot]`'s); names its trace file
+    /// `trace_<id>.csv`, so letters, digits and `_` only.
+    pub id: String,
+    /// Pose of the centroid at t = 0.
+    pub start: Pose2,
+    /// A ghost passes through the other robots (and their lidars do not see it); it still
+    /// collides with walls, obstacles and people.
+    #[serde(default)]
+    pub ghost: bool,
+    /// The controller that drives this robot.
+    pub controller: ControllerSpec,
+}
+
+impl WorldSpec {
+    /// How many robots the world holds: `[robot]` and every `[[robots]]` entry.
+    pub fn robot_count(&self) -> usize {
+        1 + self.robots.len()
+    }
+
+    /// The id of robot `index` (0 is `[robot]`).
+    pub fn robot_id(&self, index: usize) -> &str {
+        match index {
+            0 => PRIMARY_ROBOT_ID,
+            i => &self.robots[i - 1].id,
+        }
+    }
+
+    /// The start pose of robot `index`.
+    pub fn robot_start(&self, index: usize) -> Pose2 {
+        match index {
+            0 => self.robot.start,
+            i => self.robots[i - 1].start,
+        }
+    }
+
+    /// The controller of robot `index`.
+    pub fn controller_of(&self, index: usize) -> &ControllerSpec {
+        match index {
+            0 => &self.controller,
+            i => &self.robots[i - 1].controller,
+        }
+    }
+
+    /// Whether robot `index` is a ghost (`[robot]` never is).
+    pub fn robot_is_ghost(&self, index: usize) -> bool {
+        index > 0 && self.robots[index - 1].ghost
+    }
 }
 
 /// Which plant moves the robot.

@@ -91,8 +91,60 @@ pub fn describe(world: &World) -> String {
         r.model.psi3,
         r.model.psi4
     );
-    let _ = write!(o, "  controller: {}", s.controller.kind.as_str());
-    let c = &s.controller;
+    let _ = write!(o, "  controller: ");
+    describe_controller(&mut o, &s.controller);
+    for r in &s.robots {
+        let _ = write!(
+            o,
+            "\n  robot {:?}{}: from ({:.2}, {:.2}, {:.2} rad), controller ",
+            r.id,
+            if r.ghost { " (ghost)" } else { "" },
+            r.start.x_m,
+            r.start.y_m,
+            r.start.theta_rad
+        );
+        describe_controller(&mut o, &r.controller);
+    }
+    let cr = &s.crowd;
+    if !cr.groups.is_empty() || !cr.flows.is_empty() {
+        let walkers: u32 = cr.groups.iter().map(|g| g.count).sum();
+        let _ = write!(
+            o,
+            "\n  crowd: {} group(s) of {walkers} walker(s), {} flow(s); social force v0 {} m/s",
+            cr.groups.len(),
+            cr.flows.len(),
+            cr.model.desired_speed_mps
+        );
+    }
+    let l = &s.sensing.lidar;
+    let t = &s.sensing.tracker;
+    let _ = write!(
+        o,
+        "\n  sensing: tracker {}; lidar {}",
+        match t.rate_hz {
+            Some(hz) => format!(
+                "{hz} Hz, {} s late, noise {} m",
+                t.latency_s, t.position_noise_m
+            ),
+            None => "exact".into(),
+        },
+        if l.enabled {
+            format!(
+                "{} beams, {} m range{}",
+                l.beams,
+                l.range_m,
+                l.rate_hz.map_or(String::new(), |r| format!(", {r} Hz"))
+            )
+        } else {
+            "off".into()
+        }
+    );
+    o
+}
+
+/// One controller's name and main parameters, on the current line.
+fn describe_controller(o: &mut String, c: &super::ControllerSpec) {
+    let _ = write!(o, "{}", c.kind.as_str());
     match c.kind {
         super::ControllerKind::Impedance => {
             let p = c.impedance.clone().unwrap_or_default();
@@ -151,39 +203,4 @@ pub fn describe(world: &World) -> String {
         }
         super::ControllerKind::OpenLoop => {}
     }
-    let cr = &s.crowd;
-    if !cr.groups.is_empty() || !cr.flows.is_empty() {
-        let walkers: u32 = cr.groups.iter().map(|g| g.count).sum();
-        let _ = write!(
-            o,
-            "\n  crowd: {} group(s) of {walkers} walker(s), {} flow(s); social force v0 {} m/s",
-            cr.groups.len(),
-            cr.flows.len(),
-            cr.model.desired_speed_mps
-        );
-    }
-    let l = &s.sensing.lidar;
-    let t = &s.sensing.tracker;
-    let _ = write!(
-        o,
-        "\n  sensing: tracker {}; lidar {}",
-        match t.rate_hz {
-            Some(hz) => format!(
-                "{hz} Hz, {} s late, noise {} m",
-                t.latency_s, t.position_noise_m
-            ),
-            None => "exact".into(),
-        },
-        if l.enabled {
-            format!(
-                "{} beams, {} m range{}",
-                l.beams,
-                l.range_m,
-                l.rate_hz.map_or(String::new(), |r| format!(", {r} Hz"))
-            )
-        } else {
-            "off".into()
-        }
-    );
-    o
 }
