@@ -215,6 +215,17 @@ impl Metrics {
         Metrics::for_robot(sim, 0, desired_distance_m)
     }
 
+    /// Empty metrics of every robot of `sim`, `[robot]` first, each against its own
+    /// controller's rho_d.
+    pub fn for_every_robot(sim: &Sim) -> Vec<Metrics> {
+        (0..sim.robot_count())
+            .map(|i| {
+                let c = sim.world().spec.controller_of(i);
+                Metrics::for_robot(sim, i, crate::control::controller_distance_m(c))
+            })
+            .collect()
+    }
+
     /// Empty metrics of robot `index` of `sim` (0 is `[robot]`).
     pub fn for_robot(sim: &Sim, index: usize, desired_distance_m: f64) -> Metrics {
         let spec = &sim.world().spec;

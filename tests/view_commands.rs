@@ -128,3 +128,41 @@ fn pause_step_and_restart_replay_the_same_run() {
     let second = std::fs::read_to_string(dir.path().join("b/trace.csv")).unwrap();
     assert_eq!(first, second);
 }
+
+#[test]
+fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
+    let dir = tempfile::tempdir().unwrap();
+    // The Fig. 7 pair cut to 3 s.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/s_curve_two_robots.toml"
+    ))
+    .unwrap();
+    let mut doc: toml::Table = toml::from_str(&text).unwrap();
+    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(DURATION_S);
+    let file = dir.path().join("pair.toml");
+    std::fs::write(&file, toml::to_string(&doc).unwrap()).unwrap();
+    let headless = dir.path().join("headless");
+    run_headless(
+        World::load(&file).unwrap(),
+        &headless,
+        RunOptions::default(),
+    )
+    .unwrap();
+
+    let mut s = Session::new(World::load(&file).unwrap());
+    let view = dir.path().join("view");
+    s.apply(UiCommand::StartRecording(view.clone()));
+    while !s.sim().finished() {
+        s.step();
+    }
+    s.apply(UiCommand::StopRecording);
+    assert_eq!(s.message, None);
+    for name in ["trace.csv", "trace_robot_2.csv"] {
+        let read = |d: &Path| std::fs::read_to_string(d.join(name)).unwrap();
+        assert_eq!(read(&view), read(&headless), "{name}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(view.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["robots"][0]["id"], "robot_2");
+}

@@ -190,7 +190,8 @@ impl Default for ViewLayers {
 
 struct Recording {
     dir: PathBuf,
-    trace: TraceWriter,
+    /// One trace per robot, `[robot]` first.
+    traces: Vec<TraceWriter>,
     started: Instant,
     started_at_s: f64,
 }
@@ -202,7 +203,8 @@ pub struct Session {
     /// The world with the user's parameters, which restarts use.
     world: World,
     sim: Sim,
-    metrics: Metrics,
+    /// Running metrics of every robot, `[robot]` first.
+    metrics: Vec<Metrics>,
     traces: Traces,
     history: VecDeque<Sample>,
     /// Shown layers.
@@ -247,7 +249,7 @@ impl Session {
     /// A paused-or-running session of `world` at t = 0 (running: the viewer starts playing).
     pub fn new(world: World) -> Session {
         let sim = Sim::new(world.clone());
-        let metrics = Metrics::new(&sim, desired_distance_m(&sim.world().spec));
+        let metrics = Metrics::for_every_robot(&sim);
         let mut session = Session {
             loaded: world.clone(),
             world,
@@ -275,7 +277,7 @@ impl Session {
 
     /// Running metrics of the current run.
     pub fn metrics(&self) -> &Metrics {
-        &self.metrics
+        &self.metrics[0]
     }
 
     /// The live-plot samples, oldest first (the last [`HISTORY_S`] seconds).
@@ -465,7 +467,9 @@ impl Session {
         if self.sim.finished() {
             return;
         }
-        self.metrics.observe_step(&self.sim);
+        for m in &mut self.metrics {
+            m.observe_step(&self.sim);
+        }
         self.sim.advance();
         self.after_step();
     }
@@ -476,12 +480,14 @@ impl Session {
             return;
         }
         if let Some(r) = self.recording.as_mut()
-            && let Err(e) = r.trace.row(&self.sim)
+            && let Err(e) = r.traces.iter_mut().try_for_each(|t| t.row(&self.sim))
         {
             self.message = Some(format!("recording stopped: {e}"));
             self.recording = None;
         }
-        self.metrics.observe_tick(&self.sim);
+        for m in &mut self.metrics {
+            m.observe_tick(&self.sim);
+        }
         self.traces.record(&self.sim);
         let sample = self.sample();
         self.history.push_back(sample);
@@ -521,7 +527,7 @@ impl Session {
         let recording = self.recording.as_ref().map(|r| r.dir.clone());
         self.stop_recording();
         self.sim = Sim::new(self.world.clone());
-        self.metrics = Metrics::new(&self.sim, desired_distance_m(&self.world.spec));
+        self.metrics = Metrics::for_every_robot(&self.sim);
         self.traces = Traces::default();
         self.history.clear();
         self.accumulator_s = 0.0;
@@ -564,14 +570,18 @@ impl Session {
 
     fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let mut trace = TraceWriter::create(dir, &self.sim)?;
+        let mut traces = (0..self.sim.robot_count())
+            .map(|i| TraceWriter::create_for(dir, &self.sim, i))
+            .collect::<std::io::Result<Vec<_>>>()?;
         // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
         if self.sim.step_index() == 0 {
-            trace.row(&self.sim)?;
+            for trace in &mut traces {
+                trace.row(&self.sim)?;
+            }
         }
         self.recording = Some(Recording {
             dir: dir.to_path_buf(),
-            trace,
+            traces,
             started: Instant::now(),
             started_at_s: self.sim.time_s(),
         });
@@ -582,7 +592,7 @@ impl Session {
         let Some(r) = self.recording.take() else {
             return;
         };
-        let rows = r.trace.rows();
+        let rows = r.traces[0].rows();
         let dir = r.dir.clone();
         if let Err(e) = self.finish_recording(r) {
             self.message = Some(format!("cannot finish the recording: {e}"));
@@ -592,15 +602,18 @@ impl Session {
     }
 
     fn finish_recording(&self, r: Recording) -> std::io::Result<()> {
-        let trace_rows = r.trace.rows();
-        r.trace.finish()?;
+        let trace_rows = r.traces[0].rows();
+        for trace in r.traces {
+            trace.finish()?;
+        }
         let mut metrics = self.metrics.clone();
-        metrics.finish(&self.sim);
+        for m in &mut metrics {
+            m.finish(&self.sim);
+        }
         let wall_time_s = r.started.elapsed().as_secs_f64();
-        // The viewer measures and records `[robot]` only; `proxemic run` records every robot.
         let summary = Summary::of(
             &self.sim,
-            vec![metrics],
+            metrics,
             RunTiming {
                 duration_s: self.sim.time_s() - r.started_at_s,
                 trace_rows,

@@ -211,12 +211,7 @@ pub fn run_headless_with(
         (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
         _ => None,
     };
-    let mut metrics: Vec<Metrics> = (0..sim.robot_count())
-        .map(|i| {
-            let rho_d = crate::control::controller_distance_m(sim.world().spec.controller_of(i));
-            Metrics::for_robot(&sim, i, rho_d)
-        })
-        .collect();
+    let mut metrics = Metrics::for_every_robot(&sim);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
     let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
