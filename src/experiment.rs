@@ -55,6 +55,11 @@ pub fn metric_columns(summary: &Summary) -> Vec<(String, String)> {
     ];
     let value = serde_json::to_value(&summary.metrics).expect("metrics serialise");
     flatten("", &value, &mut out);
+    // Further robots' columns are `robots.<id>.metrics.<metric>` (and their controller).
+    if !summary.robots.is_empty() {
+        let value = serde_json::to_value(&summary.robots).expect("robots serialise");
+        flatten("robots", &value, &mut out);
+    }
     out
 }
 
@@ -341,15 +346,38 @@ pub fn job_values(params: &[Param], mut job: u64) -> Vec<toml::Value> {
     values
 }
 
-/// Sets `path` (dotted) to `value` in a TOML document, creating tables as needed.
+/// Sets `path` (dotted) to `value` in a TOML document, creating tables as needed. A part
+/// `name[i]` steps into entry `i` of an array of tables that the world already has
+/// (`robots[0].controller.kind`).
 fn set_path(doc: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), String> {
     let mut parts: Vec<&str> = path.split('.').collect();
     let last = parts.pop().expect("paths have a part");
     let mut table = doc;
     for part in parts {
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let (name, index) = match part.strip_suffix(']').and_then(|p| p.split_once('[')) {
+            Some((name, i)) => {
+                let i: usize = i
+                    .parse()
+                    .map_err(|_| format!("{path}: {part}: the index is not a number"))?;
+                (name, Some(i))
+            }
+            None => (part, None),
+        };
+        let entry = match index {
+            None => table
+                .entry(name.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            Some(i) => {
+                let items = table
+                    .get_mut(name)
+                    .and_then(toml::Value::as_array_mut)
+                    .ok_or_else(|| format!("{path}: the world has no [[{name}]]"))?;
+                let n = items.len();
+                items.get_mut(i).ok_or_else(|| {
+                    format!("{path}: the world has {n} [[{name}]] entries, so {part} is not one")
+                })?
+            }
+        };
         table = entry
             .as_table_mut()
             .ok_or_else(|| format!("{path}: {part} is not a table"))?;
@@ -548,6 +576,24 @@ mod tests {
         assert_eq!(job_values(&grid, 0), vec![1.into(), "physics".into()]);
         assert_eq!(job_values(&grid, 1), vec![1.into(), "model".into()]);
         assert_eq!(job_values(&grid, 2), vec![2.into(), "physics".into()]);
+    }
+
+    #[test]
+    fn paths_step_into_arrays_of_tables_that_exist() {
+        let mut doc: toml::Table =
+            toml::from_str("[[robots]]\nid = \"a\"\n[robots.controller]\nkind = \"pid\"\n")
+                .unwrap();
+        set_path(&mut doc, "robots[0].controller.pid.kp_distance", 2.0.into()).unwrap();
+        let robot = &doc["robots"].as_array().unwrap()[0];
+        assert_eq!(
+            robot["controller"]["pid"]["kp_distance"].as_float(),
+            Some(2.0)
+        );
+        let err = set_path(&mut doc, "robots[1].ghost", true.into()).unwrap_err();
+        assert!(err.contains("has 1 [[robots]] entries"), "{err}");
+        let err = set_path(&mut doc, "people[0].radius_m", 0.3.into()).unwrap_err();
+        assert!(err.contains("no [[people]]"), "{err}");
+        assert!(set_path(&mut doc, "robots[x].ghost", true.into()).is_err());
     }
 
     #[test]

@@ -187,3 +187,37 @@ fn a_failed_run_is_recorded_and_the_sweep_goes_on() {
         .unwrap();
     assert!(table[0][rho].is_empty() && !table[1][rho].is_empty());
 }
+
+#[test]
+fn a_sweep_edits_a_further_robot_and_reports_its_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("robots.csv");
+    proxemic(
+        &[
+            "sweep",
+            "worlds/s_curve_two_robots.toml",
+            "--set",
+            "robots[0].controller.impedance.stiffness_npm=0.2,0.6",
+            "--set",
+            "run.duration_s=4",
+            "--out",
+            csv.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    let (header, table) = rows(&csv);
+    assert_eq!(table.len(), 2);
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let robot_1 = col("motion.path_m");
+    let robot_2 = col("robots.robot_2.metrics.motion.path_m");
+    assert_eq!(table[0][col("status")], "ok");
+    // Robot-1 is untouched by the edit; Robot-2's stiffer impedance changes its path.
+    assert_eq!(table[0][robot_1], table[1][robot_1]);
+    assert_ne!(table[0][robot_2], table[1][robot_2]);
+    assert_eq!(table[0][col("robots.robot_2.controller")], "impedance");
+}
