@@ -14,6 +14,7 @@ use std::process::Command;
 fn facing_pair(ghost: bool, duration_s: f64) -> String {
     format!(
         r#"
+plant = "physics"
 [run]
 duration_s = {duration_s}
 
@@ -212,4 +213,21 @@ fn run_prints_every_robot() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&check.stdout);
     assert!(stdout.contains("robot \"robot_2\" (ghost)"), "{stdout}");
+}
+
+#[test]
+fn on_the_model_plant_robots_follow_the_model_through_each_other_and_contacts_are_counted() {
+    // Kinematic bodies do not push each other: model (2) moves both, and the overlap is
+    // still counted as a contact, as the model plant counts every contact.
+    let text = facing_pair(false, 8.0).replace("plant = \"physics\"", "plant = \"model\"");
+    let mut sim = Sim::new(world("model pair", &text));
+    run_to_end(&mut sim, |_| {});
+    let (a, b) = (sim.robot_state_of(0).pose, sim.robot_state_of(1).pose);
+    assert!(b.x_m < a.x_m - 4.0, "{a:?} {b:?}");
+    assert_eq!(sim.contacts_of(0).count("robot"), 1);
+    assert_eq!(sim.contacts_of(1).count("robot"), 1);
+    let ghosts = facing_pair(true, 8.0).replace("plant = \"physics\"", "plant = \"model\"");
+    let mut sim = Sim::new(world("model ghosts", &ghosts));
+    run_to_end(&mut sim, |_| {});
+    assert_eq!(sim.contacts_of(0).total(), 0);
 }
