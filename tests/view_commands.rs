@@ -166,3 +166,36 @@ fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
         serde_json::from_str(&std::fs::read_to_string(view.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["robots"][0]["id"], "robot_2");
 }
+
+#[test]
+fn a_recording_of_a_crowd_world_writes_crowd_csv_as_run_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/plaza.toml")).unwrap();
+    let mut doc: toml::Table = toml::from_str(&text).unwrap();
+    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(1.0);
+    let file = dir.path().join("plaza.toml");
+    std::fs::write(&file, toml::to_string(&doc).unwrap()).unwrap();
+    let headless = dir.path().join("headless");
+    run_headless(
+        World::load(&file).unwrap(),
+        &headless,
+        RunOptions::default(),
+    )
+    .unwrap();
+
+    let mut s = Session::new(World::load(&file).unwrap());
+    let view = dir.path().join("view");
+    s.apply(UiCommand::StartRecording(view.clone()));
+    while !s.sim().finished() {
+        s.step();
+    }
+    s.apply(UiCommand::StopRecording);
+    let read = |d: &Path| std::fs::read_to_string(d.join("crowd.csv")).unwrap();
+    let crowd = read(&view);
+    assert!(
+        crowd.lines().count() > 60,
+        "a row per walker per sampled tick"
+    );
+    assert_eq!(crowd, read(&headless));
+}

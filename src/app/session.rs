@@ -5,7 +5,7 @@
 use crate::control::desired_distance_m;
 use crate::math::wrap_angle;
 use crate::metrics::{Metrics, Zone};
-use crate::record::TraceWriter;
+use crate::record::{CrowdWriter, TraceWriter};
 use crate::record::{RunTiming, Summary};
 use crate::render::frame::palette;
 use crate::render::{self, Disc, Frame, Layers, Line, Rgba, Traces};
@@ -192,8 +192,21 @@ struct Recording {
     dir: PathBuf,
     /// One trace per robot, `[robot]` first.
     traces: Vec<TraceWriter>,
+    /// `crowd.csv`, for worlds with a crowd.
+    crowd: Option<CrowdWriter>,
     started: Instant,
     started_at_s: f64,
+}
+
+/// Writes the rows of the tick that just ran: every robot's trace, and the crowd's when due.
+fn record_tick(r: &mut Recording, sim: &Sim) -> std::io::Result<()> {
+    for t in &mut r.traces {
+        t.row(sim)?;
+    }
+    match r.crowd.as_mut() {
+        Some(c) => c.sample(sim, r.traces[0].rows() - 1),
+        None => Ok(()),
+    }
 }
 
 /// The viewer's state: the world, its simulation, and what the panels show.
@@ -480,7 +493,7 @@ impl Session {
             return;
         }
         if let Some(r) = self.recording.as_mut()
-            && let Err(e) = r.traces.iter_mut().try_for_each(|t| t.row(&self.sim))
+            && let Err(e) = record_tick(r, &self.sim)
         {
             self.message = Some(format!("recording stopped: {e}"));
             self.recording = None;
@@ -570,21 +583,21 @@ impl Session {
 
     fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let mut traces = (0..self.sim.robot_count())
+        let traces = (0..self.sim.robot_count())
             .map(|i| TraceWriter::create_for(dir, &self.sim, i))
             .collect::<std::io::Result<Vec<_>>>()?;
-        // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
-        if self.sim.step_index() == 0 {
-            for trace in &mut traces {
-                trace.row(&self.sim)?;
-            }
-        }
-        self.recording = Some(Recording {
+        let mut recording = Recording {
             dir: dir.to_path_buf(),
             traces,
+            crowd: CrowdWriter::for_world(dir, &self.sim)?,
             started: Instant::now(),
             started_at_s: self.sim.time_s(),
-        });
+        };
+        // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
+        if self.sim.step_index() == 0 {
+            record_tick(&mut recording, &self.sim)?;
+        }
+        self.recording = Some(recording);
         Ok(())
     }
 
@@ -605,6 +618,9 @@ impl Session {
         let trace_rows = r.traces[0].rows();
         for trace in r.traces {
             trace.finish()?;
+        }
+        if let Some(c) = r.crowd {
+            c.finish()?;
         }
         let mut metrics = self.metrics.clone();
         for m in &mut metrics {

@@ -204,13 +204,11 @@ pub fn run_headless_with(
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let crowd_every = sim.world().spec.crowd.trace_every_ticks as u64;
-    let has_crowd =
-        !sim.world().spec.crowd.groups.is_empty() || !sim.world().spec.crowd.flows.is_empty();
-    let mut crowd = match (has_crowd, crowd_every) {
-        (true, 1..) => Some(io(CrowdWriter::create(out_dir), "cannot write", out_dir)?),
-        _ => None,
-    };
+    let mut crowd = io(
+        CrowdWriter::for_world(out_dir, &sim),
+        "cannot write",
+        out_dir,
+    )?;
     let mut metrics = Metrics::for_every_robot(&sim);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
@@ -222,10 +220,12 @@ pub fn run_headless_with(
                 io(trace.row(&sim), "cannot write", out_dir)?;
                 m.observe_tick(&sim);
             }
-            if let Some(c) = crowd.as_mut()
-                && (traces[0].rows() - 1).is_multiple_of(crowd_every)
-            {
-                io(c.rows(&sim), "cannot write", out_dir)?;
+            if let Some(c) = crowd.as_mut() {
+                io(
+                    c.sample(&sim, traces[0].rows() - 1),
+                    "cannot write",
+                    out_dir,
+                )?;
             }
             io(on_tick(&sim), "cannot write a frame into", out_dir)?;
         }

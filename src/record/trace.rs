@@ -194,6 +194,28 @@ impl CrowdWriter {
         })
     }
 
+    /// `crowd.csv` for a world with crowd groups or flows that asks for it
+    /// (`crowd.trace_every_ticks` > 0); `None` otherwise.
+    pub fn for_world(dir: &Path, sim: &Sim) -> std::io::Result<Option<CrowdWriter>> {
+        let crowd = &sim.world().spec.crowd;
+        let has_crowd = !crowd.groups.is_empty() || !crowd.flows.is_empty();
+        if has_crowd && crowd.trace_every_ticks > 0 {
+            CrowdWriter::create(dir).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// Appends the crowd's rows if trace row `trace_row` (0 the first) is one that
+    /// `crowd.trace_every_ticks` samples.
+    pub fn sample(&mut self, sim: &Sim, trace_row: u64) -> std::io::Result<()> {
+        let every = u64::from(sim.world().spec.crowd.trace_every_ticks).max(1);
+        if trace_row.is_multiple_of(every) {
+            self.rows(sim)?;
+        }
+        Ok(())
+    }
+
     /// Appends one row per crowd member at the current time.
     pub fn rows(&mut self, sim: &Sim) -> std::io::Result<()> {
         let t = num(sim.time_s());
