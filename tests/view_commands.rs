@@ -129,20 +129,15 @@ fn pause_step_and_restart_replay_the_same_run() {
     assert_eq!(first, second);
 }
 
-#[test]
-fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
-    let dir = tempfile::tempdir().unwrap();
-    // The Fig. 7 pair cut to 3 s.
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/worlds/s_curve_two_robots.toml"
-    ))
-    .unwrap();
-    let mut doc: toml::Table = toml::from_str(&text).unwrap();
-    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(DURATION_S);
-    let file = dir.path().join("pair.toml");
+/// A shipped world cut to `duration_s`, run headless and recorded in a session from its
+/// start to its end; returns the headless and the viewer's output folders.
+fn run_and_record(world: &str, duration_s: f64, dir: &Path) -> (PathBuf, PathBuf) {
+    let path = format!("{}/worlds/{world}.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut doc: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(duration_s);
+    let file = dir.join(format!("{world}.toml"));
     std::fs::write(&file, toml::to_string(&doc).unwrap()).unwrap();
-    let headless = dir.path().join("headless");
+    let headless = dir.join("headless");
     run_headless(
         World::load(&file).unwrap(),
         &headless,
@@ -151,13 +146,21 @@ fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
     .unwrap();
 
     let mut s = Session::new(World::load(&file).unwrap());
-    let view = dir.path().join("view");
+    let view = dir.join("view");
     s.apply(UiCommand::StartRecording(view.clone()));
     while !s.sim().finished() {
         s.step();
     }
     s.apply(UiCommand::StopRecording);
     assert_eq!(s.message, None);
+    (headless, view)
+}
+
+#[test]
+fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
+    let dir = tempfile::tempdir().unwrap();
+    // The Fig. 7 pair.
+    let (headless, view) = run_and_record("s_curve_two_robots", DURATION_S, dir.path());
     for name in ["trace.csv", "trace_robot_2.csv"] {
         let read = |d: &Path| std::fs::read_to_string(d.join(name)).unwrap();
         assert_eq!(read(&view), read(&headless), "{name}");
@@ -170,27 +173,7 @@ fn a_recording_of_several_robots_writes_every_robots_trace_as_run_does() {
 #[test]
 fn a_recording_of_a_crowd_world_writes_crowd_csv_as_run_does() {
     let dir = tempfile::tempdir().unwrap();
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/plaza.toml")).unwrap();
-    let mut doc: toml::Table = toml::from_str(&text).unwrap();
-    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(1.0);
-    let file = dir.path().join("plaza.toml");
-    std::fs::write(&file, toml::to_string(&doc).unwrap()).unwrap();
-    let headless = dir.path().join("headless");
-    run_headless(
-        World::load(&file).unwrap(),
-        &headless,
-        RunOptions::default(),
-    )
-    .unwrap();
-
-    let mut s = Session::new(World::load(&file).unwrap());
-    let view = dir.path().join("view");
-    s.apply(UiCommand::StartRecording(view.clone()));
-    while !s.sim().finished() {
-        s.step();
-    }
-    s.apply(UiCommand::StopRecording);
+    let (headless, view) = run_and_record("plaza", 1.0, dir.path());
     let read = |d: &Path| std::fs::read_to_string(d.join("crowd.csv")).unwrap();
     let crowd = read(&view);
     assert!(

@@ -326,6 +326,18 @@ pub fn accelerations(
         .zip(desired_vel)
         .map(|(&i, v0)| {
             let a = &agents[i];
+            // The repulsion from `b` (a person or a robot), weighted by whether a sees it.
+            let social = |b: &AgentState, toward: [f64; 2], strength_m2ps2: f64| {
+                let f = person_repulsion(
+                    a,
+                    b,
+                    strength_m2ps2,
+                    params.person_range_m,
+                    params.step_time_s,
+                );
+                let w = weight(a, toward);
+                [w * f[0], w * f[1]]
+            };
             let mut acc = [
                 (v0[0] - a.vel[0]) / params.relaxation_time_s,
                 (v0[1] - a.vel[1]) / params.relaxation_time_s,
@@ -339,30 +351,16 @@ pub fn accelerations(
                 if toward[0] * toward[0] + toward[1] * toward[1] > cell_m * cell_m {
                     return;
                 }
-                let f = person_repulsion(
-                    a,
-                    b,
-                    params.person_strength_m2ps2,
-                    params.person_range_m,
-                    params.step_time_s,
-                );
-                let w = weight(a, toward);
-                acc[0] += w * f[0];
-                acc[1] += w * f[1];
+                let f = social(b, toward, params.person_strength_m2ps2);
+                acc[0] += f[0];
+                acc[1] += f[1];
             });
             for robot in robots {
                 let to_robot = [robot.pos[0] - a.pos[0], robot.pos[1] - a.pos[1]];
                 if len(to_robot[0], to_robot[1]) < cell_m {
-                    let f = person_repulsion(
-                        a,
-                        robot,
-                        params.robot_strength_m2ps2,
-                        params.person_range_m,
-                        params.step_time_s,
-                    );
-                    let w = weight(a, to_robot);
-                    acc[0] += w * f[0];
-                    acc[1] += w * f[1];
+                    let f = social(robot, to_robot, params.robot_strength_m2ps2);
+                    acc[0] += f[0];
+                    acc[1] += f[1];
                 }
             }
             let u = params.wall_strength_m2ps2 / params.wall_range_m;

@@ -228,12 +228,7 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
     let mut target: Option<usize> = None;
     for (i, person) in spec.people.iter().enumerate() {
         let p = format!("people[{i}]");
-        let id_ok = !person.id.is_empty()
-            && person
-                .id
-                .chars()
-                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
-        if !id_ok {
+        if !usable_id(&person.id) {
             c.fail(
                 &format!("{p}.id"),
                 format!("id {:?} is not usable as a column name", person.id),
@@ -445,17 +440,17 @@ fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>
     (routes, c.problems)
 }
 
+/// Whether `id` can name a trace column or file: letters, digits and `_`, not empty.
+fn usable_id(id: &str) -> bool {
+    !id.is_empty() && id.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
 /// Checks `[[robots]]`: ids, start poses, and each robot's controller.
 fn validate_robots(c: &mut Checker, spec: &WorldSpec, top_speed_mps: f64, has_target: bool) {
     let footprint_m = spec.robot.footprint.bounding_radius_m();
     for (i, extra) in spec.robots.iter().enumerate() {
         let p = format!("robots[{i}]");
-        let id_ok = !extra.id.is_empty()
-            && extra
-                .id
-                .chars()
-                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
-        if !id_ok {
+        if !usable_id(&extra.id) {
             c.fail(
                 &format!("{p}.id"),
                 format!("id {:?} is not usable in a file name", extra.id),
@@ -753,7 +748,7 @@ fn validate_crowd(c: &mut Checker, spec: &WorldSpec) {
         );
     let mut seen: Vec<&String> = Vec::new();
     for (path, id) in ids {
-        let ok = !id.is_empty() && id.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        let ok = usable_id(id);
         if !ok {
             c.fail(
                 &path,
