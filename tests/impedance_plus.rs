@@ -31,7 +31,8 @@ fn plus_beats_the_faithful_follower_on_s_curve_and_u_turn() {
         // faithful robot drives into the obstacle on the way back).
         assert_eq!(plus.collisions(), 0, "{b}");
         assert!(plus.collisions() <= faithful.collisions(), "{a}\n{b}");
-        // Intimate entries 0 / 0 on both; threshold entries 21 / 5 and 30 / 6.
+        // Intimate entries 0 / 0 on both; threshold entries (crossings of rho_d) 21 / 10 and
+        // 30 / 8.
         assert_eq!(pf.intimate_zone_entries, 0, "{b}");
         assert!(
             pf.intimate_zone_entries <= ff.intimate_zone_entries,
@@ -41,13 +42,13 @@ fn plus_beats_the_faithful_follower_on_s_curve_and_u_turn() {
             2 * pf.threshold_zone_entries < ff.threshold_zone_entries,
             "{a}\n{b}"
         );
-        // Peak jerk 333 / 40 and 884 / 58 m/s^3: the acceleration limits smooth the motion
-        // by an order of magnitude; required: at least 4 times less.
+        // Peak jerk 333 / 74 and 884 / 74 m/s^3 (plus: the start-up's catch-up acceleration
+        // through the drive's lag); required: at least 4 times less.
         assert!(
             4.0 * plus.metrics.motion.peak_jerk_mps3 < faithful.metrics.motion.peak_jerk_mps3,
             "{a}\n{b}"
         );
-        // Obstacle clearance 0.079 / 0.264 m and -0.000 / 0.187 m: the virtual force keeps
+        // Obstacle clearance 0.079 / 0.248 m and -0.000 / 0.208 m: the virtual force keeps
         // the robot off the obstacles by more than 0.1 m.
         assert!(plus.metrics.motion.min_obstacle_clearance_m > 0.1, "{b}");
         assert!(
@@ -55,13 +56,15 @@ fn plus_beats_the_faithful_follower_on_s_curve_and_u_turn() {
                 > faithful.metrics.motion.min_obstacle_clearance_m,
             "{a}\n{b}"
         );
-        // Settling (band 0.05 m / 0.05 rad for 2 s) is NOT beaten: both robots start in
-        // place; the faithful law follows the person's 0.8 m/s step at once (0.46 s), the
-        // plus follower's 3 m/s^2 acceleration limit lags 0.1 m and settles at 0.80 s on
-        // both worlds. Required: within 1.2 s, and settled at the end.
-        assert!(pf.settling_time_s.is_some_and(|t| t < 1.2), "{b}");
+        // Settling (band 0.05 m / 0.05 rad for 2 s): both robots start in place 1 m behind a
+        // person who starts at 0.8 m/s at once. Measured 0.46 / 0.42 s on both worlds: the
+        // reference moves with its target (velocity feedforward) and the catch-up allowance
+        // (6.5 m/s^2) brings the lag to about 0.1 m, which the tracker (4 /s) closes. The
+        // faithful law imposes the step directly (jerk 333 m/s^3). Required: plus earlier.
+        let (tf, tp) = (ff.settling_time_s, pf.settling_time_s);
+        assert!(tp.is_some_and(|p| tf.is_none_or(|f| p < f)), "{a}\n{b}");
         assert!(pf.settled_at_end, "{b}");
-        // Min rho 0.952 / 0.857 and 0.882 / 0.704 m: plus comes closer (the barrier allows
+        // Min rho 0.952 / 0.864 and 0.882 / 0.732 m: plus comes closer (the barrier allows
         // down to 0.65 m) but never near the intimate zone.
         assert!(pf.min_rho_m > 0.65 - 0.05, "{b}");
     }
@@ -93,7 +96,7 @@ fn plus_is_stable_at_20_hz_without_extra_limits() {
 
 /// Fig. 8's step back (worlds/stop_and_step_back.toml, physics plant): the faithful robot
 /// turns round by nearly pi while backing off (docs/follower.md); the plus robot reverses
-/// without turning and keeps out of the intimate zone (measured: min rho 0.714 m, |beta|
+/// without turning and keeps out of the intimate zone (measured: min rho 0.730 m, |beta|
 /// 0.00 rad, 4 threshold entries). The person's velocity jumps from +0.8 to -0.6 m/s; with
 /// only the 3 m/s^2 comfort limit the robot touched them, hence the barrier's 6 m/s^2 brake.
 #[test]
@@ -119,7 +122,7 @@ fn plus_backs_off_on_the_step_back_without_turning_round() {
 /// Head-on (worlds/head_on.toml, model plant, 240 Hz): the faithful robot is held in front of
 /// the person by the repulsion and never gets behind (settling None; min rho 0.842 m). The
 /// plus reference orbits the person on the rho_d ring, so the robot goes round them and
-/// settles behind. Measured: settled at 4.15 s and at the end, min rho 0.727 m, no intimate
+/// settles behind. Measured: settled at 4.75 s and at the end, min rho 0.754 m, no intimate
 /// entry. Required: settled within 6 s, min rho above the 0.65 m barrier less 0.05 m.
 #[test]
 fn plus_goes_round_a_person_walking_at_it() {

@@ -121,6 +121,8 @@ pub struct ImpedancePlus {
     /// on these, not on the measured velocities, which lag the command by the drive's
     /// response time and would cap the acceleration far below the limit.
     last_target: Option<(f64, f64)>,
+    /// The spring target's velocity `V_g` at the previous tick, for its feedforward.
+    last_goal_velocity: Option<[f64; 2]>,
 }
 
 /// What one tick computed, for diagnostics and tests.
@@ -150,6 +152,7 @@ impl ImpedancePlus {
             reference: None,
             reversing: false,
             last_target: None,
+            last_goal_velocity: None,
         }
     }
 
@@ -210,6 +213,7 @@ impl ImpedancePlus {
             v_h[1] + s.rho_d_m * w_h * phi_d.cos(),
         ];
 
+        let fresh = self.reference.is_none();
         let (mut x_c, mut v_c) = self.reference.unwrap_or((x_r, x_r_dot));
 
         // The spring's target: X_d, or, when X_d lies far round the person from X_c, a point
@@ -225,6 +229,18 @@ impl ImpedancePlus {
         } else {
             (x_d, x_d_dot)
         };
+        // Feedforward of the target's velocity: a new reference moves with its target, and a
+        // change of V_g moves X_c' with it (the impulse of X_g'' integrated), so the impedance
+        // acts on the error X_c - X_g alone. Through the damping only, X_c' would lag a
+        // velocity step by the step response of i, b, k (0.08 m at 0.8 m/s).
+        match self.last_goal_velocity {
+            Some(prev) if !fresh => {
+                v_c[0] += v_g[0] - prev[0];
+                v_c[1] += v_g[1] - prev[1];
+            }
+            _ => v_c = v_g,
+        }
+        self.last_goal_velocity = Some(v_g);
 
         // The direction the reference moves in, for the sideways part of obstacle forces.
         let motion = {
@@ -238,9 +254,8 @@ impl ImpedancePlus {
         };
 
         // Impedance of the reference point: i (X_c'' ) + b (X_c' - V_g) + k (X_c - X_g) = F.
-        // X_d'' is left out: with the damping on the velocity error the reference has no
-        // steady error at constant velocity, and the differenced person acceleration would
-        // only add one-tick impulses.
+        // X_g'' enters as the feedforward above (a change of V_g per tick), not as a
+        // differenced acceleration inside the loop, which would add one-tick impulses.
         let period = obs.period_s.max(0.0);
         let n = (period / REFERENCE_STEP_S).ceil().max(1.0) as usize;
         let h = period / n as f64;
@@ -367,10 +382,21 @@ impl ImpedancePlus {
         } else {
             s.max_accel_mps2
         };
-        let up = if lo > v0 + s.max_accel_mps2 * t {
-            s.max_brake_mps2.max(s.max_accel_mps2)
+        // While the robot falls behind (the reference ahead moves faster than the robot:
+        // start-up, the person speeding up) it may accelerate harder: the comfort limit alone
+        // lags v^2 / (2 a_max). Once the gap closes, the comfort limit applies again.
+        let lead_along = (x_c[0] - x_r[0]) * heading[0] + (x_c[1] - x_r[1]) * heading[1];
+        let moving_away = v_c[0] * heading[0] + v_c[1] * heading[1] > robot.v_mps;
+        let catch_up = !self.reversing && lead_along > 0.0 && moving_away;
+        let comfort_up = if catch_up {
+            s.catch_up_accel_mps2.max(s.max_accel_mps2)
         } else {
             s.max_accel_mps2
+        };
+        let up = if lo > v0 + comfort_up * t {
+            s.max_brake_mps2.max(comfort_up)
+        } else {
+            comfort_up
         };
         v = v
             .max(v0 - down * t)
@@ -414,6 +440,7 @@ impl Controller for ImpedancePlus {
             // No one to follow: stop, and start the reference afresh when someone appears.
             self.reference = None;
             self.last_target = None;
+            self.last_goal_velocity = None;
             return Output::default();
         };
         Output {

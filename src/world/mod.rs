@@ -852,6 +852,7 @@ fn check_impedance_plus(c: &mut Checker, plus: &ImpedancePlusSpec) {
         ("max_turn_rate_radps", plus.max_turn_rate_radps),
         ("max_accel_mps2", plus.max_accel_mps2),
         ("max_angular_accel_radps2", plus.max_angular_accel_radps2),
+        ("catch_up_accel_mps2", plus.catch_up_accel_mps2),
         ("max_brake_mps2", plus.max_brake_mps2),
         ("max_lead_m", plus.max_lead_m),
         ("response_time_s", plus.response_time_s),

@@ -1099,6 +1099,10 @@ pub struct ImpedancePlusSpec {
     pub max_accel_mps2: f64,
     /// Largest angular acceleration, rad/s^2.
     pub max_angular_accel_radps2: f64,
+    /// Largest forward acceleration while the robot falls behind a reference that moves away
+    /// ahead of it (start-up, the person speeding up), m/s^2; within the motors' capability
+    /// (the shipped robot: 2 x 30 N m / 0.216 m on 40 kg, about 6.9 m/s^2).
+    pub catch_up_accel_mps2: f64,
     /// Largest forward acceleration or braking when a barrier asks for more than
     /// `max_accel_mps2` (the person walking at the robot), m/s^2.
     pub max_brake_mps2: f64,
@@ -1120,7 +1124,7 @@ impl Default for ImpedancePlusSpec {
             obstacle_gain_n: 0.2,
             obstacle_range_m: 1.0,
             obstacle_angle_decay_per_rad: 0.42,
-            tracking_gain_per_s: 2.0,
+            tracking_gain_per_s: 4.0,
             direction_gain_per_s: 3.0,
             heading_gain_per_s: 1.5,
             blend_speed_mps: 0.15,
@@ -1132,9 +1136,10 @@ impl Default for ImpedancePlusSpec {
             max_turn_rate_radps: 2.5,
             max_accel_mps2: 3.0,
             max_angular_accel_radps2: 6.0,
+            catch_up_accel_mps2: 6.5,
             max_brake_mps2: 6.0,
             max_lead_m: 0.5,
-            response_time_s: 0.15,
+            response_time_s: 0.12,
         }
     }
 }
