@@ -152,7 +152,7 @@ pub fn build(world: &World) -> Scene {
 /// and other robots pass through each other (the test needs both sides to agree).
 const ROBOTS: Group = Group::GROUP_2;
 
-/// The collision groups of robot `index`: robots are in [`ROBOTS`] only; solid ones
+/// The collision groups of robot `index`: robots are in `GROUP_2` only; solid ones
 /// interact with everything, ghosts with everything but robots.
 pub fn robot_groups(spec: &crate::world::WorldSpec, index: usize) -> InteractionGroups {
     let filter = if spec.robot_is_ghost(index) {
