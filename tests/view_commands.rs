@@ -182,3 +182,43 @@ fn a_recording_of_a_crowd_world_writes_crowd_csv_as_run_does() {
     );
     assert_eq!(crowd, read(&headless));
 }
+
+#[test]
+fn selecting_a_robot_shows_its_metrics_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    // The Fig. 7 pair, with Robot-2 on the PID baseline so the two differ from the start.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/worlds/s_curve_two_robots.toml"
+    );
+    let mut doc: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    doc["run"].as_table_mut().unwrap()["duration_s"] = toml::Value::Float(2.0);
+    let robot_2 = &mut doc["robots"].as_array_mut().unwrap()[0];
+    robot_2["controller"] = toml::Value::Table(toml::from_str("kind = \"pid\"").unwrap());
+    let file = dir.path().join("pair.toml");
+    std::fs::write(&file, toml::to_string(&doc).unwrap()).unwrap();
+    let headless = run_headless(
+        World::load(&file).unwrap(),
+        &dir.path().join("headless"),
+        RunOptions::default(),
+    )
+    .unwrap();
+
+    let mut s = Session::new(World::load(&file).unwrap());
+    while !s.sim().finished() {
+        s.step();
+    }
+    assert_eq!(s.selected_robot(), 0);
+    assert_eq!(s.metrics().motion, headless.summary.metrics.motion);
+    s.apply(UiCommand::SelectRobot(1));
+    assert_eq!((s.selected_robot(), &s.message), (1, &None));
+    let robot_2 = &headless.summary.robots[0].metrics;
+    assert_eq!(s.metrics().motion, robot_2.motion);
+    assert_ne!(robot_2.motion, headless.summary.metrics.motion);
+    let last = s.history().back().unwrap();
+    assert_eq!(last.v_mps, s.sim().robot_state_of(1).v_mps);
+    // A robot the world does not have is refused and says why.
+    s.apply(UiCommand::SelectRobot(2));
+    assert_eq!(s.selected_robot(), 1);
+    assert!(s.message.as_deref().unwrap().contains("this world has 2"));
+}

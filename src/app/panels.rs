@@ -381,6 +381,21 @@ impl LayersPanel {
                 }
             }
         });
+        // Which robot the metrics, plots, lidar and X_d are about, in worlds with several.
+        let sim = session.sim();
+        if sim.robot_count() > 1 {
+            let selected = session.selected_robot();
+            egui::ComboBox::from_label("robot shown")
+                .selected_text(sim.robot_id(selected))
+                .show_ui(ui, |ui| {
+                    for i in 0..sim.robot_count() {
+                        let label = format!("{} ({})", sim.robot_id(i), sim.controller_name(i));
+                        if ui.selectable_label(i == selected, label).clicked() && i != selected {
+                            out.commands.push(UiCommand::SelectRobot(i));
+                        }
+                    }
+                });
+        }
     }
 }
 

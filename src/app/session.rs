@@ -2,7 +2,7 @@
 //! recording, changed only by [`UiCommand`]s applied between physics steps. Everything here
 //! runs headless, so the commands are tested without a window or a GPU.
 
-use crate::control::desired_distance_m;
+use crate::control::controller_distance_m;
 use crate::math::wrap_angle;
 use crate::metrics::{Metrics, Zone};
 use crate::record::{CrowdWriter, TraceWriter};
@@ -140,6 +140,8 @@ pub enum UiCommand {
     StartRecording(PathBuf),
     /// Finish the recording.
     StopRecording,
+    /// Show robot `i`'s metrics, plots, lidar and X_d (0 is `[robot]`).
+    SelectRobot(usize),
 }
 
 /// One control tick's sample for the live plots.
@@ -219,7 +221,10 @@ pub struct Session {
     /// Running metrics of every robot, `[robot]` first.
     metrics: Vec<Metrics>,
     traces: Traces,
-    history: VecDeque<Sample>,
+    /// Live-plot samples per robot, `[robot]` first.
+    history: Vec<VecDeque<Sample>>,
+    /// The robot the panels and the lidar and X_d layers are about.
+    selected: usize,
     /// Shown layers.
     pub layers: ViewLayers,
     paused: bool,
@@ -269,7 +274,8 @@ impl Session {
             sim,
             metrics,
             traces: Traces::default(),
-            history: VecDeque::new(),
+            history: Vec::new(),
+            selected: 0,
             layers: ViewLayers::default(),
             paused: false,
             speed: 1.0,
@@ -288,14 +294,19 @@ impl Session {
         &self.sim
     }
 
-    /// Running metrics of the current run.
+    /// Running metrics of the selected robot in the current run.
     pub fn metrics(&self) -> &Metrics {
-        &self.metrics[0]
+        &self.metrics[self.selected]
     }
 
-    /// The live-plot samples, oldest first (the last [`HISTORY_S`] seconds).
+    /// The selected robot's live-plot samples, oldest first (the last [`HISTORY_S`] seconds).
     pub fn history(&self) -> &VecDeque<Sample> {
-        &self.history
+        &self.history[self.selected]
+    }
+
+    /// The robot the panels show (0 is `[robot]`).
+    pub fn selected_robot(&self) -> usize {
+        self.selected
     }
 
     /// Whether stepping is paused.
@@ -453,6 +464,16 @@ impl Session {
                 }
             }
             UiCommand::StopRecording => self.stop_recording(),
+            UiCommand::SelectRobot(i) if i < self.sim.robot_count() => {
+                self.selected = i;
+                self.message = None;
+            }
+            UiCommand::SelectRobot(i) => {
+                self.message = Some(format!(
+                    "there is no robot {i}: this world has {} (0 is [robot])",
+                    self.sim.robot_count()
+                ));
+            }
         }
     }
 
@@ -502,20 +523,25 @@ impl Session {
             m.observe_tick(&self.sim);
         }
         self.traces.record(&self.sim);
-        let sample = self.sample();
-        self.history.push_back(sample);
-        while self
-            .history
-            .front()
-            .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
-        {
-            self.history.pop_front();
+        self.history
+            .resize_with(self.sim.robot_count(), VecDeque::new);
+        for i in 0..self.sim.robot_count() {
+            let sample = self.sample(i);
+            let history = &mut self.history[i];
+            history.push_back(sample);
+            while history
+                .front()
+                .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
+            {
+                history.pop_front();
+            }
         }
     }
 
-    fn sample(&self) -> Sample {
-        let robot = self.sim.robot_state();
-        let rho_d = desired_distance_m(&self.sim.world().spec);
+    /// Robot `index`'s plot sample now.
+    fn sample(&self, index: usize) -> Sample {
+        let robot = self.sim.robot_state_of(index);
+        let rho_d = controller_distance_m(self.sim.world().spec.controller_of(index));
         let rel = self
             .sim
             .target_index()
@@ -543,6 +569,10 @@ impl Session {
         self.metrics = Metrics::for_every_robot(&self.sim);
         self.traces = Traces::default();
         self.history.clear();
+        // A world with fewer robots shows [robot] again.
+        if self.selected >= self.sim.robot_count() {
+            self.selected = 0;
+        }
         self.accumulator_s = 0.0;
         self.keyboard = KeyboardInput::default();
         self.after_step();
@@ -655,7 +685,7 @@ impl Session {
         };
         let mut frame = render::build_frame(&self.sim, &layers, Some(&self.traces));
         if l.lidar
-            && let Some(scan) = self.sim.lidar_scan()
+            && let Some(scan) = self.sim.lidar_scan_for(self.selected)
         {
             for (_, hit) in &scan.beams {
                 if let Some(p) = hit {
@@ -697,12 +727,13 @@ impl Session {
         frame
     }
 
-    /// X_d in the world, from the follower's body-frame position error `R^T (X_d - X_r)` and
-    /// the centroid X_r (the point the offset d ahead of the axle); `None` when the controller
-    /// reports no error.
+    /// X_d of the selected robot in the world, from its follower's body-frame position error
+    /// `R^T (X_d - X_r)` and the centroid X_r (the point the offset d ahead of the axle);
+    /// `None` when the controller reports no error.
     pub fn desired_position_in_world_m(&self) -> Option<[f64; 2]> {
-        let [e_x, e_y] = self.sim.output().diagnostics.position_error_in_robot_m?;
-        let pose = self.sim.robot_state().pose;
+        let out = self.sim.output_of(self.selected);
+        let [e_x, e_y] = out.diagnostics.position_error_in_robot_m?;
+        let pose = self.sim.robot_state_of(self.selected).pose;
         let d = self.sim.world().spec.robot.centroid_offset_m;
         let (s, c) = pose.theta_rad.sin_cos();
         let x_r = [pose.x_m + d * c, pose.y_m + d * s];
