@@ -399,6 +399,44 @@ mod tests {
     }
 
     #[test]
+    fn every_robot_repels_a_walker() {
+        // A walker at rest at the origin facing +y (both robots in view), wanting to stand:
+        // one robot 1 m to its right pushes it left; a second robot 1 m to its left cancels
+        // the push.
+        let params = SocialForceSpec::default();
+        let walker = AgentState {
+            heading: [0.0, 1.0],
+            ..Default::default()
+        };
+        let robot_at = |x: f64| AgentState {
+            pos: [x, 0.0],
+            heading: [1.0, 0.0],
+            ..Default::default()
+        };
+        let mut grid = Grid::default();
+        grid.rebuild(&[walker.pos], 2.4);
+        let acc = |robots: &[AgentState]| {
+            accelerations(
+                &params,
+                &[walker],
+                &[[0.0, 0.0]],
+                &[0],
+                &grid,
+                2.4,
+                &Surfaces::default(),
+                robots,
+            )[0]
+        };
+        assert_eq!(acc(&[]), [0.0, 0.0]);
+        let one = acc(&[robot_at(1.0)]);
+        let expect = params.robot_strength_m2ps2 / params.person_range_m
+            * (-1.0 / params.person_range_m).exp();
+        assert!((one[0] + expect).abs() < 1e-9 && one[1].abs() < 1e-12, "{one:?}");
+        let two = acc(&[robot_at(1.0), robot_at(-1.0)]);
+        assert!(two[0].abs() < 1e-12 && two[1].abs() < 1e-12, "{two:?}");
+    }
+
+    #[test]
     fn grid_finds_every_neighbour_within_a_cell() {
         let pts: Vec<[f64; 2]> = (0..200)
             .map(|i| {
