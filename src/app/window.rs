@@ -318,13 +318,15 @@ impl App {
 
         let size_px = [gfx.config.width, gfx.config.height];
         let ppp = full.pixels_per_point;
-        let frame = self.session.frame();
+        let mut frame = self.session.frame();
         let rect_px = [
             (scene_rect.min.x * ppp) as f64,
             (scene_rect.min.y * ppp) as f64,
             (scene_rect.max.x * ppp) as f64,
             (scene_rect.max.y * ppp) as f64,
         ];
+        // The stamp and scale bar go in the scene area, not under the panels.
+        frame.overlay_rect_px = Some(rect_px);
         let camera = camera_for_rect(frame.bounds_in_world_m, rect_px, size_px);
         let paint_jobs = ctx.tessellate(full.shapes, ppp);
         // Take the deltas out: a TexturesDelta dropped with unapplied ones asserts.

@@ -118,6 +118,9 @@ pub struct Frame {
     pub time_s: Option<f64>,
     /// Whether to draw a scale bar in the bottom-left corner.
     pub scale_bar: bool,
+    /// The part of the image the stamp and scale bar go in, `[x0, y0, x1, y1]` in pixels
+    /// (the viewer's scene area between its panels); the whole image when `None`.
+    pub overlay_rect_px: Option<[f64; 4]>,
     /// The area the `Fit` camera frames: `[min_x, min_y, max_x, max_y]` in the world, metres.
     pub bounds_in_world_m: [f64; 4],
     /// Robot position in the world, metres (the `Follow` camera centres on it).

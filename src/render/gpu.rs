@@ -111,7 +111,11 @@ pub fn instances(frame: &Frame, view: &View, linear: bool) -> Instances {
         });
     }
     let ink = palette::BLACK;
-    let h_px = view.size_px[1] as f64;
+    let [ox0, oy0, ox1, oy1] =
+        frame
+            .overlay_rect_px
+            .unwrap_or([0.0, 0.0, view.size_px[0] as f64, view.size_px[1] as f64]);
+    let h_px = oy1 - oy0;
     // Glyphs scale with the image so goldens and large frames look alike.
     let glyph_h_px = (h_px / 24.0).clamp(7.0, 28.0);
     let margin_px = glyph_h_px * 0.6;
@@ -120,17 +124,17 @@ pub fn instances(frame: &Frame, view: &View, linear: bool) -> Instances {
         seven_segment(
             &mut out,
             &text,
-            [margin_px, margin_px],
+            [ox0 + margin_px, oy0 + margin_px],
             glyph_h_px,
             ink,
             linear,
         );
     }
     if frame.scale_bar && view.px_per_m > 0.0 {
-        let length_m = nice_length_m(view.size_px[0] as f64 / 6.0 / view.px_per_m);
+        let length_m = nice_length_m((ox1 - ox0) / 6.0 / view.px_per_m);
         let bar_px = length_m * view.px_per_m;
-        let y = h_px - margin_px;
-        let x0 = margin_px;
+        let y = oy1 - margin_px;
+        let x0 = ox0 + margin_px;
         let stroke = |a: [f64; 2], b: [f64; 2], out: &mut Instances| {
             out.lines.push(LineInstance {
                 from_px: [a[0] as f32, a[1] as f32],
@@ -562,5 +566,22 @@ mod tests {
         assert!((bar.to_px[0] - bar.from_px[0] - 20.0).abs() < 1e-4);
         let srgb = instances(&frame, &view, true);
         assert!(srgb.discs[0].fill[2] < inst.discs[0].fill[2]);
+
+        // Given the free area between a viewer's panels, the overlays stay inside it.
+        let rect = [120.0, 10.0, 200.0, 90.0];
+        let framed = Frame {
+            overlay_rect_px: Some(rect),
+            ..frame
+        };
+        let inside = instances(&framed, &view, false);
+        for l in &inside.lines[1..] {
+            for p in [l.from_px, l.to_px] {
+                let (x, y) = (p[0] as f64, p[1] as f64);
+                assert!(
+                    x >= rect[0] && x <= rect[2] && y >= rect[1] && y <= rect[3],
+                    "{p:?}"
+                );
+            }
+        }
     }
 }

@@ -431,7 +431,10 @@ mod tests {
         let one = acc(&[robot_at(1.0)]);
         let expect = params.robot_strength_m2ps2 / params.person_range_m
             * (-1.0 / params.person_range_m).exp();
-        assert!((one[0] + expect).abs() < 1e-9 && one[1].abs() < 1e-12, "{one:?}");
+        assert!(
+            (one[0] + expect).abs() < 1e-9 && one[1].abs() < 1e-12,
+            "{one:?}"
+        );
         let two = acc(&[robot_at(1.0), robot_at(-1.0)]);
         assert!(two[0].abs() < 1e-12 && two[1].abs() < 1e-12, "{two:?}");
     }
