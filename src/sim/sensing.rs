@@ -234,6 +234,32 @@ fn fit_circle(origin: [f64; 2], points: &[[f64; 2]], max_radius_m: f64) -> Obsta
     }
 }
 
+/// The bearings from `origin` (world frame) that can meet a shape inside `aabb`: a cone
+/// given by the unit vector of its axis and the cosine of its half-angle, a little wider
+/// than the box so that float rounding of the beams never drops a hit. A beam of unit
+/// direction `u` is in the cone when `u . axis >= cos_half`. `None` when the origin is
+/// (nearly) inside the box, where every bearing can meet it.
+pub fn bearing_cone(
+    origin: [f64; 2],
+    aabb: &parry2d::bounding_volume::Aabb,
+) -> Option<([f64; 2], f64)> {
+    const PAD_M: f64 = 1e-3;
+    const PAD_RAD: f64 = 1e-4;
+    let (x0, y0) = (aabb.mins.x as f64 - PAD_M, aabb.mins.y as f64 - PAD_M);
+    let (x1, y1) = (aabb.maxs.x as f64 + PAD_M, aabb.maxs.y as f64 + PAD_M);
+    let [ox, oy] = origin;
+    if ox >= x0 && ox <= x1 && oy >= y0 && oy <= y1 {
+        return None;
+    }
+    // Seen from outside, a box spans less than pi, and the bearing of its centre lies inside.
+    let centre = ((y0 + y1) / 2.0 - oy).atan2((x0 + x1) / 2.0 - ox);
+    let half = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+        .iter()
+        .map(|&(x, y)| crate::math::wrap_angle((y - oy).atan2(x - ox) - centre).abs())
+        .fold(0.0, f64::max);
+    Some(([centre.cos(), centre.sin()], (half + PAD_RAD).cos()))
+}
+
 /// A random stream for the lidar noise of one tick, independent of everything else.
 pub fn lidar_rng(seed: u64, tick: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ 0x006c_6964_6172 ^ tick.wrapping_mul(0x9e37_79b9_7f4a_7c15))
@@ -242,6 +268,37 @@ pub fn lidar_rng(seed: u64, tick: u64) -> ChaCha8Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_bearing_cone_holds_every_point_of_its_box() {
+        use parry2d::bounding_volume::Aabb;
+        use parry2d::math::Vector;
+        let boxes = [
+            ([1.0, 1.0], [2.0, 3.0]),
+            ([-4.0, -0.5], [-3.0, 0.5]),
+            ([-1.0, -6.0], [5.0, -5.9]),
+        ];
+        for (lo, hi) in boxes {
+            let aabb = Aabb::new(Vector::new(lo[0], lo[1]), Vector::new(hi[0], hi[1]));
+            let (axis, cos_half) = bearing_cone([0.0, 0.0], &aabb).expect("outside the box");
+            for i in 0..=20 {
+                for j in 0..=20 {
+                    let x = lo[0] as f64 + (hi[0] - lo[0]) as f64 * i as f64 / 20.0;
+                    let y = lo[1] as f64 + (hi[1] - lo[1]) as f64 * j as f64 / 20.0;
+                    let d = x.hypot(y);
+                    assert!(x * axis[0] / d + y * axis[1] / d >= cos_half, "({x}, {y})");
+                }
+            }
+            // A point well off to the side is outside the cone.
+            let side = [-(lo[1] + hi[1]) as f64, (lo[0] + hi[0]) as f64];
+            let d = side[0].hypot(side[1]);
+            assert!(side[0] * axis[0] / d + side[1] * axis[1] / d < cos_half);
+        }
+        // From inside the box (or on its edge) every bearing can meet it.
+        let aabb = Aabb::new(Vector::new(-1.0, -1.0), Vector::new(1.0, 1.0));
+        assert!(bearing_cone([0.5, 0.0], &aabb).is_none());
+        assert!(bearing_cone([1.0, 0.0], &aabb).is_none());
+    }
 
     #[test]
     fn a_circle_seen_from_one_side_is_recovered() {
