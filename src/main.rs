@@ -130,6 +130,10 @@ enum Command {
         /// Folder whose world files the picker lists (default: the world's own folder).
         #[arg(long)]
         worlds_dir: Option<PathBuf>,
+        /// Start with the side and bottom panels hidden, the scene filling the window (the
+        /// H key shows and hides them).
+        #[arg(long)]
+        hide_panels: bool,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -474,6 +478,7 @@ fn main() -> Result<()> {
             exit,
             size,
             worlds_dir,
+            hide_panels,
             overrides,
         } => {
             let worlds_dir = worlds_dir.or_else(|| {
@@ -495,6 +500,7 @@ fn main() -> Result<()> {
                 screenshot_path: screenshot,
                 exit_after_screenshot: exit,
                 worlds_dir,
+                hide_panels,
             };
             let report = proxemic::app::run(world, options).into_diagnostic()?;
             println!(

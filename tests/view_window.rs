@@ -26,8 +26,9 @@ fn fraction(img: &Image, [x0, y0, x1, y1]: [u32; 4], pred: impl Fn([u8; 4]) -> b
     hits as f64 / ((x1 - x0) * (y1 - y0)) as f64
 }
 
-#[test]
-fn the_window_shows_panels_scene_and_text() {
+/// Runs `proxemic view straight.toml --screenshot-after 120 --exit` with `extra` arguments
+/// under Xvfb and returns the screenshot.
+fn screenshot(extra: &[&str]) -> Image {
     let xvfb = Command::new("sh")
         .args(["-c", "command -v xvfb-run"])
         .output()
@@ -52,6 +53,7 @@ fn the_window_shows_panels_scene_and_text() {
             "--screenshot",
         ])
         .arg(&png)
+        .args(extra)
         .env("XDG_RUNTIME_DIR", dir.path())
         .output()
         .expect("xvfb-run starts");
@@ -59,7 +61,12 @@ fn the_window_shows_panels_scene_and_text() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "view failed:\n{stdout}\n{stderr}");
     assert!(stdout.contains("120 frames"), "{stdout}");
-    let img = Image::load_png(&png).unwrap();
+    Image::load_png(&png).unwrap()
+}
+
+#[test]
+fn the_window_shows_panels_scene_and_text() {
+    let img = screenshot(&[]);
     assert_eq!(img.size_px, [1280, 800]);
 
     // Not blank: many colours.
@@ -93,4 +100,17 @@ fn the_window_shows_panels_scene_and_text() {
     // And the scene is drawn there: the target (blue) and the robot are visible.
     let blue = fraction(&img, scene, |p| near(p, [0, 114, 178], 20));
     assert!(blue > 0.0, "no target-blue pixels in the scene");
+}
+
+#[test]
+fn hidden_panels_leave_the_window_to_the_scene() {
+    let img = screenshot(&["--hide-panels"]);
+    assert_eq!(img.size_px, [1280, 800]);
+    // Where the left and bottom panels were, the arena's background now shows.
+    for region in [[10, 60, 320, 580], [340, 620, 1270, 790]] {
+        let panel = fraction(&img, region, |p| near(p, PANEL, 3));
+        assert!(panel < 0.05, "panel fill fraction {panel} in {region:?}");
+        let arena = fraction(&img, region, |p| near(p, ARENA, 3));
+        assert!(arena > 0.3, "arena fraction {arena} in {region:?}");
+    }
 }

@@ -24,6 +24,8 @@ pub struct ViewOptions {
     pub exit_after_screenshot: bool,
     /// Folder whose `*.toml` files the world picker lists (`worlds` when `None`).
     pub worlds_dir: Option<PathBuf>,
+    /// Start with the panels hidden (the H key toggles them).
+    pub hide_panels: bool,
 }
 
 /// What a viewer session did, for the command line to print.

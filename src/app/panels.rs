@@ -141,7 +141,7 @@ impl ControlsPanel {
             }
         });
         ui.separator();
-        ui.label("Keys: T takes over the target; W/Up walk, S/Down step back, A/Left and D/Right turn, no key stops.");
+        ui.label("Keys: T takes over the target; W/Up walk, S/Down step back, A/Left and D/Right turn, no key stops; H hides the panels.");
         match session.keyboard_person() {
             Some(i) => ui.label(format!("keyboard drives {}", sim.people()[i].id)),
             None => ui.label("nobody is keyboard-driven"),
@@ -537,6 +537,8 @@ pub struct Panels {
     pub metrics: MetricsPanel,
     /// The caption.
     pub caption: CaptionPanel,
+    /// Whether only the caption is shown and the scene fills the rest of the window.
+    pub hidden: bool,
 }
 
 /// Width of the left panel, points.
@@ -560,8 +562,12 @@ impl Panels {
             plots,
             metrics,
             caption,
+            hidden,
         } = self;
         egui::Panel::top("caption").show(ui, |ui| caption.ui(ui, session, fps));
+        if *hidden {
+            return ui.available_rect_before_wrap();
+        }
         egui::Panel::left("controls")
             .resizable(false)
             .exact_size(LEFT_PANEL_W)

@@ -95,6 +95,7 @@ pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppErro
         plots: Default::default(),
         metrics: Default::default(),
         caption: Default::default(),
+        hidden: options.hide_panels,
     };
     let mut app = App {
         options,
@@ -274,6 +275,7 @@ impl App {
             KeyCode::KeyA | KeyCode::ArrowLeft => self.keys.left = pressed,
             KeyCode::KeyD | KeyCode::ArrowRight => self.keys.right = pressed,
             KeyCode::KeyT if pressed => self.commands.push(UiCommand::TakeOverTarget),
+            KeyCode::KeyH if pressed => self.panels.hidden = !self.panels.hidden,
             _ => {}
         }
         let after = self.keys.input();

@@ -493,7 +493,8 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     }
 
     if layers.people {
-        for person in sim.people() {
+        // Named people, then the crowd's groups and flows (bystanders all).
+        for person in sim.people().iter().chain(sim.crowd()) {
             let pose = person.motion.pose;
             let fill = if person.role == Role::Target {
                 palette::BLUE
@@ -781,6 +782,30 @@ open_loop = {{ v_mps = 0.5 }}
         assert_eq!(traces.other_robots.len(), 1);
         let drew = |c: Rgba| frame.lines.iter().any(|l| l.color.with_alpha(1.0) == c);
         assert!(drew(palette::robot(0)) && drew(palette::robot(1)));
+    }
+
+    #[test]
+    fn crowd_members_are_drawn_as_bystanders() {
+        let text = format!(
+            "{WORLD}
+[[crowd.groups]]
+id = \"g\"
+count = 5
+region = {{ min = [6.0, 1.0], max = [9.0, 4.0] }}
+"
+        );
+        let s = Sim::new(World::from_source("crowd.toml", &text).unwrap());
+        assert_eq!(s.crowd().len(), 5);
+        let frame = build_frame(&s, &Layers::default(), None);
+        for member in s.crowd() {
+            let at = member.motion.pose.position();
+            let disc = frame
+                .discs
+                .iter()
+                .find(|d| d.center_in_world_m == at && d.radius_m == member.radius_m)
+                .unwrap_or_else(|| panic!("{} is not drawn", member.id));
+            assert_eq!(disc.fill, palette::REDDISH_PURPLE);
+        }
     }
 
     #[test]
