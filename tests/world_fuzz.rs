@@ -16,7 +16,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
     #[test]
     fn mutated_worlds_load_or_fail_cleanly(
-        which in 0usize..4,
+        which in 0usize..64,
         start_frac in 0.0f64..1.0,
         len in 0usize..12,
         insert in "[ -~\n]{0,12}",
@@ -36,8 +36,10 @@ proptest! {
                 sim.tick_if_due();
                 sim.advance();
             }
-            let s = sim.robot_state();
-            prop_assert!(s.pose.x_m.is_finite() && s.pose.y_m.is_finite() && s.v_mps.is_finite());
+            for i in 0..sim.robot_count() {
+                let s = sim.robot_state_of(i);
+                prop_assert!(s.pose.x_m.is_finite() && s.pose.y_m.is_finite() && s.v_mps.is_finite());
+            }
         }
         if let Err(e) = loaded {
             let lines = mutated.lines().count().max(1);
