@@ -18,11 +18,14 @@ const MAX_MEAN_DIFFERENCE: f64 = 1.0;
 const SIZE_PX: [u32; 2] = [320, 180];
 
 /// `(world file, time shown in seconds)`.
-const MOMENTS: [(&str, f64); 4] = [
+const MOMENTS: [(&str, f64); 6] = [
     ("straight", 6.0),
     ("s_curve", 12.0),
     ("stop_and_step_back", 8.0),
     ("u_turn", 9.0),
+    // A crowd (groups are drawn like named people) and two robots side by side.
+    ("plaza", 8.0),
+    ("s_curve_two_robots", 12.0),
 ];
 
 fn root() -> PathBuf {
