@@ -5,7 +5,7 @@
 use crate::control::controller_distance_m;
 use crate::math::wrap_angle;
 use crate::metrics::{Metrics, Zone};
-use crate::record::{CrowdWriter, TraceWriter};
+use crate::record::Recorder;
 use crate::record::{RunTiming, Summary};
 use crate::render::frame::palette;
 use crate::render::{self, Disc, Frame, Layers, Line, Rgba, Traces};
@@ -192,23 +192,10 @@ impl Default for ViewLayers {
 
 struct Recording {
     dir: PathBuf,
-    /// One trace per robot, `[robot]` first.
-    traces: Vec<TraceWriter>,
-    /// `crowd.csv`, for worlds with a crowd.
-    crowd: Option<CrowdWriter>,
+    /// Every robot's trace and the crowd's, as `proxemic run` writes them.
+    files: Recorder,
     started: Instant,
     started_at_s: f64,
-}
-
-/// Writes the rows of the tick that just ran: every robot's trace, and the crowd's when due.
-fn record_tick(r: &mut Recording, sim: &Sim) -> std::io::Result<()> {
-    for t in &mut r.traces {
-        t.row(sim)?;
-    }
-    match r.crowd.as_mut() {
-        Some(c) => c.sample(sim, r.traces[0].rows() - 1),
-        None => Ok(()),
-    }
 }
 
 /// The viewer's state: the world, its simulation, and what the panels show.
@@ -514,7 +501,7 @@ impl Session {
             return;
         }
         if let Some(r) = self.recording.as_mut()
-            && let Err(e) = record_tick(r, &self.sim)
+            && let Err(e) = r.files.tick(&self.sim)
         {
             self.message = Some(format!("recording stopped: {e}"));
             self.recording = None;
@@ -613,21 +600,17 @@ impl Session {
 
     fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let traces = (0..self.sim.robot_count())
-            .map(|i| TraceWriter::create_for(dir, &self.sim, i))
-            .collect::<std::io::Result<Vec<_>>>()?;
-        let mut recording = Recording {
-            dir: dir.to_path_buf(),
-            traces,
-            crowd: CrowdWriter::for_world(dir, &self.sim)?,
-            started: Instant::now(),
-            started_at_s: self.sim.time_s(),
-        };
+        let mut files = Recorder::create(dir, &self.sim)?;
         // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
         if self.sim.step_index() == 0 {
-            record_tick(&mut recording, &self.sim)?;
+            files.tick(&self.sim)?;
         }
-        self.recording = Some(recording);
+        self.recording = Some(Recording {
+            dir: dir.to_path_buf(),
+            files,
+            started: Instant::now(),
+            started_at_s: self.sim.time_s(),
+        });
         Ok(())
     }
 
@@ -635,7 +618,7 @@ impl Session {
         let Some(r) = self.recording.take() else {
             return;
         };
-        let rows = r.traces[0].rows();
+        let rows = r.files.rows();
         let dir = r.dir.clone();
         if let Err(e) = self.finish_recording(r) {
             self.message = Some(format!("cannot finish the recording: {e}"));
@@ -645,13 +628,8 @@ impl Session {
     }
 
     fn finish_recording(&self, r: Recording) -> std::io::Result<()> {
-        let trace_rows = r.traces[0].rows();
-        for trace in r.traces {
-            trace.finish()?;
-        }
-        if let Some(c) = r.crowd {
-            c.finish()?;
-        }
+        let trace_rows = r.files.rows();
+        r.files.finish()?;
         let mut metrics = self.metrics.clone();
         for m in &mut metrics {
             m.finish(&self.sim);

@@ -4,7 +4,7 @@
 
 mod trace;
 
-pub use trace::{CrowdWriter, TraceWriter, columns, trace_file_name};
+pub use trace::{CrowdWriter, Recorder, TraceWriter, columns, trace_file_name};
 
 use crate::metrics::Metrics;
 use crate::sim::Sim;
@@ -195,20 +195,7 @@ pub fn run_headless_with(
 ) -> Result<RunReport, RecordError> {
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
     let mut sim = Sim::new(world);
-    let mut traces = (0..sim.robot_count())
-        .map(|i| {
-            io(
-                TraceWriter::create_for(out_dir, &sim, i),
-                "cannot write",
-                out_dir,
-            )
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut crowd = io(
-        CrowdWriter::for_world(out_dir, &sim),
-        "cannot write",
-        out_dir,
-    )?;
+    let mut recorder = io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?;
     let mut metrics = Metrics::for_every_robot(&sim);
     let started = Instant::now();
     let mut bar: Option<indicatif::ProgressBar> = None;
@@ -216,16 +203,9 @@ pub fn run_headless_with(
     let mut interrupted = false;
     loop {
         if sim.tick_if_due() {
-            for (trace, m) in traces.iter_mut().zip(&mut metrics) {
-                io(trace.row(&sim), "cannot write", out_dir)?;
+            io(recorder.tick(&sim), "cannot write", out_dir)?;
+            for m in &mut metrics {
                 m.observe_tick(&sim);
-            }
-            if let Some(c) = crowd.as_mut() {
-                io(
-                    c.sample(&sim, traces[0].rows() - 1),
-                    "cannot write",
-                    out_dir,
-                )?;
             }
             io(on_tick(&sim), "cannot write a frame into", out_dir)?;
         }
@@ -251,15 +231,8 @@ pub fn run_headless_with(
     for m in &mut metrics {
         m.finish(&sim);
     }
-    let trace_rows = traces[0].rows();
-    let mut trace_paths = Vec::with_capacity(traces.len());
-    for trace in traces {
-        trace_paths.push(io(trace.finish(), "cannot finish", out_dir)?);
-    }
-    let trace_path = trace_paths[0].clone();
-    if let Some(c) = crowd {
-        io(c.finish(), "cannot finish", out_dir)?;
-    }
+    let trace_rows = recorder.rows();
+    let trace_path = io(recorder.finish(), "cannot finish", out_dir)?;
 
     let summary = Summary::of(
         &sim,

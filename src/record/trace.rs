@@ -80,11 +80,6 @@ fn opt(x: Option<f64>) -> String {
 }
 
 impl TraceWriter {
-    /// Creates `dir/trace.csv.partial` (for `[robot]`) and writes the header.
-    pub fn create(dir: &Path, sim: &Sim) -> std::io::Result<TraceWriter> {
-        TraceWriter::create_for(dir, sim, 0)
-    }
-
     /// Creates the partial trace of robot `index` in `dir` (see [`trace_file_name`]) and
     /// writes the header; the columns are the same for every robot.
     pub fn create_for(dir: &Path, sim: &Sim, index: usize) -> std::io::Result<TraceWriter> {
@@ -161,6 +156,57 @@ impl TraceWriter {
     /// Flushes, syncs and renames to `trace.csv`; returns the final path.
     pub fn finish(self) -> std::io::Result<PathBuf> {
         finish_csv(self.writer, &self.partial, &self.done)
+    }
+}
+
+/// The files a run writes as it goes: one trace per robot (`[robot]`'s `trace.csv` first)
+/// and, for a world with a crowd, `crowd.csv`. Headless runs and viewer recordings share it.
+pub struct Recorder {
+    traces: Vec<TraceWriter>,
+    crowd: Option<CrowdWriter>,
+}
+
+impl Recorder {
+    /// Creates every robot's partial trace, and the crowd's if the world has one, in `dir`.
+    pub fn create(dir: &Path, sim: &Sim) -> std::io::Result<Recorder> {
+        let traces = (0..sim.robot_count())
+            .map(|i| TraceWriter::create_for(dir, sim, i))
+            .collect::<std::io::Result<Vec<_>>>()?;
+        Ok(Recorder {
+            traces,
+            crowd: CrowdWriter::for_world(dir, sim)?,
+        })
+    }
+
+    /// Appends the rows of the tick that just ran: every robot's trace, and the crowd's
+    /// when `crowd.trace_every_ticks` samples it.
+    pub fn tick(&mut self, sim: &Sim) -> std::io::Result<()> {
+        for t in &mut self.traces {
+            t.row(sim)?;
+        }
+        let row = self.rows() - 1;
+        match self.crowd.as_mut() {
+            Some(c) => c.sample(sim, row),
+            None => Ok(()),
+        }
+    }
+
+    /// Trace rows written so far (the same in every robot's trace).
+    pub fn rows(&self) -> u64 {
+        self.traces[0].rows()
+    }
+
+    /// Finishes every file; returns the path of `trace.csv`.
+    pub fn finish(self) -> std::io::Result<PathBuf> {
+        let mut traces = self.traces.into_iter();
+        let trace = traces.next().expect("[robot]'s trace").finish()?;
+        for t in traces {
+            t.finish()?;
+        }
+        if let Some(c) = self.crowd {
+            c.finish()?;
+        }
+        Ok(trace)
     }
 }
 
