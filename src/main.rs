@@ -2,8 +2,10 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
+use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
-use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs, Traces};
+use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs};
+use proxemic::view::{self, Traces};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -394,8 +396,9 @@ fn main() -> Result<()> {
                 .wrap_err_with(|| format!("cannot create {}", out.display()))?;
             let offscreen = Offscreen::new(size).into_diagnostic()?;
             tracing::info!("rendering on {}", offscreen.gpu().describe());
-            let mut recorder = FrameRecorder::new(offscreen, every, outputs).into_diagnostic()?;
+            let mut recorder = FrameRecorder::new(offscreen, outputs).into_diagnostic()?;
             recorder.camera = camera_for(follow);
+            let mut recorder = FrameCapture::new(recorder, every);
             let report = run_headless_with(world, &out, options, &mut |sim| {
                 recorder.tick(sim).map_err(std::io::Error::other)
             })
@@ -424,8 +427,8 @@ fn main() -> Result<()> {
         } => {
             let world = load(&world, &overrides)?;
             let mut traces = Traces::new(trace_s);
-            let sim = render::simulate_to(world, at, &mut traces);
-            let frame = render::build_frame(&sim, &Layers::default(), Some(&traces));
+            let sim = view::simulate_to(world, at, &mut traces);
+            let frame = view::build_frame(&sim, &Layers::default(), Some(&traces));
             let camera = camera_for(follow);
             let mut offscreen = Offscreen::new(size).into_diagnostic()?;
             let image = offscreen.render(&frame, &camera).into_diagnostic()?;
@@ -831,16 +834,16 @@ fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> 
         let world = crowd_world(n)?;
         let mut traces = Traces::default();
         // One second of walking gives everyone a trace.
-        let sim = render::simulate_to(world, 1.0, &mut traces);
+        let sim = view::simulate_to(world, 1.0, &mut traces);
         for (what, layers) in [("all layers", Layers::default()), ("no traces", no_traces)] {
-            let frame = render::build_frame(&sim, &layers, Some(&traces));
+            let frame = view::build_frame(&sim, &layers, Some(&traces));
             let started = Instant::now();
             for _ in 0..repeats {
-                std::hint::black_box(render::build_frame(&sim, &layers, Some(&traces)));
+                std::hint::black_box(view::build_frame(&sim, &layers, Some(&traces)));
             }
             let build_ms = started.elapsed().as_secs_f64() * 1e3 / repeats as f64;
             let mut frame_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
-                render::build_frame(&sim, &layers, Some(&traces))
+                view::build_frame(&sim, &layers, Some(&traces))
             })?;
             let f = median(&mut frame_ms);
             println!(
@@ -952,9 +955,9 @@ fn compare_image(
     use proxemic::render::frame::{Line, Rgba};
     let mut traces = Traces::new(f64::INFINITY);
     let end = world.spec.run.duration_s;
-    let sim = render::simulate_to(world.clone(), end, &mut traces);
+    let sim = view::simulate_to(world.clone(), end, &mut traces);
     let layers = Layers::default();
-    let mut frame = render::build_frame(&sim, &layers, Some(&traces));
+    let mut frame = view::build_frame(&sim, &layers, Some(&traces));
     // Okabe-Ito, skipping the colours the scene already uses for people and the robot.
     let palette = [
         Rgba::rgb8(0xd5, 0x5e, 0x00),

@@ -21,7 +21,11 @@ fn hex(bytes: &[u8]) -> String {
 
 /// `(world/file, digest)` of every recorded output of one world's headless run.
 fn digests_of(world_path: &Path) -> Vec<(String, String)> {
-    let stem = world_path.file_stem().unwrap().to_string_lossy().into_owned();
+    let stem = world_path
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
     let dir = tempfile::tempdir().unwrap();
     let world = World::load(world_path).unwrap_or_else(|e| panic!("{e}"));
     let report = run_headless(world, dir.path(), RunOptions::default()).unwrap();
@@ -34,7 +38,10 @@ fn digests_of(world_path: &Path) -> Vec<(String, String)> {
     files.sort();
     for file in files {
         let name = file.file_name().unwrap().to_string_lossy().into_owned();
-        out.push((format!("{stem}/{name}"), hex(&std::fs::read(&file).unwrap())));
+        out.push((
+            format!("{stem}/{name}"),
+            hex(&std::fs::read(&file).unwrap()),
+        ));
     }
     let s = &report.summary;
     let robots: Vec<_> = s.robots.iter().map(|r| (&r.id, &r.metrics)).collect();
@@ -52,10 +59,8 @@ fn every_shipped_worlds_recordings_keep_their_digests() {
         .collect();
     worlds.sort();
     assert!(worlds.len() >= 15, "shipped worlds went missing");
-    let actual: BTreeMap<String, String> = worlds
-        .par_iter()
-        .flat_map_iter(|w| digests_of(w))
-        .collect();
+    let actual: BTreeMap<String, String> =
+        worlds.par_iter().flat_map_iter(|w| digests_of(w)).collect();
     let text: String = actual.iter().map(|(k, v)| format!("{v}  {k}\n")).collect();
     if std::env::var_os("PROXEMIC_ACCEPT_DIGESTS").is_some() {
         std::fs::write(DIGESTS, &text).unwrap();

@@ -3,9 +3,11 @@
 //! 1000 people is drawn in one frame. Runs on Mesa's software adapters; without any adapter it
 //! fails and says what to install.
 
-use proxemic::render::frame::{palette, zones};
-use proxemic::render::{Camera, Disc, Frame, Gpu, Image, Layers, Offscreen, build_frame};
+use proxemic::proxemics;
+use proxemic::render::palette;
+use proxemic::render::{Camera, Disc, Frame, Gpu, Image, Layers, Offscreen};
 use proxemic::sim::Sim;
+use proxemic::view::build_frame;
 use proxemic::world::World;
 
 fn offscreen(size_px: [u32; 2]) -> Offscreen {
@@ -89,7 +91,7 @@ fn person_lands_on_its_pixel_and_the_intimate_ring_has_its_radius() {
         .min_by_key(|&x| distance(image.pixel(x, cy), red))
         .unwrap();
     let radius_px = ring_x as f64 + 0.5 - cx as f64;
-    let expected_px = zones::INTIMATE_M * px_per_m;
+    let expected_px = proxemics::INTIMATE_M * px_per_m;
     assert!(
         (radius_px - expected_px).abs() <= 1.0,
         "intimate ring at {radius_px} px, expected {expected_px} px"

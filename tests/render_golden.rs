@@ -4,7 +4,8 @@
 //! `UPDATE_SNAPSHOTS=1` to rewrite the goldens after a deliberate change. Without a GPU
 //! adapter the test fails and says what to install (Mesa's software drivers suffice).
 
-use proxemic::render::{Camera, Image, Layers, Offscreen, Traces, build_frame, simulate_to};
+use proxemic::render::{Camera, Image, Layers, Offscreen};
+use proxemic::view::{Traces, build_frame, simulate_to};
 use proxemic::world::World;
 use std::path::{Path, PathBuf};
 

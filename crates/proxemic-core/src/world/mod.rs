@@ -957,8 +957,7 @@ fn check_impedance_plus(c: &mut Checker, at: &str, plus: &ImpedancePlusSpec) {
     }
 }
 
-/// Outer radius of Hall's intimate zone, metres (centre to centre).
-const INTIMATE_ZONE_M: f64 = 0.45;
+use crate::proxemics::INTIMATE_M as INTIMATE_ZONE_M;
 
 /// Every `*.toml` file in a folder, sorted by name.
 pub fn world_files(dir: impl AsRef<Path>) -> std::io::Result<Vec<PathBuf>> {

@@ -2,16 +2,17 @@
 //! recording, changed only by [`UiCommand`]s applied between physics steps. Everything here
 //! runs headless, so the commands are tested without a window or a GPU.
 
-use crate::control::controller_distance_m;
-use crate::math::wrap_angle;
-use crate::metrics::{Metrics, Zone};
-use crate::record::Recorder;
-use crate::record::{RunTiming, Summary};
-use crate::render::frame::palette;
-use crate::render::{self, Disc, Frame, Layers, Line, Rgba, Traces};
-use crate::sim::people::{Driver, KeyboardInput};
-use crate::sim::{Sim, relative_state};
-use crate::world::{ControllerKind, ImpedanceSpec, World, WorldError};
+use proxemic_core::control::controller_distance_m;
+use proxemic_core::math::wrap_angle;
+use proxemic_core::metrics::{Metrics, Zone};
+use proxemic_core::record::Recorder;
+use proxemic_core::record::{RunTiming, Summary};
+use proxemic_core::sim::people::{Driver, KeyboardInput};
+use proxemic_core::sim::{Sim, relative_state};
+use proxemic_core::view::{self, Traces};
+use proxemic_core::world::{ControllerKind, ImpedanceSpec, World, WorldError};
+use proxemic_frame::palette;
+use proxemic_frame::{Disc, Frame, Layers, Line, Rgba};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -588,7 +589,7 @@ impl Session {
     /// Makes `controller` the world's: before anything is simulated the run restarts from the
     /// changed world (so it is exactly the run of a file with these values); later the
     /// simulation keeps going and only its controller is rebuilt.
-    fn set_controller(&mut self, controller: crate::world::ControllerSpec) {
+    fn set_controller(&mut self, controller: proxemic_core::world::ControllerSpec) {
         self.world.spec.controller = controller.clone();
         if self.sim.step_index() == 0 {
             self.restart();
@@ -661,7 +662,7 @@ impl Session {
             traces: l.traces,
             ..Layers::default()
         };
-        let mut frame = render::build_frame(&self.sim, &layers, Some(&self.traces));
+        let mut frame = view::build_frame(&self.sim, &layers, Some(&self.traces));
         if l.lidar
             && let Some(scan) = self.sim.lidar_scan_for(self.selected)
         {
@@ -774,7 +775,11 @@ mod tests {
     use super::*;
 
     fn world() -> World {
-        World::load(concat!(env!("CARGO_MANIFEST_DIR"), "/worlds/straight.toml")).unwrap()
+        World::load(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../worlds/straight.toml"
+        ))
+        .unwrap()
     }
 
     #[test]

@@ -6,51 +6,7 @@ use crate::sim::crowd::Surfaces;
 use crate::sim::{Sim, relative_state};
 use serde::Serialize;
 
-/// Hall's zones by centre-to-centre distance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Zone {
-    /// [0, 0.45) m.
-    Intimate,
-    /// [0.45, 1.2) m.
-    Personal,
-    /// [1.2, 3.6) m.
-    Social,
-    /// 3.6 m and beyond.
-    Public,
-}
-
-impl Zone {
-    /// Outer radius of the intimate zone, m.
-    pub const INTIMATE_M: f64 = 0.45;
-    /// Outer radius of the personal zone, m.
-    pub const PERSONAL_M: f64 = 1.2;
-    /// Outer radius of the social zone, m.
-    pub const SOCIAL_M: f64 = 3.6;
-
-    /// The zone a distance falls in.
-    pub fn of_distance(rho_m: f64) -> Zone {
-        if rho_m < Self::INTIMATE_M {
-            Zone::Intimate
-        } else if rho_m < Self::PERSONAL_M {
-            Zone::Personal
-        } else if rho_m < Self::SOCIAL_M {
-            Zone::Social
-        } else {
-            Zone::Public
-        }
-    }
-
-    /// The zone's name as written in traces.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Zone::Intimate => "intimate",
-            Zone::Personal => "personal",
-            Zone::Social => "social",
-            Zone::Public => "public",
-        }
-    }
-}
+pub use crate::proxemics::Zone;
 
 /// Seconds the robot spent in each of the target's zones.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
@@ -97,9 +53,6 @@ pub struct Collisions {
     /// Seconds in contact.
     pub duration_s: f64,
 }
-
-/// rho_d for controllers that do not set one: the paper's 1 m.
-pub const DEFAULT_DESIRED_DISTANCE_M: f64 = 1.0;
 
 /// Band within which the follower counts as settled: |rho - rho_d| (m).
 pub const SETTLED_RHO_M: f64 = 0.05;

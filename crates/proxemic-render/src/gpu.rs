@@ -3,8 +3,8 @@
 //! draw and all lines in another; shapes are signed-distance quads antialiased in the
 //! fragment shader (see `shapes.wgsl`).
 
-use super::frame::{Camera, Disc, Frame, Rgba, View, palette};
 use bytemuck::{Pod, Zeroable};
+use proxemic_frame::{Camera, Disc, Frame, Rgba, View, palette};
 
 /// One disc or ring as the shader reads it (a per-instance vertex buffer entry).
 #[repr(C)]
@@ -510,7 +510,7 @@ impl Renderer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::frame::Line;
+    use proxemic_frame::Line;
 
     #[test]
     fn nice_lengths_are_one_two_or_five_times_a_power_of_ten() {

@@ -3,6 +3,8 @@
 //! on top. State changes are [`session::UiCommand`]s, applied between steps by
 //! [`session::Session`], which needs no window and is what the tests drive.
 
+#![warn(missing_docs)]
+
 pub mod panels;
 pub mod session;
 pub mod window;
@@ -58,6 +60,9 @@ pub enum AppError {
 }
 
 /// Opens the viewer on `world` and runs it until the window closes.
-pub fn run(world: crate::world::World, options: ViewOptions) -> Result<ViewReport, AppError> {
+pub fn run(
+    world: proxemic_core::world::World,
+    options: ViewOptions,
+) -> Result<ViewReport, AppError> {
     window::run(options, Session::new(world))
 }

@@ -1,19 +1,18 @@
-//! Rendering: [`frame`] turns `&Sim` into a plain [`Frame`] of shapes in world metres;
-//! [`gpu::Renderer`] draws a frame into any `wgpu::TextureView`; [`offscreen`] renders to a
-//! texture, reads it back and writes PNGs; [`FrameRecorder`] writes the frames and the
-//! animation of a headless run. No rapier type appears here: the scene is read through
-//! [`Sim`]'s getters only.
+//! The wgpu renderer of proxemic: [`gpu::Renderer`] draws a [`Frame`] (plain shapes in world
+//! metres, from the `proxemic-frame` crate) into any `wgpu::TextureView`, the window's surface
+//! or an offscreen texture; [`offscreen`] reads it back and writes PNGs; [`FrameRecorder`]
+//! writes a run's frames and its animation. Its input is a `Frame` and nothing else: no
+//! physics type reaches this crate.
 
-pub mod frame;
+#![warn(missing_docs)]
+
 pub mod gpu;
 pub mod offscreen;
 
-pub use frame::{Camera, Disc, Frame, Layers, Line, Rgba, Traces, View, build_frame};
 pub use gpu::Renderer;
 pub use offscreen::{Gpu, Image, Offscreen};
+pub use proxemic_frame::{self as frame, Camera, Disc, Frame, Layers, Line, Rgba, View, palette};
 
-use crate::sim::Sim;
-use crate::world::World;
 use std::path::{Path, PathBuf};
 
 /// What can go wrong while rendering.
@@ -54,33 +53,12 @@ pub enum RenderError {
     },
 }
 
-/// Steps a fresh simulation of `world` to the first physics step at or after `at_s` with the
-/// same loop as a headless run (tick, then advance), recording `traces` at every tick.
-pub fn simulate_to(world: World, at_s: f64, traces: &mut Traces) -> Sim {
-    let mut sim = Sim::new(world);
-    loop {
-        if sim.tick_if_due() {
-            traces.record(&sim);
-        }
-        if sim.finished() || sim.time_s() >= at_s - 1e-9 {
-            return sim;
-        }
-        sim.advance();
-    }
-}
-
-/// Writes the frames of a run: PNGs every `every_ticks` control ticks into a folder and/or an
-/// animated GIF. Call [`FrameRecorder::tick`] after every control tick and
-/// [`FrameRecorder::finish`] at the end.
+/// Writes the frames of a run: numbered PNGs into a folder and/or an animated GIF. Call
+/// [`FrameRecorder::write`] for every frame and [`FrameRecorder::finish`] at the end.
 pub struct FrameRecorder {
     offscreen: Offscreen,
-    /// Which layers the frames show.
-    pub layers: Layers,
     /// The camera of every frame.
     pub camera: Camera,
-    traces: Traces,
-    every_ticks: u64,
-    ticks: u64,
     written: u64,
     png_dir: Option<PathBuf>,
     gif: Option<(
@@ -102,10 +80,9 @@ pub struct RecorderOutputs {
 }
 
 impl FrameRecorder {
-    /// A recorder on `offscreen` that renders every `every_ticks` ticks (at least 1).
+    /// A recorder on `offscreen` that writes to `outputs`.
     pub fn new(
         offscreen: Offscreen,
-        every_ticks: u64,
         outputs: RecorderOutputs,
     ) -> Result<FrameRecorder, RenderError> {
         if let Some(dir) = &outputs.png_dir {
@@ -140,28 +117,16 @@ impl FrameRecorder {
         };
         Ok(FrameRecorder {
             offscreen,
-            layers: Layers::default(),
             camera: Camera::default(),
-            traces: Traces::default(),
-            every_ticks: every_ticks.max(1),
-            ticks: 0,
             written: 0,
             png_dir: outputs.png_dir,
             gif,
         })
     }
 
-    /// Records the traces and, on every `every_ticks`-th tick (the first included), renders
-    /// and writes a frame.
-    pub fn tick(&mut self, sim: &Sim) -> Result<(), RenderError> {
-        self.traces.record(sim);
-        let due = self.ticks.is_multiple_of(self.every_ticks);
-        self.ticks += 1;
-        if !due {
-            return Ok(());
-        }
-        let frame = build_frame(sim, &self.layers, Some(&self.traces));
-        let mut image = self.offscreen.render(&frame, &self.camera)?;
+    /// Renders `frame` and appends it to the outputs.
+    pub fn write(&mut self, frame: &Frame) -> Result<(), RenderError> {
+        let mut image = self.offscreen.render(frame, &self.camera)?;
         if let Some(dir) = &self.png_dir {
             image.save_png(&frame_path(dir, self.written))?;
         }

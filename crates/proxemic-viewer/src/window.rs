@@ -5,9 +5,9 @@
 use super::panels::{ControlsPanel, PanelOutput, Panels};
 use super::session::{Session, UiCommand};
 use super::{AppError, ViewOptions, ViewReport};
-use crate::render::offscreen::padded_row_bytes;
-use crate::render::{Camera, Image, Renderer};
-use crate::sim::people::KeyboardInput;
+use proxemic_core::sim::people::KeyboardInput;
+use proxemic_render::offscreen::padded_row_bytes;
+use proxemic_render::{Camera, Image, Renderer};
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;

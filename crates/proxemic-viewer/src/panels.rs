@@ -4,7 +4,7 @@
 use super::session::{
     Layer, Limit, Param, ResetTo, SPEED_RANGE, Session, Switch, UiCommand, what_to_watch,
 };
-use crate::world::ImpedanceSpec;
+use proxemic_core::world::ImpedanceSpec;
 use std::path::{Path, PathBuf};
 
 /// What the panels asked for in one frame.

@@ -2,8 +2,8 @@
 //! 256 bytes, and PNG encoding.
 
 use super::RenderError;
-use super::frame::{Camera, Frame};
 use super::gpu::Renderer;
+use proxemic_frame::{Camera, Frame};
 use std::path::Path;
 
 /// The texture format of offscreen images: 8-bit RGBA whose values are the sRGB-encoded

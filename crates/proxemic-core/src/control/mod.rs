@@ -155,7 +155,7 @@ pub fn controller_distance_m(c: &ControllerSpec) -> f64 {
         ControllerKind::ImpedancePlus => c.impedance_plus.unwrap_or_default().rho_d_m,
         ControllerKind::Pid => c.pid.unwrap_or_default().desired_distance_m,
         ControllerKind::PotentialField => c.potential_field.unwrap_or_default().desired_distance_m,
-        ControllerKind::OpenLoop => crate::metrics::DEFAULT_DESIRED_DISTANCE_M,
+        ControllerKind::OpenLoop => crate::proxemics::DEFAULT_RHO_D_M,
     }
 }
 

@@ -1,0 +1,274 @@
+//! Frames: plain shapes in world metres ([`Frame`]), the [`Camera`] that maps them to pixels,
+//! and the colours everything is drawn in. Both the simulation (which builds frames) and the
+//! renderer (which draws them) depend on this crate; it depends on nothing.
+//!
+//! Frames: the world frame is right-handed (x right, y up, metres); the pixel frame has its
+//! origin at the top-left corner of the image, x right, y down, in pixels.
+
+#![warn(missing_docs)]
+/// An RGBA colour, sRGB-encoded, straight (not premultiplied) alpha, each channel in 0..=1.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Rgba(pub [f32; 4]);
+
+impl Rgba {
+    /// Fully transparent.
+    pub const NONE: Rgba = Rgba([0.0, 0.0, 0.0, 0.0]);
+
+    /// An opaque colour from 8-bit sRGB channels.
+    pub const fn rgb8(r: u8, g: u8, b: u8) -> Rgba {
+        Rgba([r as f32 / 255.0, g as f32 / 255.0, b as f32 / 255.0, 1.0])
+    }
+
+    /// The same colour with alpha `a` (0..=1).
+    pub const fn with_alpha(self, a: f32) -> Rgba {
+        let [r, g, b, _] = self.0;
+        Rgba([r, g, b, a])
+    }
+}
+
+/// The Okabe-Ito palette: eight colours that stay distinct under the common forms of colour
+/// blindness, so zones, people and the robot can be told apart by everyone.
+pub mod palette {
+    use super::Rgba;
+    /// Black.
+    pub const BLACK: Rgba = Rgba::rgb8(0, 0, 0);
+    /// Orange.
+    pub const ORANGE: Rgba = Rgba::rgb8(230, 159, 0);
+    /// Sky blue.
+    pub const SKY_BLUE: Rgba = Rgba::rgb8(86, 180, 233);
+    /// Bluish green.
+    pub const BLUISH_GREEN: Rgba = Rgba::rgb8(0, 158, 115);
+    /// Yellow.
+    pub const YELLOW: Rgba = Rgba::rgb8(240, 228, 66);
+    /// Blue.
+    pub const BLUE: Rgba = Rgba::rgb8(0, 114, 178);
+    /// Vermillion.
+    pub const VERMILLION: Rgba = Rgba::rgb8(213, 94, 0);
+    /// Reddish purple.
+    pub const REDDISH_PURPLE: Rgba = Rgba::rgb8(204, 121, 167);
+    /// Robot `index`'s colour: orange for `[robot]`, then the others in turn.
+    pub fn robot(index: usize) -> Rgba {
+        [ORANGE, VERMILLION, SKY_BLUE, YELLOW][index % 4]
+    }
+    /// The background: a light grey so white-ish fills still show.
+    pub const BACKGROUND: Rgba = Rgba::rgb8(245, 245, 242);
+    /// Walls and boxes.
+    pub const WALL: Rgba = Rgba::rgb8(60, 60, 60);
+}
+
+/// A filled disc with a stroked outline (a ring when the fill is transparent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disc {
+    /// Centre in the world frame, metres.
+    pub center_in_world_m: [f64; 2],
+    /// Radius to the middle of the outline, metres.
+    pub radius_m: f64,
+    /// Fill colour inside the radius.
+    pub fill: Rgba,
+    /// Outline colour.
+    pub stroke: Rgba,
+    /// Outline width in pixels (outlines stay legible at every zoom).
+    pub stroke_px: f32,
+    /// Number of dashes round the outline; 0 draws it solid.
+    pub dashes: u32,
+}
+
+/// A straight stroke between two points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line {
+    /// Start in the world frame, metres.
+    pub from_in_world_m: [f64; 2],
+    /// End in the world frame, metres.
+    pub to_in_world_m: [f64; 2],
+    /// Width: in metres when `width_in_m`, else in pixels.
+    pub width: f64,
+    /// Whether `width` is in metres (walls, boxes) rather than pixels (marks, traces).
+    pub width_in_m: bool,
+    /// Colour.
+    pub color: Rgba,
+    /// Round caps (a capsule) instead of flat ends.
+    pub round: bool,
+}
+
+/// Everything one image shows, in world metres, in drawing order: all discs first, then all
+/// lines (two draws on the GPU, whatever the number of shapes).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Frame {
+    /// Discs and rings, drawn in order.
+    pub discs: Vec<Disc>,
+    /// Lines, drawn in order over the discs.
+    pub lines: Vec<Line>,
+    /// Simulation time shown as a stamp in the top-left corner, seconds.
+    pub time_s: Option<f64>,
+    /// Whether to draw a scale bar in the bottom-left corner.
+    pub scale_bar: bool,
+    /// The part of the image the stamp and scale bar go in, `[x0, y0, x1, y1]` in pixels
+    /// (the viewer's scene area between its panels); the whole image when `None`.
+    pub overlay_rect_px: Option<[f64; 4]>,
+    /// The area the `Fit` camera frames: `[min_x, min_y, max_x, max_y]` in the world, metres.
+    pub bounds_in_world_m: [f64; 4],
+    /// Robot position in the world, metres (the `Follow` camera centres on it).
+    pub robot_in_world_m: [f64; 2],
+    /// Background colour.
+    pub background: Rgba,
+}
+
+impl Frame {
+    /// Adds an arrow from `from` to `to` (world metres), `width_px` wide, with barbs `head_m`
+    /// long (at most half the arrow).
+    pub fn arrow(&mut self, from: [f64; 2], to: [f64; 2], width_px: f64, head_m: f64, color: Rgba) {
+        let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
+        let len = dx.hypot(dy);
+        if len < 1e-9 {
+            return;
+        }
+        let line = |a: [f64; 2], b: [f64; 2]| Line {
+            from_in_world_m: a,
+            to_in_world_m: b,
+            width: width_px,
+            width_in_m: false,
+            color,
+            round: true,
+        };
+        self.lines.push(line(from, to));
+        let head = head_m.min(0.5 * len);
+        let (ux, uy) = (dx / len, dy / len);
+        // The two barbs sit at +-150 degrees from the shaft direction.
+        let (c, s) = (0.866_025_403_784_438_6, 0.5);
+        for side in [1.0, -1.0] {
+            let bx = -ux * c - side * uy * s;
+            let by = -uy * c + side * ux * s;
+            self.lines
+                .push(line(to, [to[0] + head * bx, to[1] + head * by]));
+        }
+    }
+}
+
+/// Which parts of the scene a frame shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layers {
+    /// Walls and boxes.
+    pub walls: bool,
+    /// Circular obstacles.
+    pub obstacles: bool,
+    /// Each obstacle's safe range d_s as a dashed circle.
+    pub obstacle_safe_range: bool,
+    /// People as discs with a heading mark.
+    pub people: bool,
+    /// The target's intimate zone and threshold rho_d, filled translucent.
+    pub target_zones: bool,
+    /// The target's personal and social rings.
+    pub proxemic_rings: bool,
+    /// The robot's footprint, heading and wheels.
+    pub robot: bool,
+    /// The controller's interaction force F_i as an arrow at the robot.
+    pub forces: bool,
+    /// Newtons per metre of arrow length.
+    pub force_n_per_m: f64,
+    /// Paths of the robot and the people (the core's `view::Traces`).
+    pub traces: bool,
+    /// Shortest trace segment drawn, metres: samples closer than this to the previous drawn
+    /// point are merged, which keeps crowds' traces cheap (the newest sample is always kept).
+    pub trace_segment_m: f64,
+    /// The simulation time stamp.
+    pub time_stamp: bool,
+    /// The scale bar.
+    pub scale_bar: bool,
+}
+
+impl Default for Layers {
+    fn default() -> Self {
+        Self {
+            walls: true,
+            obstacles: true,
+            obstacle_safe_range: true,
+            people: true,
+            target_zones: true,
+            proxemic_rings: true,
+            robot: true,
+            forces: true,
+            force_n_per_m: 50.0,
+            traces: true,
+            trace_segment_m: 0.1,
+            time_stamp: true,
+            scale_bar: true,
+        }
+    }
+}
+
+/// How the view is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Camera {
+    /// Frame the arena's bounds with a margin, metres.
+    Fit {
+        /// Space kept round the bounds, metres.
+        margin_m: f64,
+    },
+    /// Centre on the robot at a fixed zoom.
+    Follow {
+        /// Zoom, pixels per metre.
+        px_per_m: f64,
+    },
+    /// A fixed centre and zoom.
+    Fixed {
+        /// World point at the image centre, metres.
+        center_in_world_m: [f64; 2],
+        /// Zoom, pixels per metre.
+        px_per_m: f64,
+    },
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera::Fit { margin_m: 0.5 }
+    }
+}
+
+/// A resolved camera: where the image centre is and how many pixels a metre spans.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// World point at the image centre, metres.
+    pub center_in_world_m: [f64; 2],
+    /// Zoom, pixels per metre.
+    pub px_per_m: f64,
+    /// Image size `[width, height]`, pixels.
+    pub size_px: [u32; 2],
+}
+
+impl View {
+    /// Resolves `camera` for `frame` at an image of `size_px`.
+    pub fn new(camera: &Camera, frame: &Frame, size_px: [u32; 2]) -> View {
+        let [w, h] = [size_px[0].max(1) as f64, size_px[1].max(1) as f64];
+        let (center_in_world_m, px_per_m) = match *camera {
+            Camera::Fit { margin_m } => {
+                let [x0, y0, x1, y1] = frame.bounds_in_world_m;
+                let span_x = (x1 - x0 + 2.0 * margin_m).max(1e-3);
+                let span_y = (y1 - y0 + 2.0 * margin_m).max(1e-3);
+                (
+                    [(x0 + x1) / 2.0, (y0 + y1) / 2.0],
+                    (w / span_x).min(h / span_y),
+                )
+            }
+            Camera::Follow { px_per_m } => (frame.robot_in_world_m, px_per_m),
+            Camera::Fixed {
+                center_in_world_m,
+                px_per_m,
+            } => (center_in_world_m, px_per_m),
+        };
+        View {
+            center_in_world_m,
+            px_per_m,
+            size_px,
+        }
+    }
+
+    /// Maps a world point (metres) to the pixel frame (origin top-left, y down). Pixel `(i, j)`
+    /// covers `[i, i+1) x [j, j+1)`, so its centre is at `(i + 0.5, j + 0.5)`.
+    pub fn px_from_world(&self, p_in_world_m: [f64; 2]) -> [f64; 2] {
+        let [cx, cy] = self.center_in_world_m;
+        [
+            self.size_px[0] as f64 / 2.0 + (p_in_world_m[0] - cx) * self.px_per_m,
+            self.size_px[1] as f64 / 2.0 - (p_in_world_m[1] - cy) * self.px_per_m,
+        ]
+    }
+}
