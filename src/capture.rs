@@ -47,3 +47,10 @@ impl FrameCapture {
         self.recorder.finish()
     }
 }
+
+/// A capture renders at every control tick it is due.
+impl proxemic_core::runner::Observer for FrameCapture {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), proxemic_core::runner::ObserverError> {
+        Ok(self.tick(sim)?)
+    }
+}

@@ -5,6 +5,7 @@ use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapE
 use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
 use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs};
+use proxemic::runner::{self, Runner};
 use proxemic::view::{self, Traces};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::{Path, PathBuf};
@@ -378,6 +379,7 @@ fn main() -> Result<()> {
             let options = RunOptions {
                 progress: true,
                 stop: Some(&STOP),
+                ..RunOptions::default()
             };
             if frames.is_none() && !animation {
                 // Headless runs never touch the GPU unless frames are asked for.
@@ -399,10 +401,8 @@ fn main() -> Result<()> {
             let mut recorder = FrameRecorder::new(offscreen, outputs).into_diagnostic()?;
             recorder.camera = camera_for(follow);
             let mut recorder = FrameCapture::new(recorder, every);
-            let report = run_headless_with(world, &out, options, &mut |sim| {
-                recorder.tick(sim).map_err(std::io::Error::other)
-            })
-            .into_diagnostic()?;
+            let report =
+                run_headless_with(world, &out, options, &mut [&mut recorder]).into_diagnostic()?;
             let written = recorder.finish().into_diagnostic()?;
             print_run(&report);
             if frames.is_some() {
@@ -427,7 +427,8 @@ fn main() -> Result<()> {
         } => {
             let world = load(&world, &overrides)?;
             let mut traces = Traces::new(trace_s);
-            let sim = view::simulate_to(world, at, &mut traces);
+            let sim = runner::simulate_to(world, at, &mut [&mut traces])
+                .map_err(|e| miette::miette!("{e}"))?;
             let frame = view::build_frame(&sim, &Layers::default(), Some(&traces));
             let camera = camera_for(follow);
             let mut offscreen = Offscreen::new(size).into_diagnostic()?;
@@ -497,6 +498,12 @@ fn main() -> Result<()> {
                     .map(Path::to_path_buf)
             });
             let world = load(&world, &overrides)?;
+            if !world.spec.external_robots().is_empty() {
+                return Err(miette::miette!(
+                    "{}",
+                    proxemic::app::session::external_message(&world)
+                ));
+            }
             let options = proxemic::app::ViewOptions {
                 size_px: size,
                 screenshot_after_frames: screenshot_after,
@@ -604,20 +611,20 @@ fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
         let mut placed = 0;
         let mut search = None;
         for _ in 0..repeats {
-            let mut sim = proxemic::sim::Sim::new(world.clone());
+            let sim = proxemic::sim::Sim::new(world.clone());
             // Everyone the crowd model moves: the group and the target walking among them.
             placed = sim.crowd().len() + sim.people().len();
+            let mut runner = Runner::new(sim);
             // Let the crowd get going before timing it.
             for _ in 0..50 {
-                sim.tick_if_due();
-                sim.advance();
+                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
             }
             let started = std::time::Instant::now();
             for _ in 0..steps {
-                sim.tick_if_due();
-                sim.advance();
+                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
             }
             rates.push(started.elapsed().as_secs_f64());
+            let mut sim = runner.into_sim();
             search = Some(sim.compare_neighbour_search());
         }
         rates.sort_by(f64::total_cmp);
@@ -834,7 +841,8 @@ fn bench_render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> 
         let world = crowd_world(n)?;
         let mut traces = Traces::default();
         // One second of walking gives everyone a trace.
-        let sim = view::simulate_to(world, 1.0, &mut traces);
+        let sim = runner::simulate_to(world, 1.0, &mut [&mut traces])
+            .map_err(|e| miette::miette!("{e}"))?;
         for (what, layers) in [("all layers", Layers::default()), ("no traces", no_traces)] {
             let frame = view::build_frame(&sim, &layers, Some(&traces));
             let started = Instant::now();
@@ -955,7 +963,8 @@ fn compare_image(
     use proxemic::render::frame::{Line, Rgba};
     let mut traces = Traces::new(f64::INFINITY);
     let end = world.spec.run.duration_s;
-    let sim = view::simulate_to(world.clone(), end, &mut traces);
+    let sim =
+        runner::simulate_to(world.clone(), end, &mut [&mut traces]).map_err(|e| e.to_string())?;
     let layers = Layers::default();
     let mut frame = view::build_frame(&sim, &layers, Some(&traces));
     // Okabe-Ito, skipping the colours the scene already uses for people and the robot.

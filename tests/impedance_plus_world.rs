@@ -29,7 +29,7 @@ fn the_kind_parses_and_the_table_is_optional() {
     let w = World::from_source("t.toml", BASE).unwrap();
     assert_eq!(w.spec.controller.kind, ControllerKind::ImpedancePlus);
     assert_eq!(w.spec.controller.impedance_plus, None);
-    assert_eq!(proxemic::control::desired_distance_m(&w.spec), 1.0);
+    assert_eq!(w.spec.controller.rho_d_m(), 1.0);
     let w = World::from_source(
         "t.toml",
         &format!("{BASE}\n[controller.impedance_plus]\nrho_d_m = 1.3\n"),
@@ -42,9 +42,11 @@ fn the_kind_parses_and_the_table_is_optional() {
         spec.max_speed_mps,
         ImpedancePlusSpec::default().max_speed_mps
     );
-    assert_eq!(proxemic::control::desired_distance_m(&w.spec), 1.3);
+    assert_eq!(w.spec.controller.rho_d_m(), 1.3);
     assert_eq!(
-        proxemic::control::from_world(&w.spec).name(),
+        proxemic::scene::built_in_controller(&w.spec, &w.spec.controller)
+            .unwrap()
+            .name(),
         "impedance_plus"
     );
 }

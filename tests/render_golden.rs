@@ -5,7 +5,8 @@
 //! adapter the test fails and says what to install (Mesa's software drivers suffice).
 
 use proxemic::render::{Camera, Image, Layers, Offscreen};
-use proxemic::view::{Traces, build_frame, simulate_to};
+use proxemic::runner::simulate_to;
+use proxemic::view::{Traces, build_frame};
 use proxemic::world::World;
 use std::path::{Path, PathBuf};
 
@@ -125,7 +126,7 @@ fn shipped_worlds_match_their_golden_images() {
     for (name, at_s) in MOMENTS {
         let world = World::load(root().join("worlds").join(format!("{name}.toml"))).unwrap();
         let mut traces = Traces::default();
-        let sim = simulate_to(world, at_s, &mut traces);
+        let sim = simulate_to(world, at_s, &mut [&mut traces]).unwrap();
         let frame = build_frame(&sim, &Layers::default(), Some(&traces));
         let image = offscreen.render(&frame, &Camera::default()).unwrap();
         if let Err(e) = check(name, &image, &dir) {

@@ -106,6 +106,7 @@ fn a_stopped_run_leaves_a_valid_trace_and_says_so() {
         RunOptions {
             progress: false,
             stop: Some(&stop),
+            ..RunOptions::default()
         },
     )
     .unwrap();

@@ -4,6 +4,7 @@
 
 use proxemic::control::RobotState;
 use proxemic::math::Pose2;
+use proxemic::runner::{OnTick, Runner};
 use proxemic::sim::{Sim, relative_state};
 use proxemic::world::World;
 
@@ -13,41 +14,25 @@ pub fn world(name: &str, toml: &str) -> World {
 }
 
 /// Runs `sim` to its end, calling `each_tick` after every control tick.
-pub fn run_to_end(sim: &mut Sim, mut each_tick: impl FnMut(&Sim)) {
-    loop {
-        if sim.tick_if_due() {
-            each_tick(sim);
-        }
-        if sim.finished() {
-            break;
-        }
-        sim.advance();
-    }
+pub fn run_to_end(sim: &mut Sim, each_tick: impl FnMut(&Sim)) {
+    Runner::new(sim)
+        .run_to_end(&mut [&mut OnTick(each_tick)], None)
+        .unwrap();
 }
 
 /// Runs `sim` to its end with metrics sampled as a headless run samples them (every step,
 /// and at every tick), against the desired distance `rho_d_m`.
 pub fn run_with_metrics(sim: &mut Sim, rho_d_m: f64) -> proxemic::metrics::Metrics {
     let mut m = proxemic::metrics::Metrics::new(sim, rho_d_m);
-    loop {
-        if sim.tick_if_due() {
-            m.observe_tick(sim);
-        }
-        if sim.finished() {
-            break;
-        }
-        m.observe_step(sim);
-        sim.advance();
-    }
-    m.finish(sim);
+    Runner::new(sim).run_to_end(&mut [&mut m], None).unwrap();
     m
 }
 
 /// Advances `sim` by `steps` physics steps, ticking the controller when due.
 pub fn steps(sim: &mut Sim, steps: u64) {
+    let mut runner = Runner::new(sim);
     for _ in 0..steps {
-        sim.tick_if_due();
-        sim.advance();
+        runner.step(&mut []).unwrap();
     }
 }
 
@@ -225,15 +210,7 @@ pub fn run_world(world: World) -> Vec<Sample> {
     let mut sim = Sim::new(world);
     let target = sim.target_index().expect("a target");
     let mut out = Vec::new();
-    loop {
-        if sim.tick_if_due() {
-            out.push(sample(&sim, target, rho_d));
-        }
-        if sim.finished() {
-            break;
-        }
-        sim.advance();
-    }
+    run_to_end(&mut sim, |sim| out.push(sample(sim, target, rho_d)));
     out
 }
 
@@ -357,31 +334,25 @@ pub fn shipped_run(
         .unwrap_or_else(|e| panic!("{e:?}"));
     w.spec.controller.kind = kind;
     tweak(&mut w);
-    let rho_d = proxemic::control::desired_distance_m(&w.spec);
+    let rho_d = w.spec.controller.rho_d_m();
     let mut sim = Sim::new(w);
     let mut m = proxemic::metrics::Metrics::new(&sim, rho_d);
     let target = sim.target_index().expect("a target");
     let mut samples = Vec::new();
     let mut max_abs_beta_rad = 0.0f64;
     let mut all_finite = true;
-    loop {
-        if sim.tick_if_due() {
-            m.observe_tick(&sim);
-            let r = sim.robot_state();
-            let s = sample(&sim, target, rho_d);
-            max_abs_beta_rad = max_abs_beta_rad.max(s.beta_rad.abs());
-            all_finite &= [r.pose.x_m, r.pose.y_m, r.v_mps, r.w_radps]
-                .iter()
-                .all(|x| x.is_finite());
-            samples.push(s);
-        }
-        if sim.finished() {
-            break;
-        }
-        m.observe_step(&sim);
-        sim.advance();
-    }
-    m.finish(&sim);
+    let mut each_tick = OnTick(|sim: &Sim| {
+        let r = sim.robot_state();
+        let s = sample(sim, target, rho_d);
+        max_abs_beta_rad = max_abs_beta_rad.max(s.beta_rad.abs());
+        all_finite &= [r.pose.x_m, r.pose.y_m, r.v_mps, r.w_radps]
+            .iter()
+            .all(|x| x.is_finite());
+        samples.push(s);
+    });
+    Runner::new(&mut sim)
+        .run_to_end(&mut [&mut m, &mut each_tick], None)
+        .unwrap();
     MetricsRun {
         metrics: m,
         samples,

@@ -2,7 +2,7 @@
 //! parameter sweeps (a grid of world edits run in parallel, shardable across machines).
 //! Every run is an ordinary headless run, so a sweep row equals the single run it stands for.
 
-use crate::record::{RunOptions, Summary, run_headless};
+use crate::record::{RunOptions, Summary, run_headless, run_metrics};
 use crate::world::{ControllerKind, World};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -434,7 +434,8 @@ impl Sweep {
         Ok(world)
     }
 
-    /// Runs job `job` (headless, into a temporary folder unless runs are kept).
+    /// Runs job `job` headless: its files go into the kept-runs folder if there is one, else
+    /// only its metrics are measured.
     pub fn run_job(&self, job: u64) -> SweepRow {
         let values = job_values(&self.params, job)
             .iter()
@@ -444,15 +445,18 @@ impl Sweep {
             })
             .collect();
         let result = self.world(job).and_then(|world| {
-            let (dir, _tmp) = match &self.keep_runs_in {
-                Some(root) => (root.join(format!("job-{job:06}")), None),
-                None => {
-                    let tmp = tempfile::tempdir().map_err(|e| e.to_string())?;
-                    (tmp.path().to_path_buf(), Some(tmp))
-                }
+            let summary = match &self.keep_runs_in {
+                Some(root) => run_headless(
+                    world,
+                    &root.join(format!("job-{job:06}")),
+                    RunOptions::default(),
+                )
+                .map(|r| r.summary),
+                // Only the metrics are wanted: no files.
+                None => run_metrics(world, RunOptions::default()),
             };
-            run_headless(world, &dir, RunOptions::default())
-                .map(|r| metric_columns(&r.summary))
+            summary
+                .map(|s| metric_columns(&s))
                 .map_err(|e| e.to_string())
         });
         SweepRow {

@@ -17,6 +17,7 @@ pub mod metrics;
 pub mod plant;
 pub mod proxemics;
 pub mod record;
+pub mod runner;
 pub mod scene;
 pub mod sim;
 pub mod view;

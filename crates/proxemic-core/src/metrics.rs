@@ -174,7 +174,7 @@ impl Metrics {
         (0..sim.robot_count())
             .map(|i| {
                 let c = sim.world().spec.controller_of(i);
-                Metrics::for_robot(sim, i, crate::control::controller_distance_m(c))
+                Metrics::for_robot(sim, i, c.rho_d_m())
             })
             .collect()
     }
@@ -371,6 +371,22 @@ fn fold(w: &mut Work, e: [f64; 3]) {
     for (k, err) in e.iter().enumerate() {
         w.sums[k + 1] += err * err;
         w.maxima[k] = w.maxima[k].max(err.abs());
+    }
+}
+
+/// Metrics measure every physics step and every tick, and are finished at the end.
+impl crate::runner::Observer for Metrics {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
+        self.observe_step(sim);
+        Ok(())
+    }
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
+        self.observe_tick(sim);
+        Ok(())
+    }
+    fn on_end(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
+        self.finish(sim);
+        Ok(())
     }
 }
 

@@ -1,7 +1,10 @@
 //! WorldSpec -> Rapier scene: static walls, boxes and obstacles, kinematic people, and the
 //! robot body. Keeps the maps between world indices and Rapier handles.
 
-use crate::world::{Footprint, MotionKind, PlantKind, World};
+use crate::control::{Controller, Impedance, ImpedancePlus, OpenLoop, Pid, PotentialField};
+use crate::world::{
+    ControllerKind, ControllerSpec, Footprint, MotionKind, PlantKind, World, WorldSpec,
+};
 use rapier2d::prelude::*;
 
 /// What a collider stands for, stored in its `user_data` so contacts map back to the world.
@@ -227,4 +230,36 @@ pub fn insert_walker(
         .friction(0.0)
         .user_data(partner.encode());
     physics.insert(body, collider).0
+}
+
+/// Builds the controller that `controller` names for a robot with `spec.robot`'s hardware;
+/// `None` for `kind = "external"`, whose controller the program supplies.
+pub fn built_in_controller(
+    spec: &WorldSpec,
+    controller: &ControllerSpec,
+) -> Option<Box<dyn Controller>> {
+    let robot = &spec.robot;
+    Some(match controller.kind {
+        ControllerKind::OpenLoop => Box::new(OpenLoop::new(
+            controller.open_loop.clone().unwrap_or_default(),
+            robot.model,
+        )),
+        ControllerKind::Pid => Box::new(Pid::new(controller.pid.unwrap_or_default(), robot.model)),
+        ControllerKind::PotentialField => Box::new(PotentialField::new(
+            controller.potential_field.unwrap_or_default(),
+            robot.model,
+        )),
+        ControllerKind::Impedance => Box::new(Impedance::new(
+            controller.impedance.clone().unwrap_or_default(),
+            robot.model,
+            robot.centroid_offset_m,
+        )),
+        ControllerKind::ImpedancePlus => Box::new(ImpedancePlus::new(
+            controller.impedance_plus.unwrap_or_default(),
+            robot.model,
+            robot.centroid_offset_m,
+            robot.footprint.bounding_radius_m(),
+        )),
+        ControllerKind::External => return None,
+    })
 }

@@ -4,7 +4,7 @@
 
 use crate::proxemics;
 use crate::sim::Sim;
-use crate::world::{Footprint, Role, World};
+use crate::world::{Footprint, Role};
 use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
 use std::collections::VecDeque;
 
@@ -67,6 +67,14 @@ impl Traces {
     }
 }
 
+/// Traces sample every control tick.
+impl crate::runner::Observer for Traces {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
+        self.record(sim);
+        Ok(())
+    }
+}
+
 fn push_sample(
     trace: &mut VecDeque<(f64, [f64; 2])>,
     now_s: f64,
@@ -82,21 +90,6 @@ fn push_sample(
     }
     while trace.front().is_some_and(|(t, _)| now_s - t > max_age_s) {
         trace.pop_front();
-    }
-}
-
-/// Steps a fresh simulation of `world` to the first physics step at or after `at_s` with the
-/// same loop as a headless run (tick, then advance), recording `traces` at every tick.
-pub fn simulate_to(world: World, at_s: f64, traces: &mut Traces) -> Sim {
-    let mut sim = Sim::new(world);
-    loop {
-        if sim.tick_if_due() {
-            traces.record(&sim);
-        }
-        if sim.finished() || sim.time_s() >= at_s - 1e-9 {
-            return sim;
-        }
-        sim.advance();
     }
 }
 

@@ -2,15 +2,15 @@
 //! recording, changed only by [`UiCommand`]s applied between physics steps. Everything here
 //! runs headless, so the commands are tested without a window or a GPU.
 
-use proxemic_core::control::controller_distance_m;
 use proxemic_core::math::wrap_angle;
 use proxemic_core::metrics::{Metrics, Zone};
 use proxemic_core::record::Recorder;
 use proxemic_core::record::{RunTiming, Summary};
+use proxemic_core::runner::{Observer, Observers, Runner};
 use proxemic_core::sim::people::{Driver, KeyboardInput};
 use proxemic_core::sim::{Sim, relative_state};
 use proxemic_core::view::{self, Traces};
-use proxemic_core::world::{ControllerKind, ImpedanceSpec, World, WorldError};
+use proxemic_core::world::{ControllerKind, ImpedanceSpec, World};
 use proxemic_frame::palette;
 use proxemic_frame::{Disc, Frame, Layers, Line, Rgba};
 use std::collections::VecDeque;
@@ -205,12 +205,11 @@ pub struct Session {
     loaded: World,
     /// The world with the user's parameters, which restarts use.
     world: World,
-    sim: Sim,
+    runner: Runner,
     /// Running metrics of every robot, `[robot]` first.
     metrics: Vec<Metrics>,
     traces: Traces,
-    /// Live-plot samples per robot, `[robot]` first.
-    history: Vec<VecDeque<Sample>>,
+    plots: Plots,
     /// The robot the panels and the lidar and X_d layers are about.
     selected: usize,
     /// Shown layers.
@@ -226,29 +225,58 @@ pub struct Session {
     pub finished_recordings: Vec<(PathBuf, u64)>,
 }
 
-/// `file:line:column: message` lines for a world that failed to load.
-pub fn describe_world_error(err: &WorldError) -> String {
-    match err {
-        WorldError::Invalid { file, problems, .. } => problems
-            .iter()
-            .map(|p| {
-                let path = if p.path.is_empty() {
-                    String::new()
-                } else {
-                    format!("{}: ", p.path)
-                };
-                format!(
-                    "{}:{}:{}: {path}{}",
-                    file.display(),
-                    p.line,
-                    p.column,
-                    p.message
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("\n"),
-        other => other.to_string(),
+/// Live-plot samples of every robot, `[robot]` first, each the last [`HISTORY_S`] seconds.
+#[derive(Debug, Default)]
+struct Plots(Vec<VecDeque<Sample>>);
+
+impl Observer for Plots {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), proxemic_core::runner::ObserverError> {
+        self.0.resize_with(sim.robot_count(), VecDeque::new);
+        for (i, history) in self.0.iter_mut().enumerate() {
+            let sample = sample_of(sim, i);
+            history.push_back(sample);
+            while history
+                .front()
+                .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
+            {
+                history.pop_front();
+            }
+        }
+        Ok(())
     }
+}
+
+/// Robot `index`'s plot sample now.
+fn sample_of(sim: &Sim, index: usize) -> Sample {
+    let robot = sim.robot_state_of(index);
+    let rho_d = sim.world().spec.controller_of(index).rho_d_m();
+    let rel = sim
+        .target_index()
+        .map(|t| relative_state(&robot.pose, &sim.people()[t].motion.pose));
+    Sample {
+        time_s: sim.time_s(),
+        rho_error_m: rel.map(|(rho, _, _)| rho - rho_d),
+        alpha_error_rad: rel.map(|(_, a, _)| wrap_angle(a - std::f64::consts::PI)),
+        beta_rad: rel.map(|(_, _, b)| b),
+        v_mps: robot.v_mps,
+        w_radps: robot.w_radps,
+        zone: rel.map(|(rho, _, _)| match Zone::of_distance(rho) {
+            Zone::Intimate => 0,
+            Zone::Personal => 1,
+            Zone::Social => 2,
+            Zone::Public => 3,
+        }),
+    }
+}
+
+/// Why the viewer cannot run `world`: it has robots whose controller the program supplies.
+pub fn external_message(world: &World) -> String {
+    format!(
+        "{}: robot(s) {} have kind = \"external\"; their controllers come from a program \
+         (the library's Sim::with_controllers), which the viewer is not",
+        world.file.display(),
+        world.spec.external_robots().join(", ")
+    )
 }
 
 impl Session {
@@ -256,13 +284,14 @@ impl Session {
     pub fn new(world: World) -> Session {
         let sim = Sim::new(world.clone());
         let metrics = Metrics::for_every_robot(&sim);
+        let runner = Runner::new(sim);
         let mut session = Session {
             loaded: world.clone(),
             world,
-            sim,
+            runner,
             metrics,
             traces: Traces::default(),
-            history: Vec::new(),
+            plots: Plots::default(),
             selected: 0,
             layers: ViewLayers::default(),
             paused: false,
@@ -273,13 +302,13 @@ impl Session {
             message: None,
             finished_recordings: Vec::new(),
         };
-        session.after_step();
+        session.observe(|runner, observers| runner.start(observers));
         session
     }
 
     /// The running simulation.
     pub fn sim(&self) -> &Sim {
-        &self.sim
+        self.runner.sim()
     }
 
     /// Running metrics of the selected robot in the current run.
@@ -289,7 +318,7 @@ impl Session {
 
     /// The selected robot's live-plot samples, oldest first (the last [`HISTORY_S`] seconds).
     pub fn history(&self) -> &VecDeque<Sample> {
-        &self.history[self.selected]
+        &self.plots.0[self.selected]
     }
 
     /// The robot the panels show (0 is `[robot]`).
@@ -326,7 +355,8 @@ impl Session {
 
     /// The keyboard-driven person (the first one, in world-file order), if any.
     pub fn keyboard_person(&self) -> Option<usize> {
-        self.sim
+        self.runner
+            .sim()
             .people()
             .iter()
             .position(|p| matches!(p.driver, Driver::Keyboard(_)))
@@ -351,13 +381,16 @@ impl Session {
             UiCommand::SetSpeed(s) => self.message = Some(format!("speed {s} is not a number")),
             UiCommand::Restart => self.restart(),
             UiCommand::LoadWorld(path) => match World::load(&path) {
+                Ok(world) if !world.spec.external_robots().is_empty() => {
+                    self.message = Some(external_message(&world));
+                }
                 Ok(world) => {
                     self.loaded = world.clone();
                     self.world = world;
                     self.message = None;
                     self.restart();
                 }
-                Err(e) => self.message = Some(describe_world_error(&e)),
+                Err(e) => self.message = Some(e.to_string()),
             },
             UiCommand::SetParam(Param::ControlHz, hz) => {
                 if !(hz.is_finite() && hz > 0.0) {
@@ -365,7 +398,7 @@ impl Session {
                 } else {
                     self.world.spec.run.control_hz = hz;
                     // The tick schedule is fixed at t = 0, so a new rate needs a new run.
-                    if self.sim.step_index() == 0 {
+                    if self.runner.sim().step_index() == 0 {
                         self.restart();
                     }
                 }
@@ -419,7 +452,7 @@ impl Session {
             UiCommand::KeyInput(input) => {
                 self.keyboard = input;
                 match self.keyboard_person() {
-                    Some(i) => self.sim.set_keyboard_input(i, input),
+                    Some(i) => self.runner.sim_mut().set_keyboard_input(i, input),
                     None if input != KeyboardInput::default() => {
                         self.message = Some(
                             "nobody is keyboard-driven: press T to take over the target".into(),
@@ -428,9 +461,9 @@ impl Session {
                     None => {}
                 }
             }
-            UiCommand::TakeOverTarget => match self.sim.target_index() {
-                Some(t) if self.sim.take_keyboard_control(t) => {
-                    self.sim.set_keyboard_input(t, self.keyboard);
+            UiCommand::TakeOverTarget => match self.runner.sim().target_index() {
+                Some(t) if self.runner.sim_mut().take_keyboard_control(t) => {
+                    self.runner.sim_mut().set_keyboard_input(t, self.keyboard);
                 }
                 Some(_) => self.message = Some("the target is a crowd member".into()),
                 None => self.message = Some("this world has no target".into()),
@@ -452,14 +485,14 @@ impl Session {
                 }
             }
             UiCommand::StopRecording => self.stop_recording(),
-            UiCommand::SelectRobot(i) if i < self.sim.robot_count() => {
+            UiCommand::SelectRobot(i) if i < self.runner.sim().robot_count() => {
                 self.selected = i;
                 self.message = None;
             }
             UiCommand::SelectRobot(i) => {
                 self.message = Some(format!(
                     "there is no robot {i}: this world has {} (0 is [robot])",
-                    self.sim.robot_count()
+                    self.runner.sim().robot_count()
                 ));
             }
         }
@@ -468,14 +501,14 @@ impl Session {
     /// Advances by `real_dt_s` of wall-clock time times the speed factor, in whole physics
     /// steps (the remainder carries to the next frame). Returns the steps taken.
     pub fn advance_real(&mut self, real_dt_s: f64) -> u64 {
-        if self.paused || self.sim.finished() {
+        if self.paused || self.runner.sim().finished() {
             self.accumulator_s = 0.0;
             return 0;
         }
-        let dt = self.sim.dt_s();
+        let dt = self.runner.sim().dt_s();
         self.accumulator_s += real_dt_s.clamp(0.0, MAX_CATCH_UP_S) * self.speed;
         let mut steps = 0;
-        while self.accumulator_s >= dt && !self.sim.finished() {
+        while self.accumulator_s >= dt && !self.runner.sim().finished() {
             self.step();
             self.accumulator_s -= dt;
             steps += 1;
@@ -483,87 +516,51 @@ impl Session {
         steps
     }
 
-    /// One physics step, then the control tick if one is due, in the order of the headless
-    /// run so that a recording matches `proxemic run`.
+    /// One physics step, then the control tick if one is due, through the same run loop as
+    /// the headless run, so that a recording matches `proxemic run`.
     pub fn step(&mut self) {
-        if self.sim.finished() {
-            return;
-        }
-        for m in &mut self.metrics {
-            m.observe_step(&self.sim);
-        }
-        self.sim.advance();
-        self.after_step();
+        self.observe(|runner, observers| runner.step(observers).map(|_| ()));
     }
 
-    /// The tick at the current step, if due: trace row, metrics, plots and render traces.
-    fn after_step(&mut self) {
-        if !self.sim.tick_if_due() {
-            return;
+    /// Runs `f` on the runner with the session's observers: metrics, render traces, plots
+    /// and, last, the recording (the only one that can fail: a failed write stops it).
+    fn observe(
+        &mut self,
+        f: impl FnOnce(&mut Runner, Observers) -> Result<(), proxemic_core::runner::ObserverError>,
+    ) {
+        let Self {
+            runner,
+            metrics,
+            traces,
+            plots,
+            recording,
+            message,
+            ..
+        } = self;
+        let mut observers: Vec<&mut dyn Observer> = vec![metrics, traces, plots];
+        if let Some(r) = recording.as_mut() {
+            observers.push(&mut r.files);
         }
-        if let Some(r) = self.recording.as_mut()
-            && let Err(e) = r.files.tick(&self.sim)
-        {
-            self.message = Some(format!("recording stopped: {e}"));
-            self.recording = None;
-        }
-        for m in &mut self.metrics {
-            m.observe_tick(&self.sim);
-        }
-        self.traces.record(&self.sim);
-        self.history
-            .resize_with(self.sim.robot_count(), VecDeque::new);
-        for i in 0..self.sim.robot_count() {
-            let sample = self.sample(i);
-            let history = &mut self.history[i];
-            history.push_back(sample);
-            while history
-                .front()
-                .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
-            {
-                history.pop_front();
-            }
-        }
-    }
-
-    /// Robot `index`'s plot sample now.
-    fn sample(&self, index: usize) -> Sample {
-        let robot = self.sim.robot_state_of(index);
-        let rho_d = controller_distance_m(self.sim.world().spec.controller_of(index));
-        let rel = self
-            .sim
-            .target_index()
-            .map(|t| relative_state(&robot.pose, &self.sim.people()[t].motion.pose));
-        Sample {
-            time_s: self.sim.time_s(),
-            rho_error_m: rel.map(|(rho, _, _)| rho - rho_d),
-            alpha_error_rad: rel.map(|(_, a, _)| wrap_angle(a - std::f64::consts::PI)),
-            beta_rad: rel.map(|(_, _, b)| b),
-            v_mps: robot.v_mps,
-            w_radps: robot.w_radps,
-            zone: rel.map(|(rho, _, _)| match Zone::of_distance(rho) {
-                Zone::Intimate => 0,
-                Zone::Personal => 1,
-                Zone::Social => 2,
-                Zone::Public => 3,
-            }),
+        if let Err(e) = f(runner, &mut observers) {
+            *message = Some(format!("recording stopped: {e}"));
+            *recording = None;
         }
     }
 
     fn restart(&mut self) {
         let recording = self.recording.as_ref().map(|r| r.dir.clone());
         self.stop_recording();
-        self.sim = Sim::new(self.world.clone());
-        self.metrics = Metrics::for_every_robot(&self.sim);
+        self.runner = Runner::new(Sim::new(self.world.clone()));
+        self.metrics = Metrics::for_every_robot(self.runner.sim());
         self.traces = Traces::default();
-        self.history.clear();
+        self.plots = Plots::default();
         // A world with fewer robots shows [robot] again.
-        if self.selected >= self.sim.robot_count() {
+        if self.selected >= self.runner.sim().robot_count() {
             self.selected = 0;
         }
         self.accumulator_s = 0.0;
         self.keyboard = KeyboardInput::default();
-        self.after_step();
+        self.observe(|runner, observers| runner.start(observers));
         // A restart while recording starts a fresh recording of the new run.
         if let Some(dir) = recording
             && let Err(e) = self.start_recording(&dir)
@@ -591,26 +588,29 @@ impl Session {
     /// simulation keeps going and only its controller is rebuilt.
     fn set_controller(&mut self, controller: proxemic_core::world::ControllerSpec) {
         self.world.spec.controller = controller.clone();
-        if self.sim.step_index() == 0 {
+        if self.runner.sim().step_index() == 0 {
             self.restart();
         } else {
-            self.sim.set_controller_spec(controller);
+            if let Err(e) = self.runner.sim_mut().set_controller_spec(controller) {
+                self.message = Some(e.to_string());
+                return;
+            }
         }
         self.message = None;
     }
 
     fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let mut files = Recorder::create(dir, &self.sim)?;
+        let mut files = Recorder::create(dir, self.runner.sim())?;
         // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
-        if self.sim.step_index() == 0 {
-            files.tick(&self.sim)?;
+        if self.runner.sim().step_index() == 0 {
+            files.tick(self.runner.sim())?;
         }
         self.recording = Some(Recording {
             dir: dir.to_path_buf(),
             files,
             started: Instant::now(),
-            started_at_s: self.sim.time_s(),
+            started_at_s: self.runner.sim().time_s(),
         });
         Ok(())
     }
@@ -633,18 +633,18 @@ impl Session {
         r.files.finish()?;
         let mut metrics = self.metrics.clone();
         for m in &mut metrics {
-            m.finish(&self.sim);
+            m.finish(self.runner.sim());
         }
         let wall_time_s = r.started.elapsed().as_secs_f64();
         let summary = Summary::of(
-            &self.sim,
+            self.runner.sim(),
             metrics,
             RunTiming {
-                duration_s: self.sim.time_s() - r.started_at_s,
+                duration_s: self.runner.sim().time_s() - r.started_at_s,
                 trace_rows,
                 wall_time_s,
                 // A viewer recording ends when the user stops it, not at the world's end.
-                interrupted: !self.sim.finished(),
+                interrupted: !self.runner.sim().finished(),
             },
         );
         let json = serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?;
@@ -662,9 +662,9 @@ impl Session {
             traces: l.traces,
             ..Layers::default()
         };
-        let mut frame = view::build_frame(&self.sim, &layers, Some(&self.traces));
+        let mut frame = view::build_frame(self.runner.sim(), &layers, Some(&self.traces));
         if l.lidar
-            && let Some(scan) = self.sim.lidar_scan_for(self.selected)
+            && let Some(scan) = self.runner.sim().lidar_scan_for(self.selected)
         {
             for (_, hit) in &scan.beams {
                 if let Some(p) = hit {
@@ -710,10 +710,10 @@ impl Session {
     /// `R^T (X_d - X_r)` and the centroid X_r (the point the offset d ahead of the axle);
     /// `None` when the controller reports no error.
     pub fn desired_position_in_world_m(&self) -> Option<[f64; 2]> {
-        let out = self.sim.output_of(self.selected);
+        let out = self.runner.sim().output_of(self.selected);
         let [e_x, e_y] = out.diagnostics.position_error_in_robot_m?;
-        let pose = self.sim.robot_state_of(self.selected).pose;
-        let d = self.sim.world().spec.robot.centroid_offset_m;
+        let pose = self.runner.sim().robot_state_of(self.selected).pose;
+        let d = self.runner.sim().world().spec.robot.centroid_offset_m;
         let (s, c) = pose.theta_rad.sin_cos();
         let x_r = [pose.x_m + d * c, pose.y_m + d * s];
         Some([x_r[0] + c * e_x - s * e_y, x_r[1] + s * e_x + c * e_y])

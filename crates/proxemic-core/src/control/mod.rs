@@ -1,7 +1,11 @@
 //! Controllers: an [`Observation`] in, a [`Command`] and a [`Diagnostics`] record out.
 //!
 //! No physics type appears in these signatures, so every controller runs unchanged on the
-//! Rapier plant, on the model plant, and in unit tests.
+//! Rapier plant, on the model plant, and in unit tests. This module owns its parameter types
+//! (the world schema embeds them) and imports nothing from `world`, `sim` or `metrics`, so a
+//! controller written in another crate sees exactly what the built-in ones see: implement
+//! [`Controller`] and hand it to the simulation for a robot whose world says
+//! `kind = "external"`.
 
 pub mod impedance;
 pub mod impedance_plus;
@@ -9,14 +13,73 @@ mod open_loop;
 mod pid;
 mod potential_field;
 
-pub use impedance::Impedance;
-pub use impedance_plus::ImpedancePlus;
-pub use open_loop::OpenLoop;
-pub use pid::Pid;
-pub use potential_field::PotentialField;
+pub use impedance::{Impedance, ImpedanceSpec};
+pub use impedance_plus::{ImpedancePlus, ImpedancePlusSpec};
+pub use open_loop::{OpenLoop, OpenLoopSpec, Setpoint};
+pub use pid::{Pid, PidSpec};
+pub use potential_field::{PotentialField, PotentialFieldSpec};
 
 use crate::math::Pose2;
-use crate::world::{ControllerKind, ControllerSpec, ModelSpec, WorldSpec};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of model (2): `v' = (-psi2 v + v_d)/psi1`, `w' = (-psi4 w + w_d)/psi3`.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Psi1 (Table I: 0.03).
+    #[serde(default = "default_psi1")]
+    pub psi1: f64,
+    /// Psi2 (Table I: 0.10).
+    #[serde(default = "default_psi2")]
+    pub psi2: f64,
+    /// Psi3 (Table I: 0.10).
+    #[serde(default = "default_psi3")]
+    pub psi3: f64,
+    /// Psi4 (Table I: 0.10).
+    #[serde(default = "default_psi4")]
+    pub psi4: f64,
+}
+
+fn default_psi1() -> f64 {
+    0.03
+}
+fn default_psi2() -> f64 {
+    0.10
+}
+fn default_psi3() -> f64 {
+    0.10
+}
+fn default_psi4() -> f64 {
+    0.10
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self {
+            psi1: default_psi1(),
+            psi2: default_psi2(),
+            psi3: default_psi3(),
+            psi4: default_psi4(),
+        }
+    }
+}
+
+/// Parameters of a controller the program supplies (`kind = "external"`): only what the
+/// sandbox itself needs to measure the run.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExternalSpec {
+    /// The following distance rho_d the metrics measure errors against, m.
+    pub desired_distance_m: f64,
+}
+
+impl Default for ExternalSpec {
+    fn default() -> Self {
+        Self {
+            desired_distance_m: crate::proxemics::DEFAULT_RHO_D_M,
+        }
+    }
+}
 
 /// The robot's own state as its odometry reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -140,53 +203,4 @@ pub trait Controller: Send {
     fn name(&self) -> &'static str;
     /// Computes the command for this tick.
     fn tick(&mut self, observation: &Observation) -> Output;
-}
-
-/// The following distance rho_d of the world's controller (the paper's 1 m for controllers
-/// that have none), which the metrics measure errors against.
-pub fn desired_distance_m(spec: &WorldSpec) -> f64 {
-    controller_distance_m(&spec.controller)
-}
-
-/// rho_d of one controller section (the paper's 1 m for controllers that have none).
-pub fn controller_distance_m(c: &ControllerSpec) -> f64 {
-    match c.kind {
-        ControllerKind::Impedance => c.impedance.clone().unwrap_or_default().rho_d_m,
-        ControllerKind::ImpedancePlus => c.impedance_plus.unwrap_or_default().rho_d_m,
-        ControllerKind::Pid => c.pid.unwrap_or_default().desired_distance_m,
-        ControllerKind::PotentialField => c.potential_field.unwrap_or_default().desired_distance_m,
-        ControllerKind::OpenLoop => crate::proxemics::DEFAULT_RHO_D_M,
-    }
-}
-
-/// Builds the controller a validated world names.
-pub fn from_world(spec: &WorldSpec) -> Box<dyn Controller> {
-    build(spec, &spec.controller)
-}
-
-/// Builds the controller `controller` for a robot with `spec.robot`'s hardware.
-pub fn build(spec: &WorldSpec, controller: &ControllerSpec) -> Box<dyn Controller> {
-    let robot = &spec.robot;
-    match controller.kind {
-        ControllerKind::OpenLoop => Box::new(OpenLoop::new(
-            controller.open_loop.clone().unwrap_or_default(),
-            robot.model,
-        )),
-        ControllerKind::Pid => Box::new(Pid::new(controller.pid.unwrap_or_default(), robot.model)),
-        ControllerKind::PotentialField => Box::new(PotentialField::new(
-            controller.potential_field.unwrap_or_default(),
-            robot.model,
-        )),
-        ControllerKind::Impedance => Box::new(Impedance::new(
-            controller.impedance.clone().unwrap_or_default(),
-            robot.model,
-            robot.centroid_offset_m,
-        )),
-        ControllerKind::ImpedancePlus => Box::new(ImpedancePlus::new(
-            controller.impedance_plus.unwrap_or_default(),
-            robot.model,
-            robot.centroid_offset_m,
-            robot.footprint.bounding_radius_m(),
-        )),
-    }
 }

@@ -1,7 +1,37 @@
 //! Open-loop targets: constant or scheduled velocities turned into the references of model (2).
 
+use super::ModelSpec;
 use super::{Command, Controller, Observation, Output};
-use crate::world::{ModelSpec, OpenLoopSpec};
+use serde::{Deserialize, Serialize};
+
+/// Target velocities for `open_loop`: either constant (`v_mps`, `w_radps`) or a schedule.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OpenLoopSpec {
+    /// Constant forward velocity target, metres per second.
+    #[serde(default)]
+    pub v_mps: Option<f64>,
+    /// Constant angular velocity target, radians per second.
+    #[serde(default)]
+    pub w_radps: Option<f64>,
+    /// Piecewise-constant targets, each held from `at_s` until the next.
+    #[serde(default)]
+    pub schedule: Vec<Setpoint>,
+}
+
+/// One entry of an open-loop schedule.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Setpoint {
+    /// Time from which the targets hold, seconds.
+    pub at_s: f64,
+    /// Forward velocity target, metres per second.
+    #[serde(default)]
+    pub v_mps: f64,
+    /// Angular velocity target, radians per second.
+    #[serde(default)]
+    pub w_radps: f64,
+}
 
 /// Drives the robot at target velocities, ignoring everyone: a tool to exercise the drive.
 ///

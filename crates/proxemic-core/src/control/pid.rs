@@ -1,9 +1,63 @@
 //! The PID distance-and-bearing follower, the common industrial baseline: one PID drives the
 //! distance to the person to rho_d, another turns the robot to face them.
 
+use super::ModelSpec;
 use super::{Command, Controller, Diagnostics, Observation, Output};
 use crate::math::wrap_angle;
-use crate::world::{ModelSpec, PidSpec};
+use serde::{Deserialize, Serialize};
+
+/// The PID distance-and-bearing follower. Outputs are target velocities, turned into model
+/// (2)'s references like `open_loop`'s.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidSpec {
+    /// Desired distance to the person, m.
+    pub desired_distance_m: f64,
+    /// Proportional gain on the distance error, 1/s.
+    pub kp_distance: f64,
+    /// Integral gain on the distance error, 1/s^2.
+    pub ki_distance: f64,
+    /// Derivative gain on the distance error (dimensionless).
+    pub kd_distance: f64,
+    /// Proportional gain on the bearing to the person, 1/s.
+    pub kp_bearing: f64,
+    /// Integral gain on the bearing, 1/s^2.
+    pub ki_bearing: f64,
+    /// Derivative gain on the bearing (dimensionless).
+    pub kd_bearing: f64,
+    /// Add the person's velocity along the robot's heading to v.
+    pub feedforward: bool,
+    /// Largest forward speed, m/s.
+    pub max_speed_mps: f64,
+    /// Largest reverse speed, m/s.
+    pub max_reverse_mps: f64,
+    /// Largest turn rate, rad/s.
+    pub max_turn_rate_radps: f64,
+    /// Bound on each integrator's contribution (anti-windup), in m/s or rad/s.
+    pub integral_limit: f64,
+    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
+    pub response_time_s: f64,
+}
+
+impl Default for PidSpec {
+    fn default() -> Self {
+        Self {
+            desired_distance_m: crate::proxemics::DEFAULT_RHO_D_M,
+            kp_distance: 1.0,
+            ki_distance: 0.1,
+            kd_distance: 0.1,
+            kp_bearing: 2.0,
+            ki_bearing: 0.0,
+            kd_bearing: 0.1,
+            feedforward: true,
+            max_speed_mps: 1.5,
+            max_reverse_mps: 0.5,
+            max_turn_rate_radps: 2.0,
+            integral_limit: 0.5,
+            response_time_s: 0.2,
+        }
+    }
+}
 
 /// A PID follower: `v = cos(phi) PID(rho - rho_d) (+ the person's speed along the heading)`,
 /// `w = PID(phi)` with `phi` the bearing of the person from the robot's heading. The factor

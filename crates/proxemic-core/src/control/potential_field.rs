@@ -1,9 +1,56 @@
 //! The artificial-potential-field follower: the robot moves down a field that attracts it to
 //! the follow point behind the person and pushes it away from obstacles and from the person.
 
+use super::ModelSpec;
 use super::{Command, Controller, Diagnostics, Observation, Output};
 use crate::math::wrap_angle;
-use crate::world::{ModelSpec, PotentialFieldSpec};
+use serde::{Deserialize, Serialize};
+
+/// The artificial-potential-field follower.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PotentialFieldSpec {
+    /// Distance of the follow point behind the person, m.
+    pub desired_distance_m: f64,
+    /// Attraction to the follow point, 1/s (velocity per metre of error).
+    pub attraction_per_s: f64,
+    /// Obstacle repulsion gain, m^3/s.
+    pub obstacle_gain: f64,
+    /// Obstacles farther than this (from the centroid to their surface) do not repel, m.
+    pub obstacle_range_m: f64,
+    /// Person repulsion gain, m^3/s.
+    pub person_gain: f64,
+    /// The person repels inside this distance, m.
+    pub person_range_m: f64,
+    /// Add the person's velocity to the field.
+    pub feedforward: bool,
+    /// Turn-rate gain on the heading error to the field direction, 1/s.
+    pub heading_gain_per_s: f64,
+    /// Largest speed, m/s.
+    pub max_speed_mps: f64,
+    /// Largest turn rate, rad/s.
+    pub max_turn_rate_radps: f64,
+    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
+    pub response_time_s: f64,
+}
+
+impl Default for PotentialFieldSpec {
+    fn default() -> Self {
+        Self {
+            desired_distance_m: crate::proxemics::DEFAULT_RHO_D_M,
+            attraction_per_s: 1.0,
+            obstacle_gain: 0.3,
+            obstacle_range_m: 1.0,
+            person_gain: 0.3,
+            person_range_m: 0.9,
+            feedforward: true,
+            heading_gain_per_s: 2.5,
+            max_speed_mps: 1.5,
+            max_turn_rate_radps: 2.0,
+            response_time_s: 0.2,
+        }
+    }
+}
 
 /// An APF follower. The desired velocity is
 /// `u = k_att (X_d - X_r) + sum_obs k_obs (1/d - 1/d0) / d^2 n + k_p (1/rho - 1/rho0) / rho^2 n_p`

@@ -7,12 +7,13 @@ mod trace;
 pub use trace::{CrowdWriter, Recorder, TraceWriter, columns, trace_file_name};
 
 use crate::metrics::Metrics;
-use crate::sim::Sim;
+use crate::runner::{Observer, ObserverError, Observers, RunEnd, Runner};
+use crate::sim::{ExternalControllers, Sim, SimError};
 use crate::world::World;
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 /// Where the world of a run came from.
@@ -141,23 +142,40 @@ pub struct RunOptions<'a> {
     pub progress: bool,
     /// Set from elsewhere (a Ctrl-C handler) to stop the run cleanly.
     pub stop: Option<&'a AtomicBool>,
+    /// Controllers for the robots whose world says `kind = "external"`, by robot id.
+    pub controllers: ExternalControllers,
 }
 
-/// Why a run could not write its outputs.
+/// Why a run could not be made or could not write its outputs.
 #[derive(Debug, thiserror::Error)]
-#[error("{action} {}: {source}", path.display())]
-pub struct RecordError {
-    /// What was being done.
-    pub action: &'static str,
-    /// The file or folder.
-    pub path: PathBuf,
-    /// The cause.
-    #[source]
-    pub source: std::io::Error,
+pub enum RecordError {
+    /// A file or folder could not be written.
+    #[error("{action} {}: {source}", path.display())]
+    Io {
+        /// What was being done.
+        action: &'static str,
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The simulation could not be built (an external controller missing, say).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// An observer of the run (a recorder, a frame capture) failed.
+    #[error("while recording into {}: {source}", path.display())]
+    Observer {
+        /// The output folder.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: ObserverError,
+    },
 }
 
 fn io<T>(r: std::io::Result<T>, action: &'static str, path: &Path) -> Result<T, RecordError> {
-    r.map_err(|source| RecordError {
+    r.map_err(|source| RecordError::Io {
         action,
         path: path.to_path_buf(),
         source,
@@ -182,66 +200,47 @@ pub fn run_headless(
     out_dir: &Path,
     options: RunOptions<'_>,
 ) -> Result<RunReport, RecordError> {
-    run_headless_with(world, out_dir, options, &mut |_| Ok(()))
+    run_headless_with(world, out_dir, options, &mut [])
 }
 
-/// [`run_headless`] with `on_tick` called after every control tick (after its trace row), for
-/// extra outputs such as rendered frames; an error from it ends the run with that error.
+/// [`run_headless`] with `extra` observers after the recorder and the metrics (rendered
+/// frames, say); an error from one ends the run with that error.
 pub fn run_headless_with(
     world: World,
     out_dir: &Path,
     options: RunOptions<'_>,
-    on_tick: &mut dyn FnMut(&Sim) -> std::io::Result<()>,
+    extra: Observers,
 ) -> Result<RunReport, RecordError> {
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
-    let mut sim = Sim::new(world);
+    let sim = Sim::with_controllers(world, options.controllers)?;
     let mut recorder = io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?;
     let mut metrics = Metrics::for_every_robot(&sim);
+    let mut progress = Progress::new(options.progress, &sim);
     let started = Instant::now();
-    let mut bar: Option<indicatif::ProgressBar> = None;
-    let total_steps = (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64;
-    let mut interrupted = false;
-    loop {
-        if sim.tick_if_due() {
-            io(recorder.tick(&sim), "cannot write", out_dir)?;
-            for m in &mut metrics {
-                m.observe_tick(&sim);
-            }
-            io(on_tick(&sim), "cannot write a frame into", out_dir)?;
-        }
-        if sim.finished() {
-            break;
-        }
-        if options.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
-            interrupted = true;
-            break;
-        }
-        for m in &mut metrics {
-            m.observe_step(&sim);
-        }
-        sim.advance();
-        if options.progress && sim.step_index().is_multiple_of(512) {
-            update_progress(&mut bar, started, sim.step_index(), total_steps);
-        }
+    let mut runner = Runner::new(sim);
+    let end = {
+        let mut observers: Vec<&mut dyn Observer> =
+            vec![&mut recorder, &mut metrics, &mut progress];
+        observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+        runner.run_to_end(&mut observers, options.stop)
     }
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
+    .map_err(|source| RecordError::Observer {
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
     let wall_time_s = started.elapsed().as_secs_f64();
-    for m in &mut metrics {
-        m.finish(&sim);
-    }
+    let sim = runner.sim();
     let trace_rows = recorder.rows();
     let trace_path = io(recorder.finish(), "cannot finish", out_dir)?;
 
     let summary = Summary::of(
-        &sim,
+        sim,
         metrics,
         RunTiming {
             duration_s: sim.time_s(),
             trace_rows,
             wall_time_s,
-            interrupted,
+            interrupted: end == RunEnd::Interrupted,
         },
     );
     let summary_path = out_dir.join("summary.json");
@@ -264,26 +263,92 @@ pub fn run_headless_with(
     })
 }
 
-fn update_progress(
-    bar: &mut Option<indicatif::ProgressBar>,
-    started: Instant,
-    step: u64,
-    total: u64,
-) {
-    if bar.is_none() {
-        if started.elapsed() < Duration::from_secs(1) || !std::io::stderr().is_terminal() {
-            return;
-        }
-        let b = indicatif::ProgressBar::new(total);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps (eta {eta})",
-            )
-            .expect("a valid template"),
-        );
-        *bar = Some(b);
+/// Runs `world` to its end and returns its summary without writing any file: the metrics of
+/// a run, as `summary.json` would hold them (sweeps use this).
+pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, RecordError> {
+    let sim = Sim::with_controllers(world, options.controllers)?;
+    let mut metrics = Metrics::for_every_robot(&sim);
+    let mut ticks = TickCount(0);
+    let started = Instant::now();
+    let mut runner = Runner::new(sim);
+    let end = runner
+        .run_to_end(&mut [&mut metrics, &mut ticks], options.stop)
+        .map_err(|source| RecordError::Observer {
+            path: PathBuf::new(),
+            source,
+        })?;
+    let sim = runner.sim();
+    Ok(Summary::of(
+        sim,
+        metrics,
+        RunTiming {
+            duration_s: sim.time_s(),
+            trace_rows: ticks.0,
+            wall_time_s: started.elapsed().as_secs_f64(),
+            interrupted: end == RunEnd::Interrupted,
+        },
+    ))
+}
+
+/// Counts control ticks (the rows a trace would have).
+struct TickCount(u64);
+
+impl Observer for TickCount {
+    fn on_tick(&mut self, _: &Sim) -> Result<(), ObserverError> {
+        self.0 += 1;
+        Ok(())
     }
-    if let Some(b) = bar {
-        b.set_position(step);
+}
+
+/// A progress bar on a terminal, shown once a run has taken a second.
+struct Progress {
+    enabled: bool,
+    bar: Option<indicatif::ProgressBar>,
+    started: Instant,
+    total_steps: u64,
+}
+
+impl Progress {
+    fn new(enabled: bool, sim: &Sim) -> Progress {
+        Progress {
+            enabled,
+            bar: None,
+            started: Instant::now(),
+            total_steps: (sim.world().spec.run.duration_s / sim.dt_s()).round() as u64,
+        }
+    }
+}
+
+impl Observer for Progress {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        // The step about to be taken is number step_index + 1.
+        let step = sim.step_index() + 1;
+        if !self.enabled || !step.is_multiple_of(512) {
+            return Ok(());
+        }
+        if self.bar.is_none() {
+            if self.started.elapsed() < Duration::from_secs(1) || !std::io::stderr().is_terminal() {
+                return Ok(());
+            }
+            let b = indicatif::ProgressBar::new(self.total_steps);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} steps (eta {eta})",
+                )
+                .expect("a valid template"),
+            );
+            self.bar = Some(b);
+        }
+        if let Some(b) = &self.bar {
+            b.set_position(step);
+        }
+        Ok(())
+    }
+
+    fn on_end(&mut self, _: &Sim) -> Result<(), ObserverError> {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+        Ok(())
     }
 }

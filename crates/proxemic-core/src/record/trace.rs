@@ -159,6 +159,13 @@ impl TraceWriter {
     }
 }
 
+/// The recorder writes its rows at every tick.
+impl crate::runner::Observer for Recorder {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
+        Ok(self.tick(sim)?)
+    }
+}
+
 /// The files a run writes as it goes: one trace per robot (`[robot]`'s `trace.csv` first)
 /// and, for a world with a crowd, `crowd.csv`. Headless runs and viewer recordings share it.
 pub struct Recorder {

@@ -6,7 +6,7 @@ pub mod people;
 pub mod robot;
 pub mod sensing;
 
-use crate::control::{self, Controller, Observation, Output, RobotState};
+use crate::control::{Controller, Observation, Output, RobotState};
 use crate::math::{Pose2, wrap_angle};
 use crate::plant::ModelPlant;
 use crate::scene::{self, Partner, Scene};
@@ -19,6 +19,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier2d::prelude::*;
 use robot::{BodyVelocity, DriveParams, WheelForces};
+use std::collections::BTreeMap;
 
 /// Surfaces closer than this count as touching. Rapier keeps a resting body a few
 /// millimetres off a surface it pushes against (CCD stops it just before impact), so an exact
@@ -237,14 +238,86 @@ fn place_on_lattice(
     out
 }
 
+/// Controllers the program supplies, by robot id (`"robot"` for `[robot]`), for the robots
+/// whose world says `kind = "external"`.
+pub type ExternalControllers = BTreeMap<String, Box<dyn Controller>>;
+
+/// Why a simulation could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A robot's world says `kind = "external"` and no controller was supplied for it.
+    #[error(
+        "robot {id:?} has kind = \"external\": its controller comes from the program, and none \
+         was given (pass one with Sim::with_controllers, or choose a built-in kind)"
+    )]
+    MissingController {
+        /// The robot's id.
+        id: String,
+    },
+    /// A controller was supplied for a robot that has none to take.
+    #[error("a controller was supplied for robot {id:?}, which {why}")]
+    UnexpectedController {
+        /// The id it was supplied for.
+        id: String,
+        /// Why it cannot be used.
+        why: String,
+    },
+}
+
 impl Sim {
-    /// Builds the scene and controller of a validated world, at t = 0.
+    /// Builds the scene and controllers of a validated world, at t = 0.
+    ///
+    /// # Panics
+    /// If a robot's controller is `kind = "external"`: use [`Sim::with_controllers`].
     pub fn new(world: World) -> Sim {
+        Sim::with_controllers(world, ExternalControllers::new()).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Builds the scene of a validated world at t = 0, with the built-in controllers the world
+    /// names and, for each robot with `kind = "external"`, the one `external` holds for its id.
+    pub fn with_controllers(
+        world: World,
+        mut external: ExternalControllers,
+    ) -> Result<Sim, SimError> {
+        let spec = &world.spec;
+        let mut controllers = Vec::with_capacity(spec.robot_count());
+        for i in 0..spec.robot_count() {
+            let id = spec.robot_id(i);
+            match scene::built_in_controller(spec, spec.controller_of(i)) {
+                Some(_) if external.contains_key(id) => {
+                    return Err(SimError::UnexpectedController {
+                        id: id.to_string(),
+                        why: format!(
+                            "has the built-in controller kind = {:?}; set kind = \"external\"",
+                            spec.controller_of(i).kind.as_str()
+                        ),
+                    });
+                }
+                Some(built_in) => controllers.push(built_in),
+                None => controllers.push(
+                    external
+                        .remove(id)
+                        .ok_or_else(|| SimError::MissingController { id: id.to_string() })?,
+                ),
+            }
+        }
+        if let Some(id) = external.into_keys().next() {
+            return Err(SimError::UnexpectedController {
+                id,
+                why: "is not in this world".into(),
+            });
+        }
+        Ok(Sim::build(world, controllers))
+    }
+
+    /// The simulation of `world` with one controller per robot, in robot order.
+    fn build(world: World, controllers: Vec<Box<dyn Controller>>) -> Sim {
         let scene = scene::build(&world);
         let spec = &world.spec;
         let drive = DriveParams::from(&spec.robot);
         let robots = (0..spec.robot_count())
-            .map(|i| Rig {
+            .zip(controllers)
+            .map(|(i, controller)| Rig {
                 plant: match spec.plant {
                     PlantKind::Physics => Plant::Physics {
                         last: WheelForces::default(),
@@ -255,7 +328,7 @@ impl Sim {
                         spec.robot.centroid_offset_m,
                     )),
                 },
-                controller: control::build(spec, spec.controller_of(i)),
+                controller,
                 output: Output::default(),
                 contacts: ContactLog::default(),
                 torque_override: None,
@@ -558,9 +631,20 @@ impl Sim {
     /// Replaces the world's controller section and rebuilds the controller from it, effective
     /// at the next control tick (the viewer's live parameters). The new controller starts from
     /// its initial state, as at t = 0; the control rate is not changed by this.
-    pub fn set_controller_spec(&mut self, spec: crate::world::ControllerSpec) {
+    pub fn set_controller_spec(
+        &mut self,
+        spec: crate::world::ControllerSpec,
+    ) -> Result<(), SimError> {
+        let controller = scene::built_in_controller(&self.world.spec, &spec).ok_or_else(|| {
+            SimError::UnexpectedController {
+                id: self.robot_id(0).to_string(),
+                why: "cannot build kind = \"external\" from the world: the program supplies it"
+                    .into(),
+            }
+        })?;
         self.world.spec.controller = spec;
-        self.robots[0].controller = control::from_world(&self.world.spec);
+        self.robots[0].controller = controller;
+        Ok(())
     }
 
     /// Robot `index`'s Rapier body velocity in its own frame.

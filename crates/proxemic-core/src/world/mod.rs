@@ -566,6 +566,14 @@ fn validate_controller(
                 }
             }
         },
+        ControllerKind::External => {
+            let e = ctrl.external.unwrap_or_default();
+            c.positive(
+                &format!("{at}.external.desired_distance_m"),
+                e.desired_distance_m,
+                "desired_distance_m",
+            );
+        }
         ControllerKind::Pid => {
             let p = ctrl.pid.unwrap_or_default();
             for (name, v) in [
@@ -666,6 +674,7 @@ fn validate_controller(
             ctrl.potential_field.is_some(),
         ),
         (ControllerKind::ImpedancePlus, ctrl.impedance_plus.is_some()),
+        (ControllerKind::External, ctrl.external.is_some()),
     ] {
         if given && ctrl.kind != kind {
             c.fail(

@@ -4,6 +4,11 @@
 use crate::math::Pose2;
 use serde::{Deserialize, Serialize};
 
+pub use crate::control::{
+    ExternalSpec, ImpedancePlusSpec, ImpedanceSpec, ModelSpec, OpenLoopSpec, PidSpec,
+    PotentialFieldSpec, Setpoint,
+};
+
 /// A whole world: arena, people, robot, controller and run settings.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -90,6 +95,14 @@ impl WorldSpec {
             0 => &self.controller,
             i => &self.robots[i - 1].controller,
         }
+    }
+
+    /// The ids of the robots whose controller the program supplies (`kind = "external"`).
+    pub fn external_robots(&self) -> Vec<&str> {
+        (0..self.robot_count())
+            .filter(|&i| self.controller_of(i).kind == ControllerKind::External)
+            .map(|i| self.robot_id(i))
+            .collect()
     }
 
     /// Whether robot `index` is a ghost (`[robot]` never is).
@@ -431,48 +444,6 @@ impl Footprint {
     }
 }
 
-/// Parameters of model (2): `v' = (-psi2 v + v_d)/psi1`, `w' = (-psi4 w + w_d)/psi3`.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ModelSpec {
-    /// Psi1 (Table I: 0.03).
-    #[serde(default = "default_psi1")]
-    pub psi1: f64,
-    /// Psi2 (Table I: 0.10).
-    #[serde(default = "default_psi2")]
-    pub psi2: f64,
-    /// Psi3 (Table I: 0.10).
-    #[serde(default = "default_psi3")]
-    pub psi3: f64,
-    /// Psi4 (Table I: 0.10).
-    #[serde(default = "default_psi4")]
-    pub psi4: f64,
-}
-
-fn default_psi1() -> f64 {
-    0.03
-}
-fn default_psi2() -> f64 {
-    0.10
-}
-fn default_psi3() -> f64 {
-    0.10
-}
-fn default_psi4() -> f64 {
-    0.10
-}
-
-impl Default for ModelSpec {
-    fn default() -> Self {
-        Self {
-            psi1: default_psi1(),
-            psi2: default_psi2(),
-            psi3: default_psi3(),
-            psi4: default_psi4(),
-        }
-    }
-}
-
 /// Which controller drives the robot, and its parameters.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -494,6 +465,40 @@ pub struct ControllerSpec {
     /// Parameters of `impedance_plus` (the project's improved follower; defaults when absent).
     #[serde(default)]
     pub impedance_plus: Option<ImpedancePlusSpec>,
+    /// Parameters of `external` (a controller the program supplies; defaults when absent).
+    #[serde(default)]
+    pub external: Option<ExternalSpec>,
+}
+
+impl ControllerSpec {
+    /// The following distance rho_d of this controller, which the metrics measure errors
+    /// against (the paper's 1 m for controllers that have none).
+    pub fn rho_d_m(&self) -> f64 {
+        match self.kind {
+            ControllerKind::Impedance => self.impedance.clone().unwrap_or_default().rho_d_m,
+            ControllerKind::ImpedancePlus => self.impedance_plus.unwrap_or_default().rho_d_m,
+            ControllerKind::Pid => self.pid.unwrap_or_default().desired_distance_m,
+            ControllerKind::PotentialField => {
+                self.potential_field.unwrap_or_default().desired_distance_m
+            }
+            ControllerKind::External => self.external.unwrap_or_default().desired_distance_m,
+            ControllerKind::OpenLoop => crate::proxemics::DEFAULT_RHO_D_M,
+        }
+    }
+
+    /// The safe range d_s this controller keeps round obstacles, for controllers that have
+    /// one (drawn round each obstacle).
+    pub fn safe_range_m(&self) -> Option<f64> {
+        match self.kind {
+            ControllerKind::Impedance => {
+                Some(self.impedance.clone().unwrap_or_default().safe_distance_m)
+            }
+            ControllerKind::ImpedancePlus => {
+                Some(self.impedance_plus.unwrap_or_default().obstacle_range_m)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// The controllers a world can name.
@@ -514,16 +519,20 @@ pub enum ControllerKind {
     /// compliant reference point, obstacle forces on that point, a social barrier on the
     /// approach speed, and a saturating, reversing tracker.
     ImpedancePlus,
+    /// A controller the program supplies through the library (a `control::Controller`
+    /// implemented outside this crate); a run without one fails.
+    External,
 }
 
 impl ControllerKind {
     /// Every controller, in the order they are listed to users.
-    pub const ALL: [ControllerKind; 5] = [
+    pub const ALL: [ControllerKind; 6] = [
         ControllerKind::OpenLoop,
         ControllerKind::Impedance,
         ControllerKind::ImpedancePlus,
         ControllerKind::Pid,
         ControllerKind::PotentialField,
+        ControllerKind::External,
     ];
 
     /// The controller a world-file name stands for.
@@ -539,37 +548,9 @@ impl ControllerKind {
             ControllerKind::PotentialField => "potential_field",
             ControllerKind::Impedance => "impedance",
             ControllerKind::ImpedancePlus => "impedance_plus",
+            ControllerKind::External => "external",
         }
     }
-}
-
-/// Target velocities for `open_loop`: either constant (`v_mps`, `w_radps`) or a schedule.
-#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct OpenLoopSpec {
-    /// Constant forward velocity target, metres per second.
-    #[serde(default)]
-    pub v_mps: Option<f64>,
-    /// Constant angular velocity target, radians per second.
-    #[serde(default)]
-    pub w_radps: Option<f64>,
-    /// Piecewise-constant targets, each held from `at_s` until the next.
-    #[serde(default)]
-    pub schedule: Vec<Setpoint>,
-}
-
-/// One entry of an open-loop schedule.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Setpoint {
-    /// Time from which the targets hold, seconds.
-    pub at_s: f64,
-    /// Forward velocity target, metres per second.
-    #[serde(default)]
-    pub v_mps: f64,
-    /// Angular velocity target, radians per second.
-    #[serde(default)]
-    pub w_radps: f64,
 }
 
 /// Bystanders moved by the social force model: parameters, groups and flows.
@@ -863,343 +844,6 @@ impl Default for LidarSpec {
             cluster_gap_m: lidar_gap(),
             max_circle_diameter_m: lidar_max_circle(),
             ignore_target: true,
-        }
-    }
-}
-
-/// The PID distance-and-bearing follower. Outputs are target velocities, turned into model
-/// (2)'s references like `open_loop`'s.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct PidSpec {
-    /// Desired distance to the person, m.
-    pub desired_distance_m: f64,
-    /// Proportional gain on the distance error, 1/s.
-    pub kp_distance: f64,
-    /// Integral gain on the distance error, 1/s^2.
-    pub ki_distance: f64,
-    /// Derivative gain on the distance error (dimensionless).
-    pub kd_distance: f64,
-    /// Proportional gain on the bearing to the person, 1/s.
-    pub kp_bearing: f64,
-    /// Integral gain on the bearing, 1/s^2.
-    pub ki_bearing: f64,
-    /// Derivative gain on the bearing (dimensionless).
-    pub kd_bearing: f64,
-    /// Add the person's velocity along the robot's heading to v.
-    pub feedforward: bool,
-    /// Largest forward speed, m/s.
-    pub max_speed_mps: f64,
-    /// Largest reverse speed, m/s.
-    pub max_reverse_mps: f64,
-    /// Largest turn rate, rad/s.
-    pub max_turn_rate_radps: f64,
-    /// Bound on each integrator's contribution (anti-windup), in m/s or rad/s.
-    pub integral_limit: f64,
-    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
-    pub response_time_s: f64,
-}
-
-impl Default for PidSpec {
-    fn default() -> Self {
-        Self {
-            desired_distance_m: 1.0,
-            kp_distance: 1.0,
-            ki_distance: 0.1,
-            kd_distance: 0.1,
-            kp_bearing: 2.0,
-            ki_bearing: 0.0,
-            kd_bearing: 0.1,
-            feedforward: true,
-            max_speed_mps: 1.5,
-            max_reverse_mps: 0.5,
-            max_turn_rate_radps: 2.0,
-            integral_limit: 0.5,
-            response_time_s: 0.2,
-        }
-    }
-}
-
-/// The artificial-potential-field follower.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct PotentialFieldSpec {
-    /// Distance of the follow point behind the person, m.
-    pub desired_distance_m: f64,
-    /// Attraction to the follow point, 1/s (velocity per metre of error).
-    pub attraction_per_s: f64,
-    /// Obstacle repulsion gain, m^3/s.
-    pub obstacle_gain: f64,
-    /// Obstacles farther than this (from the centroid to their surface) do not repel, m.
-    pub obstacle_range_m: f64,
-    /// Person repulsion gain, m^3/s.
-    pub person_gain: f64,
-    /// The person repels inside this distance, m.
-    pub person_range_m: f64,
-    /// Add the person's velocity to the field.
-    pub feedforward: bool,
-    /// Turn-rate gain on the heading error to the field direction, 1/s.
-    pub heading_gain_per_s: f64,
-    /// Largest speed, m/s.
-    pub max_speed_mps: f64,
-    /// Largest turn rate, rad/s.
-    pub max_turn_rate_radps: f64,
-    /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
-    pub response_time_s: f64,
-}
-
-impl Default for PotentialFieldSpec {
-    fn default() -> Self {
-        Self {
-            desired_distance_m: 1.0,
-            attraction_per_s: 1.0,
-            obstacle_gain: 0.3,
-            obstacle_range_m: 1.0,
-            person_gain: 0.3,
-            person_range_m: 0.9,
-            feedforward: true,
-            heading_gain_per_s: 2.5,
-            max_speed_mps: 1.5,
-            max_turn_rate_radps: 2.0,
-            response_time_s: 0.2,
-        }
-    }
-}
-
-/// Parameters of the paper's impedance follower (`[controller.impedance]`). Every field
-/// defaults to Table I of the paper (or, where the paper gives none, to the controller spec's
-/// choice), with every part switched on and no actuator limits: the faithful mode.
-#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ImpedanceSpec {
-    /// Desired following distance rho_d, centre to centre, metres; also the radius of the
-    /// threshold zone where the repulsion acts (Table I: 1.00).
-    #[serde(default = "default_rho_d_m")]
-    pub rho_d_m: f64,
-    /// Impedance inertia i of `i e'' + b e' + k e = F_i`, kilograms (Table I: 0.008).
-    #[serde(default = "default_inertia_kg")]
-    pub inertia_kg: f64,
-    /// Impedance damping b, newton seconds per metre (Table I: 0.05).
-    #[serde(default = "default_damping_nspm")]
-    pub damping_nspm: f64,
-    /// Impedance stiffness k, newtons per metre (Table I: 0.2).
-    #[serde(default = "default_stiffness_npm")]
-    pub stiffness_npm: f64,
-    /// Whether the social repulsion F_i of (3)-(4) acts.
-    #[serde(default = "default_true")]
-    pub repulsion: bool,
-    /// Repulsion at contact gamma = f(0), newtons (the paper gives none; spec default 1).
-    #[serde(default = "default_repulsion_gain_n")]
-    pub repulsion_gain_n: f64,
-    /// Exponent n of (3) (the paper gives none; spec default 4).
-    #[serde(default = "default_repulsion_exponent")]
-    pub repulsion_exponent: f64,
-    /// Whether the heading compensator (13)-(14) acts.
-    #[serde(default = "default_true")]
-    pub compensator: bool,
-    /// Compensator gain K_w, per second: mu = K_w beta is added to w_d (Table I: 1.50).
-    #[serde(default = "default_heading_gain_per_s")]
-    pub heading_gain_per_s: f64,
-    /// Threshold delta `[e_x, e_y]` on the body-frame position error below which the
-    /// compensator acts, metres (Table I: [0.1, 0.1]).
-    #[serde(default = "default_compensator_threshold_m")]
-    pub compensator_threshold_m: [f64; 2],
-    /// Whether the behavioural-dynamics avoidance (15)-(17) acts on sensed obstacles.
-    #[serde(default = "default_true")]
-    pub avoidance: bool,
-    /// Safe distance d_s from the centroid to an obstacle's surface inside which (15) acts,
-    /// metres (Table I: 0.60).
-    #[serde(default = "default_safe_distance_m")]
-    pub safe_distance_m: f64,
-    /// Avoidance gain k0 of (15), radians per second squared per radian (Table I: 60).
-    #[serde(default = "default_avoidance_gain_per_s2")]
-    pub avoidance_gain_per_s2: f64,
-    /// Angular decay c1 of (15), per radian (Table I: 0.42).
-    #[serde(default = "default_avoidance_angle_decay_per_rad")]
-    pub avoidance_angle_decay_per_rad: f64,
-    /// Distance decay c2 of (15), per metre (Table I: 0.10).
-    #[serde(default = "default_avoidance_distance_decay_per_m")]
-    pub avoidance_distance_decay_per_m: f64,
-    /// Time constant of the low-pass filter on the person's accelerations, which the law
-    /// takes by differencing successive observed velocities, seconds; 0 uses the raw
-    /// differences (exact for noise-free piecewise-linear velocities).
-    #[serde(default)]
-    pub person_accel_filter_s: f64,
-    /// Optional limit on the forward speed |v| the commands may ask for, metres per second
-    /// (off in the faithful mode).
-    #[serde(default)]
-    pub max_speed_mps: Option<f64>,
-    /// Optional limit on the turning rate |w| the commands may ask for, radians per second.
-    #[serde(default)]
-    pub max_turn_rate_radps: Option<f64>,
-    /// Optional limit on the forward acceleration |v'| the commands may ask for, m/s^2.
-    #[serde(default)]
-    pub max_accel_mps2: Option<f64>,
-    /// Optional limit on the angular acceleration |w'| the commands may ask for, rad/s^2.
-    #[serde(default)]
-    pub max_angular_accel_radps2: Option<f64>,
-}
-
-fn default_true() -> bool {
-    true
-}
-fn default_rho_d_m() -> f64 {
-    1.0
-}
-fn default_inertia_kg() -> f64 {
-    0.008
-}
-fn default_damping_nspm() -> f64 {
-    0.05
-}
-fn default_stiffness_npm() -> f64 {
-    0.2
-}
-fn default_repulsion_gain_n() -> f64 {
-    1.0
-}
-fn default_repulsion_exponent() -> f64 {
-    4.0
-}
-fn default_heading_gain_per_s() -> f64 {
-    1.5
-}
-fn default_compensator_threshold_m() -> [f64; 2] {
-    [0.1, 0.1]
-}
-fn default_safe_distance_m() -> f64 {
-    0.6
-}
-fn default_avoidance_gain_per_s2() -> f64 {
-    60.0
-}
-fn default_avoidance_angle_decay_per_rad() -> f64 {
-    0.42
-}
-fn default_avoidance_distance_decay_per_m() -> f64 {
-    0.10
-}
-
-impl Default for ImpedanceSpec {
-    fn default() -> Self {
-        Self {
-            rho_d_m: default_rho_d_m(),
-            inertia_kg: default_inertia_kg(),
-            damping_nspm: default_damping_nspm(),
-            stiffness_npm: default_stiffness_npm(),
-            repulsion: true,
-            repulsion_gain_n: default_repulsion_gain_n(),
-            repulsion_exponent: default_repulsion_exponent(),
-            compensator: true,
-            heading_gain_per_s: default_heading_gain_per_s(),
-            compensator_threshold_m: default_compensator_threshold_m(),
-            avoidance: true,
-            safe_distance_m: default_safe_distance_m(),
-            avoidance_gain_per_s2: default_avoidance_gain_per_s2(),
-            avoidance_angle_decay_per_rad: default_avoidance_angle_decay_per_rad(),
-            avoidance_distance_decay_per_m: default_avoidance_distance_decay_per_m(),
-            person_accel_filter_s: 0.0,
-            max_speed_mps: None,
-            max_turn_rate_radps: None,
-            max_accel_mps2: None,
-            max_angular_accel_radps2: None,
-        }
-    }
-}
-
-/// Parameters of the improved follower (`[controller.impedance_plus]`). One set of defaults
-/// for every world; see `docs/controllers.md` for the equations each field enters.
-#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct ImpedancePlusSpec {
-    /// Desired following distance rho_d, centre to centre, m; also the edge of the repulsion.
-    pub rho_d_m: f64,
-    /// Impedance inertia i of the compliant reference, kg (Table I: 0.008).
-    pub inertia_kg: f64,
-    /// Impedance damping b, N s/m (Table I: 0.05).
-    pub damping_nspm: f64,
-    /// Impedance stiffness k, N/m (Table I: 0.2).
-    pub stiffness_npm: f64,
-    /// Social repulsion gamma = f(0) of (3), N (spec default 1).
-    pub repulsion_gain_n: f64,
-    /// Exponent n of (3).
-    pub repulsion_exponent: f64,
-    /// Obstacle force at the obstacle's surface, N.
-    pub obstacle_gain_n: f64,
-    /// The obstacle force acts when the reference point is closer than this to an obstacle's
-    /// surface, m (Table I's d_s is 0.6).
-    pub obstacle_range_m: f64,
-    /// Angular decay c1 of the sideways (steering) part of the obstacle force, per radian: an
-    /// obstacle dead ahead deflects most, one abeam not at all (behavioural dynamics (15)).
-    pub obstacle_angle_decay_per_rad: f64,
-    /// Gain of the tracker from the reference point's position error to velocity, 1/s.
-    pub tracking_gain_per_s: f64,
-    /// Turn-rate gain on the heading error to the commanded direction, 1/s.
-    pub direction_gain_per_s: f64,
-    /// Turn-rate gain on beta (the person's heading) when the commanded speed is small, 1/s
-    /// (the role of the compensator's K_w, Table I: 1.5).
-    pub heading_gain_per_s: f64,
-    /// Commanded speed at which steering along the motion and aligning with the person weigh
-    /// equally, m/s.
-    pub blend_speed_mps: f64,
-    /// The social barrier keeps rho above this, m (the intimate zone ends at 0.45 m).
-    pub min_person_distance_m: f64,
-    /// Gap kept between the robot's footprint and an obstacle's surface by the barrier, m.
-    pub min_obstacle_gap_m: f64,
-    /// Decay rate of the barriers: the distance to a bound may shrink at most this times
-    /// the distance left, 1/s.
-    pub barrier_rate_per_s: f64,
-    /// Largest forward speed, m/s.
-    pub max_speed_mps: f64,
-    /// Largest reverse speed, m/s.
-    pub max_reverse_mps: f64,
-    /// Largest turn rate, rad/s.
-    pub max_turn_rate_radps: f64,
-    /// Largest forward acceleration, m/s^2.
-    pub max_accel_mps2: f64,
-    /// Largest angular acceleration, rad/s^2.
-    pub max_angular_accel_radps2: f64,
-    /// Largest forward acceleration while the robot falls behind a reference that moves away
-    /// ahead of it (start-up, the person speeding up), m/s^2; within the motors' capability
-    /// (the shipped robot: 2 x 30 N m / 0.216 m on 40 kg, about 6.9 m/s^2).
-    pub catch_up_accel_mps2: f64,
-    /// Largest forward acceleration or braking when a barrier asks for more than
-    /// `max_accel_mps2` (the person walking at the robot), m/s^2.
-    pub max_brake_mps2: f64,
-    /// The reference point is kept within this distance of the robot (anti-windup), m.
-    pub max_lead_m: f64,
-    /// Time constant the velocity references are pushed to, s (model (2) alone: 0.3 s, 1 s).
-    pub response_time_s: f64,
-}
-
-impl Default for ImpedancePlusSpec {
-    fn default() -> Self {
-        Self {
-            rho_d_m: 1.0,
-            inertia_kg: 0.008,
-            damping_nspm: 0.05,
-            stiffness_npm: 0.2,
-            repulsion_gain_n: 1.0,
-            repulsion_exponent: 4.0,
-            obstacle_gain_n: 0.2,
-            obstacle_range_m: 1.0,
-            obstacle_angle_decay_per_rad: 0.42,
-            tracking_gain_per_s: 4.0,
-            direction_gain_per_s: 3.0,
-            heading_gain_per_s: 1.5,
-            blend_speed_mps: 0.15,
-            min_person_distance_m: 0.65,
-            min_obstacle_gap_m: 0.1,
-            barrier_rate_per_s: 2.0,
-            max_speed_mps: 1.5,
-            max_reverse_mps: 0.8,
-            max_turn_rate_radps: 2.5,
-            max_accel_mps2: 3.0,
-            max_angular_accel_radps2: 6.0,
-            catch_up_accel_mps2: 6.5,
-            max_brake_mps2: 6.0,
-            max_lead_m: 0.5,
-            response_time_s: 0.12,
         }
     }
 }

@@ -201,6 +201,6 @@ fn describe_controller(o: &mut String, c: &super::ControllerSpec) {
                 p.max_speed_mps
             );
         }
-        super::ControllerKind::OpenLoop => {}
+        super::ControllerKind::OpenLoop | super::ControllerKind::External => {}
     }
 }

@@ -1,0 +1,217 @@
+//! The one run loop. A [`Runner`] advances a [`Sim`] and calls [`Observer`]s: before every
+//! physics step, after every control tick, and once at the end. Metrics, the trace and crowd
+//! recorders, traces for frames, frame capture and the viewer's plots are observers; headless
+//! runs, snapshots, animations, `compare`, `sweep`, `bench` and the viewer all step through
+//! here, so they all see the same sequence of states.
+//!
+//! The sequence: the control tick at t = 0, then, for every physics step, `on_step` with the
+//! state before it, the step itself, and the control tick if one is due at the new time.
+
+use crate::sim::Sim;
+use std::borrow::BorrowMut;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// What an observer may fail with (a file that cannot be written, a frame that cannot be
+/// rendered); it ends the run.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Something that reads the simulation as it runs. Every method has a default that does
+/// nothing, so an observer implements only what it needs.
+pub trait Observer {
+    /// Called before every physics step with the state the step starts from.
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        let _ = sim;
+        Ok(())
+    }
+
+    /// Called after every control tick (the controller has just seen this state).
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        let _ = sim;
+        Ok(())
+    }
+
+    /// Called once when the run ends (its end, or an interruption).
+    fn on_end(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        let _ = sim;
+        Ok(())
+    }
+}
+
+impl<T: Observer> Observer for Vec<T> {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        self.iter_mut().try_for_each(|o| o.on_step(sim))
+    }
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        self.iter_mut().try_for_each(|o| o.on_tick(sim))
+    }
+    fn on_end(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        self.iter_mut().try_for_each(|o| o.on_end(sim))
+    }
+}
+
+impl<T: Observer + ?Sized> Observer for &mut T {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        (**self).on_step(sim)
+    }
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        (**self).on_tick(sim)
+    }
+    fn on_end(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        (**self).on_end(sim)
+    }
+}
+
+/// The observers of one call, in the order they are called.
+pub type Observers<'a, 'b> = &'a mut [&'b mut dyn Observer];
+
+/// How a call to [`Runner::run_to_end`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunEnd {
+    /// The world's duration was reached.
+    Completed,
+    /// The stop flag was set first.
+    Interrupted,
+}
+
+/// An observer made of a closure called after every control tick.
+pub struct OnTick<F: FnMut(&Sim)>(pub F);
+
+impl<F: FnMut(&Sim)> Observer for OnTick<F> {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        (self.0)(sim);
+        Ok(())
+    }
+}
+
+/// An observer made of a closure called before every physics step.
+pub struct OnStep<F: FnMut(&Sim)>(pub F);
+
+impl<F: FnMut(&Sim)> Observer for OnStep<F> {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        (self.0)(sim);
+        Ok(())
+    }
+}
+
+/// Advances a simulation and feeds observers; see the module docs for the order of calls.
+/// It owns its [`Sim`] (`Runner<Sim>`, the default) or borrows one (`Runner<&mut Sim>`).
+pub struct Runner<S: BorrowMut<Sim> = Sim> {
+    sim: S,
+    started: bool,
+}
+
+impl<S: BorrowMut<Sim>> Runner<S> {
+    /// A runner at the start of `sim` (nothing observed yet).
+    pub fn new(sim: S) -> Runner<S> {
+        Runner {
+            sim,
+            started: false,
+        }
+    }
+
+    /// The simulation.
+    pub fn sim(&self) -> &Sim {
+        self.sim.borrow()
+    }
+
+    /// The simulation, to change between steps (the viewer's commands).
+    pub fn sim_mut(&mut self) -> &mut Sim {
+        self.sim.borrow_mut()
+    }
+
+    /// The simulation, giving the runner up.
+    pub fn into_sim(self) -> S {
+        self.sim
+    }
+
+    /// Whether the world's duration has been reached.
+    pub fn finished(&self) -> bool {
+        self.sim().finished()
+    }
+
+    /// Runs the control tick at the current time, if it has not been observed yet (the
+    /// first call of every run does this at t = 0).
+    pub fn start(&mut self, observers: Observers) -> Result<(), ObserverError> {
+        if !self.started {
+            self.started = true;
+            self.tick(observers)?;
+        }
+        Ok(())
+    }
+
+    fn tick(&mut self, observers: Observers) -> Result<(), ObserverError> {
+        let sim = self.sim.borrow_mut();
+        if sim.tick_if_due() {
+            for o in observers.iter_mut() {
+                o.on_tick(sim)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One physics step (and the control tick it brings, if due); `false`, doing nothing,
+    /// when the run is already at its end.
+    pub fn step(&mut self, observers: Observers) -> Result<bool, ObserverError> {
+        self.start(observers)?;
+        let sim = self.sim.borrow_mut();
+        if sim.finished() {
+            return Ok(false);
+        }
+        for o in observers.iter_mut() {
+            o.on_step(sim)?;
+        }
+        sim.advance();
+        self.tick(observers)?;
+        Ok(true)
+    }
+
+    /// Steps to the first physics step at or after `t_s` (or the end of the run).
+    pub fn run_until(&mut self, t_s: f64, observers: Observers) -> Result<(), ObserverError> {
+        self.start(observers)?;
+        // Within a nanosecond counts as there: the clock is a sum of steps.
+        while !self.sim().finished() && self.sim().time_s() < t_s - 1e-9 {
+            self.step(observers)?;
+        }
+        Ok(())
+    }
+
+    /// Steps to the end of the run, or until `stop` is set, then calls every `on_end`.
+    pub fn run_to_end(
+        &mut self,
+        observers: Observers,
+        stop: Option<&AtomicBool>,
+    ) -> Result<RunEnd, ObserverError> {
+        self.start(observers)?;
+        let mut end = RunEnd::Completed;
+        while !self.sim().finished() {
+            if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                end = RunEnd::Interrupted;
+                break;
+            }
+            self.step(observers)?;
+        }
+        self.finish(observers)?;
+        Ok(end)
+    }
+
+    /// Calls every observer's `on_end` with the state now.
+    pub fn finish(&mut self, observers: Observers) -> Result<(), ObserverError> {
+        let sim = self.sim.borrow();
+        for o in observers.iter_mut() {
+            o.on_end(sim)?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs a fresh simulation of `world` to the first physics step at or after `at_s`, with
+/// `observers` watching (a snapshot's traces, say).
+pub fn simulate_to(
+    world: crate::world::World,
+    at_s: f64,
+    observers: Observers,
+) -> Result<Sim, ObserverError> {
+    let mut runner = Runner::new(Sim::with_controllers(world, Default::default())?);
+    runner.run_until(at_s, observers)?;
+    Ok(runner.into_sim())
+}
