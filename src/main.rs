@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
+use proxemic::bench::compare_neighbour_search;
 use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
 use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs};
@@ -618,7 +619,7 @@ fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
                 sim.advance();
             }
             rates.push(started.elapsed().as_secs_f64());
-            search = Some(sim.compare_neighbour_search());
+            search = Some(compare_neighbour_search(&mut sim));
         }
         rates.sort_by(f64::total_cmp);
         let wall_s = rates[rates.len() / 2];

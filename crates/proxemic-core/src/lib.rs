@@ -10,6 +10,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod control;
 pub mod experiment;
 pub mod math;

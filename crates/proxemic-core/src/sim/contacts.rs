@@ -1,0 +1,99 @@
+//! What each robot touches: the contacts Rapier reports against its collider, kept per
+//! partner as a count of contacts begun and the time spent in contact.
+
+use super::Sim;
+use crate::scene::Partner;
+
+/// Surfaces closer than this count as touching. Rapier keeps a resting body a few
+/// millimetres off a surface it pushes against (CCD stops it just before impact), so an exact
+/// zero would miss real collisions.
+pub const CONTACT_TOLERANCE_M: f64 = 0.01;
+
+/// Robot contacts: how often each partner was touched and for how long.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ContactLog {
+    touching: Vec<Partner>,
+    /// `(partner, number of contacts begun, seconds in contact)`, sorted by partner.
+    pub by_partner: Vec<(Partner, u64, f64)>,
+}
+
+impl ContactLog {
+    /// Contacts begun with any partner of `kind` (`"wall"`, `"person"`, ...).
+    pub fn count(&self, kind: &str) -> u64 {
+        self.by_partner
+            .iter()
+            .filter(|(p, _, _)| p.kind() == kind)
+            .map(|(_, n, _)| n)
+            .sum()
+    }
+
+    /// Seconds in contact with partners of `kind`.
+    pub fn duration_s(&self, kind: &str) -> f64 {
+        self.by_partner
+            .iter()
+            .filter(|(p, _, _)| p.kind() == kind)
+            .fold(0.0, |total, (_, _, t)| total + t)
+    }
+
+    /// Contacts begun in total.
+    pub fn total(&self) -> u64 {
+        self.by_partner.iter().map(|(_, n, _)| n).sum()
+    }
+
+    /// Partners touching the robot now, sorted.
+    pub fn touching(&self) -> &[Partner] {
+        &self.touching
+    }
+
+    /// Logs one step of `dt_s` with the partners touching now (sorted, no repeats).
+    pub(super) fn update(&mut self, now: Vec<Partner>, dt_s: f64) {
+        for p in &now {
+            let entry = match self.by_partner.binary_search_by(|(q, _, _)| q.cmp(p)) {
+                Ok(i) => i,
+                Err(i) => {
+                    self.by_partner.insert(i, (*p, 0, 0.0));
+                    i
+                }
+            };
+            if self.touching.binary_search(p).is_err() {
+                self.by_partner[entry].1 += 1;
+            }
+            self.by_partner[entry].2 += dt_s;
+        }
+        self.touching = now;
+    }
+}
+
+impl Sim {
+    /// The partners robot `index` touches after the latest physics step, sorted, no repeats.
+    pub(super) fn touching_partners(&self, index: usize) -> Vec<Partner> {
+        let physics = &self.scene.physics;
+        let me = self.scene.robot_colliders[index];
+        let mut partners: Vec<Partner> = physics
+            .narrow_phase
+            .contact_pairs_with(me)
+            .filter(|pair| {
+                pair.has_any_active_contact()
+                    && pair.manifolds().iter().any(|m| {
+                        m.points
+                            .iter()
+                            .any(|p| (p.dist as f64) < CONTACT_TOLERANCE_M)
+                    })
+            })
+            .filter_map(|pair| {
+                let other = if pair.collider1 == me {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                physics
+                    .colliders
+                    .get(other)
+                    .and_then(|c| Partner::decode(c.user_data))
+            })
+            .collect();
+        partners.sort();
+        partners.dedup();
+        partners
+    }
+}

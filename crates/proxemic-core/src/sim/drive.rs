@@ -1,0 +1,68 @@
+//! Each physics step's actuation of every robot: on the physics plant the drive's wheel
+//! forces (see [`super::robot`]) are applied to the Rapier body at the wheels, on the model
+//! plant the model steps and its kinematic body follows.
+
+use super::Sim;
+use super::rig::Plant;
+use rapier2d::prelude::*;
+
+impl Sim {
+    /// Applies the held command of every robot for the coming physics step of `dt` seconds.
+    pub(super) fn drive_robots(&mut self, dt: f64) {
+        let drive = self.drive;
+        for i in 0..self.robots.len() {
+            let vel = self.body_velocity(i);
+            let rig = &mut self.robots[i];
+            let command = rig.output.command;
+            let body = &mut self.scene.physics.bodies[self.scene.robot_bodies[i]];
+            match &mut rig.plant {
+                Plant::Physics { last } => {
+                    let forces = match rig.torque_override {
+                        Some((left_nm, right_nm)) => {
+                            drive.forces_for_torques(&vel, left_nm, right_nm, dt)
+                        }
+                        None => drive.wheel_forces(&vel, command, dt),
+                    };
+                    let theta = body.rotation().angle() as f64;
+                    let (s, c) = theta.sin_cos();
+                    let heading = [c, s];
+                    let left = [-s, c];
+                    let t = body.translation();
+                    let d = drive.centroid_offset_m;
+                    let half = drive.track_width_m / 2.0;
+                    // Traction acts at the wheels, the lateral tyre force at the axle centre.
+                    let axle = [t.x as f64 - d * c, t.y as f64 - d * s];
+                    let at = |side: f64| {
+                        Vector::new(
+                            (axle[0] + side * half * left[0]) as f32,
+                            (axle[1] + side * half * left[1]) as f32,
+                        )
+                    };
+                    let along =
+                        |f: f64| Vector::new((f * heading[0]) as f32, (f * heading[1]) as f32);
+                    body.reset_forces(true);
+                    body.reset_torques(true);
+                    body.add_force_at_point(along(forces.left_n), at(1.0), true);
+                    body.add_force_at_point(along(forces.right_n), at(-1.0), true);
+                    body.add_force_at_point(
+                        Vector::new(
+                            (forces.lateral_n * left[0]) as f32,
+                            (forces.lateral_n * left[1]) as f32,
+                        ),
+                        at(0.0),
+                        true,
+                    );
+                    *last = forces;
+                }
+                Plant::Model(model) => {
+                    model.step(command, dt);
+                    let p = model.state().pose;
+                    body.set_next_kinematic_position(Pose::new(
+                        Vector::new(p.x_m as f32, p.y_m as f32),
+                        p.theta_rad as f32,
+                    ));
+                }
+            }
+        }
+    }
+}

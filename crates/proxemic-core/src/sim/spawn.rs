@@ -1,0 +1,252 @@
+//! The crowd's membership: group walkers placed at t = 0, flow walkers arriving and leaving
+//! as the run goes, and the seeded draws (speeds, spots, goals) that place them.
+
+use super::Sim;
+use super::crowd::{Goal, Grid, Surfaces, Walker};
+use super::people::{Driver, Person};
+use crate::math::Pose2;
+use crate::scene::{self, Partner, Scene};
+use crate::world::{Leg, PersonMotion, Region, Role, SocialForceSpec};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rapier2d::prelude::*;
+
+/// Crowd members (group and flow walkers) and what moves them.
+pub(super) struct CrowdState {
+    pub(super) members: Vec<Person>,
+    pub(super) bodies: Vec<RigidBodyHandle>,
+    pub(super) serials: Vec<usize>,
+    /// Which flow each member belongs to (`None` for group members).
+    pub(super) flow_of: Vec<Option<usize>>,
+    pub(super) next_serial: usize,
+    /// Per flow: members spawned so far and currently alive.
+    pub(super) flows: Vec<(u64, u32)>,
+    pub(super) rng: ChaCha8Rng,
+    pub(super) grid: Grid,
+    pub(super) surfaces: Surfaces,
+    pub(super) params: SocialForceSpec,
+}
+
+/// A preferred speed drawn from N(mean, sd), kept within half and one and a half times the mean.
+pub(super) fn draw_speed(rng: &mut ChaCha8Rng, p: &SocialForceSpec) -> f64 {
+    // Box-Muller: one standard normal from two uniforms in (0, 1].
+    let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+    let z = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+    (p.desired_speed_mps + p.desired_speed_sd_mps * z)
+        .clamp(0.5 * p.desired_speed_mps, 1.5 * p.desired_speed_mps)
+}
+
+/// A point drawn uniformly in `r`.
+pub(super) fn random_point(rng: &mut ChaCha8Rng, r: &Region) -> [f64; 2] {
+    [
+        r.min[0] + rng.random::<f64>() * (r.max[0] - r.min[0]),
+        r.min[1] + rng.random::<f64>() * (r.max[1] - r.min[1]),
+    ]
+}
+
+/// Up to `count` non-overlapping spots for discs of `radius_m` in `region`: a lattice spaced
+/// to spread them evenly, its slots shuffled (seeded) and jittered, skipping slots that touch
+/// a surface or someone already there.
+pub(super) fn place_on_lattice(
+    rng: &mut ChaCha8Rng,
+    region: &Region,
+    count: usize,
+    radius_m: f64,
+    surfaces: &Surfaces,
+    taken: &[([f64; 2], f64)],
+) -> Vec<[f64; 2]> {
+    let (w, h) = (region.max[0] - region.min[0], region.max[1] - region.min[1]);
+    let min_spacing = 2.0 * radius_m + 0.02;
+    let slots_for = |spacing: f64| {
+        (
+            ((w / spacing).floor() as usize).max(1),
+            ((h / spacing).floor() as usize).max(1),
+        )
+    };
+    // As wide a spacing as still gives enough slots (a few spare for blocked ones).
+    let mut spacing = (w * h / count.max(1) as f64).sqrt().max(min_spacing);
+    while spacing > min_spacing && {
+        let (nx, ny) = slots_for(spacing);
+        nx * ny < count + count / 10 + 2
+    } {
+        spacing = (spacing * 0.98).max(min_spacing);
+    }
+    let (nx, ny) = slots_for(spacing);
+    let mut slots: Vec<[f64; 2]> = (0..nx * ny)
+        .map(|k| {
+            [
+                region.min[0] + (k % nx) as f64 * spacing + spacing / 2.0,
+                region.min[1] + (k / nx) as f64 * spacing + spacing / 2.0,
+            ]
+        })
+        .collect();
+    // Fisher-Yates with the run's generator: the same seed gives the same crowd.
+    for i in (1..slots.len()).rev() {
+        let j = rng.random_range(0..=i);
+        slots.swap(i, j);
+    }
+    let slack = ((spacing - min_spacing) / 2.0).max(0.0);
+    let mut out = Vec::with_capacity(count);
+    for slot in slots {
+        if out.len() == count {
+            break;
+        }
+        let p = [
+            slot[0] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
+            slot[1] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
+        ];
+        let free = taken
+            .iter()
+            .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + radius_m + 0.01);
+        if free && surfaces.clear(p, radius_m, 0.02) {
+            out.push(p);
+        }
+    }
+    if out.len() < count {
+        tracing::warn!(
+            placed = out.len(),
+            count,
+            "the region has room for fewer walkers than asked"
+        );
+    }
+    out
+}
+
+/// The goals of a crowd person's route: each `walk_to` point, and the pause a `stop` after it adds.
+pub(super) fn crowd_waypoints(route: &[Leg]) -> Vec<([f64; 2], Option<f64>, f64)> {
+    let mut points: Vec<([f64; 2], Option<f64>, f64)> = Vec::new();
+    for leg in route {
+        match leg {
+            Leg::WalkTo { to, speed_mps } => points.push((*to, *speed_mps, 0.0)),
+            Leg::Stop { duration_s } => {
+                if let Some(last) = points.last_mut() {
+                    last.2 += duration_s;
+                }
+            }
+            _ => {}
+        }
+    }
+    points
+}
+
+/// A walker about to join the crowd.
+pub(super) struct NewMember {
+    pub(super) id: String,
+    pub(super) pos: [f64; 2],
+    pub(super) radius_m: f64,
+    pub(super) via: Vec<[f64; 2]>,
+    pub(super) goal: Goal,
+    pub(super) flow: Option<usize>,
+}
+
+impl CrowdState {
+    /// Adds a walker to the crowd, with a Rapier body of its own and a drawn speed.
+    pub(super) fn spawn(&mut self, scene: &mut Scene, new: NewMember) {
+        let NewMember {
+            id,
+            pos,
+            radius_m,
+            via,
+            goal,
+            flow,
+        } = new;
+        let serial = self.next_serial;
+        self.next_serial += 1;
+        let body = scene::insert_walker(
+            &mut scene.physics,
+            pos,
+            radius_m,
+            self.params.mass_kg,
+            Partner::CrowdMember(serial),
+        );
+        let walker = Walker {
+            desired_speed_mps: draw_speed(&mut self.rng, &self.params),
+            via,
+            goal,
+        };
+        let heading = walker
+            .target(0.0)
+            .map_or(0.0, |(g, _)| (g[1] - pos[1]).atan2(g[0] - pos[0]));
+        self.members.push(Person {
+            id,
+            role: Role::Bystander,
+            radius_m,
+            driver: Driver::Crowd(walker),
+            motion: PersonMotion {
+                pose: Pose2::new(pos[0], pos[1], heading),
+                ..PersonMotion::default()
+            },
+        });
+        self.bodies.push(body);
+        self.serials.push(serial);
+        self.flow_of.push(flow);
+    }
+
+    /// Removes member `k` and its body; its flow, if any, has one fewer alive.
+    pub(super) fn despawn(&mut self, scene: &mut Scene, k: usize) {
+        scene.physics.remove_body(self.bodies[k]);
+        if let Some(f) = self.flow_of[k] {
+            self.flows[f].1 -= 1;
+        }
+        self.members.remove(k);
+        self.bodies.remove(k);
+        self.serials.remove(k);
+        self.flow_of.remove(k);
+    }
+}
+
+impl Sim {
+    /// Lets each flow's walkers arrive: a Poisson trial per flow and step, then a free spot.
+    pub(super) fn spawn_flows(&mut self, dt_s: f64) {
+        if self.world.spec.crowd.flows.is_empty() {
+            return;
+        }
+        let robot_r = self.world.spec.robot.footprint.bounding_radius_m();
+        let robots: Vec<([f64; 2], f64)> = (0..self.robots.len())
+            .map(|i| (self.robot_state_of(i).pose.position(), robot_r))
+            .collect();
+        for (f, flow) in self.world.spec.crowd.flows.iter().enumerate() {
+            let crowd = &mut self.crowd;
+            // Poisson arrivals, one Bernoulli trial per step (rate x dt << 1).
+            if crowd.rng.random::<f64>() >= flow.rate_per_s * dt_s
+                || crowd.flows[f].1 >= flow.max_alive
+            {
+                continue;
+            }
+            let occupied: Vec<([f64; 2], f64)> = self
+                .people
+                .iter()
+                .chain(&crowd.members)
+                .map(|p| (p.motion.pose.position(), p.radius_m))
+                .collect();
+            // A few tries for a free spot; a full doorway just delays the arrival.
+            for _ in 0..10 {
+                let p = random_point(&mut crowd.rng, &flow.from);
+                let free = occupied
+                    .iter()
+                    .chain(&robots)
+                    .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + flow.radius_m + 0.05);
+                if free && crowd.surfaces.clear(p, flow.radius_m, 0.02) {
+                    let n = crowd.flows[f].0;
+                    crowd.flows[f].0 += 1;
+                    crowd.flows[f].1 += 1;
+                    let goal = Goal::Leave {
+                        region: flow.to,
+                        point: random_point(&mut crowd.rng, &flow.to),
+                    };
+                    let id = format!("{}_{n}", flow.id);
+                    let new = NewMember {
+                        id,
+                        pos: p,
+                        radius_m: flow.radius_m,
+                        via: Vec::new(),
+                        goal,
+                        flow: Some(f),
+                    };
+                    crowd.spawn(&mut self.scene, new);
+                    break;
+                }
+            }
+        }
+    }
+}
