@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand, ValueEnum};
 use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
+use proxemic::bench::compare_neighbour_search;
 use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
 use proxemic::render::{self, Camera, FrameRecorder, Layers, Offscreen, RecorderOutputs};
@@ -624,8 +625,7 @@ fn bench_crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
                 runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
             }
             rates.push(started.elapsed().as_secs_f64());
-            let mut sim = runner.into_sim();
-            search = Some(sim.compare_neighbour_search());
+            search = Some(compare_neighbour_search(runner.sim_mut()));
         }
         rates.sort_by(f64::total_cmp);
         let wall_s = rates[rates.len() / 2];
