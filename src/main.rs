@@ -1,7 +1,7 @@
 //! The `proxemic` command line: thin, it parses arguments and calls the library.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use miette::{Diagnostic, IntoDiagnostic, LabeledSpan, NamedSource, Result, WrapErr};
+use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::bench::compare_neighbour_search;
 use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, RunReport, run_headless, run_headless_with};
@@ -258,65 +258,9 @@ fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
-/// One problem of a world file, rendered by miette with a snippet and a caret.
-#[derive(Debug, thiserror::Error, Diagnostic)]
-#[error("{message}")]
-struct ProblemReport {
-    message: String,
-    #[source_code]
-    source_code: NamedSource<String>,
-    #[label(collection)]
-    labels: Vec<LabeledSpan>,
-    #[help]
-    help: Option<String>,
-}
-
-/// All problems of a world file.
-#[derive(Debug, thiserror::Error, Diagnostic)]
-#[error("{file}: {count} problem(s)")]
-struct WorldReport {
-    file: String,
-    count: usize,
-    #[related]
-    problems: Vec<ProblemReport>,
-}
-
+/// A world error as miette renders it: the core's diagnostic, with a snippet and a caret.
 fn world_report(err: WorldError) -> miette::Report {
-    match err {
-        WorldError::Invalid {
-            file,
-            source_text,
-            problems,
-        } => {
-            let name = file.display().to_string();
-            let problems: Vec<ProblemReport> = problems
-                .into_iter()
-                .map(|p| ProblemReport {
-                    message: format!(
-                        "{name}:{}:{}: {}{}",
-                        p.line,
-                        p.column,
-                        if p.path.is_empty() {
-                            String::new()
-                        } else {
-                            format!("{}: ", p.path)
-                        },
-                        p.message
-                    ),
-                    source_code: NamedSource::new(&name, source_text.to_string()),
-                    labels: vec![LabeledSpan::at(p.span.clone(), "here")],
-                    help: p.help,
-                })
-                .collect();
-            WorldReport {
-                file: name,
-                count: problems.len(),
-                problems,
-            }
-            .into()
-        }
-        io => miette::Report::msg(io.to_string()),
-    }
+    miette::Report::new(err)
 }
 
 fn load(path: &Path, overrides: &Overrides) -> Result<World> {

@@ -390,7 +390,7 @@ impl Session {
                     self.message = None;
                     self.restart();
                 }
-                Err(e) => self.message = Some(e.to_string()),
+                Err(e) => self.message = Some(proxemic_core::world::render_report(&e)),
             },
             UiCommand::SetParam(Param::ControlHz, hz) => {
                 if !(hz.is_finite() && hz > 0.0) {

@@ -75,6 +75,47 @@ fn render_plain(file: &std::path::Path, problems: &[Problem]) -> String {
     out
 }
 
+/// A world file's problems as a diagnostic: the plain `file:line:column` lines (each with
+/// its help) as its message, and the source with a caret under each problem. The command
+/// line and the viewer both render it (the viewer through [`render_report`]).
+impl miette::Diagnostic for WorldError {
+    fn source_code(&self) -> Option<&dyn miette::SourceCode> {
+        match self {
+            WorldError::Io { .. } => None,
+            WorldError::Invalid { source_text, .. } => Some(source_text),
+        }
+    }
+
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        let problems = self.problems();
+        if problems.is_empty() {
+            return None;
+        }
+        let single = problems.len() == 1;
+        Some(Box::new(problems.iter().map(move |p| {
+            let label = if single || p.path.is_empty() {
+                "here".to_string()
+            } else {
+                p.path.clone()
+            };
+            miette::LabeledSpan::new(Some(label), p.span.start, p.span.len())
+        })))
+    }
+}
+
+/// `err` rendered as the command line shows it, without colours: the message, then the
+/// source with a caret under each problem.
+pub fn render_report(err: &dyn miette::Diagnostic) -> String {
+    let handler =
+        miette::GraphicalReportHandler::new_themed(miette::GraphicalTheme::unicode_nocolor())
+            .with_width(100);
+    let mut out = String::new();
+    if handler.render_report(&mut out, err).is_err() {
+        out = err.to_string();
+    }
+    out
+}
+
 /// 1-based line and column (in characters) of a byte offset.
 pub fn line_column(source: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(source.len());
@@ -219,6 +260,17 @@ impl<'i> SpannedDoc<'i> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_report_names_the_place_and_puts_a_caret_under_it() {
+        let text = "[run]\nduration_s = \"long\"\n";
+        let err = crate::world::World::from_source("bad.toml", text).unwrap_err();
+        let report = render_report(&err);
+        assert!(report.contains("bad.toml:2:14: run.duration_s"), "{report}");
+        // The caret line sits under the quoted value, in the snippet of line 2.
+        assert!(report.contains("duration_s = \"long\""), "{report}");
+        assert!(report.contains("╰── here"), "{report}");
+    }
 
     #[test]
     fn line_column_counts_from_one_in_characters() {

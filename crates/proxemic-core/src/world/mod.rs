@@ -9,7 +9,7 @@ pub mod route;
 mod schema;
 pub mod summary;
 
-pub use error::{Problem, WorldError, line_column};
+pub use error::{Problem, WorldError, line_column, render_report};
 pub use route::{PersonMotion, Route, RouteError};
 pub use schema::*;
 
