@@ -67,6 +67,14 @@ impl Traces {
     }
 }
 
+/// The distinct values of `values`, largest first (so smaller rings are drawn over larger).
+fn distinct_desc(values: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = values.collect();
+    v.sort_by(|a, b| b.total_cmp(a));
+    v.dedup();
+    v
+}
+
 /// Traces sample every control tick.
 impl crate::runner::Observer for Traces {
     fn on_tick(&mut self, sim: &Sim) -> Result<(), crate::runner::ObserverError> {
@@ -155,14 +163,19 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             }
         }
         if layers.target_zones {
-            frame.discs.push(Disc {
-                center_in_world_m: c,
-                radius_m: proxemics::DEFAULT_RHO_D_M,
-                fill: palette::SKY_BLUE.with_alpha(0.25),
-                stroke: palette::SKY_BLUE,
-                stroke_px: 1.5,
-                dashes: 0,
-            });
+            // Each robot's own threshold rho_d (once per distinct value), largest first.
+            for rho_d_m in distinct_desc(
+                (0..sim.robot_count()).map(|i| spec.controller_of(i).rho_d_m()),
+            ) {
+                frame.discs.push(Disc {
+                    center_in_world_m: c,
+                    radius_m: rho_d_m,
+                    fill: palette::SKY_BLUE.with_alpha(0.25),
+                    stroke: palette::SKY_BLUE,
+                    stroke_px: 1.5,
+                    dashes: 0,
+                });
+            }
             frame.discs.push(Disc {
                 center_in_world_m: c,
                 radius_m: proxemics::INTIMATE_M,
@@ -175,16 +188,22 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     }
 
     if layers.obstacles {
+        // The safe range d_s of every robot whose controller keeps one.
+        let safe_ranges_m = distinct_desc(
+            (0..sim.robot_count()).filter_map(|i| spec.controller_of(i).safe_range_m()),
+        );
         for o in &spec.arena.obstacles {
             if layers.obstacle_safe_range {
-                frame.discs.push(Disc {
-                    center_in_world_m: o.center,
-                    radius_m: o.radius_m + proxemics::DEFAULT_SAFE_RANGE_M,
-                    fill: Rgba::NONE,
-                    stroke: palette::WALL.with_alpha(0.8),
-                    stroke_px: 1.5,
-                    dashes: 24,
-                });
+                for d_s_m in &safe_ranges_m {
+                    frame.discs.push(Disc {
+                        center_in_world_m: o.center,
+                        radius_m: o.radius_m + d_s_m,
+                        fill: Rgba::NONE,
+                        stroke: palette::WALL.with_alpha(0.8),
+                        stroke_px: 1.5,
+                        dashes: 24,
+                    });
+                }
             }
             frame.discs.push(Disc {
                 center_in_world_m: o.center,
@@ -513,6 +532,47 @@ open_loop = {{ v_mps = 0.5 }}
     }
 
     #[test]
+    fn zones_and_safe_ranges_are_each_robots_own() {
+        let text = WORLD.replace(
+            "[controller]\nkind = \"open_loop\"\nopen_loop = { v_mps = 0.5 }",
+            "[controller]\nkind = \"impedance\"\nimpedance = { rho_d_m = 1.4, safe_distance_m = 0.8 }",
+        ) + "
+[[robots]]
+id = \"second\"
+start = { x_m = 1.0, y_m = 4.0 }
+ghost = true
+[robots.controller]
+kind = \"pid\"
+pid = { desired_distance_m = 0.9 }
+";
+        let s = Sim::new(World::from_source("own.toml", &text).unwrap());
+        let frame = build_frame(&s, &Layers::default(), None);
+        let target = s.people()[0].motion.pose.position();
+        let rings_round = |at: [f64; 2]| -> Vec<f64> {
+            frame
+                .discs
+                .iter()
+                .filter(|d| d.center_in_world_m == at)
+                .map(|d| d.radius_m)
+                .collect()
+        };
+        let round_target = rings_round(target);
+        for r in [1.4, 0.9, proxemics::INTIMATE_M] {
+            assert!(round_target.contains(&r), "no {r} m ring: {round_target:?}");
+        }
+        assert!(!round_target.contains(&proxemics::DEFAULT_RHO_D_M));
+        // Only the impedance robot keeps a safe range: one dashed ring at 0.3 + 0.8 m.
+        let dashed: Vec<f64> = frame
+            .discs
+            .iter()
+            .filter(|d| d.center_in_world_m == [5.0, 2.0] && d.dashes > 0)
+            .map(|d| d.radius_m)
+            .collect();
+        assert_eq!(dashed.len(), 1);
+        assert!((dashed[0] - 1.1).abs() < 1e-12, "{dashed:?}");
+    }
+
+    #[test]
     fn crowd_members_are_drawn_as_bystanders() {
         let text = format!(
             "{WORLD}
@@ -540,8 +600,9 @@ region = {{ min = [6.0, 1.0], max = [9.0, 4.0] }}
     fn layers_switch_their_shapes_off() {
         let s = sim();
         let all = build_frame(&s, &Layers::default(), None);
-        // Social, personal, threshold, intimate, safe range, obstacle, person, robot.
-        assert_eq!(all.discs.len(), 8);
+        // Social, personal, threshold, intimate, obstacle, person, robot (open_loop keeps no
+        // safe range round obstacles, so none is drawn).
+        assert_eq!(all.discs.len(), 7);
         let none = Layers {
             walls: false,
             obstacles: false,
