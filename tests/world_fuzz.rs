@@ -32,9 +32,9 @@ proptest! {
         if let Ok(world) = &loaded {
             // A world that validates must also simulate without panics or NaN.
             let mut sim = proxemic::sim::Sim::new(world.clone());
+            let mut runner = proxemic::runner::Runner::new(&mut sim);
             for _ in 0..50 {
-                sim.tick_if_due();
-                sim.advance();
+                runner.step(&mut []).unwrap();
             }
             for i in 0..sim.robot_count() {
                 let s = sim.robot_state_of(i);

@@ -164,9 +164,9 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
         }
         if layers.target_zones {
             // Each robot's own threshold rho_d (once per distinct value), largest first.
-            for rho_d_m in distinct_desc(
-                (0..sim.robot_count()).map(|i| spec.controller_of(i).rho_d_m()),
-            ) {
+            for rho_d_m in
+                distinct_desc((0..sim.robot_count()).map(|i| spec.controller_of(i).rho_d_m()))
+            {
                 frame.discs.push(Disc {
                     center_in_world_m: c,
                     radius_m: rho_d_m,
@@ -445,6 +445,7 @@ fn push_robot(frame: &mut Frame, sim: &Sim, index: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::runner::Runner;
     use crate::world::World;
     use proxemic_frame::{Camera, View};
 
@@ -507,10 +508,9 @@ open_loop = {{ v_mps = 0.5 }}
         );
         let mut s = Sim::new(World::from_source("two.toml", &text).unwrap());
         let mut traces = Traces::default();
+        let mut runner = Runner::new(&mut s);
         for _ in 0..240 {
-            s.tick_if_due();
-            s.advance();
-            traces.record(&s);
+            runner.step(&mut [&mut traces]).unwrap();
         }
         let frame = build_frame(&s, &Layers::default(), Some(&traces));
         let robot_disc = |i: usize| {
@@ -627,12 +627,9 @@ region = {{ min = [6.0, 1.0], max = [9.0, 4.0] }}
     fn traces_fade_and_forget_old_samples() {
         let mut s = sim();
         let mut traces = Traces::new(1.0);
-        while s.time_s() < 2.0 {
-            if s.tick_if_due() {
-                traces.record(&s);
-            }
-            s.advance();
-        }
+        Runner::new(&mut s)
+            .run_until(2.0, &mut [&mut traces])
+            .unwrap();
         let (oldest, newest) = (traces.people[0][0].0, traces.people[0].back().unwrap().0);
         assert!(newest - oldest <= 1.0 + 1e-9 && newest - oldest > 0.9);
         let layers = Layers {
