@@ -83,9 +83,7 @@ fn an_external_robot_without_a_controller_is_an_error_that_names_it() {
         .into(),
         ..RunOptions::default()
     };
-    let err = run_headless(world, dir.path(), options)
-        .err()
-        .expect("refused");
+    let err = run_headless(world, dir.path(), options).expect_err("refused");
     assert!(err.to_string().contains("\"robot-9\""), "{err}");
 }
 

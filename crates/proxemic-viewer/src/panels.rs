@@ -109,7 +109,12 @@ impl ControlsPanel {
             }
         });
         if let Some(m) = &session.message {
-            ui.colored_label(egui::Color32::from_rgb(200, 40, 40), m);
+            // Monospace: world errors carry a source snippet with a caret, as on the terminal.
+            ui.label(
+                egui::RichText::new(m)
+                    .monospace()
+                    .color(egui::Color32::from_rgb(200, 40, 40)),
+            );
         }
         ui.separator();
         ui.heading("Record");

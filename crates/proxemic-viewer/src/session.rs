@@ -2,13 +2,18 @@
 //! recording, changed only by [`UiCommand`]s applied between physics steps. Everything here
 //! runs headless, so the commands are tested without a window or a GPU.
 
-use proxemic_core::math::wrap_angle;
-use proxemic_core::metrics::{Metrics, Zone};
+mod commands;
+mod plots;
+
+pub use commands::{Layer, Limit, Param, ResetTo, Switch, UiCommand};
+use plots::Plots;
+pub use plots::Sample;
+use proxemic_core::metrics::Metrics;
 use proxemic_core::record::Recorder;
 use proxemic_core::record::{RunTiming, Summary};
 use proxemic_core::runner::{Observer, Observers, Runner};
+use proxemic_core::sim::Sim;
 use proxemic_core::sim::people::{Driver, KeyboardInput};
-use proxemic_core::sim::{Sim, relative_state};
 use proxemic_core::view::{self, Traces};
 use proxemic_core::world::{ControllerKind, ImpedanceSpec, World};
 use proxemic_frame::palette;
@@ -26,143 +31,6 @@ pub const HISTORY_S: f64 = 20.0;
 /// Most simulated time one frame may catch up, seconds of real time (times the speed): a slow
 /// frame drops time instead of stepping ever more to catch up (the spiral of death).
 pub const MAX_CATCH_UP_S: f64 = 0.1;
-
-/// A numeric parameter of the impedance follower (or of the run) that a slider sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Param {
-    /// rho_d, m.
-    RhoD,
-    /// Impedance inertia i, kg.
-    Inertia,
-    /// Impedance damping b, N s/m.
-    Damping,
-    /// Impedance stiffness k, N/m.
-    Stiffness,
-    /// Repulsion at contact gamma, N.
-    Gamma,
-    /// Repulsion exponent n.
-    Exponent,
-    /// Compensator gain K_w, 1/s.
-    HeadingGain,
-    /// Compensator threshold delta along x, m.
-    DeltaX,
-    /// Compensator threshold delta along y, m.
-    DeltaY,
-    /// Avoidance gain k0, rad/s^2 per rad.
-    K0,
-    /// Avoidance angular decay c1, 1/rad.
-    C1,
-    /// Avoidance distance decay c2, 1/m.
-    C2,
-    /// Safe distance d_s, m.
-    SafeDistance,
-    /// Control rate, Hz (a run setting; takes effect at the next restart).
-    ControlHz,
-}
-
-/// An optional limit of the impedance follower's commands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Limit {
-    /// |v|, m/s.
-    Speed,
-    /// |w|, rad/s.
-    TurnRate,
-    /// |v'|, m/s^2.
-    Accel,
-    /// |w'|, rad/s^2.
-    AngularAccel,
-}
-
-/// A part of the impedance follower that can be switched off.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Switch {
-    /// The social repulsion (3)-(4).
-    Repulsion,
-    /// The heading compensator (13)-(14).
-    Compensator,
-    /// The behavioural-dynamics avoidance (15)-(17).
-    Avoidance,
-}
-
-/// A layer of the scene the viewer can hide.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Layer {
-    /// The target's zones and proxemic rings.
-    Zones,
-    /// The interaction force arrow.
-    Forces,
-    /// The lidar's beams and clustered obstacles.
-    Lidar,
-    /// Fading paths.
-    Traces,
-    /// The follower's desired position X_d.
-    DesiredPosition,
-}
-
-/// What "reset parameters" goes back to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ResetTo {
-    /// The values of the loaded world file.
-    World,
-    /// The paper's Table I (every part on, no limits) at the world's control rate.
-    Paper,
-}
-
-/// Every change the user can make, applied between physics steps by [`Session::apply`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum UiCommand {
-    /// Stop stepping.
-    Pause,
-    /// Step in real time (times the speed factor).
-    Resume,
-    /// One physics step while paused.
-    Step,
-    /// Simulated seconds per real second, clamped to [`SPEED_RANGE`].
-    SetSpeed(f64),
-    /// Start the world again at t = 0 with the current parameters.
-    Restart,
-    /// Load a world file; a broken one leaves the old world running and sets the error.
-    LoadWorld(PathBuf),
-    /// Set a parameter (see [`Param`] for units); restarts when nothing has been simulated yet.
-    SetParam(Param, f64),
-    /// Set or lift (`None`) a command limit.
-    SetLimit(Limit, Option<f64>),
-    /// Switch a part of the follower on or off.
-    SetSwitch(Switch, bool),
-    /// Reset every follower parameter.
-    ResetParams(ResetTo),
-    /// What the keyboard asks of the keyboard-driven person now.
-    KeyInput(KeyboardInput),
-    /// Switch the target's driver to the keyboard.
-    TakeOverTarget,
-    /// Show or hide a layer.
-    SetLayer(Layer, bool),
-    /// Record the session from now on into this folder (trace.csv; summary.json at the stop).
-    StartRecording(PathBuf),
-    /// Finish the recording.
-    StopRecording,
-    /// Show robot `i`'s metrics, plots, lidar and X_d (0 is `[robot]`).
-    SelectRobot(usize),
-}
-
-/// One control tick's sample for the live plots.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// Simulation time, s.
-    pub time_s: f64,
-    /// rho - rho_d, m (`None` without a target).
-    pub rho_error_m: Option<f64>,
-    /// alpha - pi, rad: the bearing error (alpha = pi is straight behind the person).
-    pub alpha_error_rad: Option<f64>,
-    /// beta, rad (its desired value is 0).
-    pub beta_rad: Option<f64>,
-    /// Robot forward speed, m/s.
-    pub v_mps: f64,
-    /// Robot turning rate, rad/s.
-    pub w_radps: f64,
-    /// The target's zone the robot is in: 0 intimate, 1 personal, 2 social, 3 public.
-    pub zone: Option<u8>,
-}
 
 /// Which of the viewer's layers are shown.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -223,50 +91,6 @@ pub struct Session {
     pub message: Option<String>,
     /// Summaries of recordings finished in this session: (folder, trace rows).
     pub finished_recordings: Vec<(PathBuf, u64)>,
-}
-
-/// Live-plot samples of every robot, `[robot]` first, each the last [`HISTORY_S`] seconds.
-#[derive(Debug, Default)]
-struct Plots(Vec<VecDeque<Sample>>);
-
-impl Observer for Plots {
-    fn on_tick(&mut self, sim: &Sim) -> Result<(), proxemic_core::runner::ObserverError> {
-        self.0.resize_with(sim.robot_count(), VecDeque::new);
-        for (i, history) in self.0.iter_mut().enumerate() {
-            let sample = sample_of(sim, i);
-            history.push_back(sample);
-            while history
-                .front()
-                .is_some_and(|s| sample.time_s - s.time_s > HISTORY_S)
-            {
-                history.pop_front();
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Robot `index`'s plot sample now.
-fn sample_of(sim: &Sim, index: usize) -> Sample {
-    let robot = sim.robot_state_of(index);
-    let rho_d = sim.world().spec.controller_of(index).rho_d_m();
-    let rel = sim
-        .target_index()
-        .map(|t| relative_state(&robot.pose, &sim.people()[t].motion.pose));
-    Sample {
-        time_s: sim.time_s(),
-        rho_error_m: rel.map(|(rho, _, _)| rho - rho_d),
-        alpha_error_rad: rel.map(|(_, a, _)| wrap_angle(a - std::f64::consts::PI)),
-        beta_rad: rel.map(|(_, _, b)| b),
-        v_mps: robot.v_mps,
-        w_radps: robot.w_radps,
-        zone: rel.map(|(rho, _, _)| match Zone::of_distance(rho) {
-            Zone::Intimate => 0,
-            Zone::Personal => 1,
-            Zone::Social => 2,
-            Zone::Public => 3,
-        }),
-    }
 }
 
 /// Why the viewer cannot run `world`: it has robots whose controller the program supplies.
@@ -771,100 +595,4 @@ pub fn what_to_watch(world: &World) -> &'static str {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn world() -> World {
-        World::load(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../worlds/straight.toml"
-        ))
-        .unwrap()
-    }
-
-    #[test]
-    fn the_accumulator_steps_whole_physics_steps_and_carries_the_rest() {
-        let mut s = Session::new(world());
-        let dt = s.sim().dt_s();
-        s.apply(UiCommand::SetSpeed(2.0));
-        let steps = s.advance_real(2.5 * dt);
-        assert_eq!(steps, 5);
-        let steps = s.advance_real(0.25 * dt);
-        assert_eq!(steps, 0);
-        assert_eq!(s.advance_real(0.25 * dt), 1);
-        s.apply(UiCommand::Pause);
-        assert_eq!(s.advance_real(0.05), 0);
-        s.apply(UiCommand::Step);
-        assert_eq!(s.sim().step_index(), 7);
-    }
-
-    #[test]
-    fn a_broken_world_keeps_the_old_one_running_and_says_where() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("broken.toml");
-        let text = std::fs::read_to_string(&world().file).unwrap();
-        let line = 1 + text
-            .lines()
-            .position(|l| l.starts_with("duration_s"))
-            .unwrap();
-        std::fs::write(
-            &path,
-            text.replace("duration_s = 20.0", "duration_s = -20.0"),
-        )
-        .unwrap();
-        let mut s = Session::new(world());
-        s.advance_real(0.05);
-        let t = s.sim().time_s();
-        s.apply(UiCommand::LoadWorld(path.clone()));
-        let msg = s.message.clone().unwrap();
-        assert!(msg.starts_with(&format!("{}:", path.display())), "{msg}");
-        assert!(msg.contains(&format!(":{line}:")), "{msg}");
-        assert_eq!(s.sim().time_s(), t);
-        assert_eq!(s.world().name(), world().name());
-    }
-
-    #[test]
-    fn take_over_makes_the_keyboard_move_the_target() {
-        let mut s = Session::new(world());
-        let t = s.sim().target_index().unwrap();
-        assert_eq!(s.keyboard_person(), None);
-        s.apply(UiCommand::TakeOverTarget);
-        assert_eq!(s.keyboard_person(), Some(t));
-        let start = s.sim().people()[t].motion.pose;
-        // Step back at 0.5 m/s for 0.5 s: the target moves 0.25 m against its heading.
-        s.apply(UiCommand::KeyInput(KeyboardInput {
-            forward_mps: -0.5,
-            turn_radps: 0.0,
-        }));
-        let steps = (0.5 / s.sim().dt_s()).round() as u64;
-        for _ in 0..steps {
-            s.step();
-        }
-        let end = s.sim().people()[t].motion.pose;
-        let moved = (end.x_m - start.x_m) * start.theta_rad.cos()
-            + (end.y_m - start.y_m) * start.theta_rad.sin();
-        assert!((moved + 0.25).abs() < 1e-6, "moved {moved}");
-    }
-
-    #[test]
-    fn a_parameter_change_mid_run_rebuilds_the_controller_without_restarting() {
-        let mut s = Session::new(world());
-        s.advance_real(0.05);
-        let t = s.sim().time_s();
-        s.apply(UiCommand::SetParam(Param::Stiffness, 0.7));
-        assert_eq!(s.sim().time_s(), t);
-        assert_eq!(
-            s.sim()
-                .world()
-                .spec
-                .controller
-                .impedance
-                .as_ref()
-                .unwrap()
-                .stiffness_npm,
-            0.7
-        );
-        s.apply(UiCommand::ResetParams(ResetTo::Paper));
-        assert_eq!(s.impedance().unwrap(), ImpedanceSpec::default());
-    }
-}
+mod tests;

@@ -1,0 +1,241 @@
+use super::*;
+use crate::runner::Runner;
+use crate::world::World;
+use proxemic_frame::{Camera, View};
+
+const WORLD: &str = r#"
+[arena]
+walls = [{ from = [0, 0], to = [10, 0] }, { from = [10, 0], to = [10, 5] }]
+obstacles = [{ center = [5, 2], radius_m = 0.3 }]
+
+[[people]]
+id = "t"
+role = "target"
+start = { x_m = 3.0, y_m = 2.0 }
+route = [{ walk_to = { to = [8.0, 2.0], speed_mps = 1.0 } }]
+
+[robot]
+start = { x_m = 1.0, y_m = 2.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.5 }
+"#;
+
+fn sim() -> Sim {
+    Sim::new(World::from_source("test.toml", WORLD).unwrap())
+}
+
+#[test]
+fn fit_camera_frames_the_walls_with_the_margin() {
+    let frame = build_frame(&sim(), &Layers::default(), None);
+    assert_eq!(frame.bounds_in_world_m, [0.0, 0.0, 10.0, 5.0]);
+    let view = View::new(&Camera::Fit { margin_m: 1.0 }, &frame, [240, 100]);
+    // 12 m across 240 px (20 px/m) vs 7 m down 100 px (14.3 px/m): height limits.
+    assert!((view.px_per_m - 100.0 / 7.0).abs() < 1e-9);
+    let p = view.px_from_world([5.0, 2.5]);
+    assert!((p[0] - 120.0).abs() < 1e-9 && (p[1] - 50.0).abs() < 1e-9);
+    // y up in the world is y down in the image.
+    assert!(view.px_from_world([5.0, 3.5])[1] < 50.0);
+}
+
+#[test]
+fn follow_camera_puts_the_robot_at_the_image_centre() {
+    let frame = build_frame(&sim(), &Layers::default(), None);
+    let view = View::new(&Camera::Follow { px_per_m: 80.0 }, &frame, [320, 180]);
+    assert_eq!(view.px_from_world([1.0, 2.0]), [160.0, 90.0]);
+    assert_eq!(view.px_from_world([2.0, 2.0]), [240.0, 90.0]);
+}
+
+#[test]
+fn every_robot_is_drawn_in_its_own_colour_and_a_ghost_translucent() {
+    let text = format!(
+        "{WORLD}
+[[robots]]
+id = \"second\"
+start = {{ x_m = 1.0, y_m = 4.0 }}
+ghost = true
+[robots.controller]
+kind = \"open_loop\"
+open_loop = {{ v_mps = 0.5 }}
+"
+    );
+    let mut s = Sim::new(World::from_source("two.toml", &text).unwrap());
+    let mut traces = Traces::default();
+    let mut runner = Runner::new(&mut s);
+    for _ in 0..240 {
+        runner.step(&mut [&mut traces]).unwrap();
+    }
+    let frame = build_frame(&s, &Layers::default(), Some(&traces));
+    let robot_disc = |i: usize| {
+        let at = s.robot_state_of(i).pose.position();
+        frame
+            .discs
+            .iter()
+            .find(|d| d.center_in_world_m == at && d.radius_m == 0.3)
+            .copied()
+    };
+    let (first, second) = (robot_disc(0).unwrap(), robot_disc(1).unwrap());
+    assert_eq!(first.fill, palette::robot(0));
+    assert_eq!(second.fill, palette::robot(1).with_alpha(0.5));
+    assert_ne!(palette::robot(0), palette::robot(1));
+    // Each robot leaves a trace in its colour.
+    assert_eq!(traces.other_robots.len(), 1);
+    let drew = |c: Rgba| frame.lines.iter().any(|l| l.color.with_alpha(1.0) == c);
+    assert!(drew(palette::robot(0)) && drew(palette::robot(1)));
+}
+
+#[test]
+fn zones_and_safe_ranges_are_each_robots_own() {
+    let text = WORLD.replace(
+        "[controller]\nkind = \"open_loop\"\nopen_loop = { v_mps = 0.5 }",
+        "[controller]\nkind = \"impedance\"\nimpedance = { rho_d_m = 1.4, safe_distance_m = 0.8 }",
+    ) + "
+[[robots]]
+id = \"second\"
+start = { x_m = 1.0, y_m = 4.0 }
+ghost = true
+[robots.controller]
+kind = \"pid\"
+pid = { desired_distance_m = 0.9 }
+";
+    let s = Sim::new(World::from_source("own.toml", &text).unwrap());
+    let frame = build_frame(&s, &Layers::default(), None);
+    let target = s.people()[0].motion.pose.position();
+    let rings_round = |at: [f64; 2]| -> Vec<f64> {
+        frame
+            .discs
+            .iter()
+            .filter(|d| d.center_in_world_m == at)
+            .map(|d| d.radius_m)
+            .collect()
+    };
+    let round_target = rings_round(target);
+    for r in [1.4, 0.9, proxemics::INTIMATE_M] {
+        assert!(round_target.contains(&r), "no {r} m ring: {round_target:?}");
+    }
+    assert!(!round_target.contains(&proxemics::DEFAULT_RHO_D_M));
+    // Only the impedance robot keeps a safe range: one dashed ring at 0.3 + 0.8 m.
+    let dashed: Vec<f64> = frame
+        .discs
+        .iter()
+        .filter(|d| d.center_in_world_m == [5.0, 2.0] && d.dashes > 0)
+        .map(|d| d.radius_m)
+        .collect();
+    assert_eq!(dashed.len(), 1);
+    assert!((dashed[0] - 1.1).abs() < 1e-12, "{dashed:?}");
+}
+
+#[test]
+fn crowd_members_are_drawn_as_bystanders() {
+    let text = format!(
+        "{WORLD}
+[[crowd.groups]]
+id = \"g\"
+count = 5
+region = {{ min = [6.0, 1.0], max = [9.0, 4.0] }}
+"
+    );
+    let s = Sim::new(World::from_source("crowd.toml", &text).unwrap());
+    assert_eq!(s.crowd().len(), 5);
+    let frame = build_frame(&s, &Layers::default(), None);
+    for member in s.crowd() {
+        let at = member.motion.pose.position();
+        let disc = frame
+            .discs
+            .iter()
+            .find(|d| d.center_in_world_m == at && d.radius_m == member.radius_m)
+            .unwrap_or_else(|| panic!("{} is not drawn", member.id));
+        assert_eq!(disc.fill, palette::REDDISH_PURPLE);
+    }
+}
+
+#[test]
+fn layers_switch_their_shapes_off() {
+    let s = sim();
+    let all = build_frame(&s, &Layers::default(), None);
+    // Social, personal, threshold, intimate, obstacle, person, robot (open_loop keeps no
+    // safe range round obstacles, so none is drawn).
+    assert_eq!(all.discs.len(), 7);
+    let none = Layers {
+        walls: false,
+        obstacles: false,
+        obstacle_safe_range: false,
+        people: false,
+        target_zones: false,
+        proxemic_rings: false,
+        robot: false,
+        forces: false,
+        force_n_per_m: 50.0,
+        traces: false,
+        trace_segment_m: 0.1,
+        time_stamp: false,
+        scale_bar: false,
+    };
+    let empty = build_frame(&s, &none, None);
+    assert!(empty.discs.is_empty() && empty.lines.is_empty());
+    assert_eq!(empty.time_s, None);
+}
+
+#[test]
+fn traces_fade_and_forget_old_samples() {
+    let mut s = sim();
+    let mut traces = Traces::new(1.0);
+    Runner::new(&mut s)
+        .run_until(2.0, &mut [&mut traces])
+        .unwrap();
+    let (oldest, newest) = (traces.people[0][0].0, traces.people[0].back().unwrap().0);
+    assert!(newest - oldest <= 1.0 + 1e-9 && newest - oldest > 0.9);
+    let layers = Layers {
+        people: false,
+        robot: false,
+        walls: false,
+        ..Layers::default()
+    };
+    let frame = build_frame(&s, &layers, Some(&traces));
+    let alphas: Vec<f32> = frame.lines.iter().map(|l| l.color.0[3]).collect();
+    // The robot (0.5 m/s) and the person (1 m/s) walk 0.5 m and 1 m in the last second:
+    // about 5 and 10 segments of at least 0.1 m.
+    assert!(
+        (13..=17).contains(&alphas.len()),
+        "{} segments",
+        alphas.len()
+    );
+    // Only the segment that joins each trace's newest sample may be shorter.
+    let short = frame
+        .lines
+        .iter()
+        .filter(|l| {
+            let [a, b] = [l.from_in_world_m, l.to_in_world_m];
+            (a[0] - b[0]).hypot(a[1] - b[1]) < 0.1 - 1e-9
+        })
+        .count();
+    assert!(short <= 2, "{short} short segments");
+    // Oldest first within each trace, so the robot trace's alpha rises along it.
+    assert!(alphas[0] < alphas[3]);
+    // The newest sample is always joined, so each trace ends where its owner last was.
+    let robot_end = frame
+        .lines
+        .iter()
+        .map(|l| l.to_in_world_m)
+        .find(|p| *p == traces.robot.back().unwrap().1);
+    assert!(robot_end.is_some());
+}
+
+#[test]
+fn force_arrows_scale_with_newtons_per_metre() {
+    let tip = force_arrow_tip([1.0, 2.0], [30.0, -40.0], 50.0);
+    assert!((tip[0] - 1.6).abs() < 1e-12 && (tip[1] - 1.2).abs() < 1e-12);
+}
+
+#[test]
+fn arrows_have_a_shaft_and_two_barbs_of_the_head_length() {
+    let mut f = Frame::default();
+    f.arrow([0.0, 0.0], [2.0, 0.0], 2.0, 0.2, palette::BLACK);
+    assert_eq!(f.lines.len(), 3);
+    for barb in &f.lines[1..] {
+        let [x, y] = barb.to_in_world_m;
+        assert!(((x - 2.0).hypot(y) - 0.2).abs() < 1e-9);
+        assert!(x < 2.0);
+    }
+}
