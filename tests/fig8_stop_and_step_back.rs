@@ -5,7 +5,7 @@
 //! the heading's zero dynamics are unstable (growth rate v/d = 0.6/0.04 = 15 per second over
 //! the 1.33 s step back, a factor of about 5e8): on the physics plant, whose float32 state
 //! leaves a residual heading error of order 1e-5 rad, the robot turns round by nearly pi
-//! while it backs off, as the controller spec warns; on the model plant the residual is of
+//! while it backs off, as docs/model.md warns; on the model plant the residual is of
 //! order 1e-13 and stays far too small to grow into a flip.
 
 mod common;

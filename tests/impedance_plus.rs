@@ -1,6 +1,6 @@
 //! The improved follower (`impedance_plus`) against the paper's (`impedance`) with one set of
 //! defaults. The comparison runs the worlds as shipped (physics plant, 50 Hz, lidar-sensed
-//! obstacles; the faithful follower with the spec's |v| <= 1.5 m/s, |w| <= 5 rad/s limits)
+//! obstacles; the faithful follower with docs/model.md's |v| <= 1.5 m/s, |w| <= 5 rad/s limits)
 //! with only the controller kind changed.
 
 mod common;

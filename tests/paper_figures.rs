@@ -1,5 +1,5 @@
 //! Figs. 7-9 of the paper with the paper's follower on the shipped worlds as they are
-//! (physics plant, 50 Hz, the spec's |v| <= 1.5 m/s and |w| <= 5 rad/s limits, obstacles
+//! (physics plant, 50 Hz, docs/model.md's |v| <= 1.5 m/s and |w| <= 5 rad/s limits, obstacles
 //! sensed by the lidar). Measured numbers are in the comments; docs/paper-findings.md
 //! collects them.
 
@@ -62,7 +62,7 @@ fn fig7_the_compensator_makes_no_difference_on_the_s_curve() {
 /// t0 and t3-t4 and pushed out before the intimate zone. Measured: no intimate entry, min
 /// rho 0.848 m, 38 threshold-zone entries by the metrics' count (the robot follows at rho_d
 /// and chatters across it), of which 3 go deeper than 5 cm (the stops and the step back). At 50 Hz with
-/// the spec's limits the heading does not flip (|beta| < 0.01 rad), unlike the 240 Hz
+/// the limits of docs/model.md the heading does not flip (|beta| < 0.01 rad), unlike the 240 Hz
 /// unlimited run of tests/fig8_stop_and_step_back.rs.
 #[test]
 fn fig8_no_intimate_entry_and_threshold_entries_on_the_step_back() {

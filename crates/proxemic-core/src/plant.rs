@@ -1,8 +1,8 @@
 //! The model plant: the paper's model (2) integrated directly with RK4, no Rapier body dynamics.
 //! It is the paper's own simulation and the yardstick the physics plant is checked against.
 //!
-//! State `[x_r, y_r, theta_r, v, w]` with the centroid `d` ahead of the axle (erratum 1 and 2
-//! of the controller spec):
+//! State `[x_r, y_r, theta_r, v, w]` with the centroid `d` ahead of the axle (errata 1 and 2
+//! in `docs/model.md`):
 //! `x' = v cos(theta) - d w sin(theta)`, `y' = v sin(theta) + d w cos(theta)`, `theta' = w`,
 //! `v' = (-psi2 v + v_d)/psi1`, `w' = (-psi4 w + w_d)/psi3`.
 

@@ -1,4 +1,4 @@
-//! The paper's follower, as `controller-spec.md` reads it: the social repulsion (3)-(4), the
+//! The paper's follower, as `docs/model.md` reads it: the social repulsion (3)-(4), the
 //! impedance law (12) with feedback linearisation of model (2), the heading compensator
 //! (13)-(14) and the behavioural-dynamics avoidance (15)-(17).
 //!

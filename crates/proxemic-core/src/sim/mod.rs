@@ -536,7 +536,7 @@ impl Sim {
 }
 
 /// Distance, bearing and relative heading of the robot with respect to a person, as the
-/// controller spec defines them: `rho` centre to centre, `alpha` the bearing of the robot
+/// `docs/model.md` defines them: `rho` centre to centre, `alpha` the bearing of the robot
 /// seen from the person relative to the person's heading (pi = straight behind), `beta` the
 /// heading error `theta_h - theta_r` (beta_d = 0).
 pub fn relative_state(robot: &Pose2, person: &Pose2) -> (f64, f64, f64) {
