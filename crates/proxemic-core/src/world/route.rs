@@ -1,7 +1,7 @@
 //! Scripted routes: a list of legs compiled into timed segments that give a person's exact
 //! pose and velocity at any time. Pure geometry; the scene moves kinematic bodies along it.
 
-use super::schema::Leg;
+use super::people::Leg;
 use crate::math::{Pose2, wrap_angle};
 
 /// A person's motion at one instant, in the world frame.

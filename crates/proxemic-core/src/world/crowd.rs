@@ -1,0 +1,305 @@
+//! `[crowd]`: bystanders moved by the social force model (its parameters, groups and flows).
+
+use super::people::default_person_radius_m;
+use super::validate::{Checker, usable_id};
+use serde::{Deserialize, Serialize};
+
+/// Bystanders moved by the social force model: parameters, groups and flows.
+#[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CrowdSpec {
+    /// Parameters of the social force model.
+    #[serde(default)]
+    pub model: SocialForceSpec,
+    /// Groups of walkers placed at random in a region at t = 0.
+    #[serde(default)]
+    pub groups: Vec<GroupSpec>,
+    /// Streams of walkers that appear in one region and leave in another.
+    #[serde(default)]
+    pub flows: Vec<FlowSpec>,
+    /// Write `crowd.csv` (every crowd member's pose) every this many control ticks; 0 = never.
+    #[serde(default = "default_crowd_trace_every")]
+    pub trace_every_ticks: u32,
+}
+
+fn default_crowd_trace_every() -> u32 {
+    5
+}
+
+/// An axis-aligned rectangle in the world frame.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Lower-left corner `[x, y]`, m.
+    pub min: [f64; 2],
+    /// Upper-right corner `[x, y]`, m.
+    pub max: [f64; 2],
+}
+
+impl Region {
+    /// Whether a point lies inside (edges included).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        (self.min[0]..=self.max[0]).contains(&p[0]) && (self.min[1]..=self.max[1]).contains(&p[1])
+    }
+}
+
+/// A group of walkers with random goals.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// Prefix of the members' ids (`<id>_<n>`).
+    pub id: String,
+    /// How many walkers.
+    pub count: u32,
+    /// Where they start (placed at random without overlap).
+    pub region: Region,
+    /// Where their random goals are drawn (default: `region`); a new one when one is reached.
+    #[serde(default)]
+    pub goal_region: Option<Region>,
+    /// Points every member walks through first, in order (a door, a corridor entrance): the
+    /// model steers straight at its goal and has no path planner.
+    #[serde(default)]
+    pub via: Vec<[f64; 2]>,
+    /// Body radius, m.
+    #[serde(default = "default_person_radius_m")]
+    pub radius_m: f64,
+}
+
+/// A stream of walkers from one region to another.
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FlowSpec {
+    /// Prefix of the members' ids (`<id>_<n>`).
+    pub id: String,
+    /// Where walkers appear.
+    pub from: Region,
+    /// Where they walk to, and leave the scene on arrival.
+    pub to: Region,
+    /// Mean arrivals per second (Poisson, seeded).
+    pub rate_per_s: f64,
+    /// At most this many of the flow in the scene at once.
+    #[serde(default = "default_flow_max_alive")]
+    pub max_alive: u32,
+    /// Body radius, m.
+    #[serde(default = "default_person_radius_m")]
+    pub radius_m: f64,
+}
+
+fn default_flow_max_alive() -> u32 {
+    50
+}
+
+/// Parameters of the social force model (Helbing and Molnar 1995, with the obstacle term
+/// and field-of-view weight as in PySocialForce and PedSim).
+#[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SocialForceSpec {
+    /// Mean preferred speed, m/s (1.34 m/s: Helbing and Molnar 1995).
+    #[serde(default = "sf_speed_mean")]
+    pub desired_speed_mps: f64,
+    /// Standard deviation of the preferred speed across people, m/s (0.26 m/s, ibid.).
+    #[serde(default = "sf_speed_sd")]
+    pub desired_speed_sd_mps: f64,
+    /// Cap on speed as a multiple of the preferred speed (1.3, ibid.).
+    #[serde(default = "sf_max_speed_factor")]
+    pub max_speed_factor: f64,
+    /// Relaxation time towards the desired velocity, s (0.5 s, ibid.).
+    #[serde(default = "sf_tau")]
+    pub relaxation_time_s: f64,
+    /// Strength V0 of the repulsion between people, m^2/s^2 (2.1, ibid.).
+    #[serde(default = "sf_v0")]
+    pub person_strength_m2ps2: f64,
+    /// Range sigma of the repulsion between people, m (0.3 m, ibid.).
+    #[serde(default = "sf_sigma")]
+    pub person_range_m: f64,
+    /// Step time dt of the elliptical potential, s (2 s, Helbing and Molnar 1995).
+    #[serde(default = "sf_step")]
+    pub step_time_s: f64,
+    /// Strength U0 of wall and obstacle repulsion, m^2/s^2 (10, Helbing and Molnar 1995).
+    #[serde(default = "sf_u0")]
+    pub wall_strength_m2ps2: f64,
+    /// Range R of wall and obstacle repulsion, m (0.2 m, ibid.).
+    #[serde(default = "sf_r")]
+    pub wall_range_m: f64,
+    /// Strength of the robot's repulsion, m^2/s^2 (as a person's by default).
+    #[serde(default = "sf_v0")]
+    pub robot_strength_m2ps2: f64,
+    /// Half-angle of the field of view, rad (100 degrees, ibid.).
+    #[serde(default = "sf_fov")]
+    pub fov_half_angle_rad: f64,
+    /// Weight of forces from behind, outside the field of view (0.5, ibid.).
+    #[serde(default = "sf_out_of_view")]
+    pub out_of_view_weight: f64,
+    /// Distance within which a goal counts as reached, m.
+    #[serde(default = "sf_goal")]
+    pub goal_tolerance_m: f64,
+    /// Body mass of a person, kg (80 kg, as in Helbing, Farkas and Vicsek 2000).
+    #[serde(default = "sf_mass")]
+    pub mass_kg: f64,
+}
+
+fn sf_speed_mean() -> f64 {
+    1.34
+}
+fn sf_speed_sd() -> f64 {
+    0.26
+}
+fn sf_max_speed_factor() -> f64 {
+    1.3
+}
+fn sf_tau() -> f64 {
+    0.5
+}
+fn sf_v0() -> f64 {
+    2.1
+}
+fn sf_sigma() -> f64 {
+    0.3
+}
+fn sf_step() -> f64 {
+    2.0
+}
+fn sf_u0() -> f64 {
+    10.0
+}
+fn sf_r() -> f64 {
+    0.2
+}
+fn sf_fov() -> f64 {
+    100f64.to_radians()
+}
+fn sf_out_of_view() -> f64 {
+    0.5
+}
+fn sf_goal() -> f64 {
+    0.5
+}
+fn sf_mass() -> f64 {
+    80.0
+}
+
+impl Default for SocialForceSpec {
+    fn default() -> Self {
+        Self {
+            desired_speed_mps: sf_speed_mean(),
+            desired_speed_sd_mps: sf_speed_sd(),
+            max_speed_factor: sf_max_speed_factor(),
+            relaxation_time_s: sf_tau(),
+            person_strength_m2ps2: sf_v0(),
+            person_range_m: sf_sigma(),
+            step_time_s: sf_step(),
+            wall_strength_m2ps2: sf_u0(),
+            wall_range_m: sf_r(),
+            robot_strength_m2ps2: sf_v0(),
+            fov_half_angle_rad: sf_fov(),
+            out_of_view_weight: sf_out_of_view(),
+            goal_tolerance_m: sf_goal(),
+            mass_kg: sf_mass(),
+        }
+    }
+}
+
+/// Checks `[crowd]`.
+pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
+    let m = &crowd.model;
+    for (name, v) in [
+        ("desired_speed_mps", m.desired_speed_mps),
+        ("max_speed_factor", m.max_speed_factor),
+        ("relaxation_time_s", m.relaxation_time_s),
+        ("person_range_m", m.person_range_m),
+        ("step_time_s", m.step_time_s),
+        ("wall_range_m", m.wall_range_m),
+        ("fov_half_angle_rad", m.fov_half_angle_rad),
+        ("goal_tolerance_m", m.goal_tolerance_m),
+        ("mass_kg", m.mass_kg),
+    ] {
+        c.positive(&format!("crowd.model.{name}"), v, name);
+    }
+    for (name, v) in [
+        ("desired_speed_sd_mps", m.desired_speed_sd_mps),
+        ("person_strength_m2ps2", m.person_strength_m2ps2),
+        ("wall_strength_m2ps2", m.wall_strength_m2ps2),
+        ("robot_strength_m2ps2", m.robot_strength_m2ps2),
+        ("out_of_view_weight", m.out_of_view_weight),
+    ] {
+        let path = format!("crowd.model.{name}");
+        if c.finite(&path, v) && v < 0.0 {
+            c.fail(
+                &path,
+                format!("{name} must be 0 or more, got {v}"),
+                "give 0 or a positive value",
+            );
+        }
+    }
+    let region = |c: &mut Checker, path: &str, r: &Region| {
+        c.point(&format!("{path}.min"), r.min);
+        c.point(&format!("{path}.max"), r.max);
+        if !(r.min[0] < r.max[0] && r.min[1] < r.max[1]) {
+            c.fail(
+                &format!("{path}.max"),
+                "the region is empty: max must exceed min in x and y",
+                "write min = [x_low, y_low], max = [x_high, y_high]",
+            );
+        }
+    };
+    let ids = crowd
+        .groups
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (format!("crowd.groups[{i}].id"), &g.id))
+        .chain(
+            crowd
+                .flows
+                .iter()
+                .enumerate()
+                .map(|(i, f)| (format!("crowd.flows[{i}].id"), &f.id)),
+        );
+    let mut seen: Vec<&String> = Vec::new();
+    for (path, id) in ids {
+        let ok = usable_id(id);
+        if !ok {
+            c.fail(
+                &path,
+                format!("id {id:?} is not usable in member ids"),
+                "use letters, digits and _",
+            );
+        }
+        if seen.contains(&id) {
+            c.fail(
+                &path,
+                format!("id {id:?} is used by another group or flow"),
+                "give each a unique id",
+            );
+        }
+        seen.push(id);
+    }
+    for (i, g) in crowd.groups.iter().enumerate() {
+        let p = format!("crowd.groups[{i}]");
+        if g.count == 0 {
+            c.fail(
+                &format!("{p}.count"),
+                "a group of nobody",
+                "give count >= 1",
+            );
+        }
+        region(c, &format!("{p}.region"), &g.region);
+        if let Some(goal) = &g.goal_region {
+            region(c, &format!("{p}.goal_region"), goal);
+        }
+        c.positive(&format!("{p}.radius_m"), g.radius_m, "the radius");
+    }
+    for (i, f) in crowd.flows.iter().enumerate() {
+        let p = format!("crowd.flows[{i}]");
+        region(c, &format!("{p}.from"), &f.from);
+        region(c, &format!("{p}.to"), &f.to);
+        c.positive(&format!("{p}.rate_per_s"), f.rate_per_s, "the arrival rate");
+        if f.max_alive == 0 {
+            c.fail(
+                &format!("{p}.max_alive"),
+                "a flow that may hold nobody",
+                "give max_alive >= 1",
+            );
+        }
+        c.positive(&format!("{p}.radius_m"), f.radius_m, "the radius");
+    }
+}
