@@ -1,9 +1,9 @@
 //! The behavioural-dynamics avoidance (15)-(17) as written acts on the heading only, and the
 //! position loop (12), with its lateral gain 1/d = 25, cancels what it does to the path: the
 //! follower still drives into an obstacle on its way, and the avoidance only makes it spin.
-//! (Controller spec, "What the law does".) Sensing does not exist yet, so this test is the
-//! sensor: it hands the controller the obstacle as an `ObstacleEstimate` at every tick, and
-//! drives the model plant itself.
+//! (`docs/model.md`, "What the law as written does".) The test is the sensor, so that no
+//! lidar clustering enters: it hands the controller the obstacle as an `ObstacleEstimate` at
+//! every tick, and drives the model plant itself.
 
 use proxemic::control::{Controller, Impedance, Observation, ObstacleEstimate, PersonObservation};
 use proxemic::math::Pose2;

@@ -114,7 +114,8 @@ pub struct Observation {
     pub robot: RobotState,
     /// The target person, when the world has one.
     pub target: Option<PersonObservation>,
-    /// Obstacles as the robot's sensors estimate them (empty until sensing provides them).
+    /// Obstacles as the robot's sensors (the lidar's clusters) estimate them; empty without a
+    /// lidar.
     pub obstacles: Vec<ObstacleEstimate>,
 }
 
