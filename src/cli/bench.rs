@@ -1,0 +1,275 @@
+//! `proxemic bench`: `bench run` (headless runs of a world), `bench crowd` (the crowd model at
+//! scale) and `bench render` (offscreen frames of crowds).
+
+use super::Overrides;
+use super::shared::{load, world_report};
+use miette::{IntoDiagnostic, Result};
+use proxemic::bench::compare_neighbour_search;
+use proxemic::record::{RunOptions, run_headless};
+use proxemic::render::{self, Camera, Layers, Offscreen};
+use proxemic::runner::{self, Runner};
+use proxemic::sim::Sim;
+use proxemic::view::{self, Traces};
+use proxemic::world::World;
+use std::path::Path;
+
+/// `bench run`: the median real-time factor of `repeats` headless runs of the world at
+/// `path`, its trace written as in `proxemic run`.
+pub fn run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {
+    let world = load(path, overrides)?;
+    let dir = tempfile::tempdir().into_diagnostic()?;
+    let mut factors = Vec::with_capacity(repeats);
+    let mut steps = 0;
+    // One untimed run warms caches and the allocator.
+    for i in 0..=repeats {
+        let report =
+            run_headless(world.clone(), dir.path(), RunOptions::default()).into_diagnostic()?;
+        if i > 0 {
+            factors.push(report.summary.real_time_factor);
+            steps = report.summary.physics_steps;
+        }
+    }
+    factors.sort_by(f64::total_cmp);
+    let median = factors[factors.len() / 2];
+    let sim_s = world.spec.run.duration_s;
+    println!(
+        "bench run {}: plant {}, dt {:.6} s, {} steps, {repeats} runs: median {:.0}x real time \
+         ({:.0} steps/s; min {:.0}x, max {:.0}x), trace written",
+        path.display(),
+        world.spec.plant.as_str(),
+        world.spec.run.dt_s,
+        steps,
+        median,
+        median * steps as f64 / sim_s,
+        factors[0],
+        factors[factors.len() - 1]
+    );
+    Ok(())
+}
+
+/// The world of `bench crowd`: `count` walkers in a 40 m x 40 m walled room, a target walking
+/// a square among them and the paper's follower after it.
+fn crowd_room(count: u32) -> String {
+    format!(
+        r#"
+[run]
+dt_s = 0.01
+control_hz = 50.0
+duration_s = 3600.0
+seed = 1
+
+[arena]
+walls = [
+  {{ from = [0, 0], to = [40, 0] }}, {{ from = [40, 0], to = [40, 40] }},
+  {{ from = [40, 40], to = [0, 40] }}, {{ from = [0, 40], to = [0, 0] }},
+]
+
+[[crowd.groups]]
+id = "walker"
+count = {count}
+region = {{ min = [0.3, 0.3], max = [39.7, 39.7] }}
+
+[[people]]
+id = "target"
+role = "target"
+start = {{ x_m = 21.5, y_m = 20.0 }}
+motion = "crowd"
+route = [
+  {{ walk_to = {{ to = [35.0, 20.0] }} }}, {{ walk_to = {{ to = [35.0, 35.0] }} }},
+  {{ walk_to = {{ to = [5.0, 35.0] }} }}, {{ walk_to = {{ to = [5.0, 5.0] }} }},
+]
+
+[robot]
+start = {{ x_m = 20.0, y_m = 20.0 }}
+
+[controller]
+kind = "impedance"
+
+[controller.impedance]
+max_speed_mps = 1.5
+max_turn_rate_radps = 5.0
+"#
+    )
+}
+
+/// Peak resident memory of this process so far, MiB (Linux), if known.
+fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// `bench crowd`: for each size, the median of `repeats` timed runs of `steps` physics steps
+/// (after 50 untimed ones), with the neighbour-search comparison and the peak memory.
+pub fn crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
+    println!(
+        "bench crowd: 40 m x 40 m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
+    );
+    for &n in sizes {
+        let world = World::from_source(format!("bench-crowd-{n}.toml"), &crowd_room(n))
+            .map_err(world_report)?;
+        let mut rates = Vec::with_capacity(repeats);
+        let mut placed = 0;
+        let mut search = None;
+        for _ in 0..repeats {
+            let sim = Sim::new(world.clone());
+            // Everyone the crowd model moves: the group and the target walking among them.
+            placed = sim.crowd().len() + sim.people().len();
+            let mut runner = Runner::new(sim);
+            // Let the crowd get going before timing it.
+            for _ in 0..50 {
+                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
+            }
+            let started = std::time::Instant::now();
+            for _ in 0..steps {
+                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
+            }
+            rates.push(started.elapsed().as_secs_f64());
+            search = Some(compare_neighbour_search(runner.sim_mut()));
+        }
+        rates.sort_by(f64::total_cmp);
+        let wall_s = rates[rates.len() / 2];
+        let agents = placed as f64;
+        let s = search.expect("at least one run");
+        println!(
+            "  N = {placed:>5}: {:>9.0} agent-steps/s, {:>6.1}x real time, {:.3} ms/step; \
+             neighbour search grid {:.3} ms vs broad phase {:.3} ms ({} / {} pairs); peak RSS {}",
+            agents * steps as f64 / wall_s,
+            steps as f64 * 0.01 / wall_s,
+            1e3 * wall_s / steps as f64,
+            1e3 * s.grid_s,
+            1e3 * s.broad_phase_s,
+            s.grid_pairs,
+            s.broad_phase_pairs,
+            peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.0} MiB")),
+        );
+    }
+    Ok(())
+}
+
+/// A world of `n` people (one target) walking across a 40 m x 24 m hall on a grid, for timing
+/// frames of crowds of any size.
+fn crowd_world(n: usize) -> Result<World> {
+    use std::fmt::Write;
+    let mut text = String::from(
+        "name = \"bench_crowd\"\n[run]\nduration_s = 10.0\n[arena]\nwalls = [\n  \
+         { from = [0, 0], to = [40, 0] }, { from = [40, 0], to = [40, 24] },\n  \
+         { from = [40, 24], to = [0, 24] }, { from = [0, 24], to = [0, 0] },\n]\n\
+         obstacles = [{ center = [20, 12], radius_m = 0.4 }]\n",
+    );
+    let columns = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let pitch_x = 36.0 / columns as f64;
+    let rows = n.div_ceil(columns).max(1);
+    let pitch_y = 20.0 / rows as f64;
+    for i in 0..n {
+        let (x, y) = (
+            2.0 + pitch_x * (i % columns) as f64,
+            2.0 + pitch_y * (i / columns) as f64,
+        );
+        let role = if i == 0 { "target" } else { "bystander" };
+        let radius = (0.4 * pitch_x.min(pitch_y)).min(0.25);
+        // Everyone walks 1 m right while turning, so traces and headings vary.
+        writeln!(
+            text,
+            "[[people]]\nid = \"p{i}\"\nrole = \"{role}\"\nradius_m = {radius}\n\
+             start = {{ x_m = {x}, y_m = {y}, theta_rad = {} }}\n\
+             route = [{{ walk_to = {{ to = [{}, {}], speed_mps = 1.0 }} }}]",
+            (i % 7) as f64 * 0.9,
+            x + 1.0,
+            y + 0.3,
+        )
+        .expect("writing to a String cannot fail");
+    }
+    text.push_str(
+        "[robot]\nstart = { x_m = 1.0, y_m = 1.0 }\n[controller]\nkind = \"open_loop\"\n\
+         open_loop = { v_mps = 0.5, w_radps = 0.1 }\n",
+    );
+    World::from_source(format!("bench_crowd_{n}.toml"), &text).map_err(world_report)
+}
+
+/// The median of `v` (the upper one of an even count), sorting `v`.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Times `repeats` frames (each built by `frame`, drawn and read back) after one untimed
+/// frame, which compiles shaders and grows buffers; milliseconds per frame.
+fn time_frames(
+    offscreen: &mut Offscreen,
+    repeats: usize,
+    camera: &Camera,
+    mut frame: impl FnMut() -> render::Frame,
+) -> Result<Vec<f64>> {
+    let mut ms = Vec::with_capacity(repeats);
+    for i in 0..=repeats {
+        let t0 = std::time::Instant::now();
+        let image = offscreen.render(&frame(), camera).into_diagnostic()?;
+        std::hint::black_box(&image);
+        if i > 0 {
+            ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    Ok(ms)
+}
+
+/// `bench render`: the median time of an empty frame, then of frames of each crowd size in
+/// `people` with all layers and without traces, on a `size` offscreen image.
+pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
+    use std::time::Instant;
+    let started = Instant::now();
+    let mut offscreen = Offscreen::new(size).into_diagnostic()?;
+    println!(
+        "bench render: {}x{} offscreen on {}, readback included, {repeats} frames per size \
+         (GPU opened in {:.0} ms)",
+        size[0],
+        size[1],
+        offscreen.gpu().describe(),
+        started.elapsed().as_secs_f64() * 1e3
+    );
+    // The fixed cost: clearing and reading back an empty image.
+    let empty = render::Frame {
+        background: render::frame::palette::BACKGROUND,
+        ..render::Frame::default()
+    };
+    let mut empty_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
+        empty.clone()
+    })?;
+    println!(
+        "  empty frame (clear + readback): median {:.2} ms",
+        median(&mut empty_ms)
+    );
+    let no_traces = Layers {
+        traces: false,
+        ..Layers::default()
+    };
+    for &n in people {
+        let world = crowd_world(n)?;
+        let mut traces = Traces::default();
+        // One second of walking gives everyone a trace.
+        let sim = runner::simulate_to(world, 1.0, &mut [&mut traces])
+            .map_err(|e| miette::miette!("{e}"))?;
+        for (what, layers) in [("all layers", Layers::default()), ("no traces", no_traces)] {
+            let frame = view::build_frame(&sim, &layers, Some(&traces));
+            let started = Instant::now();
+            for _ in 0..repeats {
+                std::hint::black_box(view::build_frame(&sim, &layers, Some(&traces)));
+            }
+            let build_ms = started.elapsed().as_secs_f64() * 1e3 / repeats as f64;
+            let mut frame_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
+                view::build_frame(&sim, &layers, Some(&traces))
+            })?;
+            let f = median(&mut frame_ms);
+            println!(
+                "  {n:>5} people, {what:<10}: {:>5} discs, {:>6} lines: median {f:.2} ms per \
+                 frame (min {:.2}, max {:.2}; building the Frame takes {build_ms:.2} of it)",
+                frame.discs.len(),
+                frame.lines.len(),
+                frame_ms[0],
+                frame_ms[frame_ms.len() - 1]
+            );
+        }
+    }
+    Ok(())
+}

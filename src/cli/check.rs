@@ -1,0 +1,28 @@
+//! `proxemic check`: validate world files and print a summary of each.
+
+use super::shared::world_report;
+use miette::Result;
+use proxemic::world::World;
+use std::path::PathBuf;
+
+/// Loads every world file, printing its summary or its diagnostic; fails (after all of them)
+/// if any failed, so one run reports every broken file.
+pub fn check(worlds: &[PathBuf]) -> Result<()> {
+    let mut failed = 0;
+    for path in worlds {
+        match World::load(path) {
+            Ok(world) => println!("{}", proxemic::world::summary::describe(&world)),
+            Err(e) => {
+                failed += 1;
+                eprintln!("{:?}", world_report(e));
+            }
+        }
+    }
+    if failed > 0 {
+        return Err(miette::miette!(
+            "{failed} of {} world file(s) failed the check",
+            worlds.len()
+        ));
+    }
+    Ok(())
+}

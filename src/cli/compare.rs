@@ -1,0 +1,180 @@
+//! `proxemic compare`: one world run with several controllers, their metrics printed side by
+//! side (a table) and their robot paths drawn over the world in one image (`compare.png`).
+
+use super::Overrides;
+use super::shared::load;
+use miette::{IntoDiagnostic, Result};
+use proxemic::experiment::{self, CompareRun};
+use proxemic::metrics::Metrics;
+use proxemic::render::frame::{Line, Rgba};
+use proxemic::render::{Camera, Layers, Offscreen};
+use proxemic::runner;
+use proxemic::view::{self, Traces};
+use proxemic::world::{ControllerKind, World};
+use std::path::{Path, PathBuf};
+
+/// How one cell of the comparison table is read from a run's metrics.
+type MetricCell = fn(&Metrics) -> String;
+
+/// Runs the world at `path` once per controller in `names` into `out` (by default
+/// `out/compare-<world>/`), prints the metrics side by side and writes `compare.png`; a
+/// missing GPU costs only the image.
+pub fn compare(
+    path: &Path,
+    names: &[String],
+    out: Option<PathBuf>,
+    overrides: &Overrides,
+) -> Result<()> {
+    let world = load(path, overrides)?;
+    let kinds = names
+        .iter()
+        .map(|n| {
+            ControllerKind::from_name(n.trim()).ok_or_else(|| {
+                let known: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.as_str()).collect();
+                miette::miette!("unknown controller {n:?}; known: {}", known.join(", "))
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("compare-{}", world.name())));
+    let runs = experiment::compare(&world, &kinds, &out).into_diagnostic()?;
+    let rows: [(&str, MetricCell); 9] = [
+        ("settling time (s)", |m| {
+            m.following
+                .as_ref()
+                .and_then(|f| f.settling_time_s)
+                .map_or("never".into(), |t| format!("{t:.2}"))
+        }),
+        ("rho error RMS after settling (m)", |m| {
+            m.following
+                .as_ref()
+                .and_then(|f| f.rho_error_rms_m)
+                .map_or("-".into(), |v| format!("{v:.3}"))
+        }),
+        ("min rho (m)", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| format!("{:.3}", f.min_rho_m))
+        }),
+        ("intimate-zone entries", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| f.intimate_zone_entries.to_string())
+        }),
+        ("threshold-zone entries", |m| {
+            m.following
+                .as_ref()
+                .map_or("-".into(), |f| f.threshold_zone_entries.to_string())
+        }),
+        ("collisions", |m| {
+            m.collisions
+                .iter()
+                .map(|c| c.count)
+                .sum::<u64>()
+                .to_string()
+        }),
+        ("min obstacle clearance (m)", |m| {
+            format!("{:.3}", m.motion.min_obstacle_clearance_m)
+        }),
+        ("peak |w| (rad/s)", |m| {
+            format!("{:.2}", m.motion.peak_turn_rate_radps)
+        }),
+        ("peak jerk (m/s^3)", |m| {
+            format!("{:.1}", m.motion.peak_jerk_mps3)
+        }),
+    ];
+    print!("{:<34}", world.name());
+    for r in &runs {
+        print!("{:>16}", r.kind.as_str());
+    }
+    println!();
+    for (label, value) in rows {
+        print!("{label:<34}");
+        for r in &runs {
+            print!("{:>16}", value(&r.summary.metrics));
+        }
+        println!();
+    }
+    println!("wrote {}", out.join("compare.csv").display());
+    // `{e}`: the error's own message, without the causes a report would list below it.
+    match compare_image(&world, &runs, &out.join("compare.png")) {
+        Ok(()) => println!("wrote {}", out.join("compare.png").display()),
+        Err(e) => eprintln!("no compare.png: {e}"),
+    }
+    Ok(())
+}
+
+/// One image of the world at its end with every controller's robot path in its own colour.
+fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> {
+    let mut traces = Traces::new(f64::INFINITY);
+    let end = world.spec.run.duration_s;
+    let sim = runner::simulate_to(world.clone(), end, &mut [&mut traces])
+        .map_err(|e| miette::miette!("{e}"))?;
+    let layers = Layers::default();
+    let mut frame = view::build_frame(&sim, &layers, Some(&traces));
+    // Okabe-Ito, skipping the colours the scene already uses for people and the robot.
+    let palette = [
+        Rgba::rgb8(0xd5, 0x5e, 0x00),
+        Rgba::rgb8(0x00, 0x9e, 0x73),
+        Rgba::rgb8(0xcc, 0x79, 0xa7),
+        Rgba::rgb8(0x56, 0xb4, 0xe9),
+        Rgba::rgb8(0xf0, 0xe4, 0x42),
+        Rgba::rgb8(0x00, 0x00, 0x00),
+    ];
+    for (run, color) in runs.iter().zip(palette.iter().cycle()) {
+        let mut reader = csv::Reader::from_path(run.dir.join("trace.csv")).into_diagnostic()?;
+        let header = reader.headers().into_diagnostic()?.clone();
+        let col = |name: &str| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| miette::miette!("no {name} column"))
+        };
+        let (ix, iy) = (col("robot_x_m")?, col("robot_y_m")?);
+        let mut last: Option<[f64; 2]> = None;
+        for r in reader.records() {
+            let r = r.into_diagnostic()?;
+            let p = [
+                r[ix].parse().unwrap_or(f64::NAN),
+                r[iy].parse().unwrap_or(f64::NAN),
+            ];
+            if let Some(q) = last
+                && (p[0] - q[0]).hypot(p[1] - q[1]) >= 0.05
+            {
+                frame.lines.push(Line {
+                    from_in_world_m: q,
+                    to_in_world_m: p,
+                    width: 2.5,
+                    width_in_m: false,
+                    color: *color,
+                    round: true,
+                });
+                last = Some(p);
+            } else if last.is_none() {
+                last = Some(p);
+            }
+        }
+    }
+    let mut offscreen = Offscreen::new([1280, 720]).into_diagnostic()?;
+    let image = offscreen
+        .render(&frame, &Camera::default())
+        .into_diagnostic()?;
+    image.save_png(file).into_diagnostic()?;
+    let legend: Vec<String> = runs
+        .iter()
+        .zip(
+            [
+                "vermillion",
+                "bluish green",
+                "reddish purple",
+                "sky blue",
+                "yellow",
+                "black",
+            ]
+            .iter()
+            .cycle(),
+        )
+        .map(|(r, c)| format!("{} = {c}", r.kind.as_str()))
+        .collect();
+    println!("compare.png paths: {}", legend.join(", "));
+    Ok(())
+}

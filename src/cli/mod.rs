@@ -1,0 +1,266 @@
+//! The command line's arguments (clap) and one module per subcommand, each with one function
+//! that does the subcommand's work; `main.rs` parses and dispatches.
+//!
+//! The clap types carry no doc comments of their own beyond the help texts: clap prints
+//! every `///` on them in `--help`.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+pub mod bench;
+pub mod check;
+pub mod compare;
+pub mod run;
+pub mod shared;
+pub mod sweep;
+pub mod view;
+
+// The whole command line.
+#[derive(Parser)]
+#[command(
+    name = "proxemic",
+    version,
+    about = "A 2D sandbox for human-following robots that respect proxemics"
+)]
+pub struct Cli {
+    // No doc comment: clap would print it in the help.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+// The subcommands, each run by a function of the module of the same name.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Validate world files and print a one-screen summary of each.
+    Check {
+        /// World files (TOML).
+        #[arg(required = true)]
+        worlds: Vec<PathBuf>,
+    },
+    /// Run a world headless to its end, writing trace.csv and summary.json.
+    Run {
+        /// The world file.
+        world: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Render a PNG every EVERY control ticks into OUT/frames/ (needs a GPU adapter; Mesa's
+        /// software ones do).
+        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
+        frames: Option<u64>,
+        /// Write OUT/animation.gif of the run, one frame every --frames ticks (5 without it).
+        #[arg(long)]
+        animation: bool,
+        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
+        /// arena.
+        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
+        follow: Option<f64>,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Render one moment of a world to a PNG.
+    Snapshot {
+        /// The world file.
+        world: PathBuf,
+        /// Simulation time to show, seconds (the run is simulated up to it).
+        #[arg(long, default_value_t = 0.0)]
+        at: f64,
+        /// The PNG file to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Centre on the robot at this zoom (pixels per metre) instead of fitting the arena.
+        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
+        follow: Option<f64>,
+        /// Seconds of path history drawn behind everyone (traces fade with age).
+        #[arg(long, default_value_t = 10.0, value_parser = positive_seconds)]
+        trace_s: f64,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Run one world with several controllers and compare their metrics side by side.
+    Compare {
+        /// The world file.
+        world: PathBuf,
+        /// Controllers, comma-separated (open_loop, impedance, pid, potential_field, ...).
+        #[arg(long, value_delimiter = ',', required = true)]
+        controllers: Vec<String>,
+        /// Output folder: one sub-folder per controller, compare.csv and compare.png.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Run a grid of world edits in parallel, one CSV row of metrics per run.
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        merge: Option<SweepCommand>,
+        /// The world file.
+        world: Option<PathBuf>,
+        /// PATH=VALUES, e.g. controller.impedance.stiffness_npm=0.1:0.5:5, seed=1..20 or
+        /// plant=physics,model; several give the grid (the last varies fastest).
+        #[arg(long = "set", value_name = "PATH=VALUES")]
+        set: Vec<String>,
+        /// Run only every N-th job starting at I (I/N), e.g. one task of a Slurm job array.
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// The CSV to write.
+        #[arg(long, default_value = "sweep.csv")]
+        out: PathBuf,
+        /// Keep each run's trace.csv and summary.json under this folder.
+        #[arg(long)]
+        keep_runs: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
+    /// Open the interactive viewer on a world (default worlds/s_curve.toml).
+    View {
+        /// The world file.
+        #[arg(default_value = "worlds/s_curve.toml")]
+        world: PathBuf,
+        /// Write a PNG of the window (read back from its surface texture) after N frames.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+        screenshot_after: Option<u64>,
+        /// The screenshot file, for --screenshot-after and the panel's button.
+        #[arg(long, value_name = "FILE", default_value = "screenshot.png")]
+        screenshot: PathBuf,
+        /// Close the window once the --screenshot-after PNG is written.
+        #[arg(long, requires = "screenshot_after")]
+        exit: bool,
+        /// Window size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x800", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Folder whose world files the picker lists (default: the world's own folder).
+        #[arg(long)]
+        worlds_dir: Option<PathBuf>,
+        /// Start with the side and bottom panels hidden, the scene filling the window (the
+        /// H key shows and hides them).
+        #[arg(long)]
+        hide_panels: bool,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: Bench,
+    },
+}
+
+// `sweep merge`.
+#[derive(Subcommand)]
+pub enum SweepCommand {
+    /// Join the CSVs of a sweep's shards into one, sorted by job.
+    Merge {
+        /// The CSV to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' CSVs.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+    },
+}
+
+// World settings that most subcommands let the command line override.
+#[derive(clap::Args, Clone)]
+pub struct Overrides {
+    /// Override the world's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override the world's duration, seconds.
+    #[arg(long, value_parser = positive_seconds)]
+    pub duration: Option<f64>,
+    /// Override the world's plant.
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantArg>,
+}
+
+// `bench run`, `bench crowd` and `bench render`, in `bench.rs`.
+#[derive(Subcommand)]
+pub enum Bench {
+    /// Time headless runs of a world (trace written) and report the median real-time factor.
+    Run {
+        /// The world file.
+        #[arg(default_value = "worlds/straight.toml")]
+        world: PathBuf,
+        /// How many timed runs.
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        #[command(flatten)]
+        overrides: Overrides,
+    },
+    /// Time the crowd in a 40 m x 40 m walled room (dt 0.01 s, random goals, the robot in the
+    /// middle following a target through the crowd with the paper's follower and its lidar):
+    /// agent-steps per second, real-time factor and peak memory, on one core.
+    Crowd {
+        /// Crowd sizes to measure, in order.
+        #[arg(long, value_delimiter = ',', default_values_t = [100, 1000, 5000])]
+        sizes: Vec<u32>,
+        /// Physics steps per timed run.
+        #[arg(long, default_value_t = 300)]
+        steps: u64,
+        /// Timed runs per size.
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
+    /// Time offscreen frames (build, draw, readback) of crowds of several sizes and report the
+    /// median frame time of each.
+    Render {
+        /// Crowd sizes to time, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
+        people: Vec<usize>,
+        /// Image size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Timed frames per crowd size.
+        #[arg(long, default_value_t = 30)]
+        repeats: usize,
+    },
+}
+
+// The value parsers return `String` errors: clap shows them after "invalid value ... for ...".
+
+/// A zoom, pixels per metre: finite and positive.
+fn positive_px_per_m(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!(
+            "expected a positive zoom in pixels per metre, got {s:?}"
+        )),
+    }
+}
+
+/// `WIDTHxHEIGHT` pixels, each from 1 to 8192.
+fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
+    let parsed = s
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some([w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?]));
+    match parsed {
+        Some([w, h]) if (1..=8192).contains(&w) && (1..=8192).contains(&h) => Ok([w, h]),
+        _ => Err(format!(
+            "expected WIDTHxHEIGHT with each between 1 and 8192, got {s:?}"
+        )),
+    }
+}
+
+// `--plant`: the world's `plant` (no doc comments: clap would list them as value help).
+#[derive(Clone, Copy, ValueEnum)]
+pub enum PlantArg {
+    Physics,
+    Model,
+}
+
+/// A duration, seconds: finite and positive.
+fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number of seconds, got {s:?}")),
+    }
+}

@@ -1,0 +1,108 @@
+//! `proxemic run` (a headless run to the end, optionally with frames and an animation) and
+//! `proxemic snapshot` (one moment of a world as a PNG).
+
+use super::Overrides;
+use super::shared::{camera_for, load, print_run};
+use miette::{IntoDiagnostic, Result, WrapErr};
+use proxemic::capture::FrameCapture;
+use proxemic::record::{RunOptions, run_headless, run_headless_with};
+use proxemic::render::{FrameRecorder, Layers, Offscreen, RecorderOutputs};
+use proxemic::runner;
+use proxemic::view::{self, Traces};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by Ctrl-C: the run stops at its next step and writes what it has.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// What `proxemic run` renders besides the trace and the summary.
+pub struct RunFrames {
+    /// Write a PNG every this many control ticks into `OUT/frames/`.
+    pub every_ticks: Option<u64>,
+    /// Write `OUT/animation.gif`.
+    pub animation: bool,
+    /// Image size, `[width, height]` pixels.
+    pub size_px: [u32; 2],
+    /// Follow the robot at this zoom, pixels per metre, instead of fitting the arena.
+    pub follow_px_per_m: Option<f64>,
+}
+
+/// Runs the world at `path` headless into `out`, rendering frames only when asked for.
+pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -> Result<()> {
+    let world = load(path, overrides)?;
+    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+        .into_diagnostic()
+        .wrap_err("cannot install the Ctrl-C handler")?;
+    let options = RunOptions {
+        progress: true,
+        stop: Some(&STOP),
+        ..RunOptions::default()
+    };
+    if frames.every_ticks.is_none() && !frames.animation {
+        // Headless runs never touch the GPU unless frames are asked for.
+        let report = run_headless(world, out, options).into_diagnostic()?;
+        print_run(&report);
+        return Ok(());
+    }
+    let every = frames.every_ticks.unwrap_or(5);
+    let outputs = RecorderOutputs {
+        png_dir: frames.every_ticks.map(|_| out.join("frames")),
+        gif: frames.animation.then(|| out.join("animation.gif")),
+        frame_interval_s: every as f64 / world.spec.run.control_hz,
+    };
+    std::fs::create_dir_all(out)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot create {}", out.display()))?;
+    let offscreen = Offscreen::new(frames.size_px).into_diagnostic()?;
+    tracing::info!("rendering on {}", offscreen.gpu().describe());
+    let mut recorder = FrameRecorder::new(offscreen, outputs).into_diagnostic()?;
+    recorder.camera = camera_for(frames.follow_px_per_m);
+    let mut recorder = FrameCapture::new(recorder, every);
+    let report = run_headless_with(world, out, options, &mut [&mut recorder]).into_diagnostic()?;
+    let written = recorder.finish().into_diagnostic()?;
+    print_run(&report);
+    if frames.every_ticks.is_some() {
+        println!(
+            "  wrote {written} frame(s) into {}",
+            out.join("frames").display()
+        );
+    }
+    if frames.animation {
+        println!("  wrote {}", out.join("animation.gif").display());
+    }
+    Ok(())
+}
+
+/// What `proxemic snapshot` shows.
+pub struct SnapshotView {
+    /// Simulation time to show, s.
+    pub at_s: f64,
+    /// Image size, `[width, height]` pixels.
+    pub size_px: [u32; 2],
+    /// Follow the robot at this zoom, pixels per metre, instead of fitting the arena.
+    pub follow_px_per_m: Option<f64>,
+    /// Seconds of path history drawn behind everyone.
+    pub trace_s: f64,
+}
+
+/// Simulates the world at `path` up to `shot.at_s` and writes that moment to the PNG `out`.
+pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overrides) -> Result<()> {
+    let world = load(path, overrides)?;
+    let mut traces = Traces::new(shot.trace_s);
+    let sim = runner::simulate_to(world, shot.at_s, &mut [&mut traces])
+        .map_err(|e| miette::miette!("{e}"))?;
+    let frame = view::build_frame(&sim, &Layers::default(), Some(&traces));
+    let camera = camera_for(shot.follow_px_per_m);
+    let mut offscreen = Offscreen::new(shot.size_px).into_diagnostic()?;
+    let image = offscreen.render(&frame, &camera).into_diagnostic()?;
+    image.save_png(out).into_diagnostic()?;
+    println!(
+        "wrote {} ({}x{}, t = {:.3} s, {})",
+        out.display(),
+        shot.size_px[0],
+        shot.size_px[1],
+        sim.time_s(),
+        offscreen.gpu().describe()
+    );
+    Ok(())
+}

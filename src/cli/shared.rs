@@ -1,0 +1,109 @@
+//! Helpers more than one subcommand uses: loading a world with the command line's overrides,
+//! rendering world errors, the camera of `--follow` and the report of a run.
+
+use super::{Overrides, PlantArg};
+use miette::Result;
+use proxemic::metrics::Metrics;
+use proxemic::record::RunReport;
+use proxemic::render::Camera;
+use proxemic::world::{PlantKind, World, WorldError};
+use std::path::Path;
+
+/// A world error as miette renders it: the core's diagnostic, with a snippet and a caret.
+pub fn world_report(err: WorldError) -> miette::Report {
+    miette::Report::new(err)
+}
+
+/// Loads the world file at `path` and applies the `--seed`, `--duration` and `--plant`
+/// overrides.
+pub fn load(path: &Path, overrides: &Overrides) -> Result<World> {
+    let mut world = World::load(path).map_err(world_report)?;
+    if let Some(seed) = overrides.seed {
+        world.spec.run.seed = seed;
+    }
+    if let Some(d) = overrides.duration {
+        world.spec.run.duration_s = d;
+    }
+    if let Some(p) = overrides.plant {
+        world.spec.plant = match p {
+            PlantArg::Physics => PlantKind::Physics,
+            PlantArg::Model => PlantKind::Model,
+        };
+    }
+    Ok(world)
+}
+
+/// Follows the robot at `follow` pixels per metre, else fits the arena.
+pub fn camera_for(follow: Option<f64>) -> Camera {
+    match follow {
+        Some(px_per_m) => Camera::Follow { px_per_m },
+        None => Camera::default(),
+    }
+}
+
+/// Prints a run's summary: timing, the closest approaches, zone times, collisions and each
+/// further robot's metrics, then where its files are.
+pub fn print_run(report: &RunReport) {
+    let s = &report.summary;
+    println!(
+        "{}{}: {:.2} s simulated in {:.3} s wall ({:.0}x real time), {} physics steps, {} trace rows",
+        s.world.name,
+        if s.interrupted { " (INTERRUPTED)" } else { "" },
+        s.duration_s,
+        s.wall_time_s,
+        s.real_time_factor,
+        s.physics_steps,
+        s.trace_rows
+    );
+    println!(
+        "  plant {}, controller {}, seed {}",
+        s.plant, s.controller, s.seed
+    );
+    for m in &s.metrics.min_distance {
+        println!(
+            "  closest to {:<12} {:.3} m at t = {:.2} s",
+            m.id, m.min_distance_m, m.at_s
+        );
+    }
+    let z = &s.metrics.target_zone_time;
+    if s.metrics.min_distance.iter().any(|_| true) {
+        println!(
+            "  time in the target's zones: intimate {:.2} s, personal {:.2} s, social {:.2} s, public {:.2} s",
+            z.intimate_s, z.personal_s, z.social_s, z.public_s
+        );
+    }
+    println!("  collisions: {}", collisions_line(&s.metrics));
+    for r in &s.robots {
+        let f = r.metrics.following.as_ref();
+        println!(
+            "  robot {}{} ({}): min rho {}, intimate-zone entries {}, collisions: {}; in {}",
+            r.id,
+            if r.ghost { " (ghost)" } else { "" },
+            r.controller,
+            f.map_or("-".to_string(), |f| format!("{:.3} m", f.min_rho_m)),
+            f.map_or("-".to_string(), |f| f.intimate_zone_entries.to_string()),
+            collisions_line(&r.metrics),
+            r.trace
+        );
+    }
+    println!(
+        "  wrote {} and {}",
+        report.trace.display(),
+        report.summary_path.display()
+    );
+}
+
+/// `"none"`, or each kind of partner touched with its count and time.
+fn collisions_line(m: &Metrics) -> String {
+    let hits: Vec<String> = m
+        .collisions
+        .iter()
+        .filter(|c| c.count > 0)
+        .map(|c| format!("{} x{} ({:.2} s)", c.with, c.count, c.duration_s))
+        .collect();
+    if hits.is_empty() {
+        "none".to_string()
+    } else {
+        hits.join(", ")
+    }
+}
