@@ -20,28 +20,56 @@ use std::path::{Path, PathBuf};
 pub enum RenderError {
     /// No adapter of the enabled backends could be opened.
     #[error(
-        "no GPU adapter (backends {backends}: {reason}): install Mesa's software drivers \
+        "no GPU adapter (backends {backends}: {source}): install Mesa's software drivers \
          (`apt-get install -y mesa-vulkan-drivers libvulkan1` for Vulkan through lavapipe, or \
          `libegl1 libgl1-mesa-dri` for OpenGL through llvmpipe), or set WGPU_BACKEND=gl|vulkan"
     )]
     NoAdapter {
-        /// The backends that were tried.
+        /// The backends that were tried, as text: a special line says when `WGPU_BACKEND`
+        /// names none.
         backends: String,
         /// wgpu's reason.
-        reason: String,
+        #[source]
+        source: wgpu::RequestAdapterError,
     },
     /// The adapter refused to open a device.
     #[error("cannot open a GPU device: {0}")]
-    Device(String),
+    Device(#[source] wgpu::RequestDeviceError),
     /// Reading the image back failed.
     #[error("cannot read the image back from the GPU: {0}")]
-    Readback(String),
-    /// PNG encoding or decoding failed.
+    Readback(#[from] ReadbackError),
+    /// PNG encoding failed.
     #[error("PNG: {0}")]
-    Png(String),
+    PngEncode(#[source] png::EncodingError),
+    /// A PNG file could not be decoded.
+    #[error("PNG: {}: {source}", path.display())]
+    PngDecode {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: png::DecodingError,
+    },
+    /// A PNG file decoded but is not 8-bit RGBA (no error value: the decoder succeeded).
+    #[error("PNG: {}: expected 8-bit RGBA, found {color_type:?} {bit_depth:?}", path.display())]
+    PngFormat {
+        /// The file.
+        path: PathBuf,
+        /// Its colour type.
+        color_type: png::ColorType,
+        /// Its bit depth.
+        bit_depth: png::BitDepth,
+    },
     /// GIF encoding failed.
     #[error("GIF: {0}")]
-    Gif(String),
+    Gif(#[source] gif::EncodingError),
+    /// The image is too large for a GIF, whose sides are 16-bit (no error value: the limit
+    /// is the format's).
+    #[error("GIF: {side} than 65535")]
+    GifSize {
+        /// `"wider"` or `"taller"`.
+        side: &'static str,
+    },
     /// A file could not be written or read.
     #[error("{}: {source}", path.display())]
     Io {
@@ -51,6 +79,24 @@ pub enum RenderError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// Why a rendered image could not be read back from the GPU (the offscreen texture or the
+/// viewer's window): each wgpu step of mapping the readback buffer has its own error.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadbackError {
+    /// Waiting for the GPU failed.
+    #[error(transparent)]
+    Poll(#[from] wgpu::PollError),
+    /// The buffer-mapping callback never reported (its channel closed).
+    #[error(transparent)]
+    Callback(#[from] std::sync::mpsc::RecvError),
+    /// The buffer could not be mapped.
+    #[error(transparent)]
+    Map(#[from] wgpu::BufferAsyncError),
+    /// The mapped range could not be viewed.
+    #[error(transparent)]
+    Range(#[from] wgpu::MapRangeError),
 }
 
 /// Writes the frames of a run: numbered PNGs into a folder and/or an animated GIF. Call
@@ -100,14 +146,14 @@ impl FrameRecorder {
                 })?;
                 let [w, h] = offscreen.size_px();
                 let (w, h) = (
-                    u16::try_from(w).map_err(|_| RenderError::Gif("wider than 65535".into()))?,
-                    u16::try_from(h).map_err(|_| RenderError::Gif("taller than 65535".into()))?,
+                    u16::try_from(w).map_err(|_| RenderError::GifSize { side: "wider" })?,
+                    u16::try_from(h).map_err(|_| RenderError::GifSize { side: "taller" })?,
                 );
                 let mut encoder = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &[])
-                    .map_err(|e| RenderError::Gif(e.to_string()))?;
+                    .map_err(RenderError::Gif)?;
                 encoder
                     .set_repeat(gif::Repeat::Infinite)
-                    .map_err(|e| RenderError::Gif(e.to_string()))?;
+                    .map_err(RenderError::Gif)?;
                 // GIF delays are in hundredths of a second; most viewers clamp below 2.
                 let delay = (outputs.frame_interval_s * 100.0)
                     .round()
@@ -136,9 +182,7 @@ impl FrameRecorder {
             let mut gif_frame =
                 gif::Frame::from_rgba_speed(w as u16, h as u16, &mut image.rgba, 10);
             gif_frame.delay = *delay;
-            encoder
-                .write_frame(&gif_frame)
-                .map_err(|e| RenderError::Gif(e.to_string()))?;
+            encoder.write_frame(&gif_frame).map_err(RenderError::Gif)?;
         }
         self.written += 1;
         Ok(())
@@ -152,9 +196,7 @@ impl FrameRecorder {
     /// Finishes the GIF (if any) and returns the number of frames written.
     pub fn finish(self) -> Result<u64, RenderError> {
         if let Some((path, encoder, _)) = self.gif {
-            let mut w = encoder
-                .into_inner()
-                .map_err(|e| RenderError::Gif(e.to_string()))?;
+            let mut w = encoder.into_inner().map_err(RenderError::Gif)?;
             std::io::Write::flush(&mut w).map_err(|source| RenderError::Io { path, source })?;
         }
         Ok(self.written)

@@ -1,8 +1,8 @@
 //! Offscreen rendering: a GPU context, a texture to draw into, readback with rows padded to
 //! 256 bytes, and PNG encoding.
 
-use super::RenderError;
 use super::gpu::Renderer;
+use super::{ReadbackError, RenderError};
 use proxemic_frame::{Camera, Frame};
 use std::path::Path;
 
@@ -40,7 +40,7 @@ impl Gpu {
             } else {
                 format!("{backends:?}")
             },
-            reason: e.to_string(),
+            source: e,
         })?;
         let adapter_info = adapter.get_info();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -52,7 +52,7 @@ impl Gpu {
                 wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
             ..Default::default()
         }))
-        .map_err(|e| RenderError::Device(e.to_string()))?;
+        .map_err(RenderError::Device)?;
         Ok(Gpu {
             device,
             queue,
@@ -97,12 +97,10 @@ impl Image {
             encoder.set_depth(png::BitDepth::Eight);
             // Fast compression: frames are written every few ticks during a run.
             encoder.set_compression(png::Compression::Fast);
-            let mut writer = encoder
-                .write_header()
-                .map_err(|e| RenderError::Png(e.to_string()))?;
+            let mut writer = encoder.write_header().map_err(RenderError::PngEncode)?;
             writer
                 .write_image_data(&self.rgba)
-                .map_err(|e| RenderError::Png(e.to_string()))?;
+                .map_err(RenderError::PngEncode)?;
         }
         Ok(bytes)
     }
@@ -125,21 +123,26 @@ impl Image {
         let decoder = png::Decoder::new(std::io::BufReader::new(file));
         let mut reader = decoder
             .read_info()
-            .map_err(|e| RenderError::Png(format!("{}: {e}", path.display())))?;
+            .map_err(|source| RenderError::PngDecode {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let info = reader.info();
         if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
-            return Err(RenderError::Png(format!(
-                "{}: expected 8-bit RGBA, found {:?} {:?}",
-                path.display(),
-                info.color_type,
-                info.bit_depth
-            )));
+            return Err(RenderError::PngFormat {
+                path: path.to_path_buf(),
+                color_type: info.color_type,
+                bit_depth: info.bit_depth,
+            });
         }
         let size_px = [info.width, info.height];
         let mut rgba = vec![0; reader.output_buffer_size().unwrap_or(0)];
         reader
             .next_frame(&mut rgba)
-            .map_err(|e| RenderError::Png(format!("{}: {e}", path.display())))?;
+            .map_err(|source| RenderError::PngDecode {
+                path: path.to_path_buf(),
+                source,
+            })?;
         rgba.truncate((size_px[0] * size_px[1] * 4) as usize);
         Ok(Image { size_px, rgba })
     }
@@ -274,17 +277,17 @@ impl Offscreen {
         });
         device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+            .map_err(ReadbackError::from)?;
         rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+            .map_err(ReadbackError::from)?
+            .map_err(ReadbackError::from)?;
         let tight = (self.size_px[0] * 4) as usize;
         let mut rgba = Vec::with_capacity(tight * self.size_px[1] as usize);
         {
             let mapped = self
                 .readback
                 .get_mapped_range(..)
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
+                .map_err(ReadbackError::from)?;
             for row in mapped.chunks_exact(row_bytes as usize) {
                 rgba.extend_from_slice(&row[..tight]);
             }

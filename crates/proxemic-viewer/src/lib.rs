@@ -50,13 +50,58 @@ pub struct ViewReport {
 pub enum AppError {
     /// No window (no display, or winit failed).
     #[error("cannot open a window: {0} (is DISPLAY set? under CI run it with xvfb-run)")]
-    Window(String),
+    Window(#[from] WindowError),
     /// No GPU adapter or device for the window's surface.
     #[error("GPU: {0}")]
-    Gpu(String),
+    Gpu(#[from] GpuError),
     /// Reading back or writing the screenshot failed.
     #[error("screenshot: {0}")]
-    Screenshot(String),
+    Screenshot(#[from] ScreenshotError),
+}
+
+/// Why winit could not make the event loop or the window.
+#[derive(Debug, thiserror::Error)]
+pub enum WindowError {
+    /// The event loop could not be made or failed while running.
+    #[error(transparent)]
+    EventLoop(#[from] winit::error::EventLoopError),
+    /// The window could not be created.
+    #[error(transparent)]
+    Os(#[from] winit::error::OsError),
+}
+
+/// Why the window's surface has no GPU to draw it.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    /// No surface for the window.
+    #[error(transparent)]
+    Surface(#[from] wgpu::CreateSurfaceError),
+    /// No adapter can present to the window's surface.
+    #[error("no GPU adapter for the window: {0}")]
+    NoAdapter(#[source] wgpu::RequestAdapterError),
+    /// The adapter refused to open a device.
+    #[error(transparent)]
+    Device(#[from] wgpu::RequestDeviceError),
+    /// The surface has no configuration for the adapter (wgpu gives no error, only `None`).
+    #[error("the surface does not suit the adapter")]
+    SurfaceUnsuited,
+    /// A screenshot was asked for, but the surface's textures cannot be copied from.
+    #[error("this surface cannot be copied from (no COPY_SRC), so no screenshot")]
+    NoCopySource,
+}
+
+/// Why a screenshot could not be read back or written.
+#[derive(Debug, thiserror::Error)]
+pub enum ScreenshotError {
+    /// Its folder could not be created.
+    #[error(transparent)]
+    Folder(#[from] std::io::Error),
+    /// Reading the surface texture back failed.
+    #[error(transparent)]
+    Readback(#[from] proxemic_render::ReadbackError),
+    /// The PNG could not be encoded or written.
+    #[error(transparent)]
+    Save(#[from] proxemic_render::RenderError),
 }
 
 /// Opens the viewer on `world` and runs it until the window closes.

@@ -4,10 +4,10 @@
 
 use super::panels::{ControlsPanel, PanelOutput, Panels};
 use super::session::{Session, UiCommand};
-use super::{AppError, ViewOptions, ViewReport};
+use super::{AppError, GpuError, ScreenshotError, ViewOptions, ViewReport, WindowError};
 use proxemic_core::sim::people::KeyboardInput;
 use proxemic_render::offscreen::padded_row_bytes;
-use proxemic_render::{Camera, Image, Renderer};
+use proxemic_render::{Camera, Image, ReadbackError, Renderer};
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -82,7 +82,7 @@ struct App {
 
 /// Opens the window and runs until it is closed (or `--exit` after the screenshot).
 pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppError> {
-    let event_loop = EventLoop::new().map_err(|e| AppError::Window(e.to_string()))?;
+    let event_loop = EventLoop::new().map_err(WindowError::from)?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let worlds_dir = options
         .worlds_dir
@@ -111,9 +111,7 @@ pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppErro
         error: None,
         screenshot_written: None,
     };
-    event_loop
-        .run_app(&mut app)
-        .map_err(|e| AppError::Window(e.to_string()))?;
+    event_loop.run_app(&mut app).map_err(WindowError::from)?;
     if let Some(e) = app.error {
         return Err(e);
     }
@@ -144,25 +142,21 @@ impl Gfx {
         let attrs = Window::default_attributes()
             .with_title("proxemic")
             .with_inner_size(winit::dpi::PhysicalSize::new(size_px[0], size_px[1]));
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .map_err(|e| AppError::Window(e.to_string()))?,
-        );
+        let window = Arc::new(event_loop.create_window(attrs).map_err(WindowError::from)?);
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
                 Box::new(event_loop.owned_display_handle()),
             ));
         let surface = instance
             .create_surface(window.clone())
-            .map_err(|e| AppError::Gpu(e.to_string()))?;
+            .map_err(GpuError::from)?;
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
             compatible_surface: Some(&surface),
             apply_limit_buckets: false,
         }))
-        .map_err(|e| AppError::Gpu(format!("no GPU adapter for the window: {e}")))?;
+        .map_err(GpuError::NoAdapter)?;
         let info = adapter.get_info();
         let adapter_name = format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -172,11 +166,11 @@ impl Gfx {
                 wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
             ..Default::default()
         }))
-        .map_err(|e| AppError::Gpu(e.to_string()))?;
+        .map_err(GpuError::from)?;
         let size = window.inner_size();
         let mut config = surface
             .get_default_config(&adapter, size.width.max(1), size.height.max(1))
-            .ok_or_else(|| AppError::Gpu("the surface does not suit the adapter".into()))?;
+            .ok_or(GpuError::SurfaceUnsuited)?;
         let caps = surface.get_capabilities(&adapter);
         // A non-sRGB format blends in sRGB space, as the offscreen PNGs do, and is what egui
         // expects; its bytes read back straight into a PNG.
@@ -439,14 +433,13 @@ impl App {
             buffer
         });
         if shot.is_some() && !gfx.config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
-            return Err(AppError::Gpu(
-                "this surface cannot be copied from (no COPY_SRC), so no screenshot".into(),
-            ));
+            return Err(GpuError::NoCopySource.into());
         }
         gfx.queue
             .submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
         if let (Some(path), Some(buffer)) = (shot, readback) {
-            let image = read_back(&gfx.device, &buffer, size_px, gfx.config.format)?;
+            let image = read_back(&gfx.device, &buffer, size_px, gfx.config.format)
+                .map_err(ScreenshotError::from)?;
             save(&image, &path)?;
             self.screenshot_written = Some(path);
         }
@@ -461,13 +454,11 @@ impl App {
     }
 }
 
-fn save(image: &Image, path: &Path) -> Result<(), AppError> {
+fn save(image: &Image, path: &Path) -> Result<(), ScreenshotError> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| AppError::Screenshot(e.to_string()))?;
+        std::fs::create_dir_all(dir)?;
     }
-    image
-        .save_png(path)
-        .map_err(|e| AppError::Screenshot(e.to_string()))
+    Ok(image.save_png(path)?)
 }
 
 /// Maps the copied surface texture and unpads its rows into RGBA (BGRA surfaces swizzled).
@@ -476,7 +467,7 @@ fn read_back(
     buffer: &wgpu::Buffer,
     size_px: [u32; 2],
     format: wgpu::TextureFormat,
-) -> Result<Image, AppError> {
+) -> Result<Image, ReadbackError> {
     let (tx, rx) = std::sync::mpsc::channel();
     buffer.map_async(wgpu::MapMode::Read, .., move |r| {
         // The receiver waits below; a send can only fail if it is gone.
@@ -484,10 +475,10 @@ fn read_back(
     });
     device
         .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| AppError::Screenshot(e.to_string()))?;
+        .map_err(ReadbackError::from)?;
     rx.recv()
-        .map_err(|e| AppError::Screenshot(e.to_string()))?
-        .map_err(|e| AppError::Screenshot(e.to_string()))?;
+        .map_err(ReadbackError::from)?
+        .map_err(ReadbackError::from)?;
     let row_bytes = padded_row_bytes(size_px[0]) as usize;
     let tight = size_px[0] as usize * 4;
     let bgra = matches!(
@@ -496,9 +487,7 @@ fn read_back(
     );
     let mut rgba = Vec::with_capacity(tight * size_px[1] as usize);
     {
-        let mapped = buffer
-            .get_mapped_range(..)
-            .map_err(|e| AppError::Screenshot(e.to_string()))?;
+        let mapped = buffer.get_mapped_range(..).map_err(ReadbackError::from)?;
         for row in mapped.chunks_exact(row_bytes) {
             for px in row[..tight].chunks_exact(4) {
                 let [a, b, c, _] = [px[0], px[1], px[2], px[3]];
