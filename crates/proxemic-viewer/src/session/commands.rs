@@ -84,7 +84,7 @@ pub enum ResetTo {
     Paper,
 }
 
-/// Every change the user can make, applied between physics steps by [`Session::apply`].
+/// Every change the user can make, applied between physics steps by [`Session::apply`](super::Session::apply).
 #[derive(Debug, Clone, PartialEq)]
 pub enum UiCommand {
     /// Stop stepping.
@@ -93,7 +93,7 @@ pub enum UiCommand {
     Resume,
     /// One physics step while paused.
     Step,
-    /// Simulated seconds per real second, clamped to [`SPEED_RANGE`].
+    /// Simulated seconds per real second, clamped to [`SPEED_RANGE`](super::SPEED_RANGE).
     SetSpeed(f64),
     /// Start the world again at t = 0 with the current parameters.
     Restart,
