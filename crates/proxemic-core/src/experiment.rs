@@ -2,6 +2,7 @@
 //! parameter sweeps (a grid of world edits run in parallel, shardable across machines).
 //! Every run is an ordinary headless run, so a sweep row equals the single run it stands for.
 
+use crate::files::{FileContext, FileError};
 use crate::record::{RecordError, RunOptions, Summary, run_headless};
 use crate::world::{ControllerKind, World};
 use rayon::prelude::*;
@@ -20,16 +21,8 @@ pub enum ExperimentError {
     #[error("{0}")]
     Usage(String),
     /// Reading or writing a file failed.
-    #[error("{action} {}: {source}", path.display())]
-    Io {
-        /// What was being done.
-        action: &'static str,
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] FileError),
     /// A CSV file could not be read or written.
     #[error("{}: {source}", path.display())]
     Csv {
@@ -194,11 +187,7 @@ fn write_rows(path: &Path, leading: &[&str], rows: &[CsvRow]) -> Result<(), Expe
         source,
     };
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|source| ExperimentError::Io {
-            action: "cannot create",
-            path: parent.to_path_buf(),
-            source,
-        })?;
+        std::fs::create_dir_all(parent).file_context("cannot create", parent)?;
     }
     let partial = path.with_extension("csv.partial");
     let mut w = csv::Writer::from_path(&partial).map_err(csv_err)?;
@@ -221,15 +210,7 @@ fn write_rows(path: &Path, leading: &[&str], rows: &[CsvRow]) -> Result<(), Expe
         }
         w.write_record(&record).map_err(csv_err)?;
     }
-    w.flush().map_err(|source| ExperimentError::Io {
-        action: "cannot write",
-        path: partial.clone(),
-        source,
-    })?;
+    w.flush().file_context("cannot write", &partial)?;
     drop(w);
-    std::fs::rename(&partial, path).map_err(|source| ExperimentError::Io {
-        action: "cannot rename",
-        path: partial,
-        source,
-    })
+    Ok(std::fs::rename(&partial, path).file_context("cannot rename", &partial)?)
 }

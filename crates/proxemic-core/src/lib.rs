@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod control;
 pub mod experiment;
+pub mod files;
 pub mod math;
 pub mod metrics;
 pub mod plant;

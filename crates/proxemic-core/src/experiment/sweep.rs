@@ -2,6 +2,7 @@
 //! run, shardable across machines (`--shard I/N`) and merged back by job.
 
 use super::{CsvRow, ExperimentError, metric_columns, write_rows};
+use crate::files::FileContext;
 use crate::record::{RecordError, RunOptions, run_headless, run_metrics};
 use crate::world::{World, WorldError};
 use rayon::prelude::*;
@@ -413,11 +414,7 @@ pub fn merge_csv(inputs: &[PathBuf], out: &Path) -> Result<usize, ExperimentErro
     for (_, r) in &rows {
         w.write_record(r).map_err(csv_err)?;
     }
-    w.flush().map_err(|source| ExperimentError::Io {
-        action: "cannot write",
-        path: out.to_path_buf(),
-        source,
-    })?;
+    w.flush().file_context("cannot write", out)?;
     Ok(rows.len())
 }
 

@@ -6,6 +6,7 @@ mod trace;
 
 pub use trace::{CrowdWriter, Recorder, TraceWriter, columns, trace_file_name};
 
+use crate::files::{FileContext, FileError};
 use crate::metrics::Metrics;
 use crate::runner::{Observer, ObserverError, Observers, RunEnd, Runner};
 use crate::sim::{ExternalControllers, Sim, SimError};
@@ -150,16 +151,8 @@ pub struct RunOptions<'a> {
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// A file or folder could not be written.
-    #[error("{action} {}: {source}", path.display())]
-    Io {
-        /// What was being done.
-        action: &'static str,
-        /// The file or folder.
-        path: PathBuf,
-        /// The cause.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Io(#[from] FileError),
     /// The simulation could not be built (an external controller missing, say).
     #[error(transparent)]
     Sim(#[from] SimError),
@@ -175,11 +168,7 @@ pub enum RecordError {
 }
 
 fn io<T>(r: std::io::Result<T>, action: &'static str, path: &Path) -> Result<T, RecordError> {
-    r.map_err(|source| RecordError::Io {
-        action,
-        path: path.to_path_buf(),
-        source,
-    })
+    Ok(r.file_context(action, path)?)
 }
 
 /// The outcome of a headless run.
