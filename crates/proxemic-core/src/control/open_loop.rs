@@ -86,7 +86,6 @@ impl Controller for OpenLoop {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Setpoint;
 
     #[test]
     fn schedule_holds_each_entry_until_the_next() {
