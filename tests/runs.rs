@@ -126,7 +126,7 @@ fn ctrl_c_on_a_long_run_flushes_the_trace_and_marks_the_summary() {
             "run",
             "worlds/straight.toml",
             "--duration",
-            "100000",
+            "20000", // long enough to interrupt; within the 24 h bound and a few hundred MB
             "--out",
         ])
         .arg(dir.path())

@@ -22,6 +22,10 @@ pub fn load(path: &Path, overrides: &Overrides) -> Result<World> {
         world.spec.run.seed = seed;
     }
     if let Some(d) = overrides.duration {
+        // The file's own duration was checked when it loaded; this one bypasses that.
+        if let Some(why) = proxemic::world::duration_problem(d) {
+            miette::bail!("--duration {d}: {why}");
+        }
         world.spec.run.duration_s = d;
     }
     if let Some(p) = overrides.plant {

@@ -16,7 +16,7 @@ pub mod people;
 mod rig;
 pub mod robot;
 pub mod sensing;
-mod spawn;
+pub(crate) mod spawn;
 
 pub use contacts::{CONTACT_TOLERANCE_M, ContactLog};
 

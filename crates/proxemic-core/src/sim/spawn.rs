@@ -44,9 +44,76 @@ pub(super) fn random_point(rng: &mut ChaCha8Rng, r: &Region) -> [f64; 2] {
     ]
 }
 
+/// Spacing of the densest lattice [`place_on_lattice`] uses for discs of `radius_m`, m: two
+/// radii and 2 cm, so that neighbours never touch.
+pub(crate) fn min_lattice_spacing_m(radius_m: f64) -> f64 {
+    2.0 * radius_m + 0.02
+}
+
+/// Slots of a lattice spaced `spacing_m` over `region`, in x and in y (at least one each).
+fn lattice_slots(region: &Region, spacing_m: f64) -> (usize, usize) {
+    let (w, h) = (region.max[0] - region.min[0], region.max[1] - region.min[1]);
+    (
+        ((w / spacing_m).floor() as usize).max(1),
+        ((h / spacing_m).floor() as usize).max(1),
+    )
+}
+
+/// The centre of slot `k` of a lattice `nx` slots wide, spaced `spacing_m`, over `region`.
+fn slot_centre(region: &Region, nx: usize, spacing_m: f64, k: usize) -> [f64; 2] {
+    [
+        region.min[0] + (k % nx) as f64 * spacing_m + spacing_m / 2.0,
+        region.min[1] + (k / nx) as f64 * spacing_m + spacing_m / 2.0,
+    ]
+}
+
+/// Whether a disc of `radius_m` at `p` keeps clear of `surfaces` and of everyone in `taken`,
+/// as placement asks.
+fn spot_is_free(
+    p: [f64; 2],
+    radius_m: f64,
+    surfaces: &Surfaces,
+    taken: &[([f64; 2], f64)],
+) -> bool {
+    taken
+        .iter()
+        .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + radius_m + 0.01)
+        && surfaces.clear(p, radius_m, 0.02)
+}
+
+/// How many discs of `radius_m` the densest lattice of [`place_on_lattice`] holds in `region`
+/// clear of `surfaces` and `taken`, counted up to `enough` (a region may hold billions):
+/// [`place_on_lattice`] places `count` walkers whenever this is at least `count`.
+pub(crate) fn lattice_capacity(
+    region: &Region,
+    radius_m: f64,
+    surfaces: &Surfaces,
+    taken: &[([f64; 2], f64)],
+    enough: usize,
+) -> usize {
+    let spacing_m = min_lattice_spacing_m(radius_m);
+    let (nx, ny) = lattice_slots(region, spacing_m);
+    let mut free = 0;
+    for k in 0..nx.saturating_mul(ny) {
+        if free >= enough {
+            break;
+        }
+        if spot_is_free(
+            slot_centre(region, nx, spacing_m, k),
+            radius_m,
+            surfaces,
+            taken,
+        ) {
+            free += 1;
+        }
+    }
+    free
+}
+
 /// Up to `count` non-overlapping spots for discs of `radius_m` in `region`: a lattice spaced
 /// to spread them evenly, its slots shuffled (seeded) and jittered, skipping slots that touch
-/// a surface or someone already there.
+/// a surface or someone already there. When surfaces block too many slots of the spread-out
+/// lattice, the densest one ([`lattice_capacity`]) is tried instead.
 pub(super) fn place_on_lattice(
     rng: &mut ChaCha8Rng,
     region: &Region,
@@ -56,29 +123,43 @@ pub(super) fn place_on_lattice(
     taken: &[([f64; 2], f64)],
 ) -> Vec<[f64; 2]> {
     let (w, h) = (region.max[0] - region.min[0], region.max[1] - region.min[1]);
-    let min_spacing = 2.0 * radius_m + 0.02;
-    let slots_for = |spacing: f64| {
-        (
-            ((w / spacing).floor() as usize).max(1),
-            ((h / spacing).floor() as usize).max(1),
-        )
-    };
+    let min_spacing = min_lattice_spacing_m(radius_m);
     // As wide a spacing as still gives enough slots (a few spare for blocked ones).
     let mut spacing = (w * h / count.max(1) as f64).sqrt().max(min_spacing);
     while spacing > min_spacing && {
-        let (nx, ny) = slots_for(spacing);
+        let (nx, ny) = lattice_slots(region, spacing);
         nx * ny < count + count / 10 + 2
     } {
         spacing = (spacing * 0.98).max(min_spacing);
     }
-    let (nx, ny) = slots_for(spacing);
+    let mut out = place_at_spacing(rng, region, count, radius_m, surfaces, taken, spacing);
+    if out.len() < count && spacing > min_spacing {
+        out = place_at_spacing(rng, region, count, radius_m, surfaces, taken, min_spacing);
+    }
+    if out.len() < count {
+        tracing::warn!(
+            placed = out.len(),
+            count,
+            "the region has room for fewer walkers than asked"
+        );
+    }
+    out
+}
+
+/// Up to `count` spots on the lattice spaced `spacing`, shuffled and jittered.
+fn place_at_spacing(
+    rng: &mut ChaCha8Rng,
+    region: &Region,
+    count: usize,
+    radius_m: f64,
+    surfaces: &Surfaces,
+    taken: &[([f64; 2], f64)],
+    spacing: f64,
+) -> Vec<[f64; 2]> {
+    let min_spacing = min_lattice_spacing_m(radius_m);
+    let (nx, ny) = lattice_slots(region, spacing);
     let mut slots: Vec<[f64; 2]> = (0..nx * ny)
-        .map(|k| {
-            [
-                region.min[0] + (k % nx) as f64 * spacing + spacing / 2.0,
-                region.min[1] + (k / nx) as f64 * spacing + spacing / 2.0,
-            ]
-        })
+        .map(|k| slot_centre(region, nx, spacing, k))
         .collect();
     // Fisher-Yates with the run's generator: the same seed gives the same crowd.
     for i in (1..slots.len()).rev() {
@@ -95,19 +176,9 @@ pub(super) fn place_on_lattice(
             slot[0] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
             slot[1] + (rng.random::<f64>() * 2.0 - 1.0) * slack,
         ];
-        let free = taken
-            .iter()
-            .all(|(q, r)| (p[0] - q[0]).hypot(p[1] - q[1]) > r + radius_m + 0.01);
-        if free && surfaces.clear(p, radius_m, 0.02) {
+        if spot_is_free(p, radius_m, surfaces, taken) {
             out.push(p);
         }
-    }
-    if out.len() < count {
-        tracing::warn!(
-            placed = out.len(),
-            count,
-            "the region has room for fewer walkers than asked"
-        );
     }
     out
 }

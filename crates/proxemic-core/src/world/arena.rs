@@ -74,12 +74,15 @@ pub(super) fn check(c: &mut Checker, arena: &ArenaSpec) {
                 "0 gives a thin segment",
             );
         }
+        c.length_at_most_extent(&format!("{p}.thickness_m"), w.thickness_m, "the thickness");
     }
     for (i, b) in arena.boxes.iter().enumerate() {
         let p = format!("arena.boxes[{i}]");
         c.point(&format!("{p}.center"), b.center);
         for (k, h) in b.half_extents_m.iter().enumerate() {
-            c.positive(&format!("{p}.half_extents_m[{k}]"), *h, "a half extent");
+            let path = format!("{p}.half_extents_m[{k}]");
+            c.positive(&path, *h, "a half extent");
+            c.length_at_most_extent(&path, *h, "a half extent");
         }
         c.finite(&format!("{p}.angle_rad"), b.angle_rad);
     }
@@ -87,5 +90,6 @@ pub(super) fn check(c: &mut Checker, arena: &ArenaSpec) {
         let p = format!("arena.obstacles[{i}]");
         c.point(&format!("{p}.center"), o.center);
         c.positive(&format!("{p}.radius_m"), o.radius_m, "the obstacle radius");
+        c.length_at_most_extent(&format!("{p}.radius_m"), o.radius_m, "the obstacle radius");
     }
 }

@@ -1,7 +1,11 @@
 //! `[crowd]`: bystanders moved by the social force model (its parameters, groups and flows).
 
+use super::WorldSpec;
+use super::limits::{BODY_WHY, CROWD_WHY, MAX_BODY_RADIUS_M, MAX_CROWD, MAX_FLOW_RATE_X_DT};
 use super::people::default_person_radius_m;
 use super::validate::{Checker, usable_id};
+use crate::sim::crowd::Surfaces;
+use crate::sim::spawn::{lattice_capacity, min_lattice_spacing_m};
 use serde::{Deserialize, Serialize};
 
 /// Bystanders moved by the social force model: parameters, groups and flows.
@@ -199,8 +203,10 @@ impl Default for SocialForceSpec {
     }
 }
 
-/// Checks `[crowd]`.
-pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
+/// Checks `[crowd]`; `spec` gives the arena, people and robots a group must fit among, and
+/// the time step flows arrive on.
+pub(super) fn check(c: &mut Checker, spec: &WorldSpec) {
+    let crowd = &spec.crowd;
     let m = &crowd.model;
     for (name, v) in [
         ("desired_speed_mps", m.desired_speed_mps),
@@ -231,7 +237,9 @@ pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
             );
         }
     }
-    let region = |c: &mut Checker, path: &str, r: &Region| {
+    // Whether the region is usable (finite, within the extent, not empty).
+    let region = |c: &mut Checker, path: &str, r: &Region| -> bool {
+        let before = c.problem_count();
         c.point(&format!("{path}.min"), r.min);
         c.point(&format!("{path}.max"), r.max);
         if !(r.min[0] < r.max[0] && r.min[1] < r.max[1]) {
@@ -241,7 +249,28 @@ pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
                 "write min = [x_low, y_low], max = [x_high, y_high]",
             );
         }
+        c.problem_count() == before
     };
+    let body = |c: &mut Checker, path: &str, radius_m: f64| -> bool {
+        let before = c.problem_count();
+        c.positive(path, radius_m, "the radius");
+        c.at_most(path, radius_m, MAX_BODY_RADIUS_M, "the radius", BODY_WHY);
+        c.problem_count() == before
+    };
+    // What a group is placed among at t = 0, as `Sim::new` places it: the arena's surfaces,
+    // the named people and every robot's start.
+    let surfaces = Surfaces::from_arena(&spec.arena);
+    let mut taken: Vec<([f64; 2], f64)> = spec
+        .people
+        .iter()
+        .map(|p| ([p.start.x_m, p.start.y_m], p.radius_m))
+        .collect();
+    for i in 0..spec.robot_count() {
+        taken.push((
+            spec.robot_start(i).position(),
+            spec.robot.footprint.bounding_radius_m(),
+        ));
+    }
     let ids = crowd
         .groups
         .iter()
@@ -282,17 +311,58 @@ pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
                 "give count >= 1",
             );
         }
-        region(c, &format!("{p}.region"), &g.region);
+        c.count_at_most(
+            &format!("{p}.count"),
+            u64::from(g.count),
+            MAX_CROWD,
+            "the group's count",
+            CROWD_WHY,
+        );
+        let region_ok = region(c, &format!("{p}.region"), &g.region);
         if let Some(goal) = &g.goal_region {
             region(c, &format!("{p}.goal_region"), goal);
         }
-        c.positive(&format!("{p}.radius_m"), g.radius_m, "the radius");
+        for (k, v) in g.via.iter().enumerate() {
+            c.point(&format!("{p}.via[{k}]"), *v);
+        }
+        let body_ok = body(c, &format!("{p}.radius_m"), g.radius_m);
+        let count = g.count as usize;
+        if region_ok && body_ok && (1..=MAX_CROWD as usize).contains(&count) {
+            // The same lattice and the same clearances the spawner uses.
+            let fits = lattice_capacity(&g.region, g.radius_m, &surfaces, &taken, count);
+            if fits < count {
+                c.fail(
+                    &format!("{p}.count"),
+                    format!(
+                        "{count} walkers do not fit in the region: it holds {fits} of radius {} m",
+                        g.radius_m
+                    ),
+                    format!(
+                        "give count = {fits} or less, a bigger region or a smaller radius_m; \
+                         walkers are placed without overlap on a lattice spaced {:.2} m, \
+                         clear of walls, obstacles, people and robots",
+                        min_lattice_spacing_m(g.radius_m)
+                    ),
+                );
+            }
+        }
     }
     for (i, f) in crowd.flows.iter().enumerate() {
         let p = format!("crowd.flows[{i}]");
         region(c, &format!("{p}.from"), &f.from);
         region(c, &format!("{p}.to"), &f.to);
         c.positive(&format!("{p}.rate_per_s"), f.rate_per_s, "the arrival rate");
+        let dt_s = spec.run.dt_s;
+        if dt_s > 0.0 && dt_s.is_finite() {
+            c.at_most(
+                &format!("{p}.rate_per_s"),
+                f.rate_per_s,
+                MAX_FLOW_RATE_X_DT / dt_s,
+                "the arrival rate",
+                "arrivals are one trial per physics step, a Poisson process only while \
+                 rate_per_s x dt_s <= 0.1",
+            );
+        }
         if f.max_alive == 0 {
             c.fail(
                 &format!("{p}.max_alive"),
@@ -300,6 +370,13 @@ pub(super) fn check(c: &mut Checker, crowd: &CrowdSpec) {
                 "give max_alive >= 1",
             );
         }
-        c.positive(&format!("{p}.radius_m"), f.radius_m, "the radius");
+        c.count_at_most(
+            &format!("{p}.max_alive"),
+            u64::from(f.max_alive),
+            MAX_CROWD,
+            "max_alive",
+            CROWD_WHY,
+        );
+        body(c, &format!("{p}.radius_m"), f.radius_m);
     }
 }

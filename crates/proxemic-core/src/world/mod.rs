@@ -7,12 +7,14 @@
 //!
 //! The schema is split by TOML table, each table's type beside its checks: `run` (`plant`,
 //! `[run]`), `arena`, `people`, `crowd`, `sensing`, `robot` (`[robot]`, `[[robots]]`) and
-//! `controller`; `validate` holds the `Checker` and the order in which the tables are checked.
+//! `controller`; `validate` holds the `Checker` and the order in which the tables are checked, and `limits`
+//! the bounds on every count, size, rate, duration and coordinate.
 
 mod arena;
 mod controller;
 mod crowd;
 mod error;
+pub mod limits;
 mod people;
 mod robot;
 pub mod route;
@@ -31,7 +33,7 @@ pub use error::{Problem, WorldError, line_column, render_report};
 pub use people::{Leg, MotionKind, PersonSpec, Role};
 pub use robot::{ExtraRobotSpec, Footprint, ModelSpec, PRIMARY_ROBOT_ID, RobotSpec};
 pub use route::{PersonMotion, Route, RouteError};
-pub use run::{PlantKind, RunSpec};
+pub use run::{PlantKind, RunSpec, duration_problem};
 pub use sensing::{LidarSpec, SensingSpec, TrackerSpec};
 
 use crate::math::Pose2;

@@ -1,6 +1,7 @@
 //! `[[people]]`: the target person and bystanders, and the legs of their routes (compiled
 //! into timed motion by `route.rs`).
 
+use super::limits::{BODY_WHY, DURATION_WHY, MAX_BODY_RADIUS_M, MAX_DURATION_S};
 use super::route::Route;
 use super::validate::{Checker, usable_id};
 use crate::math::Pose2;
@@ -165,6 +166,39 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec]) -> (Vec<Route>, Opti
             person.radius_m,
             "the person's radius",
         );
+        c.at_most(
+            &format!("{p}.radius_m"),
+            person.radius_m,
+            MAX_BODY_RADIUS_M,
+            "the person's radius",
+            BODY_WHY,
+        );
+        for (k, leg) in person.route.iter().enumerate() {
+            let at = format!("{p}.route[{k}].{}", leg.kind());
+            match *leg {
+                Leg::WalkTo { to, .. } => c.point(&format!("{at}.to"), to),
+                Leg::Arc { radius_m, .. } => {
+                    c.length_at_most_extent(&format!("{at}.radius_m"), radius_m, "the arc radius")
+                }
+                Leg::StepBack { distance_m, .. } => {
+                    c.length_at_most_extent(&format!("{at}.distance_m"), distance_m, "the distance")
+                }
+                Leg::Stop { duration_s } | Leg::Turn { duration_s, .. } => c.at_most(
+                    &format!("{at}.duration_s"),
+                    duration_s,
+                    MAX_DURATION_S,
+                    "the duration",
+                    DURATION_WHY,
+                ),
+                Leg::SpeedChange { over_s, .. } => c.at_most(
+                    &format!("{at}.over_s"),
+                    over_s,
+                    MAX_DURATION_S,
+                    "the duration",
+                    DURATION_WHY,
+                ),
+            }
+        }
         let mut route = Route::compile(person.start, &[]).expect("an empty route compiles");
         match person.motion {
             MotionKind::Script => match Route::compile(person.start, &person.route) {

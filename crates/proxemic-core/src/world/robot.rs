@@ -3,6 +3,7 @@
 
 use super::WorldSpec;
 use super::controller::{self, ControllerSpec};
+use super::limits::{BODY_WHY, MAX_BODY_RADIUS_M};
 use super::validate::{Checker, usable_id};
 use crate::math::Pose2;
 use serde::{Deserialize, Serialize};
@@ -141,9 +142,13 @@ pub(super) fn check_robot(c: &mut Checker, r: &RobotSpec) {
         r.inertia_kgm2,
         "the moment of inertia",
     );
+    let body = |c: &mut Checker, path: &str, v: f64| {
+        c.at_most(path, v, MAX_BODY_RADIUS_M, "the footprint", BODY_WHY)
+    };
     match r.footprint {
         Footprint::Disc { radius_m } => {
-            c.positive("robot.footprint.disc.radius_m", radius_m, "the radius")
+            c.positive("robot.footprint.disc.radius_m", radius_m, "the radius");
+            body(c, "robot.footprint.disc.radius_m", radius_m);
         }
         Footprint::Box {
             half_length_m,
@@ -159,6 +164,8 @@ pub(super) fn check_robot(c: &mut Checker, r: &RobotSpec) {
                 half_width_m,
                 "a half width",
             );
+            body(c, "robot.footprint.box.half_length_m", half_length_m);
+            body(c, "robot.footprint.box.half_width_m", half_width_m);
         }
     }
     c.positive("robot.wheel_radius_m", r.wheel_radius_m, "the wheel radius");

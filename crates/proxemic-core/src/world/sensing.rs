@@ -1,5 +1,6 @@
 //! `[sensing]`: the robot's person tracker and lidar.
 
+use super::limits::{BEAMS_WHY, MAX_LIDAR_BEAMS, MAX_LIDAR_RANGE_M, MIN_SENSOR_HZ};
 use super::validate::Checker;
 use serde::{Deserialize, Serialize};
 
@@ -104,10 +105,32 @@ impl Default for LidarSpec {
 }
 
 /// Checks `[sensing]`.
-pub(super) fn check(c: &mut Checker, sensing: &SensingSpec) {
+pub(super) fn check(c: &mut Checker, sensing: &SensingSpec, dt_s: f64) {
+    // A sensor samples at most once per physics step, and one slower than every ten seconds
+    // is a typo.
+    let rate = |c: &mut Checker, path: &str, rate_hz: f64, what: &str| {
+        c.positive(path, rate_hz, what);
+        if rate_hz > 0.0 && rate_hz < MIN_SENSOR_HZ {
+            c.fail(
+                path,
+                format!("{what} of {rate_hz} Hz is too slow"),
+                "use 0.1 Hz or more, or leave rate_hz out for a sample at every control tick",
+            );
+        }
+        if dt_s > 0.0 && rate_hz.is_finite() && rate_hz * dt_s > 1.0 + 1e-9 {
+            c.fail(
+                path,
+                format!("{what} of {rate_hz} Hz is faster than the physics step"),
+                format!(
+                    "use at most {:.0} Hz (1/dt_s): sensors sample on physics steps",
+                    1.0 / dt_s
+                ),
+            );
+        }
+    };
     let t = &sensing.tracker;
-    if let Some(rate) = t.rate_hz {
-        c.positive("sensing.tracker.rate_hz", rate, "the tracker rate");
+    if let Some(r) = t.rate_hz {
+        rate(c, "sensing.tracker.rate_hz", r, "the tracker rate");
     }
     for (name, v) in [
         ("latency_s", t.latency_s),
@@ -124,9 +147,16 @@ pub(super) fn check(c: &mut Checker, sensing: &SensingSpec) {
         }
     }
     let l = &sensing.lidar;
-    if let Some(rate) = l.rate_hz {
-        c.positive("sensing.lidar.rate_hz", rate, "the scan rate");
+    if let Some(r) = l.rate_hz {
+        rate(c, "sensing.lidar.rate_hz", r, "the scan rate");
     }
+    c.count_at_most(
+        "sensing.lidar.beams",
+        u64::from(l.beams),
+        MAX_LIDAR_BEAMS,
+        "the number of beams",
+        BEAMS_WHY,
+    );
     if l.beams == 0 {
         c.fail(
             "sensing.lidar.beams",
@@ -143,6 +173,13 @@ pub(super) fn check(c: &mut Checker, sensing: &SensingSpec) {
         );
     }
     c.positive("sensing.lidar.range_m", l.range_m, "the range");
+    c.at_most(
+        "sensing.lidar.range_m",
+        l.range_m,
+        MAX_LIDAR_RANGE_M,
+        "the range",
+        "real 2D lidars reach tens of metres, and a beam is cast out to its range",
+    );
     c.positive(
         "sensing.lidar.cluster_gap_m",
         l.cluster_gap_m,

@@ -3,7 +3,7 @@
 
 use super::error::{Problem, SpannedDoc};
 use super::route::Route;
-use super::{WorldSpec, arena, controller, crowd, people, robot, run, sensing};
+use super::{WorldSpec, arena, controller, crowd, limits, people, robot, run, sensing};
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
@@ -12,6 +12,11 @@ pub(super) struct Checker<'a, 'i> {
 }
 
 impl Checker<'_, '_> {
+    /// How many problems have been found so far.
+    pub(super) fn problem_count(&self) -> usize {
+        self.problems.len()
+    }
+
     pub(super) fn fail(&mut self, path: &str, message: impl Into<String>, help: impl Into<String>) {
         let span = self.doc.span_of(path);
         self.problems
@@ -50,15 +55,65 @@ impl Checker<'_, '_> {
         }
     }
 
+    /// A finite value no larger than `max`; `why` says where the bound comes from.
+    pub(super) fn at_most(&mut self, path: &str, value: f64, max: f64, what: &str, why: &str) {
+        if value.is_finite() && value > max {
+            self.fail(
+                path,
+                format!("{what} must be at most {max}, got {}", show(value)),
+                format!("at most {max}: {why}"),
+            );
+        }
+    }
+
+    /// A count no larger than `max`; `why` says where the bound comes from.
+    pub(super) fn count_at_most(
+        &mut self,
+        path: &str,
+        value: u64,
+        max: u64,
+        what: &str,
+        why: &str,
+    ) {
+        if value > max {
+            self.fail(
+                path,
+                format!("{what} must be at most {max}, got {value}"),
+                format!("at most {max}: {why}"),
+            );
+        }
+    }
+
+    /// A finite coordinate within the world's extent.
+    pub(super) fn coordinate(&mut self, path: &str, v: f64) {
+        if self.finite(path, v) && v.abs() > limits::EXTENT_M {
+            self.fail(
+                path,
+                format!("{} m is outside the world's extent", show(v)),
+                format!(
+                    "coordinates lie within +-{} m (10 km): {}",
+                    limits::EXTENT_M,
+                    limits::EXTENT_WHY
+                ),
+            );
+        }
+    }
+
+    /// A length (a size, a distance) that is finite and no longer than the world is wide.
+    pub(super) fn length_at_most_extent(&mut self, path: &str, v: f64, what: &str) {
+        let max = 2.0 * limits::EXTENT_M;
+        self.at_most(path, v, max, what, "the world is 20 km across");
+    }
+
     pub(super) fn point(&mut self, path: &str, p: [f64; 2]) {
         for (i, v) in p.iter().enumerate() {
-            self.finite(&format!("{path}[{i}]"), *v);
+            self.coordinate(&format!("{path}[{i}]"), *v);
         }
     }
 
     pub(super) fn pose(&mut self, path: &str, p: &crate::math::Pose2) {
-        self.finite(&format!("{path}.x_m"), p.x_m);
-        self.finite(&format!("{path}.y_m"), p.y_m);
+        self.coordinate(&format!("{path}.x_m"), p.x_m);
+        self.coordinate(&format!("{path}.y_m"), p.y_m);
         self.finite(&format!("{path}.theta_rad"), p.theta_rad);
     }
 }
@@ -73,8 +128,8 @@ pub(super) fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, V
     run::check(&mut c, &spec.run);
     arena::check(&mut c, &spec.arena);
     let (routes, target) = people::check(&mut c, &spec.people);
-    crowd::check(&mut c, &spec.crowd);
-    sensing::check(&mut c, &spec.sensing);
+    crowd::check(&mut c, spec);
+    sensing::check(&mut c, &spec.sensing, spec.run.dt_s);
     robot::check_robot(&mut c, &spec.robot);
 
     // Controllers, whose open-loop targets must be within the wheels' top speed.
@@ -97,4 +152,13 @@ pub(super) fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, V
 /// Whether `id` can name a trace column or file: letters, digits and `_`, not empty.
 pub(super) fn usable_id(id: &str) -> bool {
     !id.is_empty() && id.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+}
+
+/// A number as a person reads it: in scientific notation when huge (`1e308`, not 309 digits).
+pub(super) fn show(v: f64) -> String {
+    if v.abs() >= 1e9 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
