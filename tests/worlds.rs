@@ -114,3 +114,98 @@ open_loop = { v_mps = 0.5 }
     let paths: Vec<&str> = err.problems().iter().map(|p| p.path.as_str()).collect();
     assert_eq!(paths, ["robot.mass_kg", "robot.wheel_radius_m"]);
 }
+
+/// A world with one crowd group of `count` in an 18 m x 18 m square, and `extra` TOML.
+fn group_world(count: u32, extra: &str) -> String {
+    format!(
+        r#"
+[[crowd.groups]]
+id = "g"
+region = {{ min = [2, 2], max = [20, 20] }}
+count = {count}
+{extra}
+[robot]
+start = {{ x_m = 0, y_m = 0 }}
+
+[controller]
+kind = "open_loop"
+open_loop = {{ v_mps = 0.5 }}
+"#
+    )
+}
+
+#[test]
+fn a_group_at_its_capacity_is_placed_whole_and_one_more_is_refused() {
+    // 34 x 34 slots of 0.52 m; a wall across the square blocks a row and a half of them.
+    for (extra, capacity) in [
+        ("", 1156usize),
+        ("[[arena.walls]]\nfrom = [0, 11]\nto = [22, 11]\n", 0),
+    ] {
+        let capacity = if capacity > 0 {
+            capacity
+        } else {
+            // Learn the capacity from the refusal, then check that the spawner agrees.
+            let err = World::from_source("g.toml", &group_world(2000, extra)).unwrap_err();
+            let message = &err.problems()[0].message;
+            let n = message.split("it holds ").nth(1).unwrap();
+            n.split(' ').next().unwrap().parse().unwrap()
+        };
+        let world = World::from_source("g.toml", &group_world(capacity as u32, extra))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let sim = proxemic::sim::Sim::new(world);
+        assert_eq!(sim.crowd().len(), capacity, "{extra}");
+        let err =
+            World::from_source("g.toml", &group_world(capacity as u32 + 1, extra)).unwrap_err();
+        let first = &err.problems()[0];
+        assert_eq!(first.path, "crowd.groups[0].count");
+        assert!(
+            first.message.contains(&format!("it holds {capacity} ")),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_run_whose_traces_would_not_fit_on_the_disk_is_refused_before_it_starts() {
+    use proxemic::record::{RecordError, RunOptions, estimated_output_bytes, run_headless};
+    // 100 000 walkers sampled every tick for a day: tens of terabytes.
+    let extra = "[run]\nduration_s = 86400\n[crowd]\ntrace_every_ticks = 1\n";
+    let text = group_world(1000, extra).replace("max = [20, 20]", "max = [400, 400]");
+    let text = text.replace("count = 1000", "count = 100000");
+    let world = World::from_source("big.toml", &text).unwrap_or_else(|e| panic!("{e}"));
+    assert!(estimated_output_bytes(&world.spec) > 10_000_000_000_000);
+    let out = tempfile::tempdir().unwrap();
+    let err = run_headless(world, out.path(), RunOptions::default()).unwrap_err();
+    assert!(matches!(err, RecordError::NoRoom { .. }), "{err}");
+    assert!(err.to_string().contains("TB into"), "{err}");
+    assert!(std::fs::read_dir(out.path()).unwrap().next().is_none());
+}
+
+#[test]
+fn the_trace_size_estimate_is_close_to_what_a_run_writes() {
+    use proxemic::record::{RunOptions, estimated_output_bytes, run_headless};
+    let mut world = World::load("worlds/plaza.toml").unwrap();
+    world.spec.run.duration_s = 2.0;
+    let estimate = estimated_output_bytes(&world.spec) as f64;
+    let out = tempfile::tempdir().unwrap();
+    run_headless(world, out.path(), RunOptions::default()).unwrap();
+    let written: u64 = std::fs::read_dir(out.path())
+        .unwrap()
+        .map(|e| e.unwrap().metadata().unwrap().len())
+        .sum();
+    let ratio = estimate / written as f64;
+    assert!((0.5..2.0).contains(&ratio), "{estimate} vs {written}");
+}
+
+#[test]
+fn run_refuses_a_duration_override_beyond_the_bound() {
+    let out = tempfile::tempdir().unwrap();
+    let run = proxemic()
+        .args(["run", "worlds/straight.toml", "--duration", "1e12", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("at most 86400"), "{stderr}");
+}

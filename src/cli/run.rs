@@ -5,7 +5,9 @@ use super::Overrides;
 use super::shared::{camera_for, load, print_run};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::capture::FrameCapture;
-use proxemic::record::{RunOptions, run_headless, run_headless_with};
+use proxemic::record::{
+    RunOptions, estimated_output_bytes, human_bytes, run_headless, run_headless_with,
+};
 use proxemic::render::{FrameRecorder, Layers, Offscreen, RecorderOutputs};
 use proxemic::runner;
 use proxemic::view::{self, Traces};
@@ -30,6 +32,13 @@ pub struct RunFrames {
 /// Runs the world at `path` headless into `out`, rendering frames only when asked for.
 pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -> Result<()> {
     let world = load(path, overrides)?;
+    println!(
+        "{}: {} s simulated; traces of about {} into {}",
+        world.name(),
+        world.spec.run.duration_s,
+        human_bytes(estimated_output_bytes(&world.spec)),
+        out.display()
+    );
     ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
         .into_diagnostic()
         .wrap_err("cannot install the Ctrl-C handler")?;

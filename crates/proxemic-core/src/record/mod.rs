@@ -10,7 +10,7 @@ use crate::files::{FileContext, FileError};
 use crate::metrics::Metrics;
 use crate::runner::{Observer, ObserverError, Observers, RunEnd, Runner};
 use crate::sim::{ExternalControllers, Sim, SimError};
-use crate::world::World;
+use crate::world::{World, WorldSpec};
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -156,6 +156,21 @@ pub enum RecordError {
     /// The simulation could not be built (an external controller missing, say).
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The run's traces would not fit in the free space of the output folder.
+    #[error(
+        "the run would write about {} into {}, which has {} free: shorten run.duration_s \
+         (or pass --duration), write crowd.csv less often (crowd.trace_every_ticks), or \
+         choose another output folder",
+        human_bytes(*need_bytes), path.display(), human_bytes(*free_bytes)
+    )]
+    NoRoom {
+        /// The output folder.
+        path: PathBuf,
+        /// The estimated size of the traces, bytes.
+        need_bytes: u64,
+        /// Free space for this user in the output folder, bytes.
+        free_bytes: u64,
+    },
     /// An observer of the run (a recorder, a frame capture) failed.
     #[error("while recording into {}: {source}", path.display())]
     Observer {
@@ -201,6 +216,17 @@ pub fn run_headless_with(
     extra: Observers,
 ) -> Result<RunReport, RecordError> {
     io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
+    // Refuse up front rather than fill the disk and fail hours in.
+    let need_bytes = estimated_output_bytes(&world.spec);
+    if let Some(free_bytes) = free_space_bytes(out_dir)
+        && need_bytes > free_bytes
+    {
+        return Err(RecordError::NoRoom {
+            path: out_dir.to_path_buf(),
+            need_bytes,
+            free_bytes,
+        });
+    }
     let sim = Sim::with_controllers(world, options.controllers)?;
     let mut recorder = io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?;
     let mut metrics = Metrics::for_every_robot(&sim);
@@ -250,6 +276,67 @@ pub fn run_headless_with(
         trace: trace_path,
         summary_path,
     })
+}
+
+/// Bytes a value takes in a trace on average: `-12.345678` and its comma.
+const BYTES_PER_VALUE: u64 = 12;
+
+/// An estimate of what a headless run of `spec` writes, bytes: the trace rows (one per
+/// control tick) times the bytes of a row, for every robot, plus `crowd.csv` with every
+/// group member and each flow at its `max_alive`.
+pub fn estimated_output_bytes(spec: &WorldSpec) -> u64 {
+    let rows = (spec.run.duration_s * spec.run.control_hz).ceil().max(0.0) as u64 + 1;
+    let has_target = spec
+        .people
+        .iter()
+        .any(|p| p.role == crate::world::Role::Target);
+    // As `columns`: 11 robot columns, 3 per person, 14 more with a target.
+    let columns = 11 + 3 * spec.people.len() as u64 + if has_target { 14 } else { 0 };
+    let traces = rows
+        .saturating_mul(columns * BYTES_PER_VALUE)
+        .saturating_mul(spec.robot_count() as u64);
+    let crowd = &spec.crowd;
+    let every = u64::from(crowd.trace_every_ticks);
+    let walkers: u64 = crowd.groups.iter().map(|g| u64::from(g.count)).sum::<u64>()
+        + crowd
+            .flows
+            .iter()
+            .map(|f| u64::from(f.max_alive))
+            .sum::<u64>();
+    let crowd_bytes = if every == 0 || walkers == 0 {
+        0
+    } else {
+        // Six numbers and an id of about ten characters per member and sample.
+        (rows / every + 1).saturating_mul(walkers.saturating_mul(6 * BYTES_PER_VALUE + 10))
+    };
+    traces.saturating_add(crowd_bytes)
+}
+
+/// Free space for this user in the file system that holds `dir`, bytes; `None` where it
+/// cannot be told (then nothing is refused).
+pub fn free_space_bytes(dir: &Path) -> Option<u64> {
+    #[cfg(unix)]
+    {
+        let s = rustix::fs::statvfs(dir).ok()?;
+        Some(s.f_bavail.saturating_mul(s.f_frsize))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        None
+    }
+}
+
+/// A size for people: `512 B`, `3.4 MB`, `250.0 GB`.
+pub fn human_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    match bytes {
+        0..1_000 => format!("{bytes} B"),
+        1_000..1_000_000 => format!("{:.1} kB", b / 1e3),
+        1_000_000..1_000_000_000 => format!("{:.1} MB", b / 1e6),
+        1_000_000_000..1_000_000_000_000 => format!("{:.1} GB", b / 1e9),
+        _ => format!("{:.1} TB", b / 1e12),
+    }
 }
 
 /// Runs `world` to its end and returns its summary without writing any file: the metrics of
