@@ -7,13 +7,16 @@ use clap::Parser;
 use cli::run::{RunFrames, SnapshotView};
 use cli::{Bench, Cli, Command, SweepCommand};
 use miette::Result;
+use std::process::ExitCode;
 
-fn main() -> Result<()> {
+/// Exit codes: 0 a completed (or Ctrl-C interrupted) run, 1 an error, 2 a usage error (clap),
+/// 3 a run whose state diverged ([`cli::run::EXIT_DIVERGED`]).
+fn main() -> Result<ExitCode> {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
-    match Cli::parse().command {
+    let result = match Cli::parse().command {
         Command::Check { worlds } => cli::check::check(&worlds),
         Command::Run {
             world,
@@ -30,7 +33,8 @@ fn main() -> Result<()> {
                 size_px: size,
                 follow_px_per_m: follow,
             };
-            cli::run::run(&world, &out, &frames, &overrides)
+            // The one subcommand whose exit code says more than success or error.
+            return cli::run::run(&world, &out, &frames, &overrides);
         }
         Command::Snapshot {
             world,
@@ -109,5 +113,6 @@ fn main() -> Result<()> {
                 repeats,
             } => cli::bench::render(&people, size, repeats.max(1)),
         },
-    }
+    };
+    result.map(|()| ExitCode::SUCCESS)
 }

@@ -10,6 +10,7 @@ mod common;
 
 use common::*;
 use proxemic::math::Pose2;
+use proxemic::runner::RunEnd;
 use proxemic::world::PlantKind;
 
 /// A 3 x 3 x 3 grid of starts behind the person at (3, 3) walking +x at 0.8 m/s.
@@ -28,7 +29,8 @@ fn starts() -> Vec<Pose2> {
 enum Outcome {
     /// Settled for good, at this time.
     Settled(f64),
-    /// The state left any physical range: a speed above 100 m/s, or not finite.
+    /// The run diverged: the runner stopped it when the state left any physical range (a
+    /// speed or turn rate beyond 10x what the wheels can do, or a non-finite value).
     BlewUp,
     /// Neither.
     Other,
@@ -53,14 +55,18 @@ fn run_on(plant: PlantKind, start: Pose2, control_hz: f64, limits: bool) -> Outc
         imp.max_speed_mps = Some(1.5);
         imp.max_turn_rate_radps = Some(5.0);
     }
-    let samples = run_world(world_from_spec(&spec));
-    // 100 m/s is far beyond anything the law asks for when it works (about 6 m/s here).
-    if samples
-        .iter()
-        .any(|s| !s.rho_m.is_finite() || !s.v_mps.is_finite() || s.v_mps.abs() > 100.0)
-    {
+    let (samples, end) = run_world_to_end(world_from_spec(&spec));
+    // The bound (21.6 m/s, 82 rad/s) is far beyond anything the law asks for when it works
+    // (about 6 m/s here).
+    if let RunEnd::Diverged(d) = end {
+        assert!(d.at_s < 12.0 && d.id == "robot", "{d}");
         return Outcome::BlewUp;
     }
+    assert!(
+        samples
+            .iter()
+            .all(|s| s.rho_m.is_finite() && s.v_mps.is_finite())
+    );
     match settled_for_good_since_s(&samples, 1.0) {
         Some(t) if t <= 8.0 => Outcome::Settled(t),
         _ => Outcome::Other,

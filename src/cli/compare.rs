@@ -87,6 +87,16 @@ pub fn compare(
         print!("{:>16}", r.kind.as_str());
     }
     println!();
+    // A diverged run's metrics cover only the time before it: say so above them.
+    print!("{:<34}", "outcome");
+    for r in &runs {
+        let outcome = match r.summary.diverged_at_s {
+            Some(t) => format!("diverged at {t:.2}"),
+            None => r.summary.outcome.as_str().to_string(),
+        };
+        print!("{outcome:>16}");
+    }
+    println!();
     for (label, value) in rows {
         print!("{label:<34}");
         for r in &runs {

@@ -7,9 +7,10 @@ use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::capture::FrameCapture;
 use proxemic::record::{RunOptions, run_headless, run_headless_with};
 use proxemic::render::{FrameRecorder, Layers, Offscreen, RecorderOutputs};
-use proxemic::runner;
+use proxemic::runner::{self, Outcome};
 use proxemic::view::{self, Traces};
 use std::path::Path;
+use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set by Ctrl-C: the run stops at its next step and writes what it has.
@@ -27,8 +28,22 @@ pub struct RunFrames {
     pub follow_px_per_m: Option<f64>,
 }
 
-/// Runs the world at `path` headless into `out`, rendering frames only when asked for.
-pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -> Result<()> {
+/// The exit code of a run whose state diverged (0 completed or interrupted, 1 an error, 2 a
+/// usage error from clap).
+pub const EXIT_DIVERGED: u8 = 3;
+
+/// The exit code for a run that ended with `outcome`.
+fn exit_code(outcome: Outcome) -> ExitCode {
+    match outcome {
+        Outcome::Diverged => ExitCode::from(EXIT_DIVERGED),
+        // Ctrl-C is the user's own choice; the summary says `interrupted`.
+        Outcome::Completed | Outcome::Interrupted => ExitCode::SUCCESS,
+    }
+}
+
+/// Runs the world at `path` headless into `out`, rendering frames only when asked for; the
+/// exit code says how it ended ([`EXIT_DIVERGED`] for a divergence).
+pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -> Result<ExitCode> {
     let world = load(path, overrides)?;
     ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
         .into_diagnostic()
@@ -42,7 +57,7 @@ pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -
         // Headless runs never touch the GPU unless frames are asked for.
         let report = run_headless(world, out, options).into_diagnostic()?;
         print_run(&report);
-        return Ok(());
+        return Ok(exit_code(report.summary.outcome));
     }
     let every = frames.every_ticks.unwrap_or(5);
     let outputs = RecorderOutputs {
@@ -70,7 +85,7 @@ pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -
     if frames.animation {
         println!("  wrote {}", out.join("animation.gif").display());
     }
-    Ok(())
+    Ok(exit_code(report.summary.outcome))
 }
 
 /// What `proxemic snapshot` shows.

@@ -6,6 +6,8 @@ use miette::Result;
 use proxemic::metrics::Metrics;
 use proxemic::record::RunReport;
 use proxemic::render::Camera;
+use proxemic::runner::divergence::AgentKind;
+use proxemic::runner::{Divergence, Outcome};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::Path;
 
@@ -42,13 +44,18 @@ pub fn camera_for(follow: Option<f64>) -> Camera {
 }
 
 /// Prints a run's summary: timing, the closest approaches, zone times, collisions and each
-/// further robot's metrics, then where its files are.
+/// further robot's metrics, then where its files are. A diverged run prints what diverged
+/// and the hint instead of the metrics, which would read as if the run were fine.
 pub fn print_run(report: &RunReport) {
     let s = &report.summary;
     println!(
         "{}{}: {:.2} s simulated in {:.3} s wall ({:.0}x real time), {} physics steps, {} trace rows",
         s.world.name,
-        if s.interrupted { " (INTERRUPTED)" } else { "" },
+        match s.outcome {
+            Outcome::Completed => "",
+            Outcome::Interrupted => " (INTERRUPTED)",
+            Outcome::Diverged => " (DIVERGED)",
+        },
         s.duration_s,
         s.wall_time_s,
         s.real_time_factor,
@@ -59,6 +66,19 @@ pub fn print_run(report: &RunReport) {
         "  plant {}, controller {}, seed {}",
         s.plant, s.controller, s.seed
     );
+    if let Some(d) = &s.divergence {
+        print_divergence(d);
+        println!(
+            "  the trace stops at the last finite tick; summary.json's metrics cover 0 to {:.3} s",
+            d.at_s
+        );
+        println!(
+            "  wrote {} and {}",
+            report.trace.display(),
+            report.summary_path.display()
+        );
+        return;
+    }
     for m in &s.metrics.min_distance {
         println!(
             "  closest to {:<12} {:.3} m at t = {:.2} s",
@@ -91,6 +111,25 @@ pub fn print_run(report: &RunReport) {
         report.trace.display(),
         report.summary_path.display()
     );
+}
+
+/// The divergence of a run and what to change, on three lines.
+pub fn print_divergence(d: &Divergence) {
+    let who = match d.agent {
+        AgentKind::Robot => "robot",
+        AgentKind::Person => "person",
+    };
+    println!(
+        "  DIVERGED at t = {:.3} s (step {}): {who} {:?} {} = {}{}",
+        d.at_s,
+        d.step,
+        d.id,
+        d.quantity.as_str(),
+        d.value,
+        d.bound
+            .map_or(String::new(), |b| format!(", beyond the bound {b:.2}"))
+    );
+    println!("  hint: {}", d.hint);
 }
 
 /// `"none"`, or each kind of partner touched with its count and time.

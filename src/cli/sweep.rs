@@ -65,8 +65,9 @@ pub fn sweep(
     bar.finish_and_clear();
     sweep.write_csv(out, &rows).into_diagnostic()?;
     let failed = rows.iter().filter(|r| r.result.is_err()).count();
+    let diverged = rows.iter().filter(|r| r.divergence.is_some()).count();
     println!(
-        "sweep {}: {} of {} jobs (shard {}/{}), {failed} failed; wrote {}",
+        "sweep {}: {} of {} jobs (shard {}/{}), {failed} failed, {diverged} diverged; wrote {}",
         path.display(),
         rows.len(),
         sweep.job_count(),
@@ -81,6 +82,30 @@ pub fn sweep(
                 "  job {} failed: {}",
                 r.job,
                 why.lines().next().unwrap_or("")
+            );
+        }
+    }
+    for r in rows.iter().filter(|r| r.divergence.is_some()).take(5) {
+        if let Some(d) = &r.divergence {
+            println!(
+                "  job {} diverged at t = {:.3} s: {:?} {} = {}",
+                r.job,
+                d.at_s,
+                d.id,
+                d.quantity.as_str(),
+                d.value
+            );
+        }
+    }
+    for r in rows.iter().filter(|r| r.divergence.is_some()).take(5) {
+        if let Some(d) = &r.divergence {
+            println!(
+                "  job {} diverged at t = {:.3} s: {:?} {} = {}",
+                r.job,
+                d.at_s,
+                d.id,
+                d.quantity.as_str(),
+                d.value
             );
         }
     }

@@ -201,6 +201,12 @@ fn sample(sim: &Sim, target: usize, rho_d: f64) -> Sample {
 
 /// Steps `world` to its end, sampling at every control tick.
 pub fn run_world(world: World) -> Vec<Sample> {
+    run_world_to_end(world).0
+}
+
+/// Steps `world` to its end (or its divergence), sampling at every control tick, and says how
+/// the run ended.
+pub fn run_world_to_end(world: World) -> (Vec<Sample>, proxemic::runner::RunEnd) {
     let rho_d = world
         .spec
         .controller
@@ -210,8 +216,15 @@ pub fn run_world(world: World) -> Vec<Sample> {
     let mut sim = Sim::new(world);
     let target = sim.target_index().expect("a target");
     let mut out = Vec::new();
-    run_to_end(&mut sim, |sim| out.push(sample(sim, target, rho_d)));
-    out
+    let end = Runner::new(&mut sim)
+        .run_to_end(
+            &mut [&mut OnTick(|sim: &Sim| {
+                out.push(sample(sim, target, rho_d))
+            })],
+            None,
+        )
+        .unwrap();
+    (out, end)
 }
 
 /// The first time from which `|rho - rho_d| < 0.05 m` and `|beta| < 0.05 rad` hold for at

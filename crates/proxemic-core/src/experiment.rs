@@ -50,6 +50,13 @@ pub fn metric_columns(summary: &Summary) -> Vec<(String, String)> {
     let mut out = vec![
         ("duration_s".to_string(), summary.duration_s.to_string()),
         ("interrupted".to_string(), summary.interrupted.to_string()),
+        ("outcome".to_string(), summary.outcome.as_str().to_string()),
+        (
+            "diverged_at_s".to_string(),
+            summary
+                .diverged_at_s
+                .map_or_else(String::new, |t| t.to_string()),
+        ),
     ];
     let value = serde_json::to_value(&summary.metrics).expect("metrics serialise");
     flatten("", &value, &mut out);

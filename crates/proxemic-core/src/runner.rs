@@ -6,6 +6,15 @@
 //!
 //! The sequence: the control tick at t = 0, then, for every physics step, `on_step` with the
 //! state before it, the step itself, and the control tick if one is due at the new time.
+//!
+//! After every step and every tick the runner checks the state ([`divergence`]): the first
+//! non-finite pose, velocity or command, or a robot faster than 10x its wheels allow, stops the
+//! run before any observer sees that state, and the run ends as [`RunEnd::Diverged`]. So no
+//! caller of the loop can run on into NaN, and metrics and traces cover only the finite part.
+
+pub mod divergence;
+
+pub use divergence::Divergence;
 
 use crate::sim::Sim;
 use std::borrow::BorrowMut;
@@ -65,12 +74,56 @@ impl<T: Observer + ?Sized> Observer for &mut T {
 pub type Observers<'a, 'b> = &'a mut [&'b mut dyn Observer];
 
 /// How a call to [`Runner::run_to_end`] ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum RunEnd {
     /// The world's duration was reached.
     Completed,
     /// The stop flag was set first.
     Interrupted,
+    /// The state left physics first (see [`divergence`]).
+    Diverged(Divergence),
+}
+
+/// How a run ended, without the details: `summary.json`'s `outcome`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The world's duration was reached.
+    Completed,
+    /// Stopped from outside (Ctrl-C).
+    Interrupted,
+    /// The state left physics.
+    Diverged,
+}
+
+impl Outcome {
+    /// `"completed"`, `"interrupted"` or `"diverged"`, as `summary.json` writes it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Interrupted => "interrupted",
+            Outcome::Diverged => "diverged",
+        }
+    }
+}
+
+impl RunEnd {
+    /// The outcome, without the details.
+    pub fn outcome(&self) -> Outcome {
+        match self {
+            RunEnd::Completed => Outcome::Completed,
+            RunEnd::Interrupted => Outcome::Interrupted,
+            RunEnd::Diverged(_) => Outcome::Diverged,
+        }
+    }
+
+    /// The divergence, if the run diverged.
+    pub fn divergence(&self) -> Option<&Divergence> {
+        match self {
+            RunEnd::Diverged(d) => Some(d),
+            _ => None,
+        }
+    }
 }
 
 /// An observer made of a closure called after every control tick.
@@ -98,6 +151,8 @@ impl<F: FnMut(&Sim)> Observer for OnStep<F> {
 pub struct Runner<S: BorrowMut<Sim> = Sim> {
     sim: S,
     started: bool,
+    /// Set by the check after a step or tick; nothing is stepped after it.
+    diverged: Option<Divergence>,
 }
 
 impl<S: BorrowMut<Sim>> Runner<S> {
@@ -106,6 +161,7 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         Runner {
             sim,
             started: false,
+            diverged: None,
         }
     }
 
@@ -124,9 +180,15 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         self.sim
     }
 
-    /// Whether the world's duration has been reached.
+    /// Whether the run can go no further: the world's duration has been reached, or the
+    /// state diverged.
     pub fn finished(&self) -> bool {
-        self.sim().finished()
+        self.diverged.is_some() || self.sim().finished()
+    }
+
+    /// The divergence that stopped the run, if one did.
+    pub fn divergence(&self) -> Option<&Divergence> {
+        self.diverged.as_ref()
     }
 
     /// Runs the control tick at the current time, if it has not been observed yet (the
@@ -134,7 +196,12 @@ impl<S: BorrowMut<Sim>> Runner<S> {
     pub fn start(&mut self, observers: Observers) -> Result<(), ObserverError> {
         if !self.started {
             self.started = true;
-            self.tick(observers)?;
+            // A sim handed over mid-run may have left physics already: its tick must not feed
+            // that state to the controller.
+            self.diverged = divergence::check_state(self.sim.borrow());
+            if self.diverged.is_none() {
+                self.tick(observers)?;
+            }
         }
         Ok(())
     }
@@ -142,6 +209,11 @@ impl<S: BorrowMut<Sim>> Runner<S> {
     fn tick(&mut self, observers: Observers) -> Result<(), ObserverError> {
         let sim = self.sim.borrow_mut();
         if sim.tick_if_due() {
+            // A non-finite command stops the run before its trace row is written.
+            if let Some(d) = divergence::check_commands(sim) {
+                self.diverged = Some(d);
+                return Ok(());
+            }
             for o in observers.iter_mut() {
                 o.on_tick(sim)?;
             }
@@ -150,32 +222,40 @@ impl<S: BorrowMut<Sim>> Runner<S> {
     }
 
     /// One physics step (and the control tick it brings, if due); `false`, doing nothing,
-    /// when the run is already at its end.
+    /// when the run is already at its end or has diverged. The step that diverges returns
+    /// `true`; [`Runner::divergence`] then says what happened.
     pub fn step(&mut self, observers: Observers) -> Result<bool, ObserverError> {
         self.start(observers)?;
-        let sim = self.sim.borrow_mut();
-        if sim.finished() {
+        if self.finished() {
             return Ok(false);
         }
+        let sim = self.sim.borrow_mut();
         for o in observers.iter_mut() {
             o.on_step(sim)?;
         }
         sim.advance();
+        // The new state is checked before the controller or any observer sees it.
+        if let Some(d) = divergence::check_state(sim) {
+            self.diverged = Some(d);
+            return Ok(true);
+        }
         self.tick(observers)?;
         Ok(true)
     }
 
-    /// Steps to the first physics step at or after `t_s` (or the end of the run).
+    /// Steps to the first physics step at or after `t_s` (or the end of the run, or its
+    /// divergence).
     pub fn run_until(&mut self, t_s: f64, observers: Observers) -> Result<(), ObserverError> {
         self.start(observers)?;
         // Within a nanosecond counts as there: the clock is a sum of steps.
-        while !self.sim().finished() && self.sim().time_s() < t_s - 1e-9 {
+        while !self.finished() && self.sim().time_s() < t_s - 1e-9 {
             self.step(observers)?;
         }
         Ok(())
     }
 
-    /// Steps to the end of the run, or until `stop` is set, then calls every `on_end`.
+    /// Steps to the end of the run, until `stop` is set, or until the state diverges, then
+    /// calls every `on_end`.
     pub fn run_to_end(
         &mut self,
         observers: Observers,
@@ -183,12 +263,15 @@ impl<S: BorrowMut<Sim>> Runner<S> {
     ) -> Result<RunEnd, ObserverError> {
         self.start(observers)?;
         let mut end = RunEnd::Completed;
-        while !self.sim().finished() {
+        while !self.finished() {
             if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
                 end = RunEnd::Interrupted;
                 break;
             }
             self.step(observers)?;
+        }
+        if let Some(d) = &self.diverged {
+            end = RunEnd::Diverged(d.clone());
         }
         self.finish(observers)?;
         Ok(end)

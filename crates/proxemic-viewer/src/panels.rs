@@ -61,7 +61,13 @@ impl ControlsPanel {
             "t = {:.2} s of {:.1} s{}",
             sim.time_s(),
             sim.world().spec.run.duration_s,
-            if sim.finished() { " (end)" } else { "" }
+            if session.divergence().is_some() {
+                " (diverged)"
+            } else if sim.finished() {
+                " (end)"
+            } else {
+                ""
+            }
         ));
         ui.horizontal(|ui| {
             if session.paused() {

@@ -11,7 +11,7 @@ pub use plots::Sample;
 use proxemic_core::metrics::Metrics;
 use proxemic_core::record::Recorder;
 use proxemic_core::record::{RunTiming, Summary};
-use proxemic_core::runner::{Observer, Observers, Runner};
+use proxemic_core::runner::{Observer, Observers, RunEnd, Runner};
 use proxemic_core::sim::Sim;
 use proxemic_core::sim::people::{Driver, KeyboardInput};
 use proxemic_core::view::{self, Traces};
@@ -325,14 +325,14 @@ impl Session {
     /// Advances by `real_dt_s` of wall-clock time times the speed factor, in whole physics
     /// steps (the remainder carries to the next frame). Returns the steps taken.
     pub fn advance_real(&mut self, real_dt_s: f64) -> u64 {
-        if self.paused || self.runner.sim().finished() {
+        if self.paused || self.runner.finished() {
             self.accumulator_s = 0.0;
             return 0;
         }
         let dt = self.runner.sim().dt_s();
         self.accumulator_s += real_dt_s.clamp(0.0, MAX_CATCH_UP_S) * self.speed;
         let mut steps = 0;
-        while self.accumulator_s >= dt && !self.runner.sim().finished() {
+        while self.accumulator_s >= dt && !self.runner.finished() {
             self.step();
             self.accumulator_s -= dt;
             steps += 1;
@@ -341,9 +341,20 @@ impl Session {
     }
 
     /// One physics step, then the control tick if one is due, through the same run loop as
-    /// the headless run, so that a recording matches `proxemic run`.
+    /// the headless run, so that a recording matches `proxemic run`. A step that diverges
+    /// pauses the session and shows the divergence as its message.
     pub fn step(&mut self) {
+        let before = self.runner.divergence().is_some();
         self.observe(|runner, observers| runner.step(observers).map(|_| ()));
+        if !before && let Some(d) = self.runner.divergence() {
+            self.message = Some(format!("the run {d}; restart to run again"));
+            self.paused = true;
+        }
+    }
+
+    /// The divergence that stopped this run, if one did.
+    pub fn divergence(&self) -> Option<&proxemic_core::runner::Divergence> {
+        self.runner.divergence()
     }
 
     /// Runs `f` on the runner with the session's observers: metrics, render traces, plots
@@ -468,7 +479,11 @@ impl Session {
                 trace_rows,
                 wall_time_s,
                 // A viewer recording ends when the user stops it, not at the world's end.
-                interrupted: !self.runner.sim().finished(),
+                end: match self.runner.divergence() {
+                    Some(d) => RunEnd::Diverged(d.clone()),
+                    None if self.runner.sim().finished() => RunEnd::Completed,
+                    None => RunEnd::Interrupted,
+                },
             },
         );
         let json = serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?;

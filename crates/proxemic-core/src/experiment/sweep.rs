@@ -4,6 +4,7 @@
 use super::{CsvRow, ExperimentError, metric_columns, write_rows};
 use crate::files::FileContext;
 use crate::record::{RecordError, RunOptions, run_headless, run_metrics};
+use crate::runner::Divergence;
 use crate::world::{World, WorldError};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -258,6 +259,19 @@ pub struct SweepRow {
     pub values: Vec<String>,
     /// `Ok(metrics)` or `Err(why the job failed)`.
     pub result: Result<Vec<(String, String)>, JobError>,
+    /// When the run diverged (its metrics then cover the time before it).
+    pub divergence: Option<Divergence>,
+}
+
+impl SweepRow {
+    /// The CSV's `status`: `ok`, `diverged` or `failed`.
+    pub fn status(&self) -> &'static str {
+        match (&self.result, &self.divergence) {
+            (Err(_), _) => "failed",
+            (Ok(_), Some(_)) => "diverged",
+            (Ok(_), None) => "ok",
+        }
+    }
 }
 
 /// A sweep: the world's text, its parameters and where each run's files go.
@@ -309,6 +323,7 @@ impl Sweep {
                 other => other.to_string(),
             })
             .collect();
+        let mut divergence = None;
         let result = self.world(job).and_then(|world| {
             let summary = match &self.keep_runs_in {
                 Some(root) => run_headless(
@@ -320,12 +335,15 @@ impl Sweep {
                 // Only the metrics are wanted: no files.
                 None => run_metrics(world, RunOptions::default()),
             };
-            Ok(metric_columns(&summary?))
+            let summary = summary?;
+            divergence = summary.divergence.clone();
+            Ok(metric_columns(&summary))
         });
         SweepRow {
             job,
             values,
             result,
+            divergence,
         }
     }
 
@@ -347,16 +365,21 @@ impl Sweep {
     }
 
     /// Writes rows as CSV: `job, status, error`, one column per parameter, then the metrics.
+    /// `status` is `ok`, `diverged` (the metrics cover the time before it, `error` and
+    /// `diverged_at_s` say when and what) or `failed`.
     pub fn write_csv(&self, path: &Path, rows: &[SweepRow]) -> Result<(), ExperimentError> {
         let mut leading = vec!["job", "status", "error"];
         leading.extend(self.params.iter().map(|p| p.path.as_str()));
         let rows: Vec<CsvRow> = rows
             .iter()
             .map(|r| {
-                let (status, error, metrics) = match &r.result {
-                    Ok(m) => ("ok", String::new(), m.clone()),
-                    Err(e) => ("failed", e.to_string(), Vec::new()),
+                // A diverged run keeps its metrics (of the time before it); `error` says why.
+                let (error, metrics) = match (&r.result, &r.divergence) {
+                    (Ok(m), Some(d)) => (d.to_string(), m.clone()),
+                    (Ok(m), None) => (String::new(), m.clone()),
+                    (Err(e), _) => (e.to_string(), Vec::new()),
                 };
+                let status = r.status();
                 let mut lead = vec![r.job.to_string(), status.to_string(), error];
                 lead.extend(r.values.iter().cloned());
                 (lead, metrics)

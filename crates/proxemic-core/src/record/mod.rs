@@ -1,6 +1,7 @@
 //! Recorded headless runs: `trace.csv` (one row per control tick) and `summary.json`
 //! (provenance, timing and metrics). Files are written under temporary names and renamed
-//! when complete; an interrupted run still leaves a valid, flushed trace and says so.
+//! when complete; an interrupted or diverged run still leaves a valid, flushed trace (up to
+//! its last finite tick) and says so in `outcome`.
 
 mod trace;
 
@@ -8,7 +9,7 @@ pub use trace::{CrowdWriter, Recorder, TraceWriter, columns, trace_file_name};
 
 use crate::files::{FileContext, FileError};
 use crate::metrics::Metrics;
-use crate::runner::{Observer, ObserverError, Observers, RunEnd, Runner};
+use crate::runner::{Divergence, Observer, ObserverError, Observers, Outcome, RunEnd, Runner};
 use crate::sim::{ExternalControllers, Sim, SimError};
 use crate::world::World;
 use serde::Serialize;
@@ -57,8 +58,17 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
+    /// How the run ended: `completed`, `interrupted` (Ctrl-C) or `diverged`.
+    pub outcome: Outcome,
     /// True when the run was stopped before its end (Ctrl-C); the trace covers `duration_s`.
     pub interrupted: bool,
+    /// When the state left physics, s (only when `outcome` is `diverged`; equals
+    /// `duration_s`: the metrics and the trace stop before it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diverged_at_s: Option<f64>,
+    /// Who blew up, what, and what to change (only when `outcome` is `diverged`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub divergence: Option<Divergence>,
     /// Metrics of the run (of `[robot]`).
     pub metrics: Metrics,
     /// The `[[robots]]` of the world, each with its trace and metrics; left out when none.
@@ -81,8 +91,8 @@ pub struct RobotSummary {
     pub metrics: Metrics,
 }
 
-/// How much of a run a summary covers and how long it took.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How much of a run a summary covers, how long it took and how it ended.
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunTiming {
     /// Simulated time covered, s.
     pub duration_s: f64,
@@ -90,8 +100,8 @@ pub struct RunTiming {
     pub trace_rows: u64,
     /// Wall-clock time, s.
     pub wall_time_s: f64,
-    /// Whether the run stopped before the world's end.
-    pub interrupted: bool,
+    /// How the run ended.
+    pub end: RunEnd,
 }
 
 impl Summary {
@@ -129,7 +139,10 @@ impl Summary {
             trace_rows: timing.trace_rows,
             wall_time_s: timing.wall_time_s,
             real_time_factor: timing.duration_s / timing.wall_time_s.max(1e-9),
-            interrupted: timing.interrupted,
+            outcome: timing.end.outcome(),
+            interrupted: timing.end == RunEnd::Interrupted,
+            diverged_at_s: timing.end.divergence().map(|d| d.at_s),
+            divergence: timing.end.divergence().cloned(),
             metrics: primary,
             robots,
         }
@@ -182,8 +195,9 @@ pub struct RunReport {
     pub summary_path: PathBuf,
 }
 
-/// Runs `world` to its end (or until `stop` is set) as fast as possible, writing
-/// `trace.csv` and `summary.json` into `out_dir` (created if missing).
+/// Runs `world` to its end (or until `stop` is set, or until it diverges) as fast as possible,
+/// writing `trace.csv` and `summary.json` into `out_dir` (created if missing). A divergence is
+/// an outcome, not an error: it is in the summary's `outcome` and `divergence`.
 pub fn run_headless(
     world: World,
     out_dir: &Path,
@@ -229,7 +243,7 @@ pub fn run_headless_with(
             duration_s: sim.time_s(),
             trace_rows,
             wall_time_s,
-            interrupted: end == RunEnd::Interrupted,
+            end,
         },
     );
     let summary_path = out_dir.join("summary.json");
@@ -252,8 +266,8 @@ pub fn run_headless_with(
     })
 }
 
-/// Runs `world` to its end and returns its summary without writing any file: the metrics of
-/// a run, as `summary.json` would hold them (sweeps use this).
+/// Runs `world` to its end (or its divergence) and returns its summary without writing any
+/// file: the metrics of a run, as `summary.json` would hold them (sweeps use this).
 pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, RecordError> {
     let sim = Sim::with_controllers(world, options.controllers)?;
     let mut metrics = Metrics::for_every_robot(&sim);
@@ -274,7 +288,7 @@ pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, Rec
             duration_s: sim.time_s(),
             trace_rows: ticks.0,
             wall_time_s: started.elapsed().as_secs_f64(),
-            interrupted: end == RunEnd::Interrupted,
+            end,
         },
     ))
 }
