@@ -40,6 +40,8 @@ fn exit_code(outcome: Outcome) -> ExitCode {
         Outcome::Diverged => ExitCode::from(EXIT_DIVERGED),
         // Ctrl-C is the user's own choice; the summary says `interrupted`.
         Outcome::Completed | Outcome::Interrupted => ExitCode::SUCCESS,
+        // A failed write is an error (exit 1) before a report is made; kept for completeness.
+        Outcome::WriteFailed => ExitCode::FAILURE,
     }
 }
 

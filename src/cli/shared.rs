@@ -59,6 +59,7 @@ pub fn print_run(report: &RunReport) {
             Outcome::Completed => "",
             Outcome::Interrupted => " (INTERRUPTED)",
             Outcome::Diverged => " (DIVERGED)",
+            Outcome::WriteFailed => " (WRITE FAILED)",
         },
         s.duration_s,
         s.wall_time_s,

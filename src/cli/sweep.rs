@@ -4,6 +4,7 @@
 use super::shared::world_report;
 use miette::{IntoDiagnostic, Result};
 use proxemic::experiment::{Param, Shard, Sweep, merge_csv};
+use proxemic::files::{ensure_writable_dir, ensure_writable_file};
 use proxemic::world::World;
 use std::path::{Path, PathBuf};
 
@@ -37,6 +38,11 @@ pub fn sweep(
         .collect::<std::result::Result<Vec<_>, _>>()
         .into_diagnostic()?;
     let shard = Shard::parse(shard).into_diagnostic()?;
+    // Outputs that cannot be written fail now, not after every job has run.
+    ensure_writable_file(out).into_diagnostic()?;
+    if let Some(dir) = &keep_runs {
+        ensure_writable_dir(dir).into_diagnostic()?;
+    }
     let text = std::fs::read_to_string(path).into_diagnostic()?;
     let sweep = Sweep {
         file: path.to_path_buf(),

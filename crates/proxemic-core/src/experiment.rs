@@ -2,7 +2,7 @@
 //! parameter sweeps (a grid of world edits run in parallel, shardable across machines).
 //! Every run is an ordinary headless run, so a sweep row equals the single run it stands for.
 
-use crate::files::{FileContext, FileError};
+use crate::files::{FileContext, FileError, ensure_writable_dir};
 use crate::record::{RecordError, RunOptions, Summary, run_headless};
 use crate::world::{ControllerKind, World};
 use rayon::prelude::*;
@@ -152,6 +152,8 @@ pub fn compare(
     kinds: &[ControllerKind],
     out: &Path,
 ) -> Result<Vec<CompareRun>, ExperimentError> {
+    // A folder that cannot be written fails before any run starts.
+    ensure_writable_dir(out)?;
     let runs: Vec<Result<CompareRun, ExperimentError>> = kinds
         .par_iter()
         .map(|&kind| {

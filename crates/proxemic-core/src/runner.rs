@@ -94,15 +94,19 @@ pub enum Outcome {
     Interrupted,
     /// The state left physics.
     Diverged,
+    /// A file of the run could not be written (a full disk): the run stopped there, its files
+    /// keep their `.partial` names, and `summary.json`'s `error` says which file and why.
+    WriteFailed,
 }
 
 impl Outcome {
-    /// `"completed"`, `"interrupted"` or `"diverged"`, as `summary.json` writes it.
+    /// `"completed"`, `"interrupted"`, `"diverged"` or `"write_failed"`, as `summary.json` writes it.
     pub fn as_str(self) -> &'static str {
         match self {
             Outcome::Completed => "completed",
             Outcome::Interrupted => "interrupted",
             Outcome::Diverged => "diverged",
+            Outcome::WriteFailed => "write_failed",
         }
     }
 }

@@ -439,7 +439,9 @@ impl Session {
         let mut files = Recorder::create(dir, self.runner.sim())?;
         // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
         if self.runner.sim().step_index() == 0 {
-            files.tick(self.runner.sim())?;
+            files
+                .tick(self.runner.sim())
+                .map_err(std::io::Error::other)?;
         }
         self.recording = Some(Recording {
             dir: dir.to_path_buf(),
@@ -465,7 +467,9 @@ impl Session {
 
     fn finish_recording(&self, r: Recording) -> std::io::Result<()> {
         let trace_rows = r.files.rows();
-        r.files.finish()?;
+        r.files
+            .finish(self.runner.sim().time_s())
+            .map_err(std::io::Error::other)?;
         let mut metrics = self.metrics.clone();
         for m in &mut metrics {
             m.finish(self.runner.sim());

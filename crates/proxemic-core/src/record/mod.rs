@@ -5,9 +5,11 @@
 
 mod trace;
 
-pub use trace::{CrowdWriter, Recorder, TraceWriter, columns, trace_file_name};
+pub use trace::{
+    CrowdWriter, FinishError, Recorder, Synced, TraceWriter, columns, trace_file_name,
+};
 
-use crate::files::{FileContext, FileError};
+use crate::files::{FileContext, FileError, WriteStopped, ensure_writable_dir};
 use crate::metrics::Metrics;
 use crate::runner::{Divergence, Observer, ObserverError, Observers, Outcome, RunEnd, Runner};
 use crate::sim::{ExternalControllers, Sim, SimError};
@@ -58,8 +60,11 @@ pub struct Summary {
     pub wall_time_s: f64,
     /// Simulated seconds per wall-clock second.
     pub real_time_factor: f64,
-    /// How the run ended: `completed`, `interrupted` (Ctrl-C) or `diverged`.
+    /// How the run ended: `completed`, `interrupted` (Ctrl-C), `diverged` or `write_failed`.
     pub outcome: Outcome,
+    /// Why the run's files could not be written (only when `outcome` is `write_failed`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
     /// True when the run was stopped before its end (Ctrl-C); the trace covers `duration_s`.
     pub interrupted: bool,
     /// When the state left physics, s (only when `outcome` is `diverged`; equals
@@ -140,6 +145,7 @@ impl Summary {
             wall_time_s: timing.wall_time_s,
             real_time_factor: timing.duration_s / timing.wall_time_s.max(1e-9),
             outcome: timing.end.outcome(),
+            error: None,
             interrupted: timing.end == RunEnd::Interrupted,
             diverged_at_s: timing.end.divergence().map(|d| d.at_s),
             divergence: timing.end.divergence().cloned(),
@@ -184,6 +190,20 @@ pub enum RecordError {
         /// Free space for this user in the output folder, bytes.
         free_bytes: u64,
     },
+    /// A file of the run could not be written mid-run (a full disk, an I/O error): the run
+    /// stopped; its files keep their `.partial` names and end at their last complete row.
+    // `stopped` is not marked as the source: its text is already this error's text, and a
+    // report would print it twice.
+    #[error("{stopped}{}", summary_note(summary_path.as_deref()))]
+    WriteStopped {
+        /// Which file, when, and how many rows it keeps.
+        stopped: WriteStopped,
+        /// `summary.json` with `"outcome": "write_failed"`, if it could still be written.
+        summary_path: Option<PathBuf>,
+    },
+    /// A finished file could not be renamed to its final name.
+    #[error(transparent)]
+    Finish(#[from] FinishError),
     /// An observer of the run (a recorder, a frame capture) failed.
     #[error("while recording into {}: {source}", path.display())]
     Observer {
@@ -193,6 +213,13 @@ pub enum RecordError {
         #[source]
         source: ObserverError,
     },
+}
+
+fn summary_note(summary_path: Option<&Path>) -> String {
+    match summary_path {
+        Some(p) => format!(" ({} says \"outcome\": \"write_failed\")", p.display()),
+        None => " (summary.json could not be written either)".to_string(),
+    }
 }
 
 fn io<T>(r: std::io::Result<T>, action: &'static str, path: &Path) -> Result<T, RecordError> {
@@ -229,7 +256,8 @@ pub fn run_headless_with(
     options: RunOptions<'_>,
     extra: Observers,
 ) -> Result<RunReport, RecordError> {
-    io(std::fs::create_dir_all(out_dir), "cannot create", out_dir)?;
+    // An output folder that cannot be written fails here, before the run starts.
+    ensure_writable_dir(out_dir)?;
     // Refuse up front rather than fill the disk and fail hours in.
     let need_bytes = estimated_output_bytes(&world.spec);
     if let Some(free_bytes) = free_space_bytes(out_dir)
@@ -252,29 +280,73 @@ pub fn run_headless_with(
             vec![&mut recorder, &mut metrics, &mut progress];
         observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
         runner.run_to_end(&mut observers, options.stop)
-    }
-    .map_err(|source| RecordError::Observer {
-        path: out_dir.to_path_buf(),
-        source,
-    })?;
+    };
     let wall_time_s = started.elapsed().as_secs_f64();
     let sim = runner.sim();
     let trace_rows = recorder.rows();
-    let trace_path = io(recorder.finish(), "cannot finish", out_dir)?;
-
-    let summary = Summary::of(
-        sim,
-        metrics,
-        RunTiming {
-            duration_s: sim.time_s(),
-            trace_rows,
-            wall_time_s,
-            end,
+    let timing = |end| RunTiming {
+        duration_s: sim.time_s(),
+        trace_rows,
+        wall_time_s,
+        end,
+    };
+    let stopped = match end {
+        Ok(end) => match recorder.finish(sim.time_s()) {
+            Ok(trace) => Ok((trace, end)),
+            Err(FinishError::Write(w)) => Err(Ok(w)),
+            Err(e @ FinishError::File(_)) => return Err(e.into()),
         },
-    );
+        Err(source) => {
+            recorder.abandon(sim.time_s());
+            match source.downcast::<WriteStopped>() {
+                Ok(w) => Err(Ok(*w)),
+                Err(source) => Err(Err(source)),
+            }
+        }
+    };
+    let (trace_path, end) = match stopped {
+        Ok(done) => done,
+        Err(failure) => {
+            // The run stopped early: say so in summary.json (the metrics cover the time before
+            // the failure) if it can still be written, and keep the `.partial` names.
+            let mut metrics = metrics;
+            for m in &mut metrics {
+                m.finish(sim);
+            }
+            let mut summary = Summary::of(sim, metrics, timing(RunEnd::Completed));
+            summary.outcome = Outcome::WriteFailed;
+            summary.error = Some(match &failure {
+                Ok(w) => w.to_string(),
+                Err(other) => other.to_string(),
+            });
+            let summary_path = write_summary(out_dir, &summary).ok();
+            return Err(match failure {
+                Ok(stopped) => RecordError::WriteStopped {
+                    stopped,
+                    summary_path,
+                },
+                Err(source) => RecordError::Observer {
+                    path: out_dir.to_path_buf(),
+                    source,
+                },
+            });
+        }
+    };
+
+    let summary = Summary::of(sim, metrics, timing(end));
+    let summary_path = write_summary(out_dir, &summary)?;
+    Ok(RunReport {
+        summary,
+        trace: trace_path,
+        summary_path,
+    })
+}
+
+/// Writes `summary` to `out_dir/summary.json` (through a `.partial` name); returns its path.
+fn write_summary(out_dir: &Path, summary: &Summary) -> Result<PathBuf, RecordError> {
     let summary_path = out_dir.join("summary.json");
     let partial = out_dir.join("summary.json.partial");
-    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
+    let json = serde_json::to_string_pretty(summary).expect("the summary serialises");
     io(
         std::fs::write(&partial, json + "\n"),
         "cannot write",
@@ -285,11 +357,7 @@ pub fn run_headless_with(
         "cannot rename",
         &partial,
     )?;
-    Ok(RunReport {
-        summary,
-        trace: trace_path,
-        summary_path,
-    })
+    Ok(summary_path)
 }
 
 /// Bytes a value takes in a trace on average: `-12.345678` and its comma.

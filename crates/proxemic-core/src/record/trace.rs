@@ -1,14 +1,17 @@
 //! `trace.csv`: one row per control tick, written to a temporary name and renamed when done.
+//! Rows go out whole ([`RowSink`]): a write that fails (a full disk) leaves the `.partial`
+//! file valid CSV up to its last complete row, and the error says which file, when and how
+//! many rows it keeps.
 
+use crate::files::{FileContext, FileError, RowFile, RowSink, WriteStopped};
 use crate::metrics::Zone;
 use crate::sim::{Sim, relative_state};
 use std::fs::File;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-/// Writes trace rows as the run goes.
-pub struct TraceWriter {
-    writer: csv::Writer<BufWriter<File>>,
+/// Writes trace rows as the run goes, to a file (by default) or any [`RowFile`].
+pub struct TraceWriter<F: RowFile = File> {
+    writer: csv::Writer<RowSink<F>>,
     partial: PathBuf,
     done: PathBuf,
     rows: u64,
@@ -86,8 +89,23 @@ impl TraceWriter {
         let name = trace_file_name(sim, index);
         let partial = dir.join(format!("{name}.partial"));
         let done = dir.join(name);
-        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(&partial)?));
+        TraceWriter::with_file(File::create(&partial)?, partial, done, sim, index)
+    }
+}
+
+impl<F: RowFile> TraceWriter<F> {
+    /// The trace of robot `index` written to `file`, which stands for `partial` (renamed to
+    /// `done` by [`TraceWriter::finish`]); writes the header.
+    pub fn with_file(
+        file: F,
+        partial: PathBuf,
+        done: PathBuf,
+        sim: &Sim,
+        index: usize,
+    ) -> std::io::Result<TraceWriter<F>> {
+        let mut writer = csv::Writer::from_writer(RowSink::new(file));
         writer.write_record(columns(sim))?;
+        writer.flush()?;
         Ok(TraceWriter {
             writer,
             partial,
@@ -98,8 +116,29 @@ impl TraceWriter {
         })
     }
 
-    /// Appends the row of the tick that just ran.
-    pub fn row(&mut self, sim: &Sim) -> std::io::Result<()> {
+    /// The `.partial` file being written.
+    pub fn partial_path(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Appends the row of the tick that just ran; a failed write stops the trace at its last
+    /// complete row.
+    pub fn row(&mut self, sim: &Sim) -> Result<(), WriteStopped> {
+        self.try_row(sim)
+            .map_err(|source| self.stopped(sim.time_s(), source))
+    }
+
+    /// The error of a failed write at simulated time `at_s`.
+    fn stopped(&self, at_s: f64, source: std::io::Error) -> WriteStopped {
+        WriteStopped {
+            path: self.partial.clone(),
+            at_s,
+            rows: self.writer.get_ref().records_on_file().saturating_sub(1),
+            source,
+        }
+    }
+
+    fn try_row(&mut self, sim: &Sim) -> std::io::Result<()> {
         let robot = sim.robot_state_of(self.robot);
         let out = sim.output_of(self.robot);
         let forces = sim.wheel_forces_of(self.robot);
@@ -144,6 +183,8 @@ impl TraceWriter {
             ]);
         }
         self.writer.write_record(&rec)?;
+        // A row boundary for the sink.
+        self.writer.flush()?;
         self.rows += 1;
         Ok(())
     }
@@ -153,10 +194,74 @@ impl TraceWriter {
         self.rows
     }
 
-    /// Flushes, syncs and renames to `trace.csv`; returns the final path.
-    pub fn finish(self) -> std::io::Result<PathBuf> {
-        finish_csv(self.writer, &self.partial, &self.done)
+    /// Writes the rows still held and syncs, keeping the `.partial` name; returns the file.
+    /// `at_s` is the simulated time now, for the error.
+    pub fn sync(self, at_s: f64) -> Result<Synced<F>, WriteStopped> {
+        sync_csv(self.writer, self.partial, self.done, at_s)
     }
+
+    /// Writes the rows still held, syncs and renames to `trace.csv`; returns the final path.
+    pub fn finish(self, at_s: f64) -> Result<PathBuf, FinishError> {
+        self.sync(at_s)?.rename()
+    }
+}
+
+/// A trace or crowd file whose rows are all written and synced, still under its `.partial`
+/// name.
+pub struct Synced<F> {
+    /// The file.
+    pub file: F,
+    partial: PathBuf,
+    done: PathBuf,
+}
+
+impl<F> Synced<F> {
+    /// Renames the file to its final name; returns that path.
+    pub fn rename(self) -> Result<PathBuf, FinishError> {
+        drop(self.file);
+        std::fs::rename(&self.partial, &self.done).file_context("cannot rename", &self.partial)?;
+        Ok(self.done)
+    }
+}
+
+/// Why a recording could not be finished.
+#[derive(Debug, thiserror::Error)]
+pub enum FinishError {
+    /// The last rows could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteStopped),
+    /// A finished file could not be renamed.
+    #[error(transparent)]
+    File(#[from] FileError),
+}
+
+fn sync_csv<F: RowFile>(
+    writer: csv::Writer<RowSink<F>>,
+    partial: PathBuf,
+    done: PathBuf,
+    at_s: f64,
+) -> Result<Synced<F>, WriteStopped> {
+    let stopped = |rows: u64, source| WriteStopped {
+        path: partial.clone(),
+        at_s,
+        rows: rows.saturating_sub(1),
+        source,
+    };
+    // Every record was flushed into the sink as it was written: nothing is left in the CSV
+    // writer's own buffer, so this cannot fail.
+    let mut sink = writer
+        .into_inner()
+        .map_err(|e| stopped(0, std::io::Error::other(e.to_string())))?;
+    if let Err(e) = sink.write_whole_rows() {
+        return Err(stopped(sink.records_on_file(), e));
+    }
+    let rows = sink.records_on_file();
+    let file = sink.finish().map_err(|e| stopped(rows, e))?;
+    Ok(Synced {
+        file,
+        partial,
+        done,
+    })
 }
 
 /// The recorder writes its rows at every tick.
@@ -187,7 +292,7 @@ impl Recorder {
 
     /// Appends the rows of the tick that just ran: every robot's trace, and the crowd's
     /// when `crowd.trace_every_ticks` samples it.
-    pub fn tick(&mut self, sim: &Sim) -> std::io::Result<()> {
+    pub fn tick(&mut self, sim: &Sim) -> Result<(), WriteStopped> {
         for t in &mut self.traces {
             t.row(sim)?;
         }
@@ -203,24 +308,51 @@ impl Recorder {
         self.traces[0].rows()
     }
 
-    /// Finishes every file; returns the path of `trace.csv`.
-    pub fn finish(self) -> std::io::Result<PathBuf> {
-        let mut traces = self.traces.into_iter();
-        let trace = traces.next().expect("[robot]'s trace").finish()?;
-        for t in traces {
-            t.finish()?;
+    /// Writes and syncs every file, then renames them all (so no file gets its final name
+    /// unless every one was written); returns the path of `trace.csv`. `at_s` is the
+    /// simulated time now, for the error. On failure every file keeps its `.partial` name.
+    pub fn finish(self, at_s: f64) -> Result<PathBuf, FinishError> {
+        let mut synced = Vec::new();
+        let mut failed = None;
+        for t in self.traces {
+            match t.sync(at_s) {
+                Ok(s) => synced.push(s),
+                Err(e) => failed = failed.or(Some(e)),
+            }
         }
         if let Some(c) = self.crowd {
-            c.finish()?;
+            match c.sync(at_s) {
+                Ok(s) => synced.push(s),
+                Err(e) => failed = failed.or(Some(e)),
+            }
+        }
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
+        let mut files = synced.into_iter();
+        let trace = files.next().expect("[robot]'s trace").rename()?;
+        for f in files {
+            f.rename()?;
         }
         Ok(trace)
+    }
+
+    /// Ends a run that failed: writes and syncs what whole rows every file still holds (best
+    /// effort) and leaves every file under its `.partial` name.
+    pub fn abandon(self, at_s: f64) {
+        for t in self.traces {
+            let _ = t.sync(at_s);
+        }
+        if let Some(c) = self.crowd {
+            let _ = c.sync(at_s);
+        }
     }
 }
 
 /// `crowd.csv`: every crowd member's pose and velocity, one row per member per sampled tick
 /// (long format, since members come and go).
 pub struct CrowdWriter {
-    writer: csv::Writer<BufWriter<File>>,
+    writer: csv::Writer<RowSink<File>>,
     partial: PathBuf,
     done: PathBuf,
 }
@@ -230,7 +362,7 @@ impl CrowdWriter {
     pub fn create(dir: &Path) -> std::io::Result<CrowdWriter> {
         let partial = dir.join("crowd.csv.partial");
         let done = dir.join("crowd.csv");
-        let mut writer = csv::Writer::from_writer(BufWriter::new(File::create(&partial)?));
+        let mut writer = csv::Writer::from_writer(RowSink::new(File::create(&partial)?));
         writer.write_record([
             "time_s",
             "id",
@@ -240,6 +372,7 @@ impl CrowdWriter {
             "vx_mps",
             "vy_mps",
         ])?;
+        writer.flush()?;
         Ok(CrowdWriter {
             writer,
             partial,
@@ -261,7 +394,7 @@ impl CrowdWriter {
 
     /// Appends the crowd's rows if trace row `trace_row` (0 the first) is one that
     /// `crowd.trace_every_ticks` samples.
-    pub fn sample(&mut self, sim: &Sim, trace_row: u64) -> std::io::Result<()> {
+    pub fn sample(&mut self, sim: &Sim, trace_row: u64) -> Result<(), WriteStopped> {
         let every = u64::from(sim.world().spec.crowd.trace_every_ticks).max(1);
         if trace_row.is_multiple_of(every) {
             self.rows(sim)?;
@@ -270,7 +403,16 @@ impl CrowdWriter {
     }
 
     /// Appends one row per crowd member at the current time.
-    pub fn rows(&mut self, sim: &Sim) -> std::io::Result<()> {
+    pub fn rows(&mut self, sim: &Sim) -> Result<(), WriteStopped> {
+        self.try_rows(sim).map_err(|source| WriteStopped {
+            path: self.partial.clone(),
+            at_s: sim.time_s(),
+            rows: self.writer.get_ref().records_on_file().saturating_sub(1),
+            source,
+        })
+    }
+
+    fn try_rows(&mut self, sim: &Sim) -> std::io::Result<()> {
         let t = num(sim.time_s());
         for p in sim.crowd() {
             let m = &p.motion;
@@ -283,27 +425,19 @@ impl CrowdWriter {
                 &num(m.velocity_mps[0]),
                 &num(m.velocity_mps[1]),
             ])?;
+            // A row boundary for the sink.
+            self.writer.flush()?;
         }
         Ok(())
     }
 
-    /// Flushes, syncs and renames to `crowd.csv`.
-    pub fn finish(self) -> std::io::Result<PathBuf> {
-        finish_csv(self.writer, &self.partial, &self.done)
+    /// Writes the rows still held and syncs, keeping the `.partial` name.
+    pub fn sync(self, at_s: f64) -> Result<Synced<File>, WriteStopped> {
+        sync_csv(self.writer, self.partial, self.done, at_s)
     }
-}
 
-fn finish_csv(
-    writer: csv::Writer<BufWriter<File>>,
-    partial: &Path,
-    done: &Path,
-) -> std::io::Result<PathBuf> {
-    let file = writer
-        .into_inner()
-        .map_err(|e| std::io::Error::other(e.to_string()))?
-        .into_inner()
-        .map_err(|e| e.into_error())?;
-    file.sync_all()?;
-    std::fs::rename(partial, done)?;
-    Ok(done.to_path_buf())
+    /// Writes the rows still held, syncs and renames to `crowd.csv`.
+    pub fn finish(self, at_s: f64) -> Result<PathBuf, FinishError> {
+        self.sync(at_s)?.rename()
+    }
 }
