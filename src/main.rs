@@ -112,6 +112,12 @@ fn main() -> Result<ExitCode> {
                 size,
                 repeats,
             } => cli::bench::render(&people, size, repeats.max(1)),
+            Bench::Soak {
+                duration,
+                crowd,
+                seed,
+                progress_every,
+            } => cli::bench::soak(duration, crowd, seed, progress_every),
         },
     };
     result.map(|()| ExitCode::SUCCESS)

@@ -1,5 +1,5 @@
 //! `proxemic bench`: `bench run` (headless runs of a world), `bench crowd` (the crowd model at
-//! scale) and `bench render` (offscreen frames of crowds).
+//! scale), `bench render` (offscreen frames of crowds) and `bench soak` (a long checked run).
 
 use super::Overrides;
 use super::shared::{load, world_report};
@@ -272,4 +272,29 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `bench soak`: runs the soak (`proxemic::bench::soak`) and prints its report; an error when
+/// it failed, so the exit code says so.
+pub fn soak(duration_s: f64, crowd: u32, seed: u64, progress_every_s: f64) -> Result<()> {
+    use proxemic::bench::soak::{SoakSpec, run_soak};
+    let spec = SoakSpec::new(duration_s, crowd, seed);
+    println!(
+        "bench soak: {duration_s:.0} s simulated, crowd {crowd} (seed {seed}), two robots with \
+         lidars, dt 0.01 s, one thread"
+    );
+    let report = run_soak(&spec, progress_every_s, |t_s, wall_s| {
+        let rss = peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.1} MiB"));
+        println!("  t = {t_s:>6.0} s after {wall_s:>7.1} s wall, peak RSS {rss}");
+    })
+    .map_err(|e| match e {
+        proxemic::bench::soak::SoakError::World(w) => world_report(w),
+        other => miette::miette!("{other}"),
+    })?;
+    println!("{report}");
+    if report.passed() {
+        Ok(())
+    } else {
+        Err(miette::miette!("the soak failed: see the report above"))
+    }
 }

@@ -182,7 +182,7 @@ pub struct Overrides {
     pub plant: Option<PlantArg>,
 }
 
-// `bench run`, `bench crowd` and `bench render`, in `bench.rs`.
+// `bench run`, `bench crowd`, `bench render` and `bench soak`, in `bench.rs`.
 #[derive(Subcommand)]
 pub enum Bench {
     /// Time headless runs of a world (trace written) and report the median real-time factor.
@@ -222,6 +222,24 @@ pub enum Bench {
         /// Timed frames per crowd size.
         #[arg(long, default_value_t = 30)]
         repeats: usize,
+    },
+    /// Soak a closed room with a crowd (two groups, two flows), a target on laps and two
+    /// followers with lidars: every simulated second nobody may be inside a wall or obstacle
+    /// or outside the room, and the groups keep their head count; the state must stay finite
+    /// and the peak memory flat (within 10% from 10 minutes to the end). Exits 1 on failure.
+    Soak {
+        /// Simulated duration, seconds.
+        #[arg(long, default_value_t = 3600.0, value_parser = positive_seconds)]
+        duration: f64,
+        /// Crowd size: four fifths in two groups, one fifth as the cap of two flows.
+        #[arg(long, default_value_t = 500)]
+        crowd: u32,
+        /// The world's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print a progress line every this many simulated seconds.
+        #[arg(long, default_value_t = 300.0, value_parser = positive_seconds)]
+        progress_every: f64,
     },
 }
 

@@ -1,6 +1,8 @@
 //! Benchmarks behind `proxemic bench`: measurements of a running [`Sim`] that are no part of
 //! simulating it.
 
+pub mod soak;
+
 use crate::scene::Partner;
 use crate::sim::Sim;
 use rapier2d::prelude::*;
