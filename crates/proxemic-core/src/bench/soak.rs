@@ -26,8 +26,8 @@ pub const ROOM_DEPTH_M: f64 = 30.0;
 /// Rapier 0.36 resolves contacts softly: its solver leaves up to `allowed_linear_error`
 /// (1 mm at length unit 1 m) on purpose, and a soft contact (natural frequency 30 Hz, the
 /// default) yields further under a sustained load, such as a crowd pressing a walker into a
-/// wall. A few millimetres is contact; 2 cm (a tenth of a body radius, eight times the
-/// solver's own slack at 0.25 m radius) is a body that has started to pass through.
+/// wall. A few millimetres is contact; 2 cm (twenty times the solver's own slack, under a
+/// tenth of a 0.25 m walker's radius) is a body that has started to pass through.
 pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
 
 /// How much the peak resident memory may grow between the two samples before it counts as a
