@@ -24,10 +24,11 @@ pub const ROOM_DEPTH_M: f64 = 30.0;
 /// How far a body may overlap a wall or an obstacle before it counts as inside it, m.
 ///
 /// Rapier 0.36 resolves contacts softly: its solver leaves up to `allowed_linear_error`
-/// (1 mm at length unit 1 m) on purpose, and a soft contact (natural frequency 30 Hz, the
-/// default) yields further under a sustained load, such as a crowd pressing a walker into a
-/// wall. A few millimetres is contact; 2 cm (twenty times the solver's own slack, under a
-/// tenth of a 0.25 m walker's radius) is a body that has started to pass through.
+/// (5 mm at length unit 1 m, the defaults the scene keeps) on purpose, and a soft contact
+/// with a fixed body (natural frequency 60 Hz) yields further under a sustained load, such
+/// as a crowd pressing a walker into a wall. A few millimetres is contact; 2 cm (four times
+/// the solver's own slack, under a tenth of a 0.25 m walker's radius) is a body that has
+/// started to pass through.
 pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
 
 /// How much the peak resident memory may grow between the two samples before it counts as a
