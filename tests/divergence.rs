@@ -189,6 +189,8 @@ fn a_sweep_records_the_diverged_row_and_goes_on() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("1 diverged"), "{stdout}");
+    // The diverged job is listed once, with its time.
+    assert_eq!(stdout.matches("diverged at t = ").count(), 1, "{stdout}");
     let mut r = csv::Reader::from_path(&csv).unwrap();
     let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
     let rows: Vec<Vec<String>> = r

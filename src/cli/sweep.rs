@@ -103,17 +103,5 @@ pub fn sweep(
             );
         }
     }
-    for r in rows.iter().filter(|r| r.divergence.is_some()).take(5) {
-        if let Some(d) = &r.divergence {
-            println!(
-                "  job {} diverged at t = {:.3} s: {:?} {} = {}",
-                r.job,
-                d.at_s,
-                d.id,
-                d.quantity.as_str(),
-                d.value
-            );
-        }
-    }
     Ok(())
 }
