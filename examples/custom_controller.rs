@@ -11,6 +11,7 @@
 //! ```
 
 use proxemic::control::{Command, Controller, Diagnostics, ModelSpec, Observation, Output};
+use proxemic::experiment::with_controller;
 use proxemic::math::wrap_angle;
 use proxemic::record::{RunOptions, run_headless};
 use proxemic::world::{ControllerKind, World};
@@ -129,17 +130,8 @@ impl Controller for PortedPid {
 }
 
 /// `world` with `[robot]`'s controller handed to the program.
-pub fn external(mut world: World) -> World {
-    let c = &mut world.spec.controller;
-    c.kind = ControllerKind::External;
-    (
-        c.impedance,
-        c.impedance_plus,
-        c.pid,
-        c.potential_field,
-        c.open_loop,
-    ) = (None, None, None, None, None);
-    world
+pub fn external(world: &World) -> World {
+    with_controller(world, ControllerKind::External)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -150,7 +142,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = args
         .next()
         .unwrap_or_else(|| "out/custom_controller".into());
-    let world = external(World::load(&world_path)?);
+    let world = external(&World::load(&world_path)?);
     let controller = PortedPid::new(Gains::default(), world.spec.robot.model);
     let options = RunOptions {
         controllers: [(

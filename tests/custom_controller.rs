@@ -9,23 +9,11 @@ mod custom_controller;
 
 use custom_controller::{Gains, PortedPid, external};
 use proxemic::control::Controller;
+use proxemic::experiment::with_controller;
 use proxemic::record::{RecordError, RunOptions, run_headless};
 use proxemic::sim::SimError;
 use proxemic::world::{ControllerKind, World};
 use std::process::Command;
-
-fn with_pid(mut world: World) -> World {
-    let c = &mut world.spec.controller;
-    c.kind = ControllerKind::Pid;
-    (
-        c.impedance,
-        c.impedance_plus,
-        c.pid,
-        c.potential_field,
-        c.open_loop,
-    ) = (None, None, None, None, None);
-    world
-}
 
 #[test]
 fn the_ported_pid_gives_the_built_in_pids_trace_byte_for_byte() {
@@ -33,12 +21,12 @@ fn the_ported_pid_gives_the_built_in_pids_trace_byte_for_byte() {
     for name in ["straight_follow", "s_curve"] {
         let world = World::load(format!("worlds/{name}.toml")).unwrap();
         let built_in = run_headless(
-            with_pid(world.clone()),
+            with_controller(&world, ControllerKind::Pid),
             &dir.path().join(format!("{name}-pid")),
             RunOptions::default(),
         )
         .unwrap();
-        let world = external(world);
+        let world = external(&world);
         let ported = PortedPid::new(Gains::default(), world.spec.robot.model);
         let options = RunOptions {
             controllers: [("robot".to_string(), Box::new(ported) as Box<dyn Controller>)].into(),
@@ -59,7 +47,7 @@ fn the_ported_pid_gives_the_built_in_pids_trace_byte_for_byte() {
 
 #[test]
 fn an_external_robot_without_a_controller_is_an_error_that_names_it() {
-    let world = external(World::load("worlds/straight_follow.toml").unwrap());
+    let world = external(&World::load("worlds/straight_follow.toml").unwrap());
     let dir = tempfile::tempdir().unwrap();
     match run_headless(world.clone(), dir.path(), RunOptions::default()) {
         Err(RecordError::Sim(SimError::MissingController { id })) => assert_eq!(id, "robot"),

@@ -130,6 +130,9 @@ pub fn with_controller(world: &World, kind: ControllerKind) -> World {
         if kind != ControllerKind::PotentialField {
             c.potential_field = None;
         }
+        if kind != ControllerKind::External {
+            c.external = None;
+        }
     }
     w
 }
