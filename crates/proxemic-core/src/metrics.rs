@@ -9,7 +9,7 @@ use serde::Serialize;
 pub use crate::proxemics::Zone;
 
 /// Seconds the robot spent in each of the target's zones.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct ZoneTimes {
     /// Seconds in the intimate zone.
     pub intimate_s: f64,
@@ -33,7 +33,7 @@ impl ZoneTimes {
 }
 
 /// The smallest distance from the robot to one person.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct MinDistance {
     /// The person's id.
     pub id: String,
@@ -62,7 +62,7 @@ pub const SETTLED_BETA_RAD: f64 = 0.05;
 pub const SETTLED_HOLD_S: f64 = 2.0;
 
 /// How well the robot follows the target (present when the world has one).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Following {
     /// Desired distance rho_d the metrics use, m.
     pub desired_distance_m: f64,
@@ -100,7 +100,7 @@ pub struct Following {
 }
 
 /// How the robot moved.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Motion {
     /// Largest |v|, m/s.
     pub peak_speed_mps: f64,
@@ -122,7 +122,7 @@ pub struct Motion {
 }
 
 /// Running metrics of a run.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct Metrics {
     /// Per person, in world-file order.
     pub min_distance: Vec<MinDistance>,
@@ -141,7 +141,7 @@ pub struct Metrics {
 }
 
 /// Running state that is not itself a metric.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Work {
     /// Which robot is measured.
     robot: usize,
@@ -401,5 +401,31 @@ mod tests {
         assert_eq!(Zone::of_distance(0.45), Zone::Personal);
         assert_eq!(Zone::of_distance(1.2), Zone::Social);
         assert_eq!(Zone::of_distance(3.6), Zone::Public);
+    }
+}
+
+/// [`Collisions`] as a checkpoint stores it, with an owned partner kind.
+#[derive(serde::Deserialize)]
+struct StoredCollisions {
+    with: String,
+    count: u64,
+    duration_s: f64,
+}
+
+impl<'de> serde::Deserialize<'de> for Collisions {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let c = StoredCollisions::deserialize(d)?;
+        // Back to the `&'static str` the contact log names kinds by.
+        let with = ["wall", "box", "obstacle", "person", "robot"]
+            .into_iter()
+            .find(|k| *k == c.with)
+            .ok_or_else(|| {
+                serde::de::Error::custom(format!("unknown contact partner kind {:?}", c.with))
+            })?;
+        Ok(Collisions {
+            with,
+            count: c.count,
+            duration_s: c.duration_s,
+        })
     }
 }

@@ -29,7 +29,7 @@ pub fn model_derivative(
 }
 
 /// A robot that obeys model (2) exactly.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct ModelPlant {
     state: [f64; 5],
     model: ModelSpec,

@@ -169,6 +169,17 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         }
     }
 
+    /// A runner for a sim restored from a checkpoint ([`Sim::restore`]): the run has started
+    /// (its tick at the checkpoint's time already ran before the state was saved), so the
+    /// next call steps on from there.
+    pub fn resume(sim: S) -> Runner<S> {
+        Runner {
+            sim,
+            started: true,
+            diverged: None,
+        }
+    }
+
     /// The simulation.
     pub fn sim(&self) -> &Sim {
         self.sim.borrow()

@@ -321,7 +321,7 @@ pub fn avoidance_accel_radps2(
 }
 
 /// What the controller remembers of the previous observation, to difference velocities.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct PersonMemory {
     vel_in_world_mps: [f64; 2],
     w_radps: f64,
@@ -479,6 +479,17 @@ impl Impedance {
 impl Controller for Impedance {
     fn name(&self) -> &'static str {
         "impedance"
+    }
+
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(super::encode_state(&(&self.person, &self.w_ob_radps)))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
+        let (person, w_ob_radps) = super::decode_state(state)?;
+        self.person = person;
+        self.w_ob_radps = w_ob_radps;
+        Ok(())
     }
 
     fn tick(&mut self, obs: &Observation) -> Output {

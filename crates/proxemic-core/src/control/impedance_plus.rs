@@ -533,6 +533,19 @@ impl Controller for ImpedancePlus {
         "impedance_plus"
     }
 
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(super::encode_state(&(&self.reference, self.reversing, &self.last_target, &self.last_goal_velocity)))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
+        let (reference, reversing, last_target, last_goal_velocity) = super::decode_state(state)?;
+        self.reference = reference;
+        self.reversing = reversing;
+        self.last_target = last_target;
+        self.last_goal_velocity = last_goal_velocity;
+        Ok(())
+    }
+
     fn tick(&mut self, obs: &Observation) -> Output {
         let Some((command, state, f_n)) = self.step(obs) else {
             // No one to follow: stop, and start the reference afresh when someone appears.

@@ -120,7 +120,7 @@ pub struct Observation {
 }
 
 /// An obstacle as sensed: a circle in the world frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct ObstacleEstimate {
     /// Centre `[x, y]` in the world frame, m.
     pub center_in_world_m: [f64; 2],
@@ -130,7 +130,7 @@ pub struct ObstacleEstimate {
 
 /// The velocity references `u_d = [v_d, w_d]` that enter model (2). They are not velocities:
 /// in steady state `v = v_d / psi2` and `w = w_d / psi4`.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Command {
     /// Forward reference v_d (model (2) units: m/s times psi2).
     pub v_ref: f64,
@@ -170,7 +170,7 @@ impl Command {
 
 /// What a controller reports about its own state at a tick; fields that a controller does not
 /// compute stay `None` and leave their trace columns empty.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Diagnostics {
     /// Virtual interaction force F_i `[x, y]` in the world frame, newtons.
     pub interaction_force_n: Option<[f64; 2]>,
@@ -190,7 +190,7 @@ pub struct Diagnostics {
 }
 
 /// A controller's output at one tick.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Output {
     /// The references to hold until the next tick.
     pub command: Command,
@@ -204,4 +204,38 @@ pub trait Controller: Send {
     fn name(&self) -> &'static str;
     /// Computes the command for this tick.
     fn tick(&mut self, observation: &Observation) -> Output;
+
+    /// What the controller carries from one tick to the next (integrators, filters, memory
+    /// of the person), for a checkpoint; [`encode_state`] makes the bytes. `None`, the
+    /// default, says the controller cannot be checkpointed, and a run asked to checkpoint
+    /// stops with an error that names it. A stateless controller returns an empty state.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        None
+    }
+
+    /// Restores what [`Controller::save_state`] returned, into a controller built from the
+    /// same world (its parameters are the world's; only the state between ticks is restored).
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), StateError> {
+        let _ = state;
+        Err(StateError(format!(
+            "controller {:?} keeps no checkpoint state",
+            self.name()
+        )))
+    }
+}
+
+/// Why a controller's saved state could not be restored.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct StateError(pub String);
+
+/// Encodes a controller's state for [`Controller::save_state`]: a compact binary form that
+/// keeps every float bit for bit.
+pub fn encode_state<T: Serialize + ?Sized>(state: &T) -> Vec<u8> {
+    postcard::to_allocvec(state).expect("serialising to memory cannot fail")
+}
+
+/// Decodes what [`encode_state`] wrote, for [`Controller::restore_state`].
+pub fn decode_state<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, StateError> {
+    postcard::from_bytes(bytes).map_err(|e| StateError(format!("a damaged controller state: {e}")))
 }

@@ -74,6 +74,16 @@ impl Controller for OpenLoop {
         "open_loop"
     }
 
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(super::encode_state(&()))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
+        let () = super::decode_state(state)?;
+        // The schedule is the world's; nothing changes between ticks.
+        Ok(())
+    }
+
     fn tick(&mut self, observation: &Observation) -> Output {
         let (v_mps, w_radps) = self.targets_at(observation.time_s);
         Output {

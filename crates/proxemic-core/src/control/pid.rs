@@ -89,6 +89,17 @@ impl Controller for Pid {
         "pid"
     }
 
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(super::encode_state(&(&self.integral, &self.last_error)))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
+        let (integral, last_error) = super::decode_state(state)?;
+        self.integral = integral;
+        self.last_error = last_error;
+        Ok(())
+    }
+
     fn tick(&mut self, obs: &Observation) -> Output {
         let Some(target) = obs.target else {
             // Nobody to follow: stop, and forget the past.

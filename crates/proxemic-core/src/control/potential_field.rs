@@ -118,6 +118,16 @@ impl Controller for PotentialField {
         "potential_field"
     }
 
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(super::encode_state(&()))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
+        let () = super::decode_state(state)?;
+        // A function of the observation alone.
+        Ok(())
+    }
+
     fn tick(&mut self, obs: &Observation) -> Output {
         let Some((u, repulsion)) = self.field(obs) else {
             return Output::default();

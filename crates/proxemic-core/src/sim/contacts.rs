@@ -10,7 +10,7 @@ use crate::scene::Partner;
 pub const CONTACT_TOLERANCE_M: f64 = 0.01;
 
 /// Robot contacts: how often each partner was touched and for how long.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ContactLog {
     touching: Vec<Partner>,
     /// `(partner, number of contacts begun, seconds in contact)`, sorted by partner.

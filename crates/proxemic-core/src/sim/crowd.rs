@@ -16,7 +16,7 @@ fn len(x: f64, y: f64) -> f64 {
 }
 
 /// What a crowd member is walking towards.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Goal {
     /// Successive points; `pause_s` after a point makes them wait there.
     Waypoints {
@@ -63,7 +63,7 @@ impl Goal {
 }
 
 /// The state of one crowd member besides its Rapier body.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Walker {
     /// Preferred speed, m/s.
     pub desired_speed_mps: f64,
@@ -84,7 +84,7 @@ impl Walker {
 }
 
 /// Static surfaces people keep away from: segments and circles.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Surfaces {
     segments: Vec<([f64; 2], [f64; 2])>,
     circles: Vec<([f64; 2], f64)>,

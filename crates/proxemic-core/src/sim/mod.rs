@@ -7,6 +7,7 @@
 //! (`spawn`) and its forces each step (`crowd_step`, with the model in [`crowd`]) and contacts
 //! (`contacts`).
 
+mod checkpoint;
 mod contacts;
 pub mod crowd;
 mod crowd_step;
@@ -18,6 +19,7 @@ pub mod robot;
 pub mod sensing;
 pub(crate) mod spawn;
 
+pub use checkpoint::StateSaveError;
 pub use contacts::{CONTACT_TOLERANCE_M, ContactLog};
 
 use crate::control::{Controller, Observation, Output, RobotState};

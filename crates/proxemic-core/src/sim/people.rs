@@ -5,7 +5,7 @@ use crate::math::{Pose2, wrap_angle};
 use crate::world::{PersonMotion, Role, Route};
 
 /// Walking and turning wishes for a keyboard-driven person, set between steps by the viewer.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct KeyboardInput {
     /// Forward speed along the heading (negative steps back), m/s.
     pub forward_mps: f64,
@@ -14,7 +14,7 @@ pub struct KeyboardInput {
 }
 
 /// How a person's motion is produced.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum Driver {
     /// Exactly along a compiled route, then standing still.
     Script(Route),
@@ -25,7 +25,7 @@ pub enum Driver {
 }
 
 /// One person in the simulation (the rapier body lives in the scene).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Person {
     /// The id from the world file.
     pub id: String,

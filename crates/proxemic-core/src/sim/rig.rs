@@ -8,6 +8,7 @@ use crate::control::{Controller, Output};
 use crate::plant::ModelPlant;
 
 /// How the robot's motion is integrated.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub(super) enum Plant {
     /// Wheel forces on a dynamic Rapier body.
     Physics {

@@ -61,7 +61,7 @@ pub struct BodyVelocity {
 }
 
 /// Forces the drive applies for one physics step, in the robot frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct WheelForces {
     /// Traction at the left wheel's contact point, along the heading, N.
     pub left_n: f64,

@@ -17,7 +17,7 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
 }
 
 /// The person tracker: samples the target at its rate, delivers each sample after the latency.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Tracker {
     spec: TrackerSpec,
     rng: ChaCha8Rng,
@@ -93,7 +93,7 @@ impl Tracker {
 }
 
 /// One lidar sweep.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LidarScan {
     /// Sensor position, world frame, m.
     pub origin_in_world_m: [f64; 2],

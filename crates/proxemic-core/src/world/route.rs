@@ -5,7 +5,7 @@ use super::people::Leg;
 use crate::math::{Pose2, wrap_angle};
 
 /// A person's motion at one instant, in the world frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct PersonMotion {
     /// Pose.
     pub pose: Pose2,
@@ -30,7 +30,7 @@ pub struct RouteError {
     pub help: String,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 enum Shape {
     /// Straight line at speed that changes linearly from `v0` to `v1` (negative = backwards).
     Line { v0_mps: f64, v1_mps: f64 },
@@ -41,7 +41,7 @@ enum Shape {
 }
 
 /// One compiled leg.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
     /// Index of the leg it came from.
     pub leg: usize,
@@ -102,7 +102,7 @@ impl Segment {
 }
 
 /// A compiled route: segments back to back from t = 0, then standing still at the end.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Route {
     start: Pose2,
     segments: Vec<Segment>,
