@@ -25,6 +25,7 @@ fn main() -> Result<ExitCode> {
             animation,
             size,
             follow,
+            checkpoint_every,
             overrides,
         } => {
             let frames = RunFrames {
@@ -33,9 +34,14 @@ fn main() -> Result<ExitCode> {
                 size_px: size,
                 follow_px_per_m: follow,
             };
-            // The one subcommand whose exit code says more than success or error.
-            return cli::run::run(&world, &out, &frames, &overrides);
+            // The subcommands whose exit code says more than success or error.
+            return cli::run::run(&world, &out, &frames, checkpoint_every, &overrides);
         }
+        Command::Resume {
+            checkpoint,
+            out,
+            checkpoint_every,
+        } => return cli::run::resume(&checkpoint, &out, checkpoint_every),
         Command::Snapshot {
             world,
             at,

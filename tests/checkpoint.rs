@@ -67,7 +67,12 @@ fn check_world(world: &World, cut_fraction: f64) {
     let after_restore = ticks_from(&mut Runner::resume(restored));
     assert_eq!(after_whole.len(), after_restore.len(), "{}", world.name());
     for (k, (a, b)) in after_whole.iter().zip(&after_restore).enumerate() {
-        assert_eq!(a, b, "{}: tick {k} after the checkpoint differs", world.name());
+        assert_eq!(
+            a,
+            b,
+            "{}: tick {k} after the checkpoint differs",
+            world.name()
+        );
     }
 }
 

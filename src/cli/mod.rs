@@ -58,8 +58,25 @@ pub enum Command {
         /// arena.
         #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
         follow: Option<f64>,
+        /// Write OUT/checkpoint.bin every S simulated seconds (and when stopped with Ctrl-C):
+        /// the whole simulation state, from which `proxemic resume` continues the run.
+        #[arg(long, value_name = "S", value_parser = positive_seconds)]
+        checkpoint_every: Option<f64>,
         #[command(flatten)]
         overrides: Overrides,
+    },
+    /// Continue a run from its checkpoint (written by `run --checkpoint-every`): trace.csv,
+    /// crowd.csv and the metrics come out byte-identical to a run that was never stopped.
+    Resume {
+        /// The checkpoint file (OUT/checkpoint.bin of the run).
+        checkpoint: PathBuf,
+        /// Output folder: the run's own (its files are cut back to the checkpoint and go on)
+        /// or another (the rows up to the checkpoint are copied there first).
+        #[arg(long)]
+        out: PathBuf,
+        /// Checkpoint every S simulated seconds from here on (default: the run's interval).
+        #[arg(long, value_name = "S", value_parser = positive_seconds)]
+        checkpoint_every: Option<f64>,
     },
     /// Render one moment of a world to a PNG.
     Snapshot {

@@ -6,7 +6,8 @@ use super::shared::{camera_for, load, print_run};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::capture::FrameCapture;
 use proxemic::record::{
-    RunOptions, estimated_output_bytes, human_bytes, run_headless, run_headless_with,
+    RunOptions, estimated_output_bytes, human_bytes, resume_headless, run_headless,
+    run_headless_with,
 };
 use proxemic::render::{FrameRecorder, Layers, Offscreen, RecorderOutputs};
 use proxemic::runner::{self, Outcome};
@@ -47,8 +48,20 @@ fn exit_code(outcome: Outcome) -> ExitCode {
 
 /// Runs the world at `path` headless into `out`, rendering frames only when asked for; the
 /// exit code says how it ended ([`EXIT_DIVERGED`] for a divergence).
-pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -> Result<ExitCode> {
+pub fn run(
+    path: &Path,
+    out: &Path,
+    frames: &RunFrames,
+    checkpoint_every_s: Option<f64>,
+    overrides: &Overrides,
+) -> Result<ExitCode> {
     let world = load(path, overrides)?;
+    if checkpoint_every_s.is_some() && (frames.every_ticks.is_some() || frames.animation) {
+        return Err(miette::miette!(
+            help = "run with --checkpoint-every for the traces, then render with `proxemic snapshot` or a second run",
+            "--checkpoint-every resumes traces and metrics, not rendered frames: drop --frames/--animation or --checkpoint-every"
+        ));
+    }
     println!(
         "{}: {} s simulated; traces of about {} into {}",
         world.name(),
@@ -62,6 +75,7 @@ pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -
     let options = RunOptions {
         progress: true,
         stop: Some(&STOP),
+        checkpoint_every_s,
         ..RunOptions::default()
     };
     if frames.every_ticks.is_none() && !frames.animation {
@@ -96,6 +110,23 @@ pub fn run(path: &Path, out: &Path, frames: &RunFrames, overrides: &Overrides) -
     if frames.animation {
         println!("  wrote {}", out.join("animation.gif").display());
     }
+    Ok(exit_code(report.summary.outcome))
+}
+
+/// Continues the run saved at `checkpoint` into `out`; the exit code says how it ended, as
+/// for [`run`].
+pub fn resume(checkpoint: &Path, out: &Path, checkpoint_every_s: Option<f64>) -> Result<ExitCode> {
+    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+        .into_diagnostic()
+        .wrap_err("cannot install the Ctrl-C handler")?;
+    let options = RunOptions {
+        progress: true,
+        stop: Some(&STOP),
+        checkpoint_every_s,
+        ..RunOptions::default()
+    };
+    let report = resume_headless(checkpoint, out, options).into_diagnostic()?;
+    print_run(&report);
     Ok(exit_code(report.summary.outcome))
 }
 

@@ -71,6 +71,18 @@ pub fn print_run(report: &RunReport) {
         "  plant {}, controller {}, seed {}",
         s.plant, s.controller, s.seed
     );
+    if let Some(r) = &s.resumed_from {
+        println!("  resumed at t = {:.3} s from {}", r.at_s, r.checkpoint);
+    }
+    if let Some(c) = &s.checkpoint {
+        if s.outcome == Outcome::Interrupted {
+            println!(
+                "  checkpoint written at the stop: `proxemic resume {c} --out DIR` continues the run"
+            );
+        } else {
+            println!("  latest checkpoint: {c}");
+        }
+    }
     if let Some(d) = &s.divergence {
         print_divergence(d);
         println!(

@@ -121,6 +121,9 @@ pub struct RowSink<F: RowFile> {
     file_bytes: u64,
     file_records: u64,
     failed: bool,
+    /// Set through a shared reference (a `csv::Writer` lends only that): the next flush also
+    /// writes every whole row and syncs.
+    sync_requested: std::cell::Cell<bool>,
 }
 
 impl<F: RowFile> RowSink<F> {
@@ -134,12 +137,35 @@ impl<F: RowFile> RowSink<F> {
             file_bytes: 0,
             file_records: 0,
             failed: false,
+            sync_requested: std::cell::Cell::new(false),
+        }
+    }
+
+    /// A sink writing on after the first `file_bytes` bytes of `file`, which hold
+    /// `file_records` whole records (the header included) and where `file` stands now: a
+    /// recording resumed from a checkpoint.
+    pub fn resume(file: F, file_bytes: u64, file_records: u64) -> RowSink<F> {
+        RowSink {
+            file_bytes,
+            file_records,
+            ..RowSink::new(file)
         }
     }
 
     /// Records (the header included) that are on the file.
     pub fn records_on_file(&self) -> u64 {
         self.file_records
+    }
+
+    /// Bytes on the file, always a row boundary.
+    pub fn bytes_on_file(&self) -> u64 {
+        self.file_bytes
+    }
+
+    /// Asks the next flush to write every whole row gathered so far and make the file
+    /// durable, keeping it open: a checkpoint's mark of where the file stands.
+    pub fn request_sync(&self) {
+        self.sync_requested.set(true);
     }
 
     /// Writes the whole rows gathered so far to the file; on failure cuts the file back to
@@ -193,11 +219,14 @@ impl<F: RowFile> Write for RowSink<F> {
 
     /// A row boundary: what was written since the last flush is one whole record.
     fn flush(&mut self) -> std::io::Result<()> {
-        if self.pending.is_empty() {
-            return Ok(());
+        if !self.pending.is_empty() {
+            self.whole.append(&mut self.pending);
+            self.whole_records += 1;
         }
-        self.whole.append(&mut self.pending);
-        self.whole_records += 1;
+        if self.sync_requested.take() {
+            self.write_whole_rows()?;
+            return self.file.sync();
+        }
         if self.whole.len() >= CHUNK_BYTES {
             self.write_whole_rows()?;
         }

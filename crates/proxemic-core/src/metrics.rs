@@ -179,6 +179,26 @@ impl Metrics {
             .collect()
     }
 
+    /// The running state of `metrics` (one per robot), for a checkpoint: the metrics so far
+    /// and what they are computed from, every float bit for bit.
+    pub fn save_states(metrics: &[Metrics]) -> Vec<u8> {
+        let states: Vec<(&Metrics, &Work)> = metrics.iter().map(|m| (m, &m.work)).collect();
+        postcard::to_allocvec(&states).expect("serialising to memory cannot fail")
+    }
+
+    /// The metrics [`Metrics::save_states`] saved.
+    pub fn restore_states(bytes: &[u8]) -> Result<Vec<Metrics>, String> {
+        let states: Vec<(Metrics, Work)> =
+            postcard::from_bytes(bytes).map_err(|e| e.to_string())?;
+        Ok(states
+            .into_iter()
+            .map(|(mut m, work)| {
+                m.work = work;
+                m
+            })
+            .collect())
+    }
+
     /// Empty metrics of robot `index` of `sim` (0 is `[robot]`).
     pub fn for_robot(sim: &Sim, index: usize, desired_distance_m: f64) -> Metrics {
         let spec = &sim.world().spec;

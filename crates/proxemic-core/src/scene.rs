@@ -8,7 +8,9 @@ use crate::world::{
 use rapier2d::prelude::*;
 
 /// What a collider stands for, stored in its `user_data` so contacts map back to the world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Partner {
     /// `arena.walls[i]`.
     Wall(usize),

@@ -534,7 +534,12 @@ impl Controller for ImpedancePlus {
     }
 
     fn save_state(&self) -> Option<Vec<u8>> {
-        Some(super::encode_state(&(&self.reference, self.reversing, &self.last_target, &self.last_goal_velocity)))
+        Some(super::encode_state(&(
+            &self.reference,
+            self.reversing,
+            &self.last_target,
+            &self.last_goal_velocity,
+        )))
     }
 
     fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {

@@ -3,10 +3,13 @@
 //! when complete; an interrupted or diverged run still leaves a valid, flushed trace (up to
 //! its last finite tick) and says so in `outcome`.
 
+mod checkpoint;
 mod trace;
 
+pub use checkpoint::{CHECKPOINT_FILE, Checkpoint, CheckpointError};
 pub use trace::{
-    CrowdWriter, FinishError, Recorder, Synced, TraceWriter, columns, trace_file_name,
+    CrowdWriter, FileMark, FinishError, Recorder, Synced, TraceWriter, columns, resume_file,
+    trace_file_name,
 };
 
 use crate::files::{FileContext, FileError, WriteStopped, ensure_writable_dir};
@@ -74,11 +77,26 @@ pub struct Summary {
     /// Who blew up, what, and what to change (only when `outcome` is `diverged`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub divergence: Option<Divergence>,
+    /// The checkpoint the run was resumed from, if it was, and its time, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumed_from: Option<Resumed>,
+    /// The run's latest checkpoint (only with `--checkpoint-every`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checkpoint: Option<String>,
     /// Metrics of the run (of `[robot]`).
     pub metrics: Metrics,
     /// The `[[robots]]` of the world, each with its trace and metrics; left out when none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub robots: Vec<RobotSummary>,
+}
+
+/// Where a resumed run took over (`summary.json`'s `resumed_from`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Resumed {
+    /// The checkpoint file.
+    pub checkpoint: String,
+    /// Its simulated time, s.
+    pub at_s: f64,
 }
 
 /// One of the further robots in `summary.json`.
@@ -149,6 +167,8 @@ impl Summary {
             interrupted: timing.end == RunEnd::Interrupted,
             diverged_at_s: timing.end.divergence().map(|d| d.at_s),
             divergence: timing.end.divergence().cloned(),
+            resumed_from: None,
+            checkpoint: None,
             metrics: primary,
             robots,
         }
@@ -164,6 +184,9 @@ pub struct RunOptions<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Controllers for the robots whose world says `kind = "external"`, by robot id.
     pub controllers: ExternalControllers,
+    /// Write `OUT/checkpoint.bin` every this many simulated seconds, and when the run is
+    /// stopped (Ctrl-C); [`resume_headless`] continues from it.
+    pub checkpoint_every_s: Option<f64>,
 }
 
 /// Why a run could not be made or could not write its outputs.
@@ -204,6 +227,9 @@ pub enum RecordError {
     /// A finished file could not be renamed to its final name.
     #[error(transparent)]
     Finish(#[from] FinishError),
+    /// A checkpoint could not be written or resumed from.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     /// An observer of the run (a recorder, a frame capture) failed.
     #[error("while recording into {}: {source}", path.display())]
     Observer {
@@ -269,19 +295,116 @@ pub fn run_headless_with(
             free_bytes,
         });
     }
+    let checkpoint_every_s = options.checkpoint_every_s;
     let sim = Sim::with_controllers(world, options.controllers)?;
-    let mut recorder = io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?;
-    let mut metrics = Metrics::for_every_robot(&sim);
-    let mut progress = Progress::new(options.progress, &sim);
-    let started = Instant::now();
-    let mut runner = Runner::new(sim);
-    let end = {
-        let mut observers: Vec<&mut dyn Observer> =
-            vec![&mut recorder, &mut metrics, &mut progress];
-        observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
-        runner.run_to_end(&mut observers, options.stop)
+    let plan = match checkpoint_every_s {
+        Some(every_s) => {
+            // A controller that cannot be checkpointed fails now, not at the first checkpoint.
+            sim.save_state().map_err(CheckpointError::from)?;
+            Some(checkpoint::Plan::new(every_s, out_dir, &sim, 0.0))
+        }
+        None => None,
     };
-    let wall_time_s = started.elapsed().as_secs_f64();
+    let recording = checkpoint::Recording {
+        recorder: io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?,
+        metrics: Metrics::for_every_robot(&sim),
+        plan,
+    };
+    drive(
+        Runner::new(sim),
+        recording,
+        out_dir,
+        options.progress,
+        options.stop,
+        extra,
+        None,
+    )
+}
+
+/// Continues the run saved in the checkpoint at `checkpoint` into `out_dir`: its files are
+/// taken up where the checkpoint left them (cut back in the checkpoint's own folder, or copied
+/// from there into another) and the run goes on to its end, so `trace.csv`, `crowd.csv` and the
+/// metrics are byte-identical to those of a run that was never stopped. The resumed run goes
+/// on checkpointing at `options.checkpoint_every_s`, or at the interval of the checkpoint.
+/// External controllers must be supplied again, in the state the checkpoint restores.
+pub fn resume_headless(
+    checkpoint: &Path,
+    out_dir: &Path,
+    options: RunOptions<'_>,
+) -> Result<RunReport, RecordError> {
+    let saved = Checkpoint::read(checkpoint)?;
+    ensure_writable_dir(out_dir)?;
+    let world = saved.world()?;
+    let sim = Sim::restore(world, options.controllers, saved.sim_state())
+        .map_err(CheckpointError::from)?;
+    let source_dir = match checkpoint.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let recorder = io(
+        Recorder::resume(out_dir, source_dir, &sim, saved.files()),
+        "cannot resume the run's files into",
+        out_dir,
+    )?;
+    let every_s = options.checkpoint_every_s.unwrap_or(saved.every_s());
+    let recording = checkpoint::Recording {
+        recorder,
+        metrics: saved.metrics()?,
+        plan: Some(checkpoint::Plan::new(
+            every_s,
+            out_dir,
+            &sim,
+            saved.wall_time_s(),
+        )),
+    };
+    let resumed = Resumed {
+        checkpoint: checkpoint.display().to_string(),
+        at_s: saved.at_s(),
+    };
+    drive(
+        Runner::resume(sim),
+        recording,
+        out_dir,
+        options.progress,
+        options.stop,
+        &mut [],
+        Some(resumed),
+    )
+}
+
+/// Runs a recorded run to its end and writes its summary.
+fn drive(
+    mut runner: Runner,
+    mut recording: checkpoint::Recording,
+    out_dir: &Path,
+    progress: bool,
+    stop: Option<&AtomicBool>,
+    extra: Observers,
+    resumed: Option<Resumed>,
+) -> Result<RunReport, RecordError> {
+    let mut progress = Progress::new(progress, runner.sim());
+    let started = Instant::now();
+    let end = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut recording, &mut progress];
+        observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+        runner.run_to_end(&mut observers, stop)
+    };
+    // A run stopped from outside leaves a checkpoint where it stopped.
+    if matches!(end, Ok(RunEnd::Interrupted)) && recording.plan.is_some() {
+        recording.checkpoint(runner.sim())?;
+    }
+    let wall_time_s = match &recording.plan {
+        Some(plan) => plan.wall_time_s(),
+        None => started.elapsed().as_secs_f64(),
+    };
+    let checkpoint_path = recording
+        .plan
+        .as_ref()
+        .filter(|p| p.written > 0 || resumed.is_some())
+        .map(|_| out_dir.join(CHECKPOINT_FILE).display().to_string());
+    let checkpoint::Recording {
+        recorder, metrics, ..
+    } = recording;
     let sim = runner.sim();
     let trace_rows = recorder.rows();
     let timing = |end| RunTiming {
@@ -315,6 +438,8 @@ pub fn run_headless_with(
             }
             let mut summary = Summary::of(sim, metrics, timing(RunEnd::Completed));
             summary.outcome = Outcome::WriteFailed;
+            summary.resumed_from = resumed;
+            summary.checkpoint = checkpoint_path;
             summary.error = Some(match &failure {
                 Ok(w) => w.to_string(),
                 Err(other) => other.to_string(),
@@ -333,7 +458,9 @@ pub fn run_headless_with(
         }
     };
 
-    let summary = Summary::of(sim, metrics, timing(end));
+    let mut summary = Summary::of(sim, metrics, timing(end));
+    summary.resumed_from = resumed;
+    summary.checkpoint = checkpoint_path;
     let summary_path = write_summary(out_dir, &summary)?;
     Ok(RunReport {
         summary,

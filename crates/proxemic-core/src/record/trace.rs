@@ -93,6 +93,28 @@ impl TraceWriter {
     }
 }
 
+impl TraceWriter {
+    /// The trace of robot `index`, resumed in `dir` where `mark` says it stood: from the
+    /// partial trace there, or copied from the one in `source_dir` (see [`resume_file`]).
+    pub fn resume(
+        dir: &Path,
+        source_dir: &Path,
+        sim: &Sim,
+        index: usize,
+        mark: &FileMark,
+    ) -> std::io::Result<TraceWriter> {
+        let (sink, partial, done) = resume_file(dir, source_dir, mark)?;
+        Ok(TraceWriter {
+            writer: csv::Writer::from_writer(sink),
+            partial,
+            done,
+            rows: mark.records.saturating_sub(1),
+            has_target: sim.target_index().is_some(),
+            robot: index,
+        })
+    }
+}
+
 impl<F: RowFile> TraceWriter<F> {
     /// The trace of robot `index` written to `file`, which stands for `partial` (renamed to
     /// `done` by [`TraceWriter::finish`]); writes the header.
@@ -192,6 +214,11 @@ impl<F: RowFile> TraceWriter<F> {
     /// Rows written so far.
     pub fn rows(&self) -> u64 {
         self.rows
+    }
+
+    /// Writes the rows held, syncs, and says where the file stands (for a checkpoint).
+    pub fn mark(&mut self) -> std::io::Result<FileMark> {
+        mark_of(&mut self.writer, &self.done)
     }
 
     /// Writes the rows still held and syncs, keeping the `.partial` name; returns the file.
@@ -301,6 +328,59 @@ impl Recorder {
             Some(c) => c.sample(sim, row),
             None => Ok(()),
         }
+    }
+
+    /// Writes and syncs every file and says where each stands (for a checkpoint): every
+    /// robot's trace in order, then the crowd's.
+    pub fn marks(&mut self) -> std::io::Result<Vec<FileMark>> {
+        let mut marks = self
+            .traces
+            .iter_mut()
+            .map(TraceWriter::mark)
+            .collect::<std::io::Result<Vec<_>>>()?;
+        if let Some(c) = &mut self.crowd {
+            marks.push(mark_of(&mut c.writer, &c.done)?);
+        }
+        Ok(marks)
+    }
+
+    /// The recorder of `sim`'s run resumed in `dir` at the `marks` a checkpoint saved (see
+    /// [`resume_file`] for where the rows so far come from).
+    pub fn resume(
+        dir: &Path,
+        source_dir: &Path,
+        sim: &Sim,
+        marks: &[FileMark],
+    ) -> std::io::Result<Recorder> {
+        let mut expected: Vec<String> = (0..sim.robot_count())
+            .map(|i| trace_file_name(sim, i))
+            .collect();
+        let crowd = &sim.world().spec.crowd;
+        let has_crowd =
+            (!crowd.groups.is_empty() || !crowd.flows.is_empty()) && crowd.trace_every_ticks > 0;
+        if has_crowd {
+            expected.push("crowd.csv".into());
+        }
+        let names: Vec<&str> = marks.iter().map(|m| m.name.as_str()).collect();
+        if names != expected {
+            return Err(std::io::Error::other(format!(
+                "the checkpoint records the files {names:?}, the world writes {expected:?}"
+            )));
+        }
+        let traces = (0..sim.robot_count())
+            .map(|i| TraceWriter::resume(dir, source_dir, sim, i, &marks[i]))
+            .collect::<std::io::Result<Vec<_>>>()?;
+        let crowd = if has_crowd {
+            let (sink, partial, done) = resume_file(dir, source_dir, &marks[traces.len()])?;
+            Some(CrowdWriter {
+                writer: csv::Writer::from_writer(sink),
+                partial,
+                done,
+            })
+        } else {
+            None
+        };
+        Ok(Recorder { traces, crowd })
     }
 
     /// Trace rows written so far (the same in every robot's trace).
@@ -440,4 +520,106 @@ impl CrowdWriter {
     pub fn finish(self, at_s: f64) -> Result<PathBuf, FinishError> {
         self.sync(at_s)?.rename()
     }
+}
+
+/// Where one of a run's files stood at a checkpoint: whole rows only, synced.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct FileMark {
+    /// The file's final name in the output folder (`trace.csv`, `crowd.csv`, ...).
+    pub name: String,
+    /// Bytes on the file.
+    pub bytes: u64,
+    /// Records on the file, the header included.
+    pub records: u64,
+}
+
+fn mark_of<F: RowFile>(
+    writer: &mut csv::Writer<RowSink<F>>,
+    done: &Path,
+) -> std::io::Result<FileMark> {
+    writer.get_ref().request_sync();
+    writer.flush()?;
+    let sink = writer.get_ref();
+    Ok(FileMark {
+        name: done
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        bytes: sink.bytes_on_file(),
+        records: sink.records_on_file(),
+    })
+}
+
+/// Opens `dir/NAME.partial` to write on after the first `mark.bytes` bytes, which are the rows
+/// the run wrote before its checkpoint. They come from `source_dir` (the folder the checkpoint
+/// was written in): its `NAME.partial` (a run that was killed) or its `NAME` (one that ended or
+/// was stopped after the checkpoint). In the same folder the partial file is cut back to the
+/// mark; elsewhere the rows are copied. Fails, saying which file, when the source is missing,
+/// shorter than the mark or does not end a row there.
+pub fn resume_file(
+    dir: &Path,
+    source_dir: &Path,
+    mark: &FileMark,
+) -> std::io::Result<(RowSink<File>, PathBuf, PathBuf)> {
+    use std::io::{Read, Seek, SeekFrom};
+    let partial = dir.join(format!("{}.partial", mark.name));
+    let done = dir.join(&mark.name);
+    let candidates = [
+        source_dir.join(format!("{}.partial", mark.name)),
+        source_dir.join(&mark.name),
+    ];
+    let Some(source) = candidates.iter().find(|p| p.is_file()) else {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!(
+                "the checkpoint continues {} and neither {} nor {} is there",
+                mark.name,
+                candidates[0].display(),
+                candidates[1].display()
+            ),
+        ));
+    };
+    let mut from = File::open(source)?;
+    let len = from.metadata()?.len();
+    let short = |what: String| {
+        std::io::Error::other(format!(
+            "{} {what}: it is not the file the checkpoint was written with",
+            source.display()
+        ))
+    };
+    if len < mark.bytes {
+        return Err(short(format!(
+            "has {len} bytes, the checkpoint's rows end at byte {}",
+            mark.bytes
+        )));
+    }
+    if mark.bytes > 0 {
+        let mut last = [0u8];
+        from.seek(SeekFrom::Start(mark.bytes - 1))?;
+        from.read_exact(&mut last)?;
+        if last[0] != b'\n' {
+            return Err(short(format!(
+                "has no row boundary at byte {}, where the checkpoint's rows end",
+                mark.bytes
+            )));
+        }
+    }
+    let same_file = std::fs::canonicalize(source).ok() == std::fs::canonicalize(&partial).ok()
+        && partial.exists();
+    let mut file = if same_file {
+        drop(from);
+        std::fs::OpenOptions::new().write(true).open(&partial)?
+    } else {
+        from.seek(SeekFrom::Start(0))?;
+        let mut to = File::create(&partial)?;
+        std::io::copy(&mut from.take(mark.bytes), &mut to)?;
+        to
+    };
+    file.set_len(mark.bytes)?;
+    file.seek(SeekFrom::Start(mark.bytes))?;
+    Ok((
+        RowSink::resume(file, mark.bytes, mark.records),
+        partial,
+        done,
+    ))
 }

@@ -196,6 +196,34 @@ impl World {
     }
 }
 
+impl World {
+    /// Validates a world given as its parsed description rather than its text (one restored
+    /// from a checkpoint, say): the same checks as [`World::from_source`], with problems that
+    /// name the field but point at no text. `file` and `sha256` are kept as its provenance.
+    pub fn from_spec(
+        file: impl AsRef<Path>,
+        sha256: String,
+        spec: WorldSpec,
+    ) -> Result<World, WorldError> {
+        let file = file.as_ref().to_path_buf();
+        let doc = SpannedDoc::parse("");
+        let (routes, problems) = validate::validate(&spec, &doc);
+        if !problems.is_empty() {
+            return Err(WorldError::Invalid {
+                file,
+                source_text: Arc::from(""),
+                problems,
+            });
+        }
+        Ok(World {
+            spec,
+            file,
+            sha256,
+            routes,
+        })
+    }
+}
+
 fn help_for_serde_message(message: &str) -> Option<String> {
     if message.contains("unknown field") || message.contains("unknown variant") {
         Some("check the spelling against the world format in README.md".into())
