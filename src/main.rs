@@ -77,10 +77,11 @@ fn main() -> Result<ExitCode> {
             out,
             keep_runs,
             jobs,
+            resume,
         } => {
             let world =
                 world.ok_or_else(|| miette::miette!("sweep needs a WORLD (or `sweep merge`)"))?;
-            cli::sweep::sweep(&world, &set, &shard, &out, keep_runs, jobs)
+            cli::sweep::sweep(&world, &set, &shard, &out, keep_runs, jobs, resume)
         }
         Command::View {
             world,

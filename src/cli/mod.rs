@@ -136,6 +136,10 @@ pub enum Command {
         /// Worker threads (default: one per core).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Continue a sweep that was stopped: skip the jobs its journal (OUT.jobs) lists as
+        /// finished and run the rest; OUT comes out as an uninterrupted sweep's.
+        #[arg(long)]
+        resume: bool,
     },
     /// Open the interactive viewer on a world (default worlds/s_curve.toml).
     View {

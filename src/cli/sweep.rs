@@ -3,7 +3,7 @@
 
 use super::shared::world_report;
 use miette::{IntoDiagnostic, Result};
-use proxemic::experiment::{Param, Shard, Sweep, merge_csv};
+use proxemic::experiment::{JobRecord, Journal, Param, Shard, Sweep, SweepIdentity, merge_csv};
 use proxemic::files::{ensure_writable_dir, ensure_writable_file};
 use proxemic::world::World;
 use std::path::{Path, PathBuf};
@@ -21,23 +21,25 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<()> {
 
 /// Runs this shard's part of the grid of `set` edits to the world at `path` on `jobs`
 /// threads (one per core by default), writes one CSV row per job to `out` and prints the
-/// first failures.
+/// first failures. Each finished job goes to the journal `OUT.jobs` as it ends; with `resume`
+/// the jobs a stopped sweep's journal lists are not run again.
 pub fn sweep(
     path: &Path,
     set: &[String],
-    shard: &str,
+    shard_arg: &str,
     out: &Path,
     keep_runs: Option<PathBuf>,
     jobs: Option<usize>,
+    resume: bool,
 ) -> Result<()> {
     // Validate the base world first, so a typo shows its line and column once.
-    World::load(path).map_err(world_report)?;
+    let base = World::load(path).map_err(world_report)?;
     let params = set
         .iter()
         .map(|s| Param::parse(s))
         .collect::<std::result::Result<Vec<_>, _>>()
         .into_diagnostic()?;
-    let shard = Shard::parse(shard).into_diagnostic()?;
+    let shard = Shard::parse(shard_arg).into_diagnostic()?;
     // Outputs that cannot be written fail now, not after every job has run.
     ensure_writable_file(out).into_diagnostic()?;
     if let Some(dir) = &keep_runs {
@@ -50,15 +52,32 @@ pub fn sweep(
         params,
         keep_runs_in: keep_runs,
     };
-    let mine = (0..sweep.job_count()).filter(|&j| shard.holds(j)).count() as u64;
+    let identity = SweepIdentity {
+        world_sha256: base.sha256.clone(),
+        set: set.to_vec(),
+        shard: format!("{}/{}", shard.index, shard.count),
+    };
+    let (journal, mut records) = if resume {
+        Journal::resume(out, &identity).into_diagnostic()?
+    } else {
+        (
+            Journal::create(out, identity).into_diagnostic()?,
+            Vec::new(),
+        )
+    };
+    let resumed = records.len();
+    let todo: Vec<u64> = (0..sweep.job_count())
+        .filter(|&j| shard.holds(j) && !records.iter().any(|r| r.job == j))
+        .collect();
     let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        let b = indicatif::ProgressBar::new(mine);
+        let b = indicatif::ProgressBar::new((todo.len() + resumed) as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} runs (eta {eta})",
             )
             .expect("a valid template"),
         );
+        b.set_position(resumed as u64);
         b
     } else {
         indicatif::ProgressBar::hidden()
@@ -67,41 +86,72 @@ pub fn sweep(
         .num_threads(jobs.unwrap_or(0))
         .build()
         .into_diagnostic()?;
-    let rows = pool.install(|| sweep.run(shard, &|done| bar.set_position(done)));
+    let journal_error = std::sync::Mutex::new(None);
+    let rows = pool.install(|| {
+        sweep.run_jobs(&todo, &|row| {
+            if let Err(e) = journal.append(&sweep.record(row)) {
+                journal_error
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .get_or_insert(e);
+            }
+            bar.inc(1);
+        })
+    });
     bar.finish_and_clear();
-    sweep.write_csv(out, &rows).into_diagnostic()?;
-    let failed = rows.iter().filter(|r| r.result.is_err()).count();
-    let diverged = rows.iter().filter(|r| r.divergence.is_some()).count();
+    if let Some(e) = journal_error
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+    {
+        // The rows are all here: write them, but say the journal could not keep up.
+        eprintln!("warning: {e} (the sweep could not have been resumed from it)");
+    }
+    records.extend(rows.iter().map(|r| sweep.record(r)));
+    sweep.write_records(out, &records).into_diagnostic()?;
+    let journal_path = journal.path().to_path_buf();
+    journal.remove().into_diagnostic()?;
+    report(path, &sweep, &shard, out, &records, resumed, &journal_path);
+    Ok(())
+}
+
+/// Prints what a sweep did and its first failures and divergences.
+fn report(
+    path: &Path,
+    sweep: &Sweep,
+    shard: &Shard,
+    out: &Path,
+    records: &[JobRecord],
+    resumed: usize,
+    journal: &Path,
+) {
+    let failed = records.iter().filter(|r| r.status() == "failed").count();
+    let diverged = records.iter().filter(|r| r.status() == "diverged").count();
     println!(
         "sweep {}: {} of {} jobs (shard {}/{}), {failed} failed, {diverged} diverged; wrote {}",
         path.display(),
-        rows.len(),
+        records.len(),
         sweep.job_count(),
         shard.index,
         shard.count,
         out.display()
     );
-    for r in rows.iter().filter(|r| r.result.is_err()).take(5) {
-        if let Err(e) = &r.result {
-            let why = e.to_string();
-            println!(
-                "  job {} failed: {}",
-                r.job,
-                why.lines().next().unwrap_or("")
-            );
-        }
+    if resumed > 0 {
+        println!(
+            "  {resumed} job(s) were finished before and taken from {}",
+            journal.display()
+        );
     }
-    for r in rows.iter().filter(|r| r.divergence.is_some()).take(5) {
-        if let Some(d) = &r.divergence {
-            println!(
-                "  job {} diverged at t = {:.3} s: {:?} {} = {}",
-                r.job,
-                d.at_s,
-                d.id,
-                d.quantity.as_str(),
-                d.value
-            );
-        }
+    let mut sorted: Vec<&JobRecord> = records.iter().collect();
+    sorted.sort_by_key(|r| r.job);
+    for r in sorted.iter().filter(|r| r.status() == "failed").take(5) {
+        println!(
+            "  job {} failed: {}",
+            r.job,
+            r.error().lines().next().unwrap_or("")
+        );
     }
-    Ok(())
+    for r in sorted.iter().filter(|r| r.status() == "diverged").take(5) {
+        // `error` reads "diverged at t = ...".
+        println!("  job {} {}", r.job, r.error());
+    }
 }

@@ -10,7 +10,10 @@ use std::path::{Path, PathBuf};
 
 mod sweep;
 
-pub use sweep::{JobError, Param, SetPathError, Shard, Sweep, SweepRow, job_values, merge_csv};
+pub use sweep::{
+    JobError, JobRecord, Journal, Param, SetPathError, Shard, Sweep, SweepIdentity, SweepRow,
+    job_values, merge_csv,
+};
 
 /// Why an experiment could not run or write its results.
 #[derive(Debug, thiserror::Error)]

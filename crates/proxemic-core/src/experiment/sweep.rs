@@ -364,28 +364,230 @@ impl Sweep {
         rows
     }
 
-    /// Writes rows as CSV: `job, status, error`, one column per parameter, then the metrics.
-    /// `status` is `ok`, `diverged` (the metrics cover the time before it, `error` and
-    /// `diverged_at_s` say when and what) or `failed`.
-    pub fn write_csv(&self, path: &Path, rows: &[SweepRow]) -> Result<(), ExperimentError> {
-        let mut leading = vec!["job", "status", "error"];
-        leading.extend(self.params.iter().map(|p| p.path.as_str()));
-        let rows: Vec<CsvRow> = rows
-            .iter()
-            .map(|r| {
-                // A diverged run keeps its metrics (of the time before it); `error` says why.
-                let (error, metrics) = match (&r.result, &r.divergence) {
-                    (Ok(m), Some(d)) => (d.to_string(), m.clone()),
-                    (Ok(m), None) => (String::new(), m.clone()),
-                    (Err(e), _) => (e.to_string(), Vec::new()),
-                };
-                let status = r.status();
-                let mut lead = vec![r.job.to_string(), status.to_string(), error];
-                lead.extend(r.values.iter().cloned());
-                (lead, metrics)
+    /// Runs `jobs` in parallel (each once, on rayon's pool), calling `each` with every row as
+    /// it finishes (from the worker that ran it); rows come back in job order.
+    pub fn run_jobs(&self, jobs: &[u64], each: &(dyn Fn(&SweepRow) + Sync)) -> Vec<SweepRow> {
+        let mut rows: Vec<SweepRow> = jobs
+            .par_iter()
+            .map(|&j| {
+                let row = self.run_job(j);
+                each(&row);
+                row
             })
             .collect();
+        rows.sort_by_key(|r| r.job);
+        rows
+    }
+
+    /// Row `r` as the CSV writes it: `job, status, error`, the parameter values, then the
+    /// metrics. `status` is `ok`, `diverged` (the metrics cover the time before it, `error`
+    /// and `diverged_at_s` say when and what) or `failed`.
+    pub fn record(&self, r: &SweepRow) -> JobRecord {
+        // A diverged run keeps its metrics (of the time before it); `error` says why.
+        let (error, metrics) = match (&r.result, &r.divergence) {
+            (Ok(m), Some(d)) => (d.to_string(), m.clone()),
+            (Ok(m), None) => (String::new(), m.clone()),
+            (Err(e), _) => (e.to_string(), Vec::new()),
+        };
+        let mut lead = vec![r.job.to_string(), r.status().to_string(), error];
+        lead.extend(r.values.iter().cloned());
+        JobRecord {
+            job: r.job,
+            lead,
+            metrics,
+        }
+    }
+
+    /// Writes rows as CSV (see [`Sweep::record`] for the columns).
+    pub fn write_csv(&self, path: &Path, rows: &[SweepRow]) -> Result<(), ExperimentError> {
+        let records: Vec<JobRecord> = rows.iter().map(|r| self.record(r)).collect();
+        self.write_records(path, &records)
+    }
+
+    /// Writes finished jobs as CSV in job order, as [`Sweep::write_csv`] writes rows: a sweep
+    /// resumed from its journal writes the same file as one that was never stopped.
+    pub fn write_records(&self, path: &Path, records: &[JobRecord]) -> Result<(), ExperimentError> {
+        let mut leading = vec!["job", "status", "error"];
+        leading.extend(self.params.iter().map(|p| p.path.as_str()));
+        let mut sorted: Vec<&JobRecord> = records.iter().collect();
+        sorted.sort_by_key(|r| r.job);
+        let rows: Vec<CsvRow> = sorted
+            .into_iter()
+            .map(|r| (r.lead.clone(), r.metrics.clone()))
+            .collect();
         write_rows(path, &leading, &rows)
+    }
+}
+
+/// A finished job as the sweep CSV writes it (and its journal keeps it).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct JobRecord {
+    /// The job's index in the full grid.
+    pub job: u64,
+    /// `job, status, error` and the parameter values, as written.
+    pub lead: Vec<String>,
+    /// The metrics as `(column, value)` pairs.
+    pub metrics: Vec<(String, String)>,
+}
+
+impl JobRecord {
+    /// `ok`, `diverged` or `failed`.
+    pub fn status(&self) -> &str {
+        self.lead.get(1).map_or("", String::as_str)
+    }
+
+    /// Why the job failed or diverged (empty when it is `ok`).
+    pub fn error(&self) -> &str {
+        self.lead.get(2).map_or("", String::as_str)
+    }
+}
+
+/// What identifies a sweep in its journal: the same world text, grid and shard resume; any
+/// other is refused.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SweepIdentity {
+    /// Hex SHA-256 of the world file's text.
+    pub world_sha256: String,
+    /// The `--set` arguments, in order.
+    pub set: Vec<String>,
+    /// The shard, `I/N`.
+    pub shard: String,
+}
+
+/// The journal of a running sweep, `OUT.jobs` beside its CSV `OUT`: a first line naming the
+/// sweep, then one JSON line per finished job, each written whole and synced as the job ends,
+/// so a sweep killed at any moment keeps every job it finished. `sweep --resume` reads it,
+/// runs only the jobs it lacks, and writes `OUT`; the journal is removed once `OUT` is written.
+pub struct Journal {
+    path: PathBuf,
+    file: std::sync::Mutex<std::fs::File>,
+}
+
+/// The first line of a journal.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct JournalHead {
+    proxemic_sweep_journal: u32,
+    sweep: SweepIdentity,
+}
+
+impl Journal {
+    /// The journal of the sweep whose CSV is `out`.
+    pub fn path_for(out: &Path) -> PathBuf {
+        let mut name = out.as_os_str().to_owned();
+        name.push(".jobs");
+        PathBuf::from(name)
+    }
+
+    /// Starts the journal of a new sweep; refuses to overwrite one left by a sweep that did
+    /// not finish (its finished jobs would be lost).
+    pub fn create(out: &Path, sweep: SweepIdentity) -> Result<Journal, ExperimentError> {
+        let path = Journal::path_for(out);
+        if path.exists() {
+            return Err(ExperimentError::Usage(format!(
+                "{} holds the finished jobs of a sweep that did not finish: pass --resume to                  continue it, or delete the file to start over",
+                path.display()
+            )));
+        }
+        let file = std::fs::File::create(&path).file_context("cannot write", &path)?;
+        let journal = Journal {
+            path,
+            file: std::sync::Mutex::new(file),
+        };
+        let head = JournalHead {
+            proxemic_sweep_journal: 1,
+            sweep,
+        };
+        journal.write_line(&serde_json::to_string(&head).expect("the head serialises"))?;
+        Ok(journal)
+    }
+
+    /// Opens the journal of an interrupted sweep to go on with it, with the jobs it finished.
+    /// A last line cut short by the kill is dropped (its job runs again); a journal of another
+    /// sweep (world text, `--set` or shard) is refused.
+    pub fn resume(
+        out: &Path,
+        sweep: &SweepIdentity,
+    ) -> Result<(Journal, Vec<JobRecord>), ExperimentError> {
+        let path = Journal::path_for(out);
+        let text = std::fs::read_to_string(&path).file_context("cannot read", &path)?;
+        let bad = |line: usize, why: String| {
+            ExperimentError::Usage(format!("{}:{line}: {why}", path.display()))
+        };
+        // Only lines ending in a newline were written whole.
+        let whole = match text.rfind('\n') {
+            Some(end) => &text[..=end],
+            None => "",
+        };
+        let mut lines = whole.lines();
+        let head: JournalHead = lines
+            .next()
+            .ok_or_else(|| bad(1, "the journal is empty: delete it to start over".into()))
+            .and_then(|l| {
+                serde_json::from_str(l)
+                    .map_err(|e| bad(1, format!("not the head of a sweep journal: {e}")))
+            })?;
+        if head.sweep != *sweep {
+            return Err(ExperimentError::Usage(format!(
+                "{} is the journal of another sweep ({:?}); this one is {:?}: resume with the                  same world, --set and --shard, or delete it to start over",
+                path.display(),
+                head.sweep,
+                sweep
+            )));
+        }
+        let mut records: Vec<JobRecord> = Vec::new();
+        for (i, line) in lines.enumerate() {
+            let record: JobRecord = serde_json::from_str(line)
+                .map_err(|e| bad(i + 2, format!("not a finished job: {e}")))?;
+            // A job finished twice (a resume killed while writing) counts once.
+            if !records.iter().any(|r| r.job == record.job) {
+                records.push(record);
+            }
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&path)
+            .file_context("cannot write", &path)?;
+        // Cut a torn last line off before appending.
+        file.set_len(whole.len() as u64)
+            .file_context("cannot write", &path)?;
+        use std::io::Seek;
+        file.seek(std::io::SeekFrom::End(0))
+            .file_context("cannot write", &path)?;
+        Ok((
+            Journal {
+                path,
+                file: std::sync::Mutex::new(file),
+            },
+            records,
+        ))
+    }
+
+    /// Appends a finished job, synced.
+    pub fn append(&self, record: &JobRecord) -> Result<(), ExperimentError> {
+        self.write_line(&serde_json::to_string(record).expect("a record serialises"))
+    }
+
+    fn write_line(&self, line: &str) -> Result<(), ExperimentError> {
+        use std::io::Write;
+        let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
+        let mut bytes = line.as_bytes().to_vec();
+        bytes.push(b'\n');
+        file.write_all(&bytes)
+            .and_then(|()| file.sync_data())
+            .file_context("cannot write", &self.path)?;
+        Ok(())
+    }
+
+    /// The journal's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Removes the journal once the sweep's CSV is written.
+    pub fn remove(self) -> Result<(), ExperimentError> {
+        drop(self.file);
+        std::fs::remove_file(&self.path).file_context("cannot remove", &self.path)?;
+        Ok(())
     }
 }
 
