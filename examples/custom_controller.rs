@@ -10,7 +10,10 @@
 //! cargo run --release --example custom_controller -- worlds/straight_follow.toml out/custom
 //! ```
 
-use proxemic::control::{Command, Controller, Diagnostics, ModelSpec, Observation, Output};
+use proxemic::control::{
+    Command, Controller, Diagnostics, ModelSpec, Observation, Output, StateError, decode_state,
+    encode_state,
+};
 use proxemic::experiment::with_controller;
 use proxemic::math::wrap_angle;
 use proxemic::record::{RunOptions, run_headless};
@@ -78,6 +81,17 @@ impl PortedPid {
 impl Controller for PortedPid {
     fn name(&self) -> &'static str {
         "ported_pid"
+    }
+
+    // What the follower carries between ticks, so a run with `--checkpoint-every` can be
+    // resumed; a controller without these two refuses to be checkpointed.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(encode_state(&(self.integral, self.last_error)))
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), StateError> {
+        (self.integral, self.last_error) = decode_state(state)?;
+        Ok(())
     }
 
     fn tick(&mut self, obs: &Observation) -> Output {

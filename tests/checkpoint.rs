@@ -155,7 +155,7 @@ fn a_resumed_recording_equals_the_uninterrupted_one_in_another_folder_and_in_its
         };
         let report = run_headless(world, &with_checkpoints, options).unwrap();
         // Checkpointing changes nothing of the run itself.
-        assert_same_run(&full, &with_checkpoints, &files);
+        assert_same_run(&full, &with_checkpoints, files);
         let checkpoint = with_checkpoints.join(CHECKPOINT_FILE);
         assert_eq!(
             report.summary.checkpoint.as_deref(),
@@ -165,10 +165,10 @@ fn a_resumed_recording_equals_the_uninterrupted_one_in_another_folder_and_in_its
         let elsewhere = dir.path().join(format!("{stem}-elsewhere"));
         let resumed = resume_headless(&checkpoint, &elsewhere, RunOptions::default()).unwrap();
         assert_eq!(resumed.summary.resumed_from.as_ref().unwrap().at_s, 10.0);
-        assert_same_run(&full, &elsewhere, &files);
+        assert_same_run(&full, &elsewhere, files);
         // And in its own folder, over the finished files.
         resume_headless(&checkpoint, &with_checkpoints, RunOptions::default()).unwrap();
-        assert_same_run(&full, &with_checkpoints, &files);
+        assert_same_run(&full, &with_checkpoints, files);
     }
 }
 

@@ -46,6 +46,35 @@ fn the_ported_pid_gives_the_built_in_pids_trace_byte_for_byte() {
 }
 
 #[test]
+fn the_ported_pid_checkpoints_and_resumes_to_the_same_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let world = external(&World::load("worlds/straight_follow.toml").unwrap());
+    let pid = || {
+        let c = PortedPid::new(Gains::default(), world.spec.robot.model);
+        [("robot".to_string(), Box::new(c) as Box<dyn Controller>)].into()
+    };
+    let run = dir.path().join("run");
+    let options = RunOptions {
+        controllers: pid(),
+        checkpoint_every_s: Some(7.0),
+        ..RunOptions::default()
+    };
+    let whole = run_headless(world.clone(), &run, options).unwrap();
+    let checkpoint = run.join(proxemic::record::CHECKPOINT_FILE);
+    let resumed = proxemic::record::resume_headless(
+        &checkpoint,
+        &dir.path().join("resumed"),
+        RunOptions {
+            controllers: pid(),
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(resumed.summary.resumed_from.unwrap().at_s > 0.0);
+    assert!(std::fs::read(&whole.trace).unwrap() == std::fs::read(&resumed.trace).unwrap());
+}
+
+#[test]
 fn an_external_robot_without_a_controller_is_an_error_that_names_it() {
     let world = external(&World::load("worlds/straight_follow.toml").unwrap());
     let dir = tempfile::tempdir().unwrap();
