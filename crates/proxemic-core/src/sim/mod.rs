@@ -29,12 +29,10 @@ use crate::scene::{self, Scene};
 use crate::world::{MotionKind, PlantKind, World};
 use crowd::{Goal, Grid, Surfaces, Walker};
 use people::{Driver, KeyboardInput, Person};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rapier2d::prelude::*;
 use rig::{Plant, Rig};
 use robot::{BodyVelocity, DriveParams, WheelForces};
-use spawn::{CrowdState, NewMember, crowd_waypoints, draw_speed, place_on_lattice, random_point};
+use spawn::{CrowdState, NewMember, crowd_rng, crowd_waypoints, group_spots};
 use std::collections::BTreeMap;
 
 /// A running simulation of one world.
@@ -156,20 +154,19 @@ impl Sim {
                 scan: None,
             })
             .collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(spec.run.seed);
+        let (rng, speeds) = crowd_rng(spec);
         let params = spec.crowd.model;
         let people: Vec<Person> = spec
             .people
             .iter()
             .zip(&world.routes)
-            .map(|(p, route)| {
+            .zip(speeds)
+            .map(|((p, route), speed)| {
                 let driver = match p.motion {
                     MotionKind::Keyboard => Driver::Keyboard(KeyboardInput::default()),
                     MotionKind::Script => Driver::Script(route.clone()),
                     MotionKind::Crowd => Driver::Crowd(Walker {
-                        desired_speed_mps: p
-                            .desired_speed_mps
-                            .unwrap_or_else(|| draw_speed(&mut rng, &params)),
+                        desired_speed_mps: speed.expect("a crowd person's speed"),
                         via: Vec::new(),
                         goal: Goal::Waypoints {
                             points: crowd_waypoints(&p.route),
@@ -210,29 +207,21 @@ impl Sim {
                 spec.robot.footprint.bounding_radius_m(),
             ));
         }
-        for g in &spec.crowd.groups {
-            let spots = place_on_lattice(
-                &mut crowd.rng,
-                &g.region,
-                g.count as usize,
-                g.radius_m,
-                &crowd.surfaces,
-                &taken,
-            );
+        let spots = group_spots(spec, &mut crowd.rng, &crowd.surfaces, taken);
+        for (g, spots) in spec.crowd.groups.iter().zip(spots) {
             let goal_region = g.goal_region.unwrap_or(g.region);
-            for (n, p) in spots.into_iter().enumerate() {
-                taken.push((p, g.radius_m));
-                let goal = Goal::Random {
-                    region: goal_region,
-                    point: random_point(&mut crowd.rng, &goal_region),
-                };
+            for (n, spot) in spots.into_iter().enumerate() {
                 let new = NewMember {
                     id: format!("{}_{n}", g.id),
-                    pos: p,
+                    pos: spot.pos,
                     radius_m: g.radius_m,
                     via: g.via.clone(),
-                    goal,
+                    goal: Goal::Random {
+                        region: goal_region,
+                        point: spot.goal,
+                    },
                     flow: None,
+                    desired_speed_mps: Some(spot.desired_speed_mps),
                 };
                 crowd.spawn(&mut scene, new);
             }

@@ -6,8 +6,9 @@ use super::crowd::{Goal, Grid, Surfaces, Walker};
 use super::people::{Driver, Person};
 use crate::math::Pose2;
 use crate::scene::{self, Partner, Scene};
-use crate::world::{Leg, PersonMotion, Region, Role, SocialForceSpec};
+use crate::world::{Leg, MotionKind, PersonMotion, Region, Role, SocialForceSpec, WorldSpec};
 use rand::Rng;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rapier2d::prelude::*;
 
@@ -25,6 +26,72 @@ pub(super) struct CrowdState {
     pub(super) grid: Grid,
     pub(super) surfaces: Surfaces,
     pub(super) params: SocialForceSpec,
+}
+
+/// Where every crowd group's walkers start, the first goal each walks to and their preferred
+/// speeds, drawn from `rng` in the order [`super::Sim::new`] draws them (after the named
+/// people's speeds): group by group, each placed clear of everything `taken` holds and of the
+/// groups before it. A group whose region cannot hold its count once the groups before it
+/// stand there comes out short.
+pub(crate) fn group_spots(
+    spec: &WorldSpec,
+    rng: &mut ChaCha8Rng,
+    surfaces: &Surfaces,
+    mut taken: Vec<([f64; 2], f64)>,
+) -> Vec<Vec<GroupSpot>> {
+    spec.crowd
+        .groups
+        .iter()
+        .map(|g| {
+            let spots = place_on_lattice(
+                rng,
+                &g.region,
+                g.count as usize,
+                g.radius_m,
+                surfaces,
+                &taken,
+            );
+            let goal_region = g.goal_region.unwrap_or(g.region);
+            spots
+                .into_iter()
+                .map(|pos| {
+                    taken.push((pos, g.radius_m));
+                    let goal = random_point(rng, &goal_region);
+                    GroupSpot {
+                        pos,
+                        goal,
+                        desired_speed_mps: draw_speed(rng, &spec.crowd.model),
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A group walker's start, first goal and preferred speed.
+pub(crate) struct GroupSpot {
+    pub(crate) pos: [f64; 2],
+    pub(crate) goal: [f64; 2],
+    pub(crate) desired_speed_mps: f64,
+}
+
+/// The crowd's random generator at t = 0 of a run of `spec`, with the preferred speeds of the
+/// named crowd-driven people without one already drawn from it (in `spec.people` order, as
+/// [`super::Sim::new`] draws them); the speeds come back by person (`None` for the others).
+pub(crate) fn crowd_rng(spec: &WorldSpec) -> (ChaCha8Rng, Vec<Option<f64>>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.run.seed);
+    let speeds = spec
+        .people
+        .iter()
+        .map(|p| match p.motion {
+            MotionKind::Crowd => Some(
+                p.desired_speed_mps
+                    .unwrap_or_else(|| draw_speed(&mut rng, &spec.crowd.model)),
+            ),
+            _ => None,
+        })
+        .collect();
+    (rng, speeds)
 }
 
 /// A preferred speed drawn from N(mean, sd), kept within half and one and a half times the mean.
@@ -208,6 +275,8 @@ pub(super) struct NewMember {
     pub(super) via: Vec<[f64; 2]>,
     pub(super) goal: Goal,
     pub(super) flow: Option<usize>,
+    /// The preferred speed, if already drawn (else [`CrowdState::spawn`] draws it).
+    pub(super) desired_speed_mps: Option<f64>,
 }
 
 impl CrowdState {
@@ -220,6 +289,7 @@ impl CrowdState {
             via,
             goal,
             flow,
+            desired_speed_mps,
         } = new;
         let serial = self.next_serial;
         self.next_serial += 1;
@@ -231,7 +301,8 @@ impl CrowdState {
             Partner::CrowdMember(serial),
         );
         let walker = Walker {
-            desired_speed_mps: draw_speed(&mut self.rng, &self.params),
+            desired_speed_mps: desired_speed_mps
+                .unwrap_or_else(|| draw_speed(&mut self.rng, &self.params)),
             via,
             goal,
         };
@@ -313,6 +384,7 @@ impl Sim {
                         via: Vec::new(),
                         goal,
                         flow: Some(f),
+                        desired_speed_mps: None,
                     };
                     crowd.spawn(&mut self.scene, new);
                     break;

@@ -41,6 +41,14 @@ pub struct Region {
 }
 
 impl Region {
+    /// Whether the two regions share any area.
+    pub fn overlaps(&self, other: &Region) -> bool {
+        self.min[0] < other.max[0]
+            && other.min[0] < self.max[0]
+            && self.min[1] < other.max[1]
+            && other.min[1] < self.max[1]
+    }
+
     /// Whether a point lies inside (edges included).
     pub fn contains(&self, p: [f64; 2]) -> bool {
         (self.min[0]..=self.max[0]).contains(&p[0]) && (self.min[1]..=self.max[1]).contains(&p[1])
@@ -302,6 +310,7 @@ pub(super) fn check(c: &mut Checker, spec: &WorldSpec) {
         }
         seen.push(id);
     }
+    let before_groups = c.problem_count();
     for (i, g) in crowd.groups.iter().enumerate() {
         let p = format!("crowd.groups[{i}]");
         if g.count == 0 {
@@ -345,6 +354,45 @@ pub(super) fn check(c: &mut Checker, spec: &WorldSpec) {
                     ),
                 );
             }
+        }
+    }
+    // Each group fits alone; groups sharing a region must also fit together. Place them as
+    // the sim will (same draws, same order) and name the first that comes short.
+    if crowd.groups.len() > 1 && c.problem_count() == before_groups {
+        let (mut rng, _) = crate::sim::spawn::crowd_rng(spec);
+        let placed = crate::sim::spawn::group_spots(spec, &mut rng, &surfaces, taken.clone());
+        if let Some((i, (g, spots))) = crowd
+            .groups
+            .iter()
+            .zip(&placed)
+            .enumerate()
+            .find(|(_, (g, spots))| spots.len() < g.count as usize)
+        {
+            let earlier: Vec<&str> = crowd.groups[..i]
+                .iter()
+                .filter(|e| e.region.overlaps(&g.region))
+                .map(|e| e.id.as_str())
+                .collect();
+            let why = if earlier.is_empty() {
+                "as the walkers are placed".to_string()
+            } else {
+                format!(
+                    "once the groups placed before it ({}) stand there",
+                    earlier.join(", ")
+                )
+            };
+            c.fail(
+                &format!("crowd.groups[{i}].count"),
+                format!(
+                    "{} walkers do not fit in the region {why}: {} fit",
+                    g.count,
+                    spots.len()
+                ),
+                format!(
+                    "give count = {} or less, move one of the groups, or enlarge the region",
+                    spots.len()
+                ),
+            );
         }
     }
     for (i, f) in crowd.flows.iter().enumerate() {
