@@ -174,3 +174,111 @@ fn a_flow_spawns_and_removes_walkers_and_people_bump_the_robot() {
     // The robot stands in the corridor; the counter-flow walks into it.
     assert!(sim.contacts().count("person") >= 1);
 }
+
+#[test]
+fn a_walker_arriving_at_its_final_goal_stops_on_it() {
+    // One person walks 8 m along y = 2 to (9, 2) and stays there; nobody else about.
+    let people = r#"
+[[people]]
+id = "walker"
+start = { x_m = 1.0, y_m = 2.0 }
+motion = "crowd"
+desired_speed_mps = 1.34
+route = [ { walk_to = { to = [9.0, 2.0] } } ]
+"#;
+    let mut sim = Sim::new(world("arrive.toml", &room(people, 16.0, 1)));
+    let dt = sim.world().spec.run.dt_s;
+    let mut furthest = f64::NEG_INFINITY;
+    run_to_end(&mut sim, |s| {
+        furthest = furthest.max(s.people()[0].motion.pose.x_m)
+    });
+    let end = sim.people()[0].motion.pose;
+    // Walking at full speed to within the goal tolerance (0.5 m) and then relaxing to rest
+    // carried them v tau - 0.5 = 0.17 m past the point. Slowing to d / (4 tau) within
+    // 4 tau v of it is critically damped: the model stops on the point without passing it,
+    // and its time steps (semi-implicit Euler, whose update of this linear law has real
+    // eigenvalues at any dt < tau) do not make it oscillate. What is left is bounded by one
+    // step's travel at full speed, v dt (5.6 mm at 1/240 s).
+    let bound = 1.34 * dt;
+    assert!(
+        furthest - 9.0 < bound,
+        "overshot the goal by {} m (bound {bound} m)",
+        furthest - 9.0
+    );
+    // And they got there: 11 s after entering the slowing radius the critically damped
+    // approach has 18 m exp(-11 s / (2 tau)), under 1 mm, to go.
+    let miss = (end.x_m - 9.0).hypot(end.y_m - 2.0);
+    assert!(miss < 0.01, "stopped {miss} m from the goal, at {end:?}");
+}
+
+#[test]
+fn five_thousand_walkers_keep_their_head_count_and_stay_out_of_walls_and_obstacles() {
+    // The size `proxemic bench crowd` times: 5000 in a 40 m x 40 m room (3 per m^2) with
+    // pillars, at the bench's dt, for 2 simulated seconds (200 steps) to keep it quick.
+    let pillars = [
+        ([10.0, 10.0], 1.0),
+        ([30.0, 12.0], 0.6),
+        ([20.0, 28.0], 1.5),
+    ];
+    let obstacles: Vec<String> = pillars
+        .iter()
+        .map(|(c, r)| format!("{{ center = [{}, {}], radius_m = {r} }}", c[0], c[1]))
+        .collect();
+    let text = format!(
+        r#"
+[run]
+dt_s = 0.01
+duration_s = 2.0
+seed = 5
+
+[arena]
+walls = [
+  {{ from = [0, 0], to = [40, 0] }}, {{ from = [40, 0], to = [40, 40] }},
+  {{ from = [40, 40], to = [0, 40] }}, {{ from = [0, 40], to = [0, 0] }},
+]
+obstacles = [ {} ]
+
+[[crowd.groups]]
+id = "g"
+count = 5000
+region = {{ min = [0.3, 0.3], max = [39.7, 39.7] }}
+
+[robot]
+start = {{ x_m = 20.0, y_m = 20.0 }}
+footprint = {{ disc = {{ radius_m = 0.3 }} }}
+
+[controller]
+kind = "open_loop"
+open_loop = {{ v_mps = 0.0 }}
+"#,
+        obstacles.join(", ")
+    );
+    let mut sim = Sim::new(world("five_thousand.toml", &text));
+    assert_eq!(sim.crowd().len(), 5000);
+    // Rapier resolves contacts with a few millimetres of slop; 1 cm covers it.
+    let slop = 0.01;
+    let start: Vec<_> = sim.crowd().iter().map(|p| p.motion.pose).collect();
+    run_to_end(&mut sim, |s| {
+        assert_eq!(s.crowd().len(), 5000);
+        for p in s.crowd() {
+            let q = p.motion.pose;
+            let r = p.radius_m - slop;
+            assert!(
+                q.x_m > r && q.x_m < 40.0 - r && q.y_m > r && q.y_m < 40.0 - r,
+                "{} in a wall at {q:?}",
+                p.id
+            );
+            for (c, radius) in &pillars {
+                let gap = (q.x_m - c[0]).hypot(q.y_m - c[1]) - radius;
+                assert!(gap > r, "{} inside the pillar at {c:?}: {q:?}", p.id);
+            }
+        }
+    });
+    let moved = sim
+        .crowd()
+        .iter()
+        .zip(&start)
+        .map(|(p, s0)| p.motion.pose.distance_to(s0))
+        .fold(0.0, f64::max);
+    assert!(moved > 0.5, "nobody walked anywhere");
+}

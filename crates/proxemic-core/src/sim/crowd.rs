@@ -1,10 +1,18 @@
-//! The social force model for crowd members: relaxation towards a desired velocity, repulsion
-//! from other people (Helbing and Molnar 1995's elliptical potential, weighted down outside a
-//! field of view), from walls and obstacles (nearest point) and from the robot. Forces act on
-//! Rapier bodies, so contacts stay physical: nobody passes through a wall however hard pushed.
+//! The social force model for crowd members: Helbing and Molnár (1995), "Social force model
+//! for pedestrian dynamics", Phys. Rev. E 51, 4282, in its elliptical specification.
+//! Relaxation towards a desired velocity, repulsion from other people (the elliptical potential,
+//! weighted down outside a field of view), from walls and obstacles (nearest point) and from the
+//! robot. Forces act on Rapier bodies, so contacts stay physical: nobody passes through a wall
+//! however hard pushed. README.md ("The crowd") lists each form choice and its source.
 //!
-//! Neighbours come from a uniform grid rebuilt every step (O(N)); iteration is in agent order,
-//! so results do not depend on any hash order.
+//! No interaction the model defines is cut off: each potential is followed out to
+//! [`CUTOFF_RANGES`] of its range (`b = 8 sigma` for people, `d = 8 R` for walls), where the
+//! exponential is below 1e-3 of its contact value, and tapered smoothly to zero over the last
+//! range so the force has no jump. Neighbours come from a uniform grid rebuilt every step
+//! (O(N)) in which each person is registered in every cell that the region of their potential
+//! (an ellipse stretched along their velocity) covers, so one cell holds everyone who can push
+//! a person standing in it; iteration is in agent order, so results do not depend on any hash
+//! order.
 
 use crate::world::{ArenaSpec, Region, SocialForceSpec};
 
@@ -43,21 +51,49 @@ pub enum Goal {
     },
 }
 
+/// Where a crowd member walks now.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// The point, world frame, m.
+    pub point: [f64; 2],
+    /// A preferred speed overriding the walker's own, m/s.
+    pub speed_mps: Option<f64>,
+    /// Whether they mean to stop there (a final point, or one they wait at): they slow down to
+    /// arrive ([`desired_velocity`]) instead of walking through it at their speed.
+    pub arrive: bool,
+}
+
 impl Goal {
-    /// The point being walked to now, with an optional speed override; `None` to stand.
-    pub fn target(&self, now_s: f64) -> Option<([f64; 2], Option<f64>)> {
+    /// Where to walk now; `None` to stand (a route with no point).
+    pub fn target(&self, now_s: f64) -> Option<Target> {
         match self {
             Goal::Waypoints {
                 points,
                 next,
                 wait_until_s,
             } => {
-                if now_s < *wait_until_s {
-                    return None;
+                if now_s < *wait_until_s || *next >= points.len() {
+                    // Waiting at the point last reached, or done: stay on it.
+                    let (p, v, _) = points.get(next.checked_sub(1)?)?;
+                    return Some(Target {
+                        point: *p,
+                        speed_mps: *v,
+                        arrive: true,
+                    });
                 }
-                points.get(*next).map(|(p, v, _)| (*p, *v))
+                let (p, v, pause_s) = points[*next];
+                Some(Target {
+                    point: p,
+                    speed_mps: v,
+                    arrive: pause_s > 0.0 || *next + 1 == points.len(),
+                })
             }
-            Goal::Random { point, .. } | Goal::Leave { point, .. } => Some((*point, None)),
+            // Random goals are redrawn on reaching one and exits are walked through: no stop.
+            Goal::Random { point, .. } | Goal::Leave { point, .. } => Some(Target {
+                point: *point,
+                speed_mps: None,
+                arrive: false,
+            }),
         }
     }
 }
@@ -74,13 +110,39 @@ pub struct Walker {
 }
 
 impl Walker {
-    /// The point being walked to now, with an optional speed override; `None` to stand.
-    pub fn target(&self, now_s: f64) -> Option<([f64; 2], Option<f64>)> {
+    /// Where to walk now; `None` to stand.
+    pub fn target(&self, now_s: f64) -> Option<Target> {
         match self.via.first() {
-            Some(p) => Some((*p, None)),
+            Some(p) => Some(Target {
+                point: *p,
+                speed_mps: None,
+                arrive: false,
+            }),
             None => self.goal.target(now_s),
         }
     }
+}
+
+/// The desired velocity of a walker at `here` heading for `target` at `speed_mps`: towards it
+/// at that speed, or, when they mean to stop there, at `min(speed, d / (4 tau))` for a
+/// distance `d` to go (Reynolds 1999, "Steering behaviors for autonomous characters": the
+/// arrival behaviour, speed proportional to distance within a slowing radius). The slowing
+/// radius `4 tau speed` makes the relaxation `dv/dt = (v0 - v)/tau` critically damped there
+/// (`tau x'' + x' + x / (4 tau) = 0`): entering it at their speed, a walker closes on the point
+/// as `x(t) = (4 tau v + v t) exp(-t / (2 tau))` and never passes it. (Without it they walked
+/// at full speed to within the goal tolerance and relaxed to rest 0.17 m past the point.)
+pub fn desired_velocity(here: [f64; 2], target: &Target, speed_mps: f64, tau_s: f64) -> [f64; 2] {
+    let (dx, dy) = (target.point[0] - here[0], target.point[1] - here[1]);
+    let dist = len(dx, dy);
+    if dist < 1e-9 {
+        return [0.0, 0.0];
+    }
+    let speed = if target.arrive {
+        speed_mps.min(dist / (4.0 * tau_s))
+    } else {
+        speed_mps
+    };
+    [speed * dx / dist, speed * dy / dist]
 }
 
 /// Static surfaces people keep away from: segments and circles.
@@ -177,8 +239,53 @@ impl Surfaces {
     }
 }
 
-/// A uniform grid over agent positions, rebuilt every step: neighbour queries in O(1) per
-/// neighbour instead of O(N).
+/// How far each potential is followed, in units of its range (sigma for people, R for walls):
+/// out to `b = 8 sigma` (2.4 m with sigma = 0.3 m) and `d = 8 R` (1.6 m with R = 0.2 m). The
+/// exponential `exp(-x)` has fallen below 1e-3 of its contact value (`x = 0`) from
+/// [`TAPER_FROM_RANGES`] = 7 on (`e^-7 = 9.1e-4`; at the default parameters a push of under
+/// 6.4e-3 m/s^2 from a person and 4.6e-2 m/s^2 from a wall, against the 2.7 m/s^2 a walker
+/// uses to reach their own speed, a change of velocity of 3 mm/s over the relaxation time).
+/// Between 7 and 8 ranges the force is tapered smoothly to zero, so it has no jump anywhere.
+pub const CUTOFF_RANGES: f64 = 8.0;
+
+/// Where the taper of [`CUTOFF_RANGES`] begins, in ranges: below it the model is exact.
+pub const TAPER_FROM_RANGES: f64 = 7.0;
+
+/// The taper's weight at `x` ranges: 1 up to [`TAPER_FROM_RANGES`], a smoothstep down to 0 at
+/// [`CUTOFF_RANGES`], 0 beyond; continuous with its first derivative (at most 1.5 in size).
+/// Tapering the force `-V'(b) grad b` by a weight of `b` keeps it the gradient of a potential.
+#[inline]
+pub fn taper(x: f64) -> f64 {
+    let t = (x - TAPER_FROM_RANGES) / (CUTOFF_RANGES - TAPER_FROM_RANGES);
+    if t <= 0.0 {
+        1.0
+    } else if t >= 1.0 {
+        0.0
+    } else {
+        1.0 - t * t * (3.0 - 2.0 * t)
+    }
+}
+
+/// An axis-aligned box `[x_min, y_min, x_max, y_max]`, m.
+pub type Extent = [f64; 4];
+
+/// The box round everywhere `b`'s elliptical potential reaches (`b <= 8 sigma`): the ellipse
+/// with foci `x_b` and `x_b + s` (`s = v_b dt`) and semi-minor axis `8 sigma`, whose semi-major
+/// axis is `sqrt((8 sigma)^2 + |s|^2 / 4)`; its box's half-widths are
+/// `sqrt((8 sigma)^2 + s_x^2 / 4)` and `sqrt((8 sigma)^2 + s_y^2 / 4)` round the centre
+/// `x_b + s / 2`.
+pub fn reach(b: &AgentState, range_m: f64, step_s: f64) -> Extent {
+    let minor = CUTOFF_RANGES * range_m;
+    let s = [b.vel[0] * step_s, b.vel[1] * step_s];
+    let c = [b.pos[0] + 0.5 * s[0], b.pos[1] + 0.5 * s[1]];
+    let hx = (minor * minor + 0.25 * s[0] * s[0]).sqrt();
+    let hy = (minor * minor + 0.25 * s[1] * s[1]).sqrt();
+    [c[0] - hx, c[1] - hy, c[0] + hx, c[1] + hy]
+}
+
+/// A uniform grid of boxes, rebuilt every step: each item is registered in every cell its box
+/// touches, so the one cell holding a point lists every item whose box may contain it.
+/// Neighbour queries visit one cell instead of scanning all N.
 #[derive(Debug, Clone, Default)]
 pub struct Grid {
     cell_m: f64,
@@ -188,45 +295,77 @@ pub struct Grid {
     /// Start of each cell's run in `order`; `starts[c + 1]` ends it.
     starts: Vec<u32>,
     order: Vec<u32>,
+    /// Each item's cell range `[x0, y0, x1, y1]` (inclusive), kept between the two passes.
+    spans: Vec<[u32; 4]>,
 }
 
 impl Grid {
-    /// Rebuilds the grid for `positions` with cells of `cell_m`.
-    pub fn rebuild(&mut self, positions: &[[f64; 2]], cell_m: f64) {
+    /// Rebuilds the grid for `boxes` with cells of `cell_m`.
+    pub fn rebuild(&mut self, boxes: &[Extent], cell_m: f64) {
         self.cell_m = cell_m;
         let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-        for p in positions {
+        for b in boxes {
             for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+                lo[k] = lo[k].min(b[k]);
+                hi[k] = hi[k].max(b[k + 2]);
             }
         }
-        if positions.is_empty() {
+        if boxes.is_empty() {
             lo = [0.0; 2];
             hi = [0.0; 2];
         }
         self.origin = lo;
-        // Cap the cell count so a far-flung agent cannot blow up memory.
+        // Cap the cell count so a far-flung agent cannot blow up memory; a clamped box still
+        // covers its clamped cells, so queries (clamped alike) find it.
         let span = |k: usize| ((hi[k] - lo[k]) / cell_m).floor().min(4095.0) as usize + 1;
         self.nx = span(0);
         self.ny = span(1);
         let cells = self.nx * self.ny;
         self.starts.clear();
         self.starts.resize(cells + 1, 0);
-        let cell_of: Vec<usize> = positions.iter().map(|p| self.cell_index(*p)).collect();
-        for &c in &cell_of {
-            self.starts[c + 1] += 1;
+        self.spans.clear();
+        for b in boxes {
+            let (x0, y0) = self.cell_xy([b[0], b[1]]);
+            let (x1, y1) = self.cell_xy([b[2], b[3]]);
+            self.spans
+                .push([x0 as u32, y0 as u32, x1 as u32, y1 as u32]);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    self.starts[y * self.nx + x + 1] += 1;
+                }
+            }
         }
         for c in 0..cells {
             self.starts[c + 1] += self.starts[c];
         }
         self.order.clear();
-        self.order.resize(positions.len(), 0);
+        self.order.resize(self.starts[cells] as usize, 0);
         let mut fill = self.starts.clone();
-        for (i, &c) in cell_of.iter().enumerate() {
-            self.order[fill[c] as usize] = i as u32;
-            fill[c] += 1;
+        for (i, sp) in self.spans.iter().enumerate() {
+            for y in sp[1] as usize..=sp[3] as usize {
+                for x in sp[0] as usize..=sp[2] as usize {
+                    let c = y * self.nx + x;
+                    self.order[fill[c] as usize] = i as u32;
+                    fill[c] += 1;
+                }
+            }
         }
+    }
+
+    /// Rebuilds the grid for everyone in `agents`, each registered where their elliptical
+    /// potential reaches ([`reach`]), with cells of 4 sigma: a still person covers 5 x 5
+    /// cells, and a query's candidates are those whose box comes within a cell of it.
+    pub fn rebuild_reach(&mut self, agents: &[AgentState], params: &SocialForceSpec) {
+        let boxes: Vec<Extent> = agents
+            .iter()
+            .map(|a| reach(a, params.person_range_m, params.step_time_s))
+            .collect();
+        self.rebuild(&boxes, Self::reach_cell_m(params));
+    }
+
+    /// The cell size [`Grid::rebuild_reach`] uses.
+    pub fn reach_cell_m(params: &SocialForceSpec) -> f64 {
+        0.5 * CUTOFF_RANGES * params.person_range_m
     }
 
     fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
@@ -239,25 +378,16 @@ impl Grid {
         (ix as usize, iy as usize)
     }
 
-    fn cell_index(&self, p: [f64; 2]) -> usize {
-        let (ix, iy) = self.cell_xy(p);
-        iy * self.nx + ix
-    }
-
-    /// Calls `f(j)` for every agent in the 3x3 cells round `p` (a superset of those within
-    /// one cell size), in a fixed order.
-    pub fn for_each_near(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
+    /// Calls `f(j)` for every item registered in the cell holding `p` (a superset of those
+    /// whose box contains `p`), in a fixed order.
+    pub fn for_each_at(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
         if self.order.is_empty() {
             return;
         }
         let (ix, iy) = self.cell_xy(p);
-        for y in iy.saturating_sub(1)..=(iy + 1).min(self.ny - 1) {
-            for x in ix.saturating_sub(1)..=(ix + 1).min(self.nx - 1) {
-                let c = y * self.nx + x;
-                for &j in &self.order[self.starts[c] as usize..self.starts[c + 1] as usize] {
-                    f(j as usize);
-                }
-            }
+        let c = iy * self.nx + ix;
+        for &j in &self.order[self.starts[c] as usize..self.starts[c + 1] as usize] {
+            f(j as usize);
         }
     }
 }
@@ -273,9 +403,21 @@ pub struct AgentState {
     pub heading: [f64; 2],
 }
 
+/// The semi-minor axis `b` of Helbing and Molnar's ellipse through `a`'s position with foci at
+/// `b`'s position and one step `s = v_b dt` ahead of it (their eq. 4):
+/// `2b = sqrt((|r| + |r - s|)^2 - |s|^2)`, `r = x_a - x_b`.
+pub fn ellipse_b(a: &AgentState, b: &AgentState, step_s: f64) -> f64 {
+    let r = [a.pos[0] - b.pos[0], a.pos[1] - b.pos[1]];
+    let s = [b.vel[0] * step_s, b.vel[1] * step_s];
+    let rs = [r[0] - s[0], r[1] - s[1]];
+    let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), len(s[0], s[1]));
+    0.5 * ((rn + rsn).powi(2) - sn * sn).max(0.0).sqrt()
+}
+
 /// The repulsive acceleration of Helbing and Molnar's elliptical potential on `a` from `b`:
 /// `V(b) = V0 exp(-b/sigma)` with `2b = sqrt((|r| + |r - s|)^2 - |s|^2)`, `r = x_a - x_b`,
-/// `s = v_b dt`. Returns `-grad V`, m/s^2.
+/// `s = v_b dt` (see [`ellipse_b`]). Returns `-grad V`, m/s^2, tapered to zero between 7 and
+/// 8 sigma of `b` ([`taper`]) and exactly zero beyond.
 pub fn person_repulsion(
     a: &AgentState,
     b: &AgentState,
@@ -292,14 +434,27 @@ pub fn person_repulsion(
     }
     let inner = ((rn + rsn).powi(2) - sn * sn).max(0.0);
     let bb = (0.5 * inner.sqrt()).max(1e-6);
-    let k = strength_m2ps2 / range_m * (-bb / range_m).exp() * (rn + rsn) / (4.0 * bb);
+    let x = bb / range_m;
+    if x >= CUTOFF_RANGES {
+        return [0.0, 0.0];
+    }
+    let k = strength_m2ps2 / range_m * (-x).exp() * taper(x) * (rn + rsn) / (4.0 * bb);
     let rsn = rsn.max(1e-9);
     [k * (r[0] / rn + rs[0] / rsn), k * (r[1] / rn + rs[1] / rsn)]
 }
 
+/// The repulsive acceleration `U0/R exp(-d/R)` of a wall or obstacle at distance `d`, tapered
+/// to zero between 7 and 8 R ([`taper`]), m/s^2.
+#[inline]
+pub fn wall_repulsion(d_m: f64, strength_m2ps2: f64, range_m: f64) -> f64 {
+    let x = d_m / range_m;
+    strength_m2ps2 / range_m * (-x).exp() * taper(x)
+}
+
 /// Accelerations of the crowd members `members` (indices into `agents`) for one step.
 /// `agents` holds everyone (scripted people too, as obstacles that move); `robots` are the
-/// robots as agents. `grid` must be built over `agents` with cells of `cell_m`.
+/// robots as agents (each checked, however far). `grid` must be built over `agents` with
+/// [`Grid::rebuild_reach`].
 #[allow(clippy::too_many_arguments)]
 pub fn accelerations(
     params: &SocialForceSpec,
@@ -307,7 +462,6 @@ pub fn accelerations(
     desired_vel: &[[f64; 2]],
     members: &[usize],
     grid: &Grid,
-    cell_m: f64,
     surfaces: &Surfaces,
     robots: &[AgentState],
 ) -> Vec<[f64; 2]> {
@@ -327,7 +481,7 @@ pub fn accelerations(
         .map(|(&i, v0)| {
             let a = &agents[i];
             // The repulsion from `b` (a person or a robot), weighted by whether a sees it.
-            let social = |b: &AgentState, toward: [f64; 2], strength_m2ps2: f64| {
+            let social = |b: &AgentState, strength_m2ps2: f64| {
                 let f = person_repulsion(
                     a,
                     b,
@@ -335,37 +489,32 @@ pub fn accelerations(
                     params.person_range_m,
                     params.step_time_s,
                 );
-                let w = weight(a, toward);
+                if f == [0.0, 0.0] {
+                    return f;
+                }
+                let w = weight(a, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]);
                 [w * f[0], w * f[1]]
             };
             let mut acc = [
                 (v0[0] - a.vel[0]) / params.relaxation_time_s,
                 (v0[1] - a.vel[1]) / params.relaxation_time_s,
             ];
-            grid.for_each_near(a.pos, |j| {
+            grid.for_each_at(a.pos, |j| {
                 if j == i {
                     return;
                 }
-                let b = &agents[j];
-                let toward = [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]];
-                if toward[0] * toward[0] + toward[1] * toward[1] > cell_m * cell_m {
-                    return;
-                }
-                let f = social(b, toward, params.person_strength_m2ps2);
+                let f = social(&agents[j], params.person_strength_m2ps2);
                 acc[0] += f[0];
                 acc[1] += f[1];
             });
             for robot in robots {
-                let to_robot = [robot.pos[0] - a.pos[0], robot.pos[1] - a.pos[1]];
-                if len(to_robot[0], to_robot[1]) < cell_m {
-                    let f = social(robot, to_robot, params.robot_strength_m2ps2);
-                    acc[0] += f[0];
-                    acc[1] += f[1];
-                }
+                let f = social(robot, params.robot_strength_m2ps2);
+                acc[0] += f[0];
+                acc[1] += f[1];
             }
-            let u = params.wall_strength_m2ps2 / params.wall_range_m;
-            surfaces.for_each_near(a.pos, 8.0 * params.wall_range_m, |d, n| {
-                let mag = u * (-d / params.wall_range_m).exp();
+            let range = CUTOFF_RANGES * params.wall_range_m;
+            surfaces.for_each_near(a.pos, range, |d, n| {
+                let mag = wall_repulsion(d, params.wall_strength_m2ps2, params.wall_range_m);
                 acc[0] += mag * n[0];
                 acc[1] += mag * n[1];
             });
@@ -414,7 +563,7 @@ mod tests {
             ..Default::default()
         };
         let mut grid = Grid::default();
-        grid.rebuild(&[walker.pos], 2.4);
+        grid.rebuild_reach(&[walker], &params);
         let acc = |robots: &[AgentState]| {
             accelerations(
                 &params,
@@ -422,7 +571,6 @@ mod tests {
                 &[[0.0, 0.0]],
                 &[0],
                 &grid,
-                2.4,
                 &Surfaces::default(),
                 robots,
             )[0]
@@ -440,23 +588,283 @@ mod tests {
     }
 
     #[test]
-    fn grid_finds_every_neighbour_within_a_cell() {
-        let pts: Vec<[f64; 2]> = (0..200)
+    fn the_grid_lists_every_box_holding_a_point() {
+        // Boxes of all sizes, some far bigger than a cell, and points everywhere.
+        let boxes: Vec<Extent> = (0..200)
             .map(|i| {
                 let t = i as f64 * 0.37;
-                [(t * 1.3).sin() * 7.0, (t * 0.7).cos() * 5.0]
+                let c = [(t * 1.3).sin() * 7.0, (t * 0.7).cos() * 5.0];
+                let h = [
+                    0.1 + 3.0 * (t * 0.9).sin().abs(),
+                    0.1 + 2.0 * (t * 1.7).cos().abs(),
+                ];
+                [c[0] - h[0], c[1] - h[1], c[0] + h[0], c[1] + h[1]]
             })
             .collect();
         let mut grid = Grid::default();
-        grid.rebuild(&pts, 1.5);
-        for (i, p) in pts.iter().enumerate() {
+        grid.rebuild(&boxes, 1.2);
+        for k in 0..2000 {
+            let t = k as f64 * 0.131;
+            let p = [(t * 0.77).sin() * 11.0, (t * 1.21).cos() * 8.0];
             let mut found = Vec::new();
-            grid.for_each_near(*p, |j| found.push(j));
-            for (j, q) in pts.iter().enumerate() {
-                if (p[0] - q[0]).hypot(p[1] - q[1]) <= 1.5 {
-                    assert!(found.contains(&j), "{i} misses {j}");
+            grid.for_each_at(p, |j| found.push(j));
+            let mut sorted = found.clone();
+            sorted.sort();
+            assert_eq!(found, sorted, "not in item order");
+            for (j, b) in boxes.iter().enumerate() {
+                if b[0] <= p[0] && p[0] <= b[2] && b[1] <= p[1] && p[1] <= b[3] {
+                    assert!(found.contains(&j), "{p:?} misses box {j}");
                 }
             }
         }
+    }
+
+    /// The scene of the continuity checks: `b` walks along +x from the origin at `v_b`, `a`
+    /// walks at it (along -x at 1.34 m/s, facing it) at `x = d`, 0.3 m to its side.
+    fn approaching(d: f64, v_b: f64) -> (AgentState, AgentState) {
+        let a = AgentState {
+            pos: [d, 0.3],
+            vel: [-1.34, 0.0],
+            heading: [-1.0, 0.0],
+        };
+        let b = AgentState {
+            pos: [0.0, 0.0],
+            vel: [v_b, 0.0],
+            heading: [1.0, 0.0],
+        };
+        (a, b)
+    }
+
+    /// The force on `a` from everything but its own driving term, through the grid and
+    /// `accelerations` as a step computes it: `b` as a person, or as the robot.
+    fn social_force_on(a: AgentState, b: AgentState, b_is_robot: bool) -> [f64; 2] {
+        let params = SocialForceSpec::default();
+        let (agents, robots) = if b_is_robot {
+            (vec![a], vec![b])
+        } else {
+            (vec![a, b], vec![])
+        };
+        let mut grid = Grid::default();
+        grid.rebuild_reach(&agents, &params);
+        accelerations(
+            &params,
+            &agents,
+            &[a.vel],
+            &[0],
+            &grid,
+            &Surfaces::default(),
+            &robots,
+        )[0]
+    }
+
+    /// Helbing and Molnar's force magnitude in the scene of [`approaching`], written out
+    /// independently of the implementation, with the documented taper, and its derivative in
+    /// `d`. With `r1 = |r|`, `r2 = |r - s|`, `a = (r1 + r2) / 2` and `b^2 = a^2 - |s|^2 / 4`, the
+    /// law of cosines gives `|grad b| = a / sqrt(r1 r2)`, so
+    /// `F = V0/sigma exp(-b/sigma) w(b/sigma) a / sqrt(r1 r2)`.
+    fn model_force(d: f64, v_b: f64) -> (f64, f64) {
+        let p = SocialForceSpec::default();
+        let (v0, sigma, y) = (p.person_strength_m2ps2, p.person_range_m, 0.3);
+        let l = v_b * p.step_time_s;
+        let (r1, r2) = ((d * d + y * y).sqrt(), ((d - l).powi(2) + y * y).sqrt());
+        let (dr1, dr2) = (d / r1, (d - l) / r2);
+        let a = 0.5 * (r1 + r2);
+        let da = 0.5 * (dr1 + dr2);
+        let b = (a * a - 0.25 * l * l).sqrt();
+        let db = a * da / b;
+        let x = b / sigma;
+        let t = (x - TAPER_FROM_RANGES).clamp(0.0, 1.0);
+        let (w, dw) = (taper(x), -6.0 * t * (1.0 - t) / sigma * db);
+        let g = a / (r1 * r2).sqrt();
+        let dg = da / (r1 * r2).sqrt() - a * (dr1 * r2 + r1 * dr2) / (2.0 * (r1 * r2).powf(1.5));
+        let e = v0 / sigma * (-x).exp();
+        let f = e * w * g;
+        let df = e * (-db / sigma * w * g + dw * g + w * dg);
+        (f, df)
+    }
+
+    /// Checks samples `f` of a force magnitude at `d_k = d0 - k h` against its derivative
+    /// `df`: consecutive samples differ by no more than the mean value theorem allows,
+    /// `h max |F'|` over the interval, the max taken over 16 sub-samples plus one
+    /// sub-interval's change of `F'` (what the sub-samples can miss of the sup).
+    fn assert_continuous(what: &str, f: &[f64], d0: f64, h: f64, df: impl Fn(f64) -> f64) {
+        for k in 0..f.len() - 1 {
+            let (hi, lo) = (d0 - k as f64 * h, d0 - (k + 1) as f64 * h);
+            let subs: Vec<f64> = (0..=16)
+                .map(|m| df(hi + (lo - hi) * m as f64 / 16.0).abs())
+                .collect();
+            let slope = subs.iter().cloned().fold(0.0, f64::max)
+                + subs
+                    .windows(2)
+                    .map(|p| (p[1] - p[0]).abs())
+                    .fold(0.0, f64::max);
+            let jump = (f[k + 1] - f[k]).abs();
+            assert!(
+                jump <= h * slope,
+                "{what}: the force jumps by {jump} m/s^2 between d = {hi:.3} and {lo:.3} m, \
+                 where its slope allows {}",
+                h * slope
+            );
+        }
+    }
+
+    #[test]
+    fn the_force_between_two_people_walking_at_each_other_is_continuous_and_uncut() {
+        // At their speed and at the speed cap (1.3 x 1.34 m/s), as a person and as the robot:
+        // from 8 m apart down to 0.4 m, every 1 cm.
+        let (d0, h, n) = (8.0, 0.01, 761);
+        for v_b in [1.34, 1.3 * 1.34] {
+            for robot in [false, true] {
+                let what = format!("v_b = {v_b} m/s, robot: {robot}");
+                let f: Vec<f64> = (0..n)
+                    .map(|k| {
+                        let d = d0 - k as f64 * h;
+                        let (a, b) = approaching(d, v_b);
+                        let f = social_force_on(a, b, robot);
+                        let m = f[0].hypot(f[1]);
+                        // The implementation is the model at every distance: nothing cut.
+                        let (expect, _) = model_force(d, v_b);
+                        assert!(
+                            (m - expect).abs() <= 1e-9 * (1.0 + expect),
+                            "{what}: at d = {d} m the force is {m} m/s^2, the model's {expect}"
+                        );
+                        m
+                    })
+                    .collect();
+                assert_continuous(&what, &f, d0, h, |d| model_force(d, v_b).1);
+                // The sweep does cross the ellipse's reach: from nothing at 8 m to a push.
+                assert!(
+                    f[0] == 0.0 && f[n - 1] > 1.0,
+                    "{what}: {} .. {}",
+                    f[0],
+                    f[n - 1]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_walker_at_the_tip_of_an_approaching_walkers_ellipse_is_pushed_as_the_model_says() {
+        // b walks at a at 1.34 m/s: its ellipse reaches 2.68 m ahead. a is 2.5 m away, 0.3 m
+        // to the side, beyond the old 2.4 m neighbour cut-off (which gave it nothing).
+        let (a, b) = approaching((2.5f64 * 2.5 - 0.09).sqrt(), 1.34);
+        let f = social_force_on(a, b, false);
+        // The model's value: -grad V of V = V0 exp(-b/sigma), b from Helbing and Molnar's
+        // eq. (4) written out here, by central differences (error O(delta^2), ~1e-10).
+        let p = SocialForceSpec::default();
+        let v = |x: f64, y: f64| {
+            let (r1, r2) = (x.hypot(y), (x - 1.34 * p.step_time_s).hypot(y));
+            let bb = 0.5 * ((r1 + r2).powi(2) - (1.34 * p.step_time_s).powi(2)).sqrt();
+            p.person_strength_m2ps2 * (-bb / p.person_range_m).exp()
+        };
+        let delta = 1e-5;
+        let (x, y) = (a.pos[0], a.pos[1]);
+        let expect = [
+            -(v(x + delta, y) - v(x - delta, y)) / (2.0 * delta),
+            -(v(x, y + delta) - v(x, y - delta)) / (2.0 * delta),
+        ];
+        let norm = expect[0].hypot(expect[1]);
+        assert!(norm > 1.0, "the model's push is {norm} m/s^2");
+        assert!(
+            (f[0] - expect[0]).hypot(f[1] - expect[1]) < 1e-6 * norm,
+            "pushed {f:?}, the model says {expect:?}"
+        );
+    }
+
+    #[test]
+    fn the_force_from_a_wall_is_continuous_as_one_walks_up_to_it() {
+        // A wall along y = 0; a walker at (0, d) facing it, d from 3 m down to 0.3 m.
+        let params = SocialForceSpec::default();
+        let arena = ArenaSpec {
+            walls: vec![crate::world::WallSpec {
+                from: [-10.0, 0.0],
+                to: [10.0, 0.0],
+                thickness_m: 0.0,
+            }],
+            ..Default::default()
+        };
+        let surfaces = Surfaces::from_arena(&arena);
+        let (d0, h, n) = (3.0, 0.001, 2701);
+        let (u0, r) = (params.wall_strength_m2ps2, params.wall_range_m);
+        let model = |d: f64| {
+            let x = d / r;
+            let t = (x - TAPER_FROM_RANGES).clamp(0.0, 1.0);
+            let e = u0 / r * (-x).exp();
+            (e * taper(x), e * (-taper(x) - 6.0 * t * (1.0 - t)) / r)
+        };
+        let f: Vec<f64> = (0..n)
+            .map(|k| {
+                let d = d0 - k as f64 * h;
+                let a = AgentState {
+                    pos: [0.0, d],
+                    heading: [0.0, -1.0],
+                    ..Default::default()
+                };
+                let mut grid = Grid::default();
+                grid.rebuild_reach(&[a], &params);
+                let acc = accelerations(&params, &[a], &[[0.0; 2]], &[0], &grid, &surfaces, &[]);
+                let (expect, _) = model(d);
+                assert!(
+                    (acc[0][1] - expect).abs() <= 1e-9 * (1.0 + expect),
+                    "at {d} m"
+                );
+                acc[0][1]
+            })
+            .collect();
+        assert_continuous("wall", &f, d0, h, |d| model(d).1);
+        assert!(f[0] == 0.0 && f[n - 1] > 10.0);
+    }
+
+    #[test]
+    fn walkers_slow_down_only_for_points_they_stop_at() {
+        let points = vec![
+            ([5.0, 0.0], None, 0.0),
+            ([9.0, 0.0], None, 2.0),
+            ([9.0, 6.0], Some(0.8), 0.0),
+        ];
+        let walker = |via: Vec<[f64; 2]>, next: usize, wait_until_s: f64| Walker {
+            desired_speed_mps: 1.34,
+            via,
+            goal: Goal::Waypoints {
+                points: points.clone(),
+                next,
+                wait_until_s,
+            },
+        };
+        // The desired speed at `here` (tau = 0.5 s).
+        let speed_at = |w: &Walker, here: [f64; 2], now_s: f64| {
+            let t = w.target(now_s).unwrap();
+            let v = desired_velocity(here, &t, t.speed_mps.unwrap_or(1.34), 0.5);
+            v[0].hypot(v[1])
+        };
+        // A via point and an intermediate waypoint are walked through at full speed.
+        assert_eq!(
+            speed_at(&walker(vec![[1.0, 0.0]], 0, 0.0), [0.9, 0.0], 0.0),
+            1.34
+        );
+        assert_eq!(speed_at(&walker(vec![], 0, 0.0), [4.9, 0.0], 0.0), 1.34);
+        // A point with a pause: full speed beyond 4 tau v = 2.68 m, then d / (4 tau).
+        let w = walker(vec![], 1, 0.0);
+        assert_eq!(speed_at(&w, [6.0, 0.0], 0.0), 1.34);
+        assert!((speed_at(&w, [8.0, 0.0], 0.0) - 0.5).abs() < 1e-12);
+        // Waiting there, they hold the point.
+        let t = walker(vec![], 2, 5.0).target(1.0).unwrap();
+        assert_eq!((t.point, t.arrive), ([9.0, 0.0], true));
+        // The last point at its own speed, slowed within 4 tau 0.8 m/s = 1.6 m of it.
+        let w = walker(vec![], 2, 5.0);
+        assert_eq!(speed_at(&w, [9.0, 1.0], 6.0), 0.8);
+        assert!((speed_at(&w, [9.0, 5.0], 6.0) - 0.5).abs() < 1e-12);
+        // Done: they stay on it.
+        let t = walker(vec![], 3, 0.0).target(7.0).unwrap();
+        assert_eq!((t.point, t.arrive), ([9.0, 6.0], true));
+        // Random goals are redrawn on reaching them, not stopped at.
+        let r = Goal::Random {
+            region: Region {
+                min: [0.0; 2],
+                max: [1.0; 2],
+            },
+            point: [0.5, 0.5],
+        };
+        assert!(!r.target(0.0).unwrap().arrive);
     }
 }

@@ -60,11 +60,10 @@ impl Sim {
             };
             let here = p.motion.pose.position();
             let (v0, speed) = match w.target(now_s) {
-                Some((g, v)) => {
-                    let speed = v.unwrap_or(w.desired_speed_mps);
-                    let (dx, dy) = (g[0] - here[0], g[1] - here[1]);
-                    let dist = dx.hypot(dy).max(1e-9);
-                    ([speed * dx / dist, speed * dy / dist], speed)
+                Some(t) => {
+                    let speed = t.speed_mps.unwrap_or(w.desired_speed_mps);
+                    let v0 = crowd::desired_velocity(here, &t, speed, params.relaxation_time_s);
+                    (v0, speed)
                 }
                 None => ([0.0, 0.0], w.desired_speed_mps),
             };
@@ -73,16 +72,13 @@ impl Sim {
             desired.push(v0);
             caps.push(params.max_speed_factor * speed);
         }
-        let cell_m = (8.0 * params.person_range_m).max(1.0);
-        let positions: Vec<[f64; 2]> = agents.iter().map(|a| a.pos).collect();
-        self.crowd.grid.rebuild(&positions, cell_m);
+        self.crowd.grid.rebuild_reach(&agents, &params);
         let acc = crowd::accelerations(
             &params,
             &agents,
             &desired,
             &members,
             &self.crowd.grid,
-            cell_m,
             &self.crowd.surfaces,
             &robots,
         );

@@ -237,7 +237,7 @@ impl CrowdState {
         };
         let heading = walker
             .target(0.0)
-            .map_or(0.0, |(g, _)| (g[1] - pos[1]).atan2(g[0] - pos[0]));
+            .map_or(0.0, |t| (t.point[1] - pos[1]).atan2(t.point[0] - pos[0]));
         self.members.push(Person {
             id,
             role: Role::Bystander,
