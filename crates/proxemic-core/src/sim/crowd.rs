@@ -242,9 +242,10 @@ impl Surfaces {
 /// How far each potential is followed, in units of its range (sigma for people, R for walls):
 /// out to `b = 8 sigma` (2.4 m with sigma = 0.3 m) and `d = 8 R` (1.6 m with R = 0.2 m). The
 /// exponential `exp(-x)` has fallen below 1e-3 of its contact value (`x = 0`) from
-/// [`TAPER_FROM_RANGES`] = 7 on (`e^-7 = 9.1e-4`; at the default parameters a push of under
-/// 6.4e-3 m/s^2 from a person and 4.6e-2 m/s^2 from a wall, against the 2.7 m/s^2 a walker
-/// uses to reach their own speed, a change of velocity of 3 mm/s over the relaxation time).
+/// [`TAPER_FROM_RANGES`] = 7 on (`e^-7 = 9.1e-4`; at the default parameters
+/// `V0/sigma e^-7 = 6.4e-3 m/s^2` from a person at rest, 3 mm/s of velocity over the
+/// relaxation time, and `U0/R e^-7 = 4.6e-2 m/s^2` from a wall, against the 2.7 m/s^2 a
+/// walker uses to reach their own speed).
 /// Between 7 and 8 ranges the force is tapered smoothly to zero, so it has no jump anywhere.
 pub const CUTOFF_RANGES: f64 = 8.0;
 
@@ -297,12 +298,17 @@ pub struct Grid {
     order: Vec<u32>,
     /// Each item's cell range `[x0, y0, x1, y1]` (inclusive), kept between the two passes.
     spans: Vec<[u32; 4]>,
+    /// After [`Grid::rebuild_reach`], each person's reach as a disc `[x, y, radius^2]` round
+    /// their ellipse's centre with its semi-major axis: a cheap test (no square root) that
+    /// rejects most candidates a cell lists before the exact one.
+    discs: Vec<[f64; 3]>,
 }
 
 impl Grid {
     /// Rebuilds the grid for `boxes` with cells of `cell_m`.
     pub fn rebuild(&mut self, boxes: &[Extent], cell_m: f64) {
         self.cell_m = cell_m;
+        self.discs.clear();
         let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
         for b in boxes {
             for k in 0..2 {
@@ -361,6 +367,28 @@ impl Grid {
             .map(|a| reach(a, params.person_range_m, params.step_time_s))
             .collect();
         self.rebuild(&boxes, Self::reach_cell_m(params));
+        let minor = CUTOFF_RANGES * params.person_range_m;
+        self.discs.clear();
+        self.discs.extend(agents.iter().map(|a| {
+            let s = [a.vel[0] * params.step_time_s, a.vel[1] * params.step_time_s];
+            [
+                a.pos[0] + 0.5 * s[0],
+                a.pos[1] + 0.5 * s[1],
+                minor * minor + 0.25 * (s[0] * s[0] + s[1] * s[1]),
+            ]
+        }));
+    }
+
+    /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person whose potential may reach
+    /// `p` (a superset of those with `b <= 8 sigma` there), in a fixed order.
+    pub fn for_each_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
+        self.for_each_at(p, |j| {
+            let d = &self.discs[j];
+            let (dx, dy) = (p[0] - d[0], p[1] - d[1]);
+            if dx * dx + dy * dy <= d[2] {
+                f(j);
+            }
+        });
     }
 
     /// The cell size [`Grid::rebuild_reach`] uses.
@@ -499,7 +527,7 @@ pub fn accelerations(
                 (v0[0] - a.vel[0]) / params.relaxation_time_s,
                 (v0[1] - a.vel[1]) / params.relaxation_time_s,
             ];
-            grid.for_each_at(a.pos, |j| {
+            grid.for_each_reaching(a.pos, |j| {
                 if j == i {
                     return;
                 }

@@ -93,8 +93,13 @@ fn default_flow_max_alive() -> u32 {
     50
 }
 
-/// Parameters of the social force model (Helbing and Molnar 1995, with the obstacle term
-/// and field-of-view weight as in PySocialForce and PedSim).
+/// Parameters of the social force model: Helbing and Molnar (1995), "Social force model for
+/// pedestrian dynamics", in its elliptical specification (not the extended form PySocialForce
+/// and PedSim use by default): the elliptical potential between people with the step from the
+/// other's velocity, the field-of-view weight round one's heading, and exponential repulsion
+/// from the nearest point of walls and obstacles, all with the paper's values. README.md ("The
+/// crowd") lists each form choice, its source and what this implementation adds (the reach of
+/// each potential and its taper, the arrival slowdown, the robot).
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SocialForceSpec {
@@ -107,13 +112,15 @@ pub struct SocialForceSpec {
     /// Cap on speed as a multiple of the preferred speed (1.3, ibid.).
     #[serde(default = "sf_max_speed_factor")]
     pub max_speed_factor: f64,
-    /// Relaxation time towards the desired velocity, s (0.5 s, ibid.).
+    /// Relaxation time towards the desired velocity, s (0.5 s, ibid.); walkers slow down to
+    /// arrive within `4 x relaxation_time_s x speed` of a point they stop at.
     #[serde(default = "sf_tau")]
     pub relaxation_time_s: f64,
     /// Strength V0 of the repulsion between people, m^2/s^2 (2.1, ibid.).
     #[serde(default = "sf_v0")]
     pub person_strength_m2ps2: f64,
-    /// Range sigma of the repulsion between people, m (0.3 m, ibid.).
+    /// Range sigma of the repulsion between people, m (0.3 m, ibid.); followed out to 8 sigma
+    /// of the ellipse's semi-minor axis, tapered to zero from 7 sigma.
     #[serde(default = "sf_sigma")]
     pub person_range_m: f64,
     /// Step time dt of the elliptical potential, s (2 s, Helbing and Molnar 1995).
@@ -122,13 +129,14 @@ pub struct SocialForceSpec {
     /// Strength U0 of wall and obstacle repulsion, m^2/s^2 (10, Helbing and Molnar 1995).
     #[serde(default = "sf_u0")]
     pub wall_strength_m2ps2: f64,
-    /// Range R of wall and obstacle repulsion, m (0.2 m, ibid.).
+    /// Range R of wall and obstacle repulsion, m (0.2 m, ibid.); followed out to 8 R, tapered
+    /// to zero from 7 R.
     #[serde(default = "sf_r")]
     pub wall_range_m: f64,
     /// Strength of the robot's repulsion, m^2/s^2 (as a person's by default).
     #[serde(default = "sf_v0")]
     pub robot_strength_m2ps2: f64,
-    /// Half-angle of the field of view, rad (100 degrees, ibid.).
+    /// Half-angle of the field of view round one's heading, rad (100 degrees, ibid.).
     #[serde(default = "sf_fov")]
     pub fov_half_angle_rad: f64,
     /// Weight of forces from behind, outside the field of view (0.5, ibid.).
