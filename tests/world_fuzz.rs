@@ -1,8 +1,9 @@
 //! Whatever a user types, loading a world never panics, every problem points inside the file,
-//! and a world that loads simulates without panics or NaN.
+//! and a world that loads simulates without panics or NaN. `fuzz/` (README.md, "Fuzzing")
+//! runs the same checks under libFuzzer for millions of inputs; this is its stable-Rust share.
 
 use proptest::prelude::*;
-use proxemic::world::World;
+use proxemic::world::{World, line_column, render_report};
 
 fn shipped() -> Vec<String> {
     proxemic::world::world_files("worlds")
@@ -45,10 +46,20 @@ proptest! {
             let lines = mutated.lines().count().max(1);
             for p in e.problems() {
                 prop_assert!(p.line >= 1 && p.line <= lines + 1, "{p:?}");
-                prop_assert!(p.span.end <= mutated.len(), "{p:?}");
+                prop_assert!(p.span.start <= p.span.end && p.span.end <= mutated.len(), "{p:?}");
+                prop_assert!(
+                    mutated.is_char_boundary(p.span.start) && mutated.is_char_boundary(p.span.end),
+                    "{p:?}"
+                );
+                // The place printed is the span's own (the fuzz target checks the same).
+                prop_assert_eq!((p.line, p.column), line_column(&mutated, p.span.start), "{:?}", p);
                 prop_assert!(!p.message.is_empty());
             }
             prop_assert!(!e.problems().is_empty());
+            let first = &e.problems()[0];
+            let place = format!("fuzz.toml:{}:{}", first.line, first.column);
+            prop_assert!(e.to_string().contains(&place), "{}", e);
+            prop_assert!(!render_report(&e).is_empty());
         }
     }
 }
