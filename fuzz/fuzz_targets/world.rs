@@ -13,7 +13,7 @@ use proxemic_core::sim::Sim;
 use proxemic_core::world::{World, WorldError, line_column, render_report};
 
 /// Physics steps times bodies (people, walkers and robots, plus lidar beams per step) that
-/// one input may simulate. One simulated second of the shipped plaza is about 15 000; the
+/// one input may simulate. One simulated second of the shipped plaza is about 33 000; the
 /// bounds in `world::limits` allow 100 000 walkers (about 3 minutes of wall time per
 /// simulated second, by design), so a big world is simulated for fewer steps rather than
 /// stalling the fuzzer. Every world still builds and takes at least one step.
