@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 
 /// Joins the shard CSVs `inputs` into `out`, sorted by job.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<()> {
+    // An output that cannot be written fails before the shards are read.
+    ensure_writable_file(out).into_diagnostic()?;
     let n = merge_csv(inputs, out).into_diagnostic()?;
     println!(
         "merged {n} rows from {} file(s) into {}",
