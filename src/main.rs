@@ -111,9 +111,10 @@ fn main() -> Result<ExitCode> {
             } => cli::bench::run(&world, repeats.max(1), &overrides),
             Bench::Crowd {
                 sizes,
+                room_m,
                 steps,
                 repeats,
-            } => cli::bench::crowd(&sizes, steps.max(1), repeats.max(1)),
+            } => cli::bench::crowd(&sizes, steps.max(1), repeats.max(1), room_m),
             Bench::Render {
                 people,
                 size,

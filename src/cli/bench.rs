@@ -47,9 +47,14 @@ pub fn run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {
     Ok(())
 }
 
-/// The world of `bench crowd`: `count` walkers in a 40 m x 40 m walled room, a target walking
-/// a square among them and the paper's follower after it.
-fn crowd_room(count: u32) -> String {
+/// The world of `bench crowd`: `count` walkers in a `room_m` x `room_m` walled room (40 m by
+/// default), placed on a jittered lattice over the whole room with random goals redrawn within
+/// `goal_tolerance_m` (0.5 m) of each, desired speed 1.34 m/s; a target walking a loop through
+/// them and the robot following it from the middle with the paper's follower and its lidar.
+fn crowd_room(count: u32, room_m: f64) -> String {
+    let l = room_m;
+    // The target's loop, as in the 40 m room, scaled with the room.
+    let at = |v: f64| v * l / 40.0;
     format!(
         r#"
 [run]
@@ -60,27 +65,27 @@ seed = 1
 
 [arena]
 walls = [
-  {{ from = [0, 0], to = [40, 0] }}, {{ from = [40, 0], to = [40, 40] }},
-  {{ from = [40, 40], to = [0, 40] }}, {{ from = [0, 40], to = [0, 0] }},
+  {{ from = [0, 0], to = [{l}, 0] }}, {{ from = [{l}, 0], to = [{l}, {l}] }},
+  {{ from = [{l}, {l}], to = [0, {l}] }}, {{ from = [0, {l}], to = [0, 0] }},
 ]
 
 [[crowd.groups]]
 id = "walker"
 count = {count}
-region = {{ min = [0.3, 0.3], max = [39.7, 39.7] }}
+region = {{ min = [0.3, 0.3], max = [{hi}, {hi}] }}
 
 [[people]]
 id = "target"
 role = "target"
-start = {{ x_m = 21.5, y_m = 20.0 }}
+start = {{ x_m = {tx}, y_m = {mid} }}
 motion = "crowd"
 route = [
-  {{ walk_to = {{ to = [35.0, 20.0] }} }}, {{ walk_to = {{ to = [35.0, 35.0] }} }},
-  {{ walk_to = {{ to = [5.0, 35.0] }} }}, {{ walk_to = {{ to = [5.0, 5.0] }} }},
+  {{ walk_to = {{ to = [{a}, {mid}] }} }}, {{ walk_to = {{ to = [{a}, {a}] }} }},
+  {{ walk_to = {{ to = [{b}, {a}] }} }}, {{ walk_to = {{ to = [{b}, {b}] }} }},
 ]
 
 [robot]
-start = {{ x_m = 20.0, y_m = 20.0 }}
+start = {{ x_m = {mid}, y_m = {mid} }}
 
 [controller]
 kind = "impedance"
@@ -88,8 +93,30 @@ kind = "impedance"
 [controller.impedance]
 max_speed_mps = 1.5
 max_turn_rate_radps = 5.0
-"#
+"#,
+        hi = l - 0.3,
+        mid = l / 2.0,
+        tx = l / 2.0 + 1.5,
+        a = at(35.0),
+        b = at(5.0),
     )
+}
+
+/// CPU time this process has used so far, s (all threads; one works here).
+#[cfg(unix)]
+fn cpu_time_s() -> f64 {
+    let t = rustix::time::clock_gettime(rustix::time::ClockId::ProcessCPUTime);
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// Wall time since the first call where no CPU clock is at hand, s.
+#[cfg(not(unix))]
+fn cpu_time_s() -> f64 {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64()
 }
 
 /// Peak resident memory of this process so far, MiB (Linux), if known.
@@ -101,15 +128,17 @@ fn peak_rss_mib() -> Option<f64> {
 }
 
 /// `bench crowd`: for each size, the median of `repeats` timed runs of `steps` physics steps
-/// (after 50 untimed ones), with the neighbour-search comparison and the peak memory.
-pub fn crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
+/// (after 50 untimed ones) in a `room_m` room, as agent-steps per CPU second (and per wall
+/// second), with the neighbour-search comparison and the peak memory.
+pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<()> {
     println!(
-        "bench crowd: 40 m x 40 m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
+        "bench crowd: {room_m} m x {room_m} m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
     );
     for &n in sizes {
-        let world = World::from_source(format!("bench-crowd-{n}.toml"), &crowd_room(n))
+        let world = World::from_source(format!("bench-crowd-{n}.toml"), &crowd_room(n, room_m))
             .map_err(world_report)?;
-        let mut rates = Vec::with_capacity(repeats);
+        let mut cpu = Vec::with_capacity(repeats);
+        let mut wall = Vec::with_capacity(repeats);
         let mut placed = 0;
         let mut search = None;
         for _ in 0..repeats {
@@ -121,23 +150,27 @@ pub fn crowd(sizes: &[u32], steps: u64, repeats: usize) -> Result<()> {
             for _ in 0..50 {
                 runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
             }
-            let started = std::time::Instant::now();
+            let (started, cpu_started) = (std::time::Instant::now(), cpu_time_s());
             for _ in 0..steps {
                 runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
             }
-            rates.push(started.elapsed().as_secs_f64());
+            cpu.push(cpu_time_s() - cpu_started);
+            wall.push(started.elapsed().as_secs_f64());
             search = Some(compare_neighbour_search(runner.sim_mut()));
         }
-        rates.sort_by(f64::total_cmp);
-        let wall_s = rates[rates.len() / 2];
+        cpu.sort_by(f64::total_cmp);
+        wall.sort_by(f64::total_cmp);
+        let (cpu_s, wall_s) = (cpu[cpu.len() / 2], wall[wall.len() / 2]);
         let agents = placed as f64;
         let s = search.expect("at least one run");
         println!(
-            "  N = {placed:>5}: {:>9.0} agent-steps/s, {:>6.1}x real time, {:.3} ms/step; \
-             neighbour search grid {:.3} ms vs broad phase {:.3} ms ({} / {} pairs); peak RSS {}",
+            "  N = {placed:>5}: {:>9.0} agent-steps per CPU-s ({:.0} per wall-s), {:>6.1}x real \
+             time, {:.3} ms/step; neighbour search grid {:.3} ms vs broad phase {:.3} ms \
+             ({} / {} pairs); peak RSS {}",
+            agents * steps as f64 / cpu_s,
             agents * steps as f64 / wall_s,
-            steps as f64 * 0.01 / wall_s,
-            1e3 * wall_s / steps as f64,
+            steps as f64 * 0.01 / cpu_s,
+            1e3 * cpu_s / steps as f64,
             1e3 * s.grid_s,
             1e3 * s.broad_phase_s,
             s.grid_pairs,

@@ -217,13 +217,16 @@ pub enum Bench {
         #[command(flatten)]
         overrides: Overrides,
     },
-    /// Time the crowd in a 40 m x 40 m walled room (dt 0.01 s, random goals, the robot in the
-    /// middle following a target through the crowd with the paper's follower and its lidar):
-    /// agent-steps per second, real-time factor and peak memory, on one core.
+    /// Time the crowd in a walled square room, 40 m by default (dt 0.01 s, random goals, the
+    /// robot in the middle following a target through the crowd with the paper's follower and
+    /// its lidar): agent-steps per CPU second, real-time factor and peak memory, on one core.
     Crowd {
         /// Crowd sizes to measure, in order.
         #[arg(long, value_delimiter = ',', default_values_t = [100, 1000, 5000])]
         sizes: Vec<u32>,
+        /// The room's side, metres (126.5 holds 10 000 at the density of 1000 in 40 m).
+        #[arg(long, default_value_t = 40.0, value_parser = room_side_m)]
+        room_m: f64,
         /// Physics steps per timed run.
         #[arg(long, default_value_t = 300)]
         steps: u64,
@@ -301,5 +304,15 @@ fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a positive number of seconds, got {s:?}")),
+    }
+}
+
+/// A room side of at least 4 m and at most the arena's extent bound.
+fn room_side_m(text: &str) -> Result<f64, String> {
+    let v: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if (4.0..=1000.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} m: give a side between 4 and 1000 m"))
     }
 }
