@@ -288,6 +288,17 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     frame
 }
 
+/// X_d of robot `index` in the world, from its follower's body-frame position error
+/// `R(theta)^T (X_d - X_r)` at the latest tick and its pose: X_r is the robot's centroid (its
+/// pose is the centroid's already), so X_d = X_r + R(theta) e. Exact at a tick; between ticks
+/// it moves with the robot, as the held error does. `None` when the controller reports none.
+pub fn desired_position_in_world_m(sim: &Sim, index: usize) -> Option<[f64; 2]> {
+    let [e_x, e_y] = sim.output_of(index).diagnostics.position_error_in_robot_m?;
+    let pose = sim.robot_state_of(index).pose;
+    let (s, c) = pose.theta_rad.sin_cos();
+    Some([pose.x_m + c * e_x - s * e_y, pose.y_m + s * e_x + c * e_y])
+}
+
 /// Where an arrow for `force_n` (world frame, newtons) drawn from `from_in_world_m` ends, at
 /// `n_per_m` newtons per metre of arrow.
 pub fn force_arrow_tip(from_in_world_m: [f64; 2], force_n: [f64; 2], n_per_m: f64) -> [f64; 2] {

@@ -549,17 +549,10 @@ impl Session {
         frame
     }
 
-    /// X_d of the selected robot in the world, from its follower's body-frame position error
-    /// `R^T (X_d - X_r)` and the centroid X_r (the point the offset d ahead of the axle);
+    /// X_d of the selected robot in the world (see [`view::desired_position_in_world_m`]);
     /// `None` when the controller reports no error.
     pub fn desired_position_in_world_m(&self) -> Option<[f64; 2]> {
-        let out = self.runner.sim().output_of(self.selected);
-        let [e_x, e_y] = out.diagnostics.position_error_in_robot_m?;
-        let pose = self.runner.sim().robot_state_of(self.selected).pose;
-        let d = self.runner.sim().world().spec.robot.centroid_offset_m;
-        let (s, c) = pose.theta_rad.sin_cos();
-        let x_r = [pose.x_m + d * c, pose.y_m + d * s];
-        Some([x_r[0] + c * e_x - s * e_y, x_r[1] + s * e_x + c * e_y])
+        proxemic_core::view::desired_position_in_world_m(self.runner.sim(), self.selected)
     }
 }
 

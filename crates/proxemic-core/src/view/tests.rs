@@ -239,3 +239,40 @@ fn arrows_have_a_shaft_and_two_barbs_of_the_head_length() {
         assert!(x < 2.0);
     }
 }
+
+#[test]
+fn the_x_d_marker_sits_where_the_followers_error_says() {
+    // The paper's follower behind a walking target; X_d is rho_d behind the person as the
+    // controller sees them (the tracker's view at the tick), by (5) with alpha_d = pi.
+    let world = World::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../worlds/straight_follow.toml"
+    ))
+    .unwrap();
+    let rho_d = world.spec.controller.rho_d_m();
+    let mut sim = Sim::new(world);
+    let mut checked = 0;
+    let mut worst_m: f64 = 0.0;
+    Runner::new(&mut sim)
+        .run_until(
+            6.0,
+            &mut [&mut crate::runner::OnTick(|s: &Sim| {
+                let (Some(marker), Some(target)) =
+                    (desired_position_in_world_m(s, 0), s.observe_for(0).target)
+                else {
+                    return;
+                };
+                let p = target.pose;
+                let expected = [
+                    p.x_m - rho_d * p.theta_rad.cos(),
+                    p.y_m - rho_d * p.theta_rad.sin(),
+                ];
+                worst_m = worst_m.max((marker[0] - expected[0]).hypot(marker[1] - expected[1]));
+                checked += 1;
+            })],
+        )
+        .unwrap();
+    assert!(checked > 100, "only {checked} ticks with an X_d");
+    // Rounding only: the marker once sat d = 4 cm ahead of X_d.
+    assert!(worst_m < 1e-9, "the marker is {worst_m} m off X_d");
+}
