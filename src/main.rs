@@ -12,8 +12,15 @@ use std::process::ExitCode;
 /// Exit codes: 0 a completed (or Ctrl-C interrupted) run, 1 an error, 2 a usage error (clap),
 /// 3 a run whose state diverged ([`cli::run::EXIT_DIVERGED`]).
 fn main() -> Result<ExitCode> {
+    let _runtime_dir = ensure_runtime_dir();
+    // Without RUST_LOG: errors only, less wgpu's report of the GL backend it probes and does
+    // not use on a machine without a GPU driver (the Vulkan one renders).
+    let filter = match std::env::var_os("RUST_LOG") {
+        Some(_) => tracing_subscriber::EnvFilter::from_default_env(),
+        None => tracing_subscriber::EnvFilter::new("error,wgpu_hal::gles::egl=off"),
+    };
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .init();
     let result = match Cli::parse().command {
@@ -129,4 +136,21 @@ fn main() -> Result<ExitCode> {
         },
     };
     result.map(|()| ExitCode::SUCCESS)
+}
+
+/// Mesa's software drivers print "error: XDG_RUNTIME_DIR is invalid or not set" twice on a
+/// headless server without one. Where it is missing or not a folder, this process gets a
+/// private one (mode 0700, removed when the returned guard drops at exit).
+fn ensure_runtime_dir() -> Option<tempfile::TempDir> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir()) {
+        return None;
+    }
+    let dir = tempfile::Builder::new()
+        .prefix("proxemic-runtime-")
+        .tempdir()
+        .ok()?;
+    // SAFETY: the first thing main does, before any other thread exists, so no thread can
+    // read the environment while it changes.
+    unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir.path()) };
+    Some(dir)
 }

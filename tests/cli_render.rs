@@ -123,3 +123,35 @@ fn without_a_backend_frames_fail_clearly_and_plain_runs_still_work() {
     assert!(flat.contains("noGPUadapter"), "{stderr}");
     assert!(flat.contains("mesa-vulkan-drivers"), "{stderr}");
 }
+
+#[test]
+fn headless_rendering_without_a_runtime_dir_prints_no_driver_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("shot.png");
+    for runtime_dir in [None, Some("/nonexistent/runtime")] {
+        let mut cmd = proxemic();
+        cmd.args([
+            "snapshot",
+            "worlds/straight.toml",
+            "--at",
+            "0.5",
+            "--size",
+            "64x36",
+        ]);
+        cmd.arg("--out").arg(&png).env_remove("RUST_LOG");
+        match runtime_dir {
+            None => cmd.env_remove("XDG_RUNTIME_DIR"),
+            Some(d) => cmd.env("XDG_RUNTIME_DIR", d),
+        };
+        let out = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        // Mesa's "error: XDG_RUNTIME_DIR is invalid" and wgpu's probe of an absent GL driver
+        // read as failures; the frame was rendered.
+        assert!(
+            !stderr.contains("XDG_RUNTIME_DIR") && !stderr.to_lowercase().contains("error"),
+            "{stderr}"
+        );
+        assert_eq!(png_size(&png), [64, 36]);
+    }
+}
