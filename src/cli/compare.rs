@@ -5,9 +5,10 @@ use super::Overrides;
 use super::shared::load;
 use miette::{IntoDiagnostic, Result};
 use proxemic::experiment::{self, CompareRun};
+use proxemic::math::Pose2;
 use proxemic::metrics::Metrics;
-use proxemic::render::frame::{Line, Rgba};
-use proxemic::render::{Camera, Layers, Offscreen};
+use proxemic::render::frame::Rgba;
+use proxemic::render::{Camera, Offscreen};
 use proxemic::runner;
 use proxemic::view::{self, Traces};
 use proxemic::world::{ControllerKind, World};
@@ -119,8 +120,6 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
     let end = world.spec.run.duration_s;
     let sim = runner::simulate_to(world.clone(), end, &mut [&mut traces])
         .map_err(|e| miette::miette!("{e}"))?;
-    let layers = Layers::default();
-    let mut frame = view::build_frame(&sim, &layers, Some(&traces));
     // Okabe-Ito, skipping the colours the scene already uses for people and the robot.
     let palette = [
         Rgba::rgb8(0xd5, 0x5e, 0x00),
@@ -130,6 +129,7 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
         Rgba::rgb8(0xf0, 0xe4, 0x42),
         Rgba::rgb8(0x00, 0x00, 0x00),
     ];
+    let mut paths = Vec::with_capacity(runs.len());
     for (run, color) in runs.iter().zip(palette.iter().cycle()) {
         let mut reader = csv::Reader::from_path(run.dir.join("trace.csv")).into_diagnostic()?;
         let header = reader.headers().into_diagnostic()?.clone();
@@ -139,31 +139,20 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
                 .position(|h| h == name)
                 .ok_or_else(|| miette::miette!("no {name} column"))
         };
-        let (ix, iy) = (col("robot_x_m")?, col("robot_y_m")?);
-        let mut last: Option<[f64; 2]> = None;
+        let (ix, iy, itheta) = (
+            col("robot_x_m")?,
+            col("robot_y_m")?,
+            col("robot_theta_rad")?,
+        );
+        let mut poses = Vec::new();
         for r in reader.records() {
             let r = r.into_diagnostic()?;
-            let p = [
-                r[ix].parse().unwrap_or(f64::NAN),
-                r[iy].parse().unwrap_or(f64::NAN),
-            ];
-            if let Some(q) = last
-                && (p[0] - q[0]).hypot(p[1] - q[1]) >= 0.05
-            {
-                frame.lines.push(Line {
-                    from_in_world_m: q,
-                    to_in_world_m: p,
-                    width: 2.5,
-                    width_in_m: false,
-                    color: *color,
-                    round: true,
-                });
-                last = Some(p);
-            } else if last.is_none() {
-                last = Some(p);
-            }
+            let value = |i: usize| r[i].parse::<f64>().unwrap_or(f64::NAN);
+            poses.push(Pose2::new(value(ix), value(iy), value(itheta)));
         }
+        paths.push((*color, poses));
     }
+    let frame = view::compare_frame(&sim, &traces, &paths);
     let mut offscreen = Offscreen::new([1280, 720]).into_diagnostic()?;
     let image = offscreen
         .render(&frame, &Camera::default())

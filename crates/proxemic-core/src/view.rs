@@ -4,7 +4,7 @@
 
 use crate::proxemics;
 use crate::sim::Sim;
-use crate::world::{Footprint, Role};
+use crate::world::{Footprint, RobotSpec, Role};
 use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
 use std::collections::VecDeque;
 
@@ -288,6 +288,65 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     frame
 }
 
+/// `compare.png`'s frame: `sim`'s world at its end (people, their `traces`, zones), without
+/// its own robot, and each of `paths` (a colour and a robot's poses, oldest first, as a trace
+/// file holds them) drawn as a line with that robot at its last finite pose in that colour.
+pub fn compare_frame(
+    sim: &Sim,
+    traces: &Traces,
+    paths: &[(Rgba, Vec<crate::math::Pose2>)],
+) -> Frame {
+    // The world's own robot is not one of the compared.
+    let people_only = Traces {
+        robot: VecDeque::new(),
+        other_robots: Vec::new(),
+        ..traces.clone()
+    };
+    let layers = Layers {
+        robot: false,
+        forces: false,
+        ..Layers::default()
+    };
+    let mut frame = build_frame(sim, &layers, Some(&people_only));
+    for (color, poses) in paths {
+        let finite: Vec<&crate::math::Pose2> = poses
+            .iter()
+            .filter(|p| p.x_m.is_finite() && p.y_m.is_finite() && p.theta_rad.is_finite())
+            .collect();
+        let mut last: Option<[f64; 2]> = None;
+        for p in &finite {
+            let here = p.position();
+            match last {
+                // Segments of 5 cm or more keep long stops cheap.
+                Some(q) if (here[0] - q[0]).hypot(here[1] - q[1]) >= 0.05 => {
+                    frame.lines.push(Line {
+                        from_in_world_m: q,
+                        to_in_world_m: here,
+                        width: 2.5,
+                        width_in_m: false,
+                        color: *color,
+                        round: true,
+                    });
+                    last = Some(here);
+                }
+                Some(_) => {}
+                None => last = Some(here),
+            }
+        }
+    }
+    // Each robot at its last finite pose (a diverged run's trace ends in its last finite row).
+    for (color, poses) in paths {
+        if let Some(p) = poses
+            .iter()
+            .rev()
+            .find(|p| p.x_m.is_finite() && p.y_m.is_finite() && p.theta_rad.is_finite())
+        {
+            push_robot_at(&mut frame, &sim.world().spec.robot, *p, *color);
+        }
+    }
+    frame
+}
+
 /// X_d of robot `index` in the world, from its follower's body-frame position error
 /// `R(theta)^T (X_d - X_r)` at the latest tick and its pose: X_r is the robot's centroid (its
 /// pose is the centroid's already), so X_d = X_r + R(theta) e. Exact at a tick; between ticks
@@ -388,8 +447,22 @@ fn push_trace(
 /// Robot `index`: footprint, a heading mark, and the two wheels on the axle (d behind the
 /// centroid). A ghost's footprint is translucent.
 fn push_robot(frame: &mut Frame, sim: &Sim, index: usize) {
-    let spec = &sim.world().spec.robot;
-    let pose = sim.robot_state_of(index).pose;
+    let fill = if sim.world().spec.robot_is_ghost(index) {
+        palette::robot(index).with_alpha(0.5)
+    } else {
+        palette::robot(index)
+    };
+    push_robot_at(
+        frame,
+        &sim.world().spec.robot,
+        sim.robot_state_of(index).pose,
+        fill,
+    );
+}
+
+/// Draws a robot of the hardware `spec` (its footprint, wheels and heading) at `pose` (its
+/// centroid) in `fill`: a robot of the simulation, or one read back from a trace.
+pub fn push_robot_at(frame: &mut Frame, spec: &RobotSpec, pose: crate::math::Pose2, fill: Rgba) {
     let [hx, hy] = pose.heading_in_world();
     let (lx, ly) = (-hy, hx);
     let at = |along: f64, left: f64| {
@@ -397,11 +470,6 @@ fn push_robot(frame: &mut Frame, sim: &Sim, index: usize) {
             pose.x_m + along * hx + left * lx,
             pose.y_m + along * hy + left * ly,
         ]
-    };
-    let fill = if sim.world().spec.robot_is_ghost(index) {
-        palette::robot(index).with_alpha(0.5)
-    } else {
-        palette::robot(index)
     };
     let front_m = match spec.footprint {
         Footprint::Disc { radius_m } => {

@@ -276,3 +276,32 @@ fn the_x_d_marker_sits_where_the_followers_error_says() {
     // Rounding only: the marker once sat d = 4 cm ahead of X_d.
     assert!(worst_m < 1e-9, "the marker is {worst_m} m off X_d");
 }
+
+#[test]
+fn the_compare_frame_draws_every_robot_at_its_last_pose_in_its_colour_and_not_the_worlds() {
+    let sim = sim();
+    let traces = Traces::new(f64::INFINITY);
+    let orange = Rgba::rgb8(0xd5, 0x5e, 0x00);
+    let green = Rgba::rgb8(0x00, 0x9e, 0x73);
+    let path = |y: f64, end_x: f64| -> Vec<crate::math::Pose2> {
+        let mut p: Vec<_> = (0..=20)
+            .map(|k| crate::math::Pose2::new(end_x * k as f64 / 20.0, y, 0.0))
+            .collect();
+        // A diverged run's last row: the robot stays at its last finite pose.
+        p.push(crate::math::Pose2::new(f64::NAN, y, 0.0));
+        p
+    };
+    let frame = compare_frame(
+        &sim,
+        &traces,
+        &[(orange, path(1.0, 6.0)), (green, path(3.0, 4.0))],
+    );
+    for (color, at) in [(orange, [6.0, 1.0]), (green, [4.0, 3.0])] {
+        let robots: Vec<&Disc> = frame.discs.iter().filter(|d| d.fill == color).collect();
+        assert_eq!(robots.len(), 1, "one robot in {color:?}");
+        assert_eq!(robots[0].center_in_world_m, at);
+        assert!(frame.lines.iter().any(|l| l.color == color), "its path");
+    }
+    // The world's own robot (open loop, at x = 1 m) is not one of the compared.
+    assert!(!frame.discs.iter().any(|d| d.fill == palette::robot(0)));
+}
