@@ -151,3 +151,70 @@ open_loop = { v_mps = 0.0 }
     );
     assert!((p.theta_rad - PI / 2.0).abs() < 1e-4);
 }
+
+#[test]
+fn a_keyboard_person_stops_at_a_wall_slides_along_it_and_does_not_enter_the_robot() {
+    let text = r#"
+[arena]
+walls = [{ from = [3, -5], to = [3, 5] }]
+
+[[people]]
+id = "kb"
+radius_m = 0.25
+start = { x_m = 1.0, y_m = 0.0, theta_rad = 0.7853981633974483 }
+motion = "keyboard"
+
+[robot]
+start = { x_m = -2.0, y_m = 0.0, theta_rad = 3.141592653589793 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let mut sim = Sim::new(world("kb_wall.toml", text));
+    // 45 degrees into the wall at 1.4 m/s for 4 s: about 4 m along each axis if nothing
+    // stood in the way.
+    sim.set_keyboard_input(
+        0,
+        proxemic::sim::people::KeyboardInput {
+            forward_mps: 1.4,
+            turn_radps: 0.0,
+        },
+    );
+    steps(&mut sim, 4 * 240);
+    let p = sim.person_body_pose(0);
+    // At the wall, less the disc's radius and the controller's 1 mm skin, never beyond.
+    assert!(p.x_m <= 3.0 - 0.25 + 1e-6, "through the wall: {p:?}");
+    assert!(
+        p.x_m > 3.0 - 0.25 - 0.01,
+        "stopped short of the wall: {p:?}"
+    );
+    // Sliding: the along-wall part of the walk goes on (1.4 cos 45 = 0.99 m/s, for the
+    // 2.6 s after reaching the wall), so it is far above where it met the wall (y = 1.75).
+    assert!(p.y_m > 3.5, "did not slide along the wall: {p:?}");
+
+    // Turned round towards the robot, standing 3 m away: it stops at the robot's side.
+    let mut sim = Sim::new(world(
+        "kb_robot.toml",
+        &text.replace("0.7853981633974483", "3.141592653589793"),
+    ));
+    sim.set_keyboard_input(
+        0,
+        proxemic::sim::people::KeyboardInput {
+            forward_mps: 1.0,
+            turn_radps: 0.0,
+        },
+    );
+    steps(&mut sim, 5 * 240);
+    let p = sim.person_body_pose(0);
+    let r = sim.robot_state().pose;
+    let reach = 0.25 + sim.world().spec.robot.footprint.bounding_radius_m();
+    let gap = (p.x_m - r.x_m).hypot(p.y_m - r.y_m);
+    // The default footprint is a 0.3 m disc: the two discs touch, less the 1 mm skin and a
+    // few mm the robot (dynamic, pushed by nothing) may have been nudged.
+    assert!(p.x_m > r.x_m, "walked through the robot: {p:?} vs {r:?}");
+    assert!(
+        (gap - reach).abs() < 0.01,
+        "not at the robot's side: gap {gap} m, discs touch at {reach} m"
+    );
+}

@@ -209,3 +209,67 @@ fn run_refuses_a_duration_override_beyond_the_bound() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(stderr.contains("at most 86400"), "{stderr}");
 }
+
+#[test]
+fn check_warns_when_a_scripted_route_passes_through_a_wall_or_an_obstacle() {
+    let text = r#"
+[arena]
+walls = [{ from = [3, -5], to = [3, 5] }, { from = [0, 1.3], to = [10, 1.3] }]
+obstacles = [{ center = [6, 0], radius_m = 0.4 }]
+
+[[people]]
+id = "ghost"
+start = { x_m = 1.0, y_m = 0.0 }
+route = [{ walk_to = { to = [8.0, 0.0], speed_mps = 1.0 } }]
+
+[[people]]
+id = "along"
+radius_m = 0.3
+start = { x_m = 3.5, y_m = 1.0 }
+route = [{ walk_to = { to = [9.0, 1.0], speed_mps = 1.0 } }]
+
+[robot]
+start = { x_m = 1.0, y_m = -3.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let world = World::from_source("crossing.toml", text).unwrap();
+    let found = proxemic::world::crossings::route_crossings(&world);
+    let what: Vec<(&str, &str)> = found
+        .iter()
+        .map(|c| (c.id.as_str(), c.what.as_str()))
+        .collect();
+    // "ghost" walks through the wall at x = 3 and the obstacle; "along" keeps exactly its
+    // radius from the wall at y = 1.3 (touching is not crossing) and passes the obstacle at
+    // 1.0 - 0.4 = 0.6 m from its surface.
+    assert_eq!(
+        what,
+        [("ghost", "arena.walls[0]"), ("ghost", "arena.obstacles[0]")]
+    );
+    // First overlap: the disc of radius r, walking 1 m/s from x = 1, reaches x = 3 - r at
+    // t = 2 - r (within a sample).
+    let r = world.spec.people[0].radius_m;
+    assert!(
+        (found[0].at_s - (2.0 - r)).abs() <= 0.02 + 1e-9,
+        "{:?}",
+        found[0]
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("crossing.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_proxemic"))
+        .arg("check")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "a warning is not a failure");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains(
+            "warning: people[0] (\"ghost\"): the scripted route passes through arena.walls[0]"
+        ),
+        "{stdout}"
+    );
+}

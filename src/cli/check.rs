@@ -11,7 +11,12 @@ pub fn check(worlds: &[PathBuf]) -> Result<()> {
     let mut failed = 0;
     for path in worlds {
         match World::load(path) {
-            Ok(world) => println!("{}", proxemic::world::summary::describe(&world)),
+            Ok(world) => {
+                println!("{}", proxemic::world::summary::describe(&world));
+                for c in proxemic::world::crossings::route_crossings(&world) {
+                    println!("  warning: {c}");
+                }
+            }
             Err(e) => {
                 failed += 1;
                 eprintln!("{:?}", world_report(e));

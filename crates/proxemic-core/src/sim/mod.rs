@@ -500,7 +500,10 @@ impl Sim {
             if matches!(person.driver, Driver::Crowd(_)) {
                 continue;
             }
-            let next = person.motion_at(now, dt);
+            let mut next = person.motion_at(now, dt);
+            if matches!(person.driver, Driver::Keyboard(_)) {
+                next = people::slide(physics, handle, &person.motion, next, dt);
+            }
             let pos = Pose::new(
                 Vector::new(next.pose.x_m as f32, next.pose.y_m as f32),
                 next.pose.theta_rad as f32,

@@ -69,3 +69,54 @@ impl Person {
         }
     }
 }
+
+/// Where a keyboard-driven person actually gets to from `now` when the keys ask for `next`:
+/// Rapier's kinematic character controller casts their disc along the step and slides it
+/// along whatever it meets (walls, boxes, obstacles, robots, other people), so they neither
+/// walk through a wall nor into the robot. Set up for a world seen from above: no gravity, no
+/// steps to climb or ground to snap to, and every surface one to slide along.
+pub(super) fn slide(
+    physics: &rapier2d::prelude::PhysicsWorld,
+    body: rapier2d::prelude::RigidBodyHandle,
+    now: &PersonMotion,
+    mut next: PersonMotion,
+    dt_s: f64,
+) -> PersonMotion {
+    use rapier2d::control::{CharacterLength, KinematicCharacterController};
+    use rapier2d::prelude::*;
+    let Some(&collider) = physics.bodies[body].colliders().first() else {
+        return next;
+    };
+    let shape = physics.colliders[collider].shape();
+    let from = now.pose;
+    let desired = Vector::new(
+        (next.pose.x_m - from.x_m) as f32,
+        (next.pose.y_m - from.y_m) as f32,
+    );
+    let controller = KinematicCharacterController {
+        // Seen from above nothing is a floor or a slope: slide along every surface.
+        max_slope_climb_angle: std::f32::consts::PI,
+        min_slope_slide_angle: 0.0,
+        autostep: None,
+        snap_to_ground: None,
+        // A millimetre of skin keeps the disc off the surface it slides along.
+        offset: CharacterLength::Absolute(1e-3),
+        ..KinematicCharacterController::default()
+    };
+    let filter = QueryFilter::default()
+        .exclude_rigid_body(body)
+        .exclude_sensors();
+    let queries = physics.query_pipeline_with_filter(filter);
+    let pose = Pose::new(
+        Vector::new(from.x_m as f32, from.y_m as f32),
+        from.theta_rad as f32,
+    );
+    let moved = controller.move_shape(dt_s as f32, &queries, shape, &pose, desired, |_| {});
+    let (dx, dy) = (moved.translation.x as f64, moved.translation.y as f64);
+    next.pose.x_m = from.x_m + dx;
+    next.pose.y_m = from.y_m + dy;
+    next.velocity_mps = [dx / dt_s, dy / dt_s];
+    // Signed as the keys ask: negative walking backwards.
+    next.speed_mps = dx.hypot(dy) / dt_s * if next.speed_mps < 0.0 { -1.0 } else { 1.0 };
+    next
+}

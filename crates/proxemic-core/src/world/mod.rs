@@ -12,6 +12,7 @@
 
 mod arena;
 mod controller;
+pub mod crossings;
 mod crowd;
 mod error;
 pub mod limits;
