@@ -97,6 +97,17 @@ fn bin() -> Command {
     c
 }
 
+/// Runs `cmd`, which must succeed, and returns its standard output.
+fn succeed(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 fn read(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -227,19 +238,14 @@ fn a_run_killed_with_sigkill_resumes_to_the_same_bytes() {
             "a killed run keeps its partial trace"
         );
     }
-    let out = bin()
-        .arg("resume")
-        .arg(&checkpoint)
-        .arg("--out")
-        .arg(&killed)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let stdout = succeed(
+        bin()
+            .arg("resume")
+            .arg(&checkpoint)
+            .arg("--out")
+            .arg(&killed),
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("resumed at t = "));
+    assert!(stdout.contains("resumed at t = "));
     assert_same_run(&full, &killed, &["trace.csv", "crowd.csv"]);
     assert!(!killed.join("trace.csv.partial").exists());
 }
@@ -342,18 +348,7 @@ fn a_killed_sweep_resumes_and_its_csv_equals_an_uninterrupted_sweeps() {
         assert!(!out.status.success());
         assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
     }
-    let out = bin()
-        .args(grid)
-        .arg("--out")
-        .arg(&killed)
-        .arg("--resume")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeed(bin().args(grid).arg("--out").arg(&killed).arg("--resume"));
     assert_eq!(read(&whole), read(&killed));
     assert!(
         !journal.exists(),

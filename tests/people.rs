@@ -174,14 +174,7 @@ open_loop = { v_mps = 0.0 }
     let mut sim = Sim::new(world("kb_wall.toml", text));
     // 45 degrees into the wall at 1.4 m/s for 4 s: about 4 m along each axis if nothing
     // stood in the way.
-    sim.set_keyboard_input(
-        0,
-        proxemic::sim::people::KeyboardInput {
-            forward_mps: 1.4,
-            turn_radps: 0.0,
-        },
-    );
-    steps(&mut sim, 4 * 240);
+    walk_straight(&mut sim, 1.4, 4.0);
     let p = sim.person_body_pose(0);
     // At the wall, less the disc's radius and the controller's 1 mm skin, never beyond.
     assert!(p.x_m <= 3.0 - 0.25 + 1e-6, "through the wall: {p:?}");
@@ -198,14 +191,7 @@ open_loop = { v_mps = 0.0 }
         "kb_robot.toml",
         &text.replace("0.7853981633974483", "3.141592653589793"),
     ));
-    sim.set_keyboard_input(
-        0,
-        proxemic::sim::people::KeyboardInput {
-            forward_mps: 1.0,
-            turn_radps: 0.0,
-        },
-    );
-    steps(&mut sim, 5 * 240);
+    walk_straight(&mut sim, 1.0, 5.0);
     let p = sim.person_body_pose(0);
     let r = sim.robot_state().pose;
     let reach = 0.25 + sim.world().spec.robot.footprint.bounding_radius_m();
@@ -217,4 +203,16 @@ open_loop = { v_mps = 0.0 }
         (gap - reach).abs() < 0.01,
         "not at the robot's side: gap {gap} m, discs touch at {reach} m"
     );
+}
+
+/// Holds the keys that walk keyboard person 0 straight on at `speed_mps` for `t_s` (240 Hz).
+fn walk_straight(sim: &mut Sim, speed_mps: f64, t_s: f64) {
+    sim.set_keyboard_input(
+        0,
+        proxemic::sim::people::KeyboardInput {
+            forward_mps: speed_mps,
+            turn_radps: 0.0,
+        },
+    );
+    steps(sim, (t_s * 240.0).round() as u64);
 }

@@ -69,15 +69,7 @@ pub fn run(
         human_bytes(estimated_output_bytes(&world.spec)),
         out.display()
     );
-    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
-        .into_diagnostic()
-        .wrap_err("cannot install the Ctrl-C handler")?;
-    let options = RunOptions {
-        progress: true,
-        stop: Some(&STOP),
-        checkpoint_every_s,
-        ..RunOptions::default()
-    };
+    let options = interruptible(checkpoint_every_s)?;
     if frames.every_ticks.is_none() && !frames.animation {
         // Headless runs never touch the GPU unless frames are asked for.
         let report = run_headless(world, out, options).into_diagnostic()?;
@@ -116,18 +108,24 @@ pub fn run(
 /// Continues the run saved at `checkpoint` into `out`; the exit code says how it ended, as
 /// for [`run`].
 pub fn resume(checkpoint: &Path, out: &Path, checkpoint_every_s: Option<f64>) -> Result<ExitCode> {
+    let options = interruptible(checkpoint_every_s)?;
+    let report = resume_headless(checkpoint, out, options).into_diagnostic()?;
+    print_run(&report);
+    Ok(exit_code(report.summary.outcome))
+}
+
+/// The options of a run from the command line: a progress bar, Ctrl-C stopping it cleanly
+/// (and checkpointing it, with `checkpoint_every_s`).
+fn interruptible(checkpoint_every_s: Option<f64>) -> Result<RunOptions<'static>> {
     ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
         .into_diagnostic()
         .wrap_err("cannot install the Ctrl-C handler")?;
-    let options = RunOptions {
+    Ok(RunOptions {
         progress: true,
         stop: Some(&STOP),
         checkpoint_every_s,
         ..RunOptions::default()
-    };
-    let report = resume_headless(checkpoint, out, options).into_diagnostic()?;
-    print_run(&report);
-    Ok(exit_code(report.summary.outcome))
+    })
 }
 
 /// What `proxemic snapshot` shows.
