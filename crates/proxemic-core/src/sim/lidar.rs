@@ -1,17 +1,217 @@
 //! Every robot's lidar: sweeps cast from its centroid against what its collision groups let
 //! it see, each beam only against the colliders whose bearing cone holds it, and the scans
-//! taken at the lidar's own rate. The sensor model (clustering, noise) is in
-//! [`super::sensing`].
+//! taken at the lidar's own rate. The static colliders (walls, boxes, obstacles) never move,
+//! so they are gathered once per world into a [`StaticIndex`]; only the moving bodies
+//! (people, robots) are looked up in Rapier's BVH at each scan. The sensor model
+//! (clustering, noise) is in [`super::sensing`].
 
 use super::Sim;
 use super::sensing::{self, LidarScan};
 use crate::math::wrap_angle;
 use crate::scene;
+use parry2d::bounding_volume::{Aabb, BoundingVolume};
+use parry2d::shape::{Ball, Cuboid, Segment};
 use rapier2d::prelude::*;
 
-/// A collider a lidar sweep may meet, with the bearing cone it covers
-/// ([`sensing::bearing_cone`]; `None` for every bearing).
-type LidarCandidate<'a> = (&'a Collider, Option<([f64; 2], f64)>);
+/// The bearing cone of a shape seen from the sensor ([`sensing::bearing_cone`]; `None` for
+/// every bearing).
+type Cone = Option<([f64; 2], f64)>;
+
+/// The colliders on no body or on a fixed one, gathered when the sim is built: they never
+/// move, so their shapes, poses and boxes are read once instead of at every scan. A
+/// [`Sim::restore`] builds its sim afresh from the same world, so nothing here is saved.
+#[derive(Default)]
+pub(super) struct StaticIndex {
+    shapes: Vec<StaticShape>,
+}
+
+/// One static collider, with what its ray casts need precomputed.
+struct StaticShape {
+    handle: ColliderHandle,
+    parent: Option<RigidBodyHandle>,
+    groups: InteractionGroups,
+    pose: Pose,
+    aabb: Aabb,
+    kind: StaticKind,
+}
+
+/// The shapes the scene builds, each cast with parry's own ray cast for its type (so the
+/// ranges are the ones the query pipeline gives); anything else through its trait object.
+enum StaticKind {
+    /// A wall of no thickness, with the direction and unit normal its ray cast computes
+    /// at every call in parry (the same floats, computed once).
+    Segment {
+        segment: Segment,
+        direction: Vector,
+        normal: Vector,
+    },
+    Ball(Ball),
+    Cuboid(Cuboid),
+    Other(SharedShape),
+}
+
+impl StaticIndex {
+    /// The static colliders of `physics` now.
+    pub(super) fn of(physics: &PhysicsWorld) -> StaticIndex {
+        let shapes = physics
+            .colliders
+            .iter()
+            .filter(|(_, co)| {
+                co.is_enabled()
+                    && co
+                        .parent()
+                        .and_then(|b| physics.bodies.get(b))
+                        .is_none_or(|b| b.is_fixed())
+            })
+            .map(|(handle, co)| {
+                let shape = co.shape();
+                let kind = if let Some(segment) = shape.as_segment() {
+                    StaticKind::Segment {
+                        segment: *segment,
+                        direction: segment.scaled_direction(),
+                        normal: segment.normal().unwrap_or(Vector::ZERO),
+                    }
+                } else if let Some(ball) = shape.as_ball() {
+                    StaticKind::Ball(*ball)
+                } else if let Some(cuboid) = shape.as_cuboid() {
+                    StaticKind::Cuboid(*cuboid)
+                } else {
+                    StaticKind::Other(co.shared_shape().clone())
+                };
+                StaticShape {
+                    handle,
+                    parent: co.parent(),
+                    groups: co.collision_groups(),
+                    pose: *co.position(),
+                    aabb: co.compute_aabb(),
+                    kind,
+                }
+            })
+            .collect();
+        StaticIndex { shapes }
+    }
+}
+
+impl StaticShape {
+    /// Whether `filter` lets the lidar see this collider, as the query pipeline decides it
+    /// for a static one (its flags are the default ones).
+    fn passes(&self, filter: &QueryFilter) -> bool {
+        filter.exclude_collider != Some(self.handle)
+            && (filter.exclude_rigid_body.is_none() || filter.exclude_rigid_body != self.parent)
+            && filter.groups.is_none_or(|g| self.groups.test(g))
+    }
+
+    /// The time of impact of `ray` (world frame) within `max_toi`, as
+    /// `collider.shape().cast_ray(collider.position(), ray, max_toi, true)` gives it.
+    #[inline]
+    fn cast(&self, ray: &Ray, max_toi: f32) -> Option<f32> {
+        match &self.kind {
+            StaticKind::Segment {
+                segment,
+                direction,
+                normal,
+            } => cast_segment(
+                segment,
+                *direction,
+                *normal,
+                &ray.inverse_transform_by(&self.pose),
+                max_toi,
+            ),
+            StaticKind::Ball(b) => b.cast_ray(&self.pose, ray, max_toi, true),
+            StaticKind::Cuboid(c) => c.cast_ray(&self.pose, ray, max_toi, true),
+            StaticKind::Other(s) => s.cast_ray(&self.pose, ray, max_toi, true),
+        }
+    }
+}
+
+/// parry's ray cast on a segment (`Segment::cast_local_ray`, solid), step for step with its
+/// floats, but with the segment's direction and normal computed once: the normal costs a
+/// square root and a division at every call in parry, and a scan makes hundreds of calls.
+/// The rare parallel case goes to parry itself.
+#[inline]
+fn cast_segment(
+    segment: &Segment,
+    direction: Vector,
+    normal: Vector,
+    ray: &Ray,
+    max_toi: f32,
+) -> Option<f32> {
+    let (s, t, parallel) = parry2d::query::details::closest_points_line_line_parameters_eps(
+        ray.origin,
+        ray.dir,
+        segment.a,
+        direction,
+        parry2d::math::DEFAULT_EPSILON,
+    );
+    if parallel {
+        return segment.cast_local_ray(ray, max_toi, true);
+    }
+    if s >= 0.0 && s <= max_toi && t >= 0.0 && t <= 1.0 {
+        // parry reports no hit when the dot product is zero (a segment of no length) or NaN.
+        let dot = normal.dot(ray.dir);
+        (dot > 0.0 || dot < 0.0).then_some(s)
+    } else {
+        None
+    }
+}
+
+/// The beams of a sweep: their bearings and rays, and the nearest time of impact so far.
+struct Sweep {
+    /// The bearing of beam 0 and the step between beams, rad.
+    first: f64,
+    step: f64,
+    /// Per beam: `(sin, cos)` of its bearing.
+    sin_cos: Vec<(f64, f64)>,
+    rays: Vec<Ray>,
+    best: Vec<f32>,
+}
+
+impl Sweep {
+    /// Casts every beam that `cone` holds against one shape with `cast`, keeping the nearest
+    /// hit per beam. The beams tried are those near the cone by their index, each then put
+    /// to the cone's own test, so each shape meets exactly the beams a beam-by-beam loop over
+    /// every candidate would cast (and the minimum does not depend on the order).
+    fn cast_within(&mut self, cone: Cone, mut cast: impl FnMut(&Ray, f32) -> Option<f32>) {
+        let n = self.rays.len();
+        let mut try_beam = |k: usize, sweep: &mut Sweep| {
+            if let Some((axis, cos_half)) = cone {
+                let (sin, cos) = sweep.sin_cos[k];
+                if cos * axis[0] + sin * axis[1] < cos_half {
+                    return;
+                }
+            }
+            let best = sweep.best[k];
+            if let Some(toi) = cast(&sweep.rays[k], best)
+                && toi < best
+            {
+                sweep.best[k] = toi;
+            }
+        };
+        let Some((axis, cos_half)) = cone else {
+            (0..n).for_each(|k| try_beam(k, self));
+            return;
+        };
+        // The cone's bearings as beam indices, a beam and a microradian wider on each side
+        // than the rounding of acos and atan2 could ever need.
+        let half = cos_half.clamp(-1.0, 1.0).acos() + 1e-6 + self.step;
+        if half >= std::f64::consts::PI {
+            (0..n).for_each(|k| try_beam(k, self));
+            return;
+        }
+        let centre = wrap_angle(axis[1].atan2(axis[0]) - self.first);
+        // Beam bearings run from `first` over less than 2 pi: the cone may hold beams at its
+        // centre's bearing and one turn on.
+        for c in [centre, centre + 2.0 * std::f64::consts::PI] {
+            let lo = ((c - half) / self.step).floor();
+            let hi = ((c + half) / self.step).ceil();
+            if hi < 0.0 || lo > (n - 1) as f64 {
+                continue;
+            }
+            let (lo, hi) = (lo.max(0.0) as usize, (hi as usize).min(n - 1));
+            (lo..=hi).for_each(|k| try_beam(k, self));
+        }
+    }
+}
 
 impl Sim {
     /// A lidar sweep from the centroid of `[robot]` now; see [`Sim::lidar_scan_for`].
@@ -35,7 +235,6 @@ impl Sim {
         if let (true, Some(t)) = (spec.ignore_target, self.target) {
             filter = filter.exclude_rigid_body(self.scene.person_bodies[t]);
         }
-        let query = self.scene.physics.query_pipeline_with_filter(filter);
         // Robot 0 keeps the stream of a one-robot world; the others get streams of their own.
         let seed = self.world.spec.run.seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
         let mut rng = sensing::lidar_rng(seed, self.ticks);
@@ -51,37 +250,52 @@ impl Sim {
         } else {
             pose.theta_rad - spec.fov_rad / 2.0
         };
-        // What the filter lets through within range, each with the bearings its bounding box
-        // covers: a beam is cast only against the colliders in its direction, with the same
-        // shape ray casts (and so the same ranges) as the query pipeline's BVH descent.
         let o = Vector::new(origin[0] as f32, origin[1] as f32);
         let max_toi = spec.range_m as f32;
-        let reach = parry2d::bounding_volume::Aabb::new(
-            o - Vector::splat(max_toi),
-            o + Vector::splat(max_toi),
-        );
-        let candidates: Vec<LidarCandidate> = query
-            .intersect_aabb_conservative(reach)
-            .map(|(_, co)| (co, sensing::bearing_cone(origin, &co.compute_aabb())))
-            .collect();
-        let beams = (0..n)
-            .map(|k| {
+        let sin_cos: Vec<(f64, f64)> = (0..n).map(|k| (first + k as f64 * step).sin_cos()).collect();
+        let mut sweep = Sweep {
+            first,
+            step,
+            rays: sin_cos
+                .iter()
+                .map(|&(sin, cos)| Ray::new(o, Vector::new(cos as f32, sin as f32)))
+                .collect(),
+            sin_cos,
+            best: vec![max_toi; n],
+        };
+        // Every shape within range that the filter lets through, each with the bearings its
+        // bounding box covers: a beam is cast only against the shapes in its direction, with
+        // the same shape ray casts (and so the same ranges) as the query pipeline's BVH
+        // descent. The box of the reach is a millimetre wider than the BVH's test needs, so
+        // the static shapes are the ones it would find or more (those cannot be hit).
+        let reach = Aabb::new(o - Vector::splat(max_toi), o + Vector::splat(max_toi));
+        let padded = reach.loosened(1e-3);
+        for shape in &self.scene_statics().shapes {
+            if shape.passes(&filter) && shape.aabb.intersects(&padded) {
+                sweep.cast_within(sensing::bearing_cone(origin, &shape.aabb), |ray, best| {
+                    shape.cast(ray, best)
+                });
+            }
+        }
+        // The moving bodies, from the BVH: the static ones were cast above.
+        let moving = QueryFilter {
+            flags: filter.flags | QueryFilterFlags::EXCLUDE_FIXED,
+            ..filter
+        };
+        let query = self.scene.physics.query_pipeline_with_filter(moving);
+        for (_, co) in query.intersect_aabb_conservative(reach) {
+            sweep.cast_within(
+                sensing::bearing_cone(origin, &co.compute_aabb()),
+                |ray, best| co.shape().cast_ray(co.position(), ray, best, true),
+            );
+        }
+        let beams = sweep
+            .sin_cos
+            .iter()
+            .zip(&sweep.best)
+            .enumerate()
+            .map(|(k, (&(sin, cos), &best))| {
                 let angle = first + k as f64 * step;
-                let (sin, cos) = angle.sin_cos();
-                let ray = Ray::new(o, Vector::new(cos as f32, sin as f32));
-                let mut best = max_toi;
-                for (co, bearings) in &candidates {
-                    if let Some((axis, cos_half)) = bearings
-                        && cos * axis[0] + sin * axis[1] < *cos_half
-                    {
-                        continue;
-                    }
-                    if let Some(toi) = co.shape().cast_ray(co.position(), &ray, best, true)
-                        && toi < best
-                    {
-                        best = toi;
-                    }
-                }
                 let hit = (best < max_toi).then(|| {
                     let noise = if spec.noise_m > 0.0 {
                         spec.noise_m * sensing::standard_normal(&mut rng)
@@ -100,6 +314,11 @@ impl Sim {
             beams,
             obstacles,
         })
+    }
+
+    /// The static colliders every lidar casts against.
+    fn scene_statics(&self) -> &StaticIndex {
+        &self.statics
     }
 
     /// Takes a fresh scan for every robot when one is due at the lidar's rate; without a
@@ -193,6 +412,192 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
                     .map(|(_, toi)| toi)
             })
             .collect()
+    }
+
+    /// A sweep cast the way it was before the static index: beam by beam, each against
+    /// every collider the BVH finds within range whose bearing cone holds the beam.
+    fn beam_by_beam_scan(sim: &Sim, index: usize) -> LidarScan {
+        let spec = &sim.world.spec.sensing.lidar;
+        let pose = sim.robot_state_of(index).pose;
+        let origin = [pose.x_m, pose.y_m];
+        let mut filter = QueryFilter::default()
+            .exclude_collider(sim.scene.robot_colliders[index])
+            .groups(scene::robot_groups(&sim.world.spec, index));
+        if let (true, Some(t)) = (spec.ignore_target, sim.target) {
+            filter = filter.exclude_rigid_body(sim.scene.person_bodies[t]);
+        }
+        let query = sim.scene.physics.query_pipeline_with_filter(filter);
+        let seed = sim.world.spec.run.seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        let mut rng = sensing::lidar_rng(seed, sim.ticks);
+        let full = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
+        let n = spec.beams as usize;
+        let step = if full {
+            spec.fov_rad / n as f64
+        } else {
+            spec.fov_rad / (n.max(2) - 1) as f64
+        };
+        let first = if full {
+            pose.theta_rad - std::f64::consts::PI
+        } else {
+            pose.theta_rad - spec.fov_rad / 2.0
+        };
+        let o = Vector::new(origin[0] as f32, origin[1] as f32);
+        let max_toi = spec.range_m as f32;
+        let reach = Aabb::new(o - Vector::splat(max_toi), o + Vector::splat(max_toi));
+        let candidates: Vec<(&Collider, Cone)> = query
+            .intersect_aabb_conservative(reach)
+            .map(|(_, co)| (co, sensing::bearing_cone(origin, &co.compute_aabb())))
+            .collect();
+        let beams = (0..n)
+            .map(|k| {
+                let angle = first + k as f64 * step;
+                let (sin, cos) = angle.sin_cos();
+                let ray = Ray::new(o, Vector::new(cos as f32, sin as f32));
+                let mut best = max_toi;
+                for (co, bearings) in &candidates {
+                    if let Some((axis, cos_half)) = bearings
+                        && cos * axis[0] + sin * axis[1] < *cos_half
+                    {
+                        continue;
+                    }
+                    if let Some(toi) = co.shape().cast_ray(co.position(), &ray, best, true)
+                        && toi < best
+                    {
+                        best = toi;
+                    }
+                }
+                let hit = (best < max_toi).then(|| {
+                    let noise = if spec.noise_m > 0.0 {
+                        spec.noise_m * sensing::standard_normal(&mut rng)
+                    } else {
+                        0.0
+                    };
+                    let range = (best as f64 + noise).max(0.0);
+                    [origin[0] + range * cos, origin[1] + range * sin]
+                });
+                (wrap_angle(angle), hit)
+            })
+            .collect::<Vec<_>>();
+        let obstacles = sensing::cluster(spec, origin, &beams);
+        LidarScan {
+            origin_in_world_m: origin,
+            beams,
+            obstacles,
+        }
+    }
+
+    /// Asserts that every scan of `sim` over its first `seconds` equals, bit for bit, the
+    /// beam-by-beam scan.
+    fn scans_equal_beam_by_beam(mut sim: Sim, seconds: f64) -> usize {
+        let mut scans = 0;
+        while !sim.finished() && sim.time_s() < seconds {
+            if sim.world.spec.sensing.lidar.enabled {
+                for i in 0..sim.robot_count() {
+                    let (got, expect) = (sim.lidar_scan_for(i).unwrap(), beam_by_beam_scan(&sim, i));
+                    let bits = |s: &LidarScan| {
+                        s.beams
+                            .iter()
+                            .map(|(a, h)| (a.to_bits(), h.map(|p| p.map(f64::to_bits))))
+                            .collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(&got), bits(&expect), "robot {i} at t {}", sim.time_s());
+                    assert_eq!(got, expect);
+                    scans += 1;
+                }
+            }
+            for _ in 0..12 {
+                sim.tick_if_due();
+                sim.advance();
+            }
+        }
+        scans
+    }
+
+    #[test]
+    fn indexed_scans_equal_beam_by_beam_scans_bit_for_bit() {
+        let world = World::from_source("clutter.toml", CLUTTER).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scans_equal_beam_by_beam(Sim::new(world), f64::INFINITY) > 100);
+        // Fields of view short of a full turn (wide and narrow), with noise.
+        for (fov, beams) in [(4.0, 301), (1.0, 64), (6.2, 1000)] {
+            let source = CLUTTER.replace(
+                "beams = 720",
+                &format!("beams = {beams}\nfov_rad = {fov}\nnoise_m = 0.01"),
+            );
+            let world =
+                World::from_source("clutter.toml", &source).unwrap_or_else(|e| panic!("{e}"));
+            assert!(scans_equal_beam_by_beam(Sim::new(world), f64::INFINITY) > 100);
+        }
+        // Every shipped world, for its first seconds (a crowd's for fewer: it is slow here).
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds");
+        let mut paths: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        paths.sort();
+        assert!(paths.len() >= 10);
+        for path in paths {
+            let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let seconds = if world.spec.crowd.groups.is_empty() && world.spec.crowd.flows.is_empty() {
+                6.0
+            } else {
+                1.0
+            };
+            scans_equal_beam_by_beam(Sim::new(world), seconds);
+        }
+    }
+
+    /// The segment cast with its direction and normal precomputed gives parry's own time of
+    /// impact, bit for bit, over rays in every direction (parallel and collinear ones too)
+    /// and segments of every length, the empty one included.
+    #[test]
+    fn the_segment_cast_is_parrys_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut hits = 0;
+        let coord = |rng: &mut rand_chacha::ChaCha8Rng| -> f32 {
+            // Often on a small lattice, so collinear and parallel cases occur.
+            if rng.random::<f64>() < 0.3 {
+                rng.random_range(-3i32..=3) as f32
+            } else {
+                rng.random_range(-5.0f32..5.0)
+            }
+        };
+        for _ in 0..200_000 {
+            let a = Vector::new(coord(&mut rng), coord(&mut rng));
+            let b = if rng.random::<f64>() < 0.02 {
+                a
+            } else {
+                Vector::new(coord(&mut rng), coord(&mut rng))
+            };
+            let segment = Segment::new(a, b);
+            let origin = Vector::new(coord(&mut rng), coord(&mut rng));
+            let dir = if rng.random::<f64>() < 0.2 {
+                // Along the segment, or along an axis.
+                let d = [b - a, Vector::X, Vector::Y, -(b - a)][rng.random_range(0..4)];
+                d.try_normalize().unwrap_or(Vector::X)
+            } else {
+                let angle: f64 = rng.random_range(-4.0..4.0);
+                Vector::new(angle.cos() as f32, angle.sin() as f32)
+            };
+            let ray = Ray::new(origin, dir);
+            let max_toi = [3.0f32, 8.0, 1000.0][rng.random_range(0..3)];
+            let expect = segment.cast_local_ray(&ray, max_toi, true);
+            let got = cast_segment(
+                &segment,
+                segment.scaled_direction(),
+                segment.normal().unwrap_or(Vector::ZERO),
+                &ray,
+                max_toi,
+            );
+            assert_eq!(
+                got.map(f32::to_bits),
+                expect.map(f32::to_bits),
+                "{segment:?} {ray:?} {max_toi}"
+            );
+            hits += got.is_some() as u32;
+        }
+        assert!(hits > 10_000, "{hits}");
     }
 
     #[test]

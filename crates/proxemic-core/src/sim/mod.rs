@@ -55,6 +55,8 @@ pub struct Sim {
     tracker: sensing::Tracker,
     /// When the next lidar scan is due.
     next_scan_s: f64,
+    /// The static colliders the lidars cast against, gathered from the scene once.
+    statics: lidar::StaticIndex,
 }
 
 /// Controllers the program supplies, by robot id (`"robot"` for `[robot]`), for the robots
@@ -132,6 +134,7 @@ impl Sim {
     /// The simulation of `world` with one controller per robot, in robot order.
     fn build(world: World, controllers: Vec<Box<dyn Controller>>) -> Sim {
         let scene = scene::build(&world);
+        let statics = lidar::StaticIndex::of(&scene.physics);
         let spec = &world.spec;
         let drive = DriveParams::from(&spec.robot);
         let robots = (0..spec.robot_count())
@@ -246,6 +249,7 @@ impl Sim {
             crowd,
             tracker,
             next_scan_s: 0.0,
+            statics,
         }
     }
 
