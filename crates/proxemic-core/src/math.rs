@@ -7,7 +7,18 @@ use std::f64::consts::PI;
 
 /// Wraps an angle into (-pi, pi].
 pub fn wrap_angle(angle_rad: f64) -> f64 {
-    let mut a = angle_rad % (2.0 * PI);
+    // `%` (fmod) is exact, and so is the one subtraction it amounts to between one and two
+    // turns (Sterbenz): these two cases give its very bits without the call, which a lidar
+    // sweep makes once a beam.
+    let turn = 2.0 * PI;
+    let size = angle_rad.abs();
+    let mut a = if size < turn {
+        angle_rad
+    } else if size > turn && size < 2.0 * turn {
+        angle_rad - turn.copysign(angle_rad)
+    } else {
+        angle_rad % turn
+    };
     if a <= -PI {
         a += 2.0 * PI;
     } else if a > PI {
@@ -59,6 +70,45 @@ impl Pose2 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// The fast paths of `wrap_angle` give the bits of the plain `%` it replaced.
+    #[test]
+    fn wrap_angle_equals_the_plain_remainder_bit_for_bit() {
+        fn plain(angle_rad: f64) -> f64 {
+            let mut a = angle_rad % (2.0 * PI);
+            if a <= -PI {
+                a += 2.0 * PI;
+            } else if a > PI {
+                a -= 2.0 * PI;
+            }
+            a
+        }
+        let turn = 2.0 * PI;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            1e300,
+            -1e-300,
+        ];
+        for edge in [PI, turn, 2.0 * turn, 3.0 * turn] {
+            for x in [edge, edge.next_up(), edge.next_down()] {
+                values.extend([x, -x]);
+            }
+        }
+        let mut x = 0x243f_6a88_85a3_08d3u64;
+        for _ in 0..1_000_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            values.push((x >> 11) as f64 / (1u64 << 53) as f64 * 60.0 - 30.0);
+        }
+        for v in values {
+            assert_eq!(wrap_angle(v).to_bits(), plain(v).to_bits(), "{v:e}");
+        }
+    }
 
     #[test]
     fn wrap_maps_pi_to_pi_and_minus_pi_to_pi() {

@@ -75,7 +75,82 @@ pub fn columns(sim: &Sim) -> Vec<String> {
 }
 
 fn num(x: f64) -> String {
-    format!("{x:.6}")
+    let mut s = String::with_capacity(16);
+    push_fixed6(&mut s, x);
+    s
+}
+
+/// Appends `x` as `format!("{x:.6}")` writes it, byte for byte: the exact binary value
+/// rounded to millionths, ties to even, from its integer mantissa and exponent. The traces
+/// write every number this way, and the standard formatter's general path was a tenth of a
+/// headless run. NaN, infinities and magnitudes from 2^64 millionths on go to it.
+fn push_fixed6(out: &mut String, x: f64) {
+    use std::fmt::Write;
+    // x = m 2^e exactly, m an integer below 2^53.
+    let bits = x.to_bits();
+    let exp_bits = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    if exp_bits == 0x7ff {
+        let _ = write!(out, "{x:.6}");
+        return;
+    }
+    let (m, e) = if exp_bits == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp_bits - 1075)
+    };
+    const SCALE: u128 = 1_000_000;
+    // n = |x| 10^6 rounded to an integer, half to even.
+    let n: u128 = if e >= 0 {
+        if e > 54 {
+            let _ = write!(out, "{x:.6}");
+            return;
+        }
+        ((m as u128) << e) * SCALE
+    } else {
+        let sh = (-e) as u32;
+        let num = m as u128 * SCALE;
+        if sh >= 100 {
+            0
+        } else {
+            let q = num >> sh;
+            let r = num & ((1u128 << sh) - 1);
+            let half = 1u128 << (sh - 1);
+            if r > half || (r == half && q & 1 == 1) {
+                q + 1
+            } else {
+                q
+            }
+        }
+    };
+    // Beyond 2^64 millionths (1.8e13) the standard formatter does it.
+    let Ok(n) = u64::try_from(n) else {
+        let _ = write!(out, "{x:.6}");
+        return;
+    };
+    if x.is_sign_negative() {
+        out.push('-');
+    }
+    // Digits right to left into a buffer: the integer part, the point, six decimals.
+    let mut buf = [0u8; 32];
+    let mut at = buf.len();
+    let (mut int, mut fr) = (n / 1_000_000, n % 1_000_000);
+    for _ in 0..6 {
+        at -= 1;
+        buf[at] = b'0' + (fr % 10) as u8;
+        fr /= 10;
+    }
+    at -= 1;
+    buf[at] = b'.';
+    loop {
+        at -= 1;
+        buf[at] = b'0' + (int % 10) as u8;
+        int /= 10;
+        if int == 0 {
+            break;
+        }
+    }
+    out.push_str(std::str::from_utf8(&buf[at..]).expect("ASCII digits"));
 }
 
 fn opt(x: Option<f64>) -> String {
@@ -622,4 +697,57 @@ pub fn resume_file(
         partial,
         done,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast formatter writes what `format!("{x:.6}")` writes: random bit patterns,
+    /// numbers of every size a trace holds, exact ties (multiples of powers of two) and
+    /// the edges.
+    #[test]
+    fn numbers_are_formatted_as_the_standard_formatter_does() {
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut s = String::new();
+        let mut check = |x: f64| {
+            s.clear();
+            push_fixed6(&mut s, x);
+            assert_eq!(s, format!("{x:.6}"), "{x:e}");
+        };
+        for _ in 0..300_000 {
+            let r = next();
+            check(f64::from_bits(r));
+            let scale = [1e-6, 1e-3, 1.0, 30.0, 1e4, 1e9, 1e17][(r % 7) as usize];
+            check((r as f64 / u64::MAX as f64 - 0.5) * scale);
+            let (k, j) = ((next() % 2_000_000) as f64, (next() % 30) as i32);
+            check(k / 2f64.powi(j));
+            check(-k / 2f64.powi(j));
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            2f64.powi(54),
+            2f64.powi(55) + 4.0,
+            0.0000005,
+            0.9999995,
+            999_999.999_999_5,
+            1.8446744073709e13,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            check(x);
+        }
+    }
 }

@@ -44,6 +44,8 @@ enum StaticKind {
         segment: Segment,
         direction: Vector,
         normal: Vector,
+        /// Its ends in the world frame.
+        ends: [[f64; 2]; 2],
     },
     Ball(Ball),
     Cuboid(Cuboid),
@@ -66,10 +68,15 @@ impl StaticIndex {
             .map(|(handle, co)| {
                 let shape = co.shape();
                 let kind = if let Some(segment) = shape.as_segment() {
+                    let end = |p: Vector| {
+                        let p = co.position().transform_point(p);
+                        [p.x as f64, p.y as f64]
+                    };
                     StaticKind::Segment {
                         segment: *segment,
                         direction: segment.scaled_direction(),
                         normal: segment.normal().unwrap_or(Vector::ZERO),
+                        ends: [end(segment.a), end(segment.b)],
                     }
                 } else if let Some(ball) = shape.as_ball() {
                     StaticKind::Ball(*ball)
@@ -110,6 +117,7 @@ impl StaticShape {
                 segment,
                 direction,
                 normal,
+                ..
             } => cast_segment(
                 segment,
                 *direction,
@@ -166,13 +174,84 @@ struct Sweep {
     best: Vec<f32>,
 }
 
+/// Which beams of a sweep may meet a shape.
+#[derive(Clone, Copy)]
+enum Bearings {
+    /// Every beam.
+    All,
+    /// The beams in a bearing cone ([`sensing::bearing_cone`]), each put to its test.
+    Cone { axis: [f64; 2], cos_half: f64 },
+    /// The beams within `half` of the bearing `centre` (rad, world frame), a margin for
+    /// rounding included: no test per beam.
+    Arc { centre: f64, half: f64 },
+}
+
+impl From<Cone> for Bearings {
+    fn from(cone: Cone) -> Bearings {
+        match cone {
+            Some((axis, cos_half)) => Bearings::Cone { axis, cos_half },
+            None => Bearings::All,
+        }
+    }
+}
+
+/// Less than this far from a static shape (m), every beam is cast at it: the arcs below
+/// are padded by an angle that grows as the distance shrinks.
+const NEAR_M: f64 = 0.05;
+
+/// The bearings from `o` that can meet the segment from `a` to `b` (world frame): the arc
+/// between its ends' bearings (less than half a turn, the origin being off the segment),
+/// wider on each side than the float rounding of the ray cast could ever need (a
+/// millimetre and a hundred-thousandth of the distances, seen from the nearer end, and
+/// 1e-4 rad).
+fn segment_bearings(o: [f64; 2], [a, b]: [[f64; 2]; 2]) -> Bearings {
+    let (da, db) = ([a[0] - o[0], a[1] - o[1]], [b[0] - o[0], b[1] - o[1]]);
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if len2 > 0.0 {
+        (-(da[0] * ab[0] + da[1] * ab[1]) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let off = (da[0] + t * ab[0]).hypot(da[1] + t * ab[1]);
+    if !(off >= NEAR_M) {
+        return Bearings::All;
+    }
+    let (ra, rb) = (da[0].hypot(da[1]), db[0].hypot(db[1]));
+    let (ta, tb) = (da[1].atan2(da[0]), db[1].atan2(db[0]));
+    let diff = wrap_angle(tb - ta);
+    let pad_m = 1e-3 + 1e-5 * (ra + rb);
+    Bearings::Arc {
+        centre: ta + diff / 2.0,
+        half: diff.abs() / 2.0 + 1e-4 + pad_m / ra.min(rb),
+    }
+}
+
+/// The bearings from `o` that can meet a disc of `radius` at `centre`, padded as a
+/// segment's are.
+fn disc_bearings(o: [f64; 2], centre: [f64; 2], radius: f64) -> Bearings {
+    let d = (centre[0] - o[0]).hypot(centre[1] - o[1]);
+    if !(d >= radius + NEAR_M) {
+        return Bearings::All;
+    }
+    let pad_m = 1e-3 + 1e-5 * d;
+    Bearings::Arc {
+        centre: (centre[1] - o[1]).atan2(centre[0] - o[0]),
+        half: ((radius + pad_m) / d).min(1.0).asin() + 1e-4,
+    }
+}
+
 impl Sweep {
-    /// Casts every beam that `cone` holds against one shape with `cast`, keeping the nearest
-    /// hit per beam. The beams tried are those near the cone by their index, each then put
-    /// to the cone's own test, so each shape meets exactly the beams a beam-by-beam loop over
-    /// every candidate would cast (and the minimum does not depend on the order).
-    fn cast_within(&mut self, cone: Cone, mut cast: impl FnMut(&Ray, f32) -> Option<f32>) {
+    /// Casts the beams that `bearings` may hold against one shape with `cast`, keeping the
+    /// nearest hit per beam. The beams tried are those near the bearings by their index (a
+    /// cone's then put to its own test): those left out cannot meet the shape, and the
+    /// minimum does not depend on the order the shapes are tried.
+    fn cast_over(&mut self, bearings: Bearings, mut cast: impl FnMut(&Ray, f32) -> Option<f32>) {
         let n = self.rays.len();
+        let cone = match bearings {
+            Bearings::Cone { axis, cos_half } => Some((axis, cos_half)),
+            _ => None,
+        };
         let mut try_beam = |k: usize, sweep: &mut Sweep| {
             if let Some((axis, cos_half)) = cone {
                 let (sin, cos) = sweep.sin_cos[k];
@@ -187,20 +266,26 @@ impl Sweep {
                 sweep.best[k] = toi;
             }
         };
-        let Some((axis, cos_half)) = cone else {
-            (0..n).for_each(|k| try_beam(k, self));
-            return;
+        let (centre, half) = match bearings {
+            Bearings::All => {
+                (0..n).for_each(|k| try_beam(k, self));
+                return;
+            }
+            // The cone's bearings, a beam and a microradian wider on each side than the
+            // rounding of acos and atan2 could ever need: its test decides.
+            Bearings::Cone { axis, cos_half } => (
+                axis[1].atan2(axis[0]),
+                cos_half.clamp(-1.0, 1.0).acos() + 1e-6 + self.step,
+            ),
+            Bearings::Arc { centre, half } => (centre, half + 1e-6),
         };
-        // The cone's bearings as beam indices, a beam and a microradian wider on each side
-        // than the rounding of acos and atan2 could ever need.
-        let half = cos_half.clamp(-1.0, 1.0).acos() + 1e-6 + self.step;
         if half >= std::f64::consts::PI {
             (0..n).for_each(|k| try_beam(k, self));
             return;
         }
-        let centre = wrap_angle(axis[1].atan2(axis[0]) - self.first);
-        // Beam bearings run from `first` over less than 2 pi: the cone may hold beams at its
-        // centre's bearing and one turn on.
+        let centre = wrap_angle(centre - self.first);
+        // Beam bearings run from `first` over less than 2 pi: the bearings may hold beams at
+        // their centre's bearing and one turn on.
         for c in [centre, centre + 2.0 * std::f64::consts::PI] {
             let lo = ((c - half) / self.step).floor();
             let hi = ((c + half) / self.step).ceil();
@@ -252,7 +337,9 @@ impl Sim {
         };
         let o = Vector::new(origin[0] as f32, origin[1] as f32);
         let max_toi = spec.range_m as f32;
-        let sin_cos: Vec<(f64, f64)> = (0..n).map(|k| (first + k as f64 * step).sin_cos()).collect();
+        let sin_cos: Vec<(f64, f64)> = (0..n)
+            .map(|k| (first + k as f64 * step).sin_cos())
+            .collect();
         let mut sweep = Sweep {
             first,
             step,
@@ -270,11 +357,22 @@ impl Sim {
         // the static shapes are the ones it would find or more (those cannot be hit).
         let reach = Aabb::new(o - Vector::splat(max_toi), o + Vector::splat(max_toi));
         let padded = reach.loosened(1e-3);
+        let from = [o.x as f64, o.y as f64];
         for shape in &self.scene_statics().shapes {
             if shape.passes(&filter) && shape.aabb.intersects(&padded) {
-                sweep.cast_within(sensing::bearing_cone(origin, &shape.aabb), |ray, best| {
-                    shape.cast(ray, best)
-                });
+                let bearings = match &shape.kind {
+                    StaticKind::Segment { ends, .. } => segment_bearings(from, *ends),
+                    StaticKind::Ball(ball) => disc_bearings(
+                        from,
+                        [
+                            shape.pose.translation.x as f64,
+                            shape.pose.translation.y as f64,
+                        ],
+                        ball.radius as f64,
+                    ),
+                    _ => sensing::bearing_cone(origin, &shape.aabb).into(),
+                };
+                sweep.cast_over(bearings, |ray, best| shape.cast(ray, best));
             }
         }
         // The moving bodies, from the BVH: the static ones were cast above.
@@ -284,8 +382,8 @@ impl Sim {
         };
         let query = self.scene.physics.query_pipeline_with_filter(moving);
         for (_, co) in query.intersect_aabb_conservative(reach) {
-            sweep.cast_within(
-                sensing::bearing_cone(origin, &co.compute_aabb()),
+            sweep.cast_over(
+                sensing::bearing_cone(origin, &co.compute_aabb()).into(),
                 |ray, best| co.shape().cast_ray(co.position(), ray, best, true),
             );
         }
@@ -493,7 +591,8 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
         while !sim.finished() && sim.time_s() < seconds {
             if sim.world.spec.sensing.lidar.enabled {
                 for i in 0..sim.robot_count() {
-                    let (got, expect) = (sim.lidar_scan_for(i).unwrap(), beam_by_beam_scan(&sim, i));
+                    let (got, expect) =
+                        (sim.lidar_scan_for(i).unwrap(), beam_by_beam_scan(&sim, i));
                     let bits = |s: &LidarScan| {
                         s.beams
                             .iter()
@@ -527,6 +626,22 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
                 World::from_source("clutter.toml", &source).unwrap_or_else(|e| panic!("{e}"));
             assert!(scans_equal_beam_by_beam(Sim::new(world), f64::INFINITY) > 100);
         }
+        // Robots driving along walls and past obstacles, beams grazing them.
+        for (start, turn) in [
+            ("{ x_m = 1.0, y_m = 0.36, theta_rad = 0.0 }", "0.0"),
+            ("{ x_m = 11.6, y_m = 1.0, theta_rad = 1.5708 }", "0.0"),
+            ("{ x_m = 2.4, y_m = 3.0, theta_rad = 0.0 }", "0.2"),
+        ] {
+            let source = CLUTTER
+                .replace("{ x_m = 5.0, y_m = 1.5, theta_rad = 0.4 }", start)
+                .replace(
+                    "v_mps = 0.6, w_radps = 0.5",
+                    &format!("v_mps = 0.6, w_radps = {turn}"),
+                );
+            let world =
+                World::from_source("clutter.toml", &source).unwrap_or_else(|e| panic!("{e}"));
+            assert!(scans_equal_beam_by_beam(Sim::new(world), f64::INFINITY) > 100);
+        }
         // Every shipped world, for its first seconds (a crowd's for fewer: it is slow here).
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../worlds");
         let mut paths: Vec<_> = std::fs::read_dir(&dir)
@@ -538,13 +653,93 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
         assert!(paths.len() >= 10);
         for path in paths {
             let world = World::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            let seconds = if world.spec.crowd.groups.is_empty() && world.spec.crowd.flows.is_empty() {
+            let seconds = if world.spec.crowd.groups.is_empty() && world.spec.crowd.flows.is_empty()
+            {
                 6.0
             } else {
                 1.0
             };
             scans_equal_beam_by_beam(Sim::new(world), seconds);
         }
+    }
+
+    /// Whether `bearings` hold the beam of bearing `angle`.
+    fn holds(bearings: Bearings, angle: f64) -> bool {
+        match bearings {
+            Bearings::All => true,
+            Bearings::Cone { axis, cos_half } => {
+                angle.cos() * axis[0] + angle.sin() * axis[1] >= cos_half
+            }
+            Bearings::Arc { centre, half } => wrap_angle(angle - centre).abs() <= half,
+        }
+    }
+
+    /// Every ray that parry finds hitting a segment or a disc, near its ends and edges
+    /// above all, has a bearing inside the arc the sweep casts it over.
+    #[test]
+    fn the_arcs_hold_every_ray_that_hits() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut hits = 0;
+        for case in 0..20_000 {
+            let o = [
+                rng.random_range(-30.0..30.0f32),
+                rng.random_range(-30.0..30.0f32),
+            ];
+            let p = |rng: &mut rand_chacha::ChaCha8Rng| {
+                let d: f32 = [0.2, 1.0, 5.0, 40.0][rng.random_range(0..4)];
+                Vector::new(
+                    o[0] + rng.random_range(-d..d),
+                    o[1] + rng.random_range(-d..d),
+                )
+            };
+            let (a, b) = (p(&mut rng), p(&mut rng));
+            let from = [o[0] as f64, o[1] as f64];
+            let origin = Vector::new(o[0], o[1]);
+            let (shape, bearings, edges): (SharedShape, Bearings, [Vector; 2]) = if case % 2 == 0 {
+                let ends = [[a.x as f64, a.y as f64], [b.x as f64, b.y as f64]];
+                (
+                    SharedShape::segment(a, b),
+                    segment_bearings(from, ends),
+                    [a, b],
+                )
+            } else {
+                let r = rng.random_range(0.05..2.0f32);
+                let c = [a.x as f64, a.y as f64];
+                // The tangent points, where rays graze the disc.
+                let d = a - origin;
+                let tangent = (r / d.length()).min(1.0).asin();
+                let rot = |t: f32| {
+                    origin
+                        + Vector::new(d.x * t.cos() - d.y * t.sin(), d.x * t.sin() + d.y * t.cos())
+                };
+                (
+                    SharedShape::ball(r),
+                    disc_bearings(from, c, r as f64),
+                    [rot(tangent), rot(-tangent)],
+                )
+            };
+            let pose = if case % 2 == 0 {
+                Pose::IDENTITY
+            } else {
+                Pose::from_translation(a)
+            };
+            for k in 0..64 {
+                let angle = if k < 16 {
+                    rng.random_range(-4.0..4.0)
+                } else {
+                    let e = edges[k % 2] - origin;
+                    let off = [1e-7, 1e-6, 1e-5, 1e-4, 1e-3][k % 5] * [1.0, -1.0][(k / 5) % 2];
+                    (e.y as f64).atan2(e.x as f64) + off
+                };
+                let ray = Ray::new(origin, Vector::new(angle.cos() as f32, angle.sin() as f32));
+                if shape.cast_ray(&pose, &ray, 1000.0, true).is_some() {
+                    hits += 1;
+                    assert!(holds(bearings, angle), "case {case}: {angle} outside");
+                }
+            }
+        }
+        assert!(hits > 100_000, "{hits}");
     }
 
     /// The segment cast with its direction and normal precomputed gives parry's own time of

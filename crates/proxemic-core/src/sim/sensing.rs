@@ -103,64 +103,92 @@ pub struct LidarScan {
     pub obstacles: Vec<ObstacleEstimate>,
 }
 
+/// A value that compares with `limit` as the distance from `a` to b` (`hypot`) does: the
+/// squared distance decides when it is clearly on one side (0 or infinity stand for it),
+/// `hypot` itself only within a relative 1e-9 of the limit, where rounding could matter.
+/// Clustering compares every hit with its neighbour, and `hypot` is slow.
+#[inline]
+fn distance_against(a: [f64; 2], b: [f64; 2], limit: f64) -> f64 {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    // Limits whose square neither overflows nor loses precision to underflow.
+    if limit > 1e-100 && limit < 1e100 {
+        let (d2, l2) = (dx * dx + dy * dy, limit * limit);
+        if d2 < l2 * (1.0 - 1e-9) {
+            return 0.0;
+        }
+        if d2 > l2 * (1.0 + 1e-9) && d2.is_finite() {
+            return f64::INFINITY;
+        }
+    }
+    dx.hypot(dy)
+}
+
 /// Groups consecutive hits into clusters: circles for compact ones, points along long ones.
 pub fn cluster(
     spec: &LidarSpec,
     origin: [f64; 2],
     beams: &[(f64, Option<[f64; 2]>)],
 ) -> Vec<ObstacleEstimate> {
-    let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
-    let mut clusters: Vec<Vec<[f64; 2]>> = Vec::new();
-    let mut current: Vec<[f64; 2]> = Vec::new();
+    let gap = spec.cluster_gap_m;
+    let near = |a: [f64; 2], b: [f64; 2]| distance_against(a, b, gap) <= gap;
+    // Every hit in beam order, and each cluster as the range of its hits there: no vector
+    // per cluster.
+    let mut points: Vec<[f64; 2]> = Vec::with_capacity(beams.len());
+    let mut clusters: Vec<(usize, usize)> = Vec::new();
+    let mut start = 0;
     for (_, hit) in beams {
         match hit {
-            Some(p)
-                if current
-                    .last()
-                    .is_none_or(|q| dist(*q, *p) <= spec.cluster_gap_m) =>
-            {
-                current.push(*p)
+            Some(p) if points.len() == start || near(points[points.len() - 1], *p) => {
+                points.push(*p)
             }
             Some(p) => {
-                clusters.push(std::mem::take(&mut current));
-                current.push(*p);
+                clusters.push((start, points.len()));
+                start = points.len();
+                points.push(*p);
             }
-            None if !current.is_empty() => clusters.push(std::mem::take(&mut current)),
+            None if points.len() > start => {
+                clusters.push((start, points.len()));
+                start = points.len();
+            }
             None => {}
         }
     }
-    if !current.is_empty() {
-        clusters.push(current);
+    if points.len() > start {
+        clusters.push((start, points.len()));
     }
     // All round, the first and last beams are neighbours too.
     let full_circle = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
     if full_circle && clusters.len() > 1 {
         let joins = {
-            let (first, last) = (&clusters[0], &clusters[clusters.len() - 1]);
+            let (first, last) = (clusters[0], clusters[clusters.len() - 1]);
             beams.first().is_some_and(|b| b.1.is_some())
                 && beams.last().is_some_and(|b| b.1.is_some())
-                && dist(first[0], last[last.len() - 1]) <= spec.cluster_gap_m
+                && near(points[first.0], points[last.1 - 1])
         };
         if joins {
-            let last = clusters.pop().expect("two or more");
-            clusters[0].splice(0..0, last);
+            // The last cluster's hits go before the first's: every range moves up by as many.
+            let (last_start, last_end) = clusters.pop().expect("two or more");
+            let moved = last_end - last_start;
+            points.rotate_right(moved);
+            for c in clusters.iter_mut().skip(1) {
+                *c = (c.0 + moved, c.1 + moved);
+            }
+            clusters[0].1 += moved;
         }
     }
+    let max_d = spec.max_circle_diameter_m;
     let mut out = Vec::new();
-    for points in clusters {
-        let extent = dist(points[0], points[points.len() - 1]);
-        if extent <= spec.max_circle_diameter_m {
-            out.push(fit_circle(
-                origin,
-                &points,
-                spec.max_circle_diameter_m / 2.0,
-            ));
+    for (from, to) in clusters {
+        let points = &points[from..to];
+        let end = points[points.len() - 1];
+        if distance_against(points[0], end, max_d) <= max_d {
+            out.push(fit_circle(origin, points, max_d / 2.0));
         } else {
             // A wall or a long body: points spaced half the largest circle apart.
-            let spacing = spec.max_circle_diameter_m / 2.0;
+            let spacing = max_d / 2.0;
             let mut last: Option<[f64; 2]> = None;
-            for p in &points {
-                if last.is_none_or(|q| dist(q, *p) >= spacing) {
+            for p in points {
+                if last.is_none_or(|q| distance_against(q, *p, spacing) >= spacing) {
                     out.push(ObstacleEstimate {
                         center_in_world_m: *p,
                         radius_m: 0.0,
@@ -168,8 +196,7 @@ pub fn cluster(
                     last = Some(*p);
                 }
             }
-            let end = points[points.len() - 1];
-            if last.is_some_and(|q| dist(q, end) > 1e-6) {
+            if last.is_some_and(|q| distance_against(q, end, 1e-6) > 1e-6) {
                 out.push(ObstacleEstimate {
                     center_in_world_m: end,
                     radius_m: 0.0,
@@ -298,6 +325,140 @@ mod tests {
         let aabb = Aabb::new(Vector::new(-1.0, -1.0), Vector::new(1.0, 1.0));
         assert!(bearing_cone([0.5, 0.0], &aabb).is_none());
         assert!(bearing_cone([1.0, 0.0], &aabb).is_none());
+    }
+
+    /// The clustering as it was, with a vector per cluster and `hypot` for every distance.
+    fn cluster_with_vectors(
+        spec: &LidarSpec,
+        origin: [f64; 2],
+        beams: &[(f64, Option<[f64; 2]>)],
+    ) -> Vec<ObstacleEstimate> {
+        let dist = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+        let mut clusters: Vec<Vec<[f64; 2]>> = Vec::new();
+        let mut current: Vec<[f64; 2]> = Vec::new();
+        for (_, hit) in beams {
+            match hit {
+                Some(p)
+                    if current
+                        .last()
+                        .is_none_or(|q| dist(*q, *p) <= spec.cluster_gap_m) =>
+                {
+                    current.push(*p)
+                }
+                Some(p) => {
+                    clusters.push(std::mem::take(&mut current));
+                    current.push(*p);
+                }
+                None if !current.is_empty() => clusters.push(std::mem::take(&mut current)),
+                None => {}
+            }
+        }
+        if !current.is_empty() {
+            clusters.push(current);
+        }
+        // All round, the first and last beams are neighbours too.
+        let full_circle = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
+        if full_circle && clusters.len() > 1 {
+            let joins = {
+                let (first, last) = (&clusters[0], &clusters[clusters.len() - 1]);
+                beams.first().is_some_and(|b| b.1.is_some())
+                    && beams.last().is_some_and(|b| b.1.is_some())
+                    && dist(first[0], last[last.len() - 1]) <= spec.cluster_gap_m
+            };
+            if joins {
+                let last = clusters.pop().expect("two or more");
+                clusters[0].splice(0..0, last);
+            }
+        }
+        let mut out = Vec::new();
+        for points in clusters {
+            let extent = dist(points[0], points[points.len() - 1]);
+            if extent <= spec.max_circle_diameter_m {
+                out.push(fit_circle(
+                    origin,
+                    &points,
+                    spec.max_circle_diameter_m / 2.0,
+                ));
+            } else {
+                // A wall or a long body: points spaced half the largest circle apart.
+                let spacing = spec.max_circle_diameter_m / 2.0;
+                let mut last: Option<[f64; 2]> = None;
+                for p in &points {
+                    if last.is_none_or(|q| dist(q, *p) >= spacing) {
+                        out.push(ObstacleEstimate {
+                            center_in_world_m: *p,
+                            radius_m: 0.0,
+                        });
+                        last = Some(*p);
+                    }
+                }
+                let end = points[points.len() - 1];
+                if last.is_some_and(|q| dist(q, end) > 1e-6) {
+                    out.push(ObstacleEstimate {
+                        center_in_world_m: end,
+                        radius_m: 0.0,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn clusters_equal_the_vector_per_cluster_clustering() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for case in 0..3000 {
+            let spec = LidarSpec {
+                fov_rad: if case % 3 == 0 {
+                    4.0
+                } else {
+                    2.0 * std::f64::consts::PI
+                },
+                ..Default::default()
+            };
+            let n = rng.random_range(1..200);
+            let mut p = [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)];
+            let beams: Vec<(f64, Option<[f64; 2]>)> = (0..n)
+                .map(|k| {
+                    // Steps around the gap, some exactly at it.
+                    let step = match rng.random_range(0..4) {
+                        0 => spec.cluster_gap_m,
+                        1 => rng.random_range(0.0..2.0 * spec.cluster_gap_m),
+                        2 => rng.random_range(0.0..0.1),
+                        _ => rng.random_range(0.0..3.0),
+                    };
+                    let a: f64 = rng.random_range(0.0..6.3);
+                    p = [p[0] + step * a.cos(), p[1] + step * a.sin()];
+                    let hit = (rng.random::<f64>() < 0.9).then_some(p);
+                    (k as f64, hit)
+                })
+                .collect();
+            let origin = [0.0, 0.0];
+            assert_eq!(
+                cluster(&spec, origin, &beams),
+                cluster_with_vectors(&spec, origin, &beams),
+                "case {case}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_distance_compares_with_its_limit_as_hypot_does() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..200_000 {
+            let limit = [0.3, 0.6, 1e-6, 0.15, 1e-120, 1e120][rng.random_range(0..6)];
+            let a = [rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0)];
+            let angle: f64 = rng.random_range(0.0..6.3);
+            let d = limit
+                * [1.0, 1.0 + 1e-15, 1.0 - 1e-15, rng.random_range(0.0..2.0)]
+                    [rng.random_range(0..4)];
+            let b = [a[0] + d * angle.cos(), a[1] + d * angle.sin()];
+            let exact = (a[0] - b[0]).hypot(a[1] - b[1]);
+            let got = distance_against(a, b, limit);
+            assert_eq!(got <= limit, exact <= limit, "{a:?} {b:?} {limit}");
+            assert_eq!(got < limit, exact < limit, "{a:?} {b:?} {limit}");
+            assert_eq!(got > limit, exact > limit, "{a:?} {b:?} {limit}");
+        }
     }
 
     #[test]
