@@ -6,6 +6,7 @@
 use crate::files::{FileContext, FileError, RowFile, RowSink, WriteStopped};
 use crate::metrics::Zone;
 use crate::sim::{Sim, relative_state};
+use std::fmt::Write as _;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,54 @@ pub struct TraceWriter<F: RowFile = File> {
     rows: u64,
     has_target: bool,
     robot: usize,
+    /// The row being written, its fields' buffers kept from row to row.
+    fields: Fields,
+}
+
+/// The fields of a row in buffers that are cleared, not freed, between rows: a row has
+/// dozens of numbers, and allocating each was a tenth of the trace's cost.
+#[derive(Default)]
+struct Fields {
+    buffers: Vec<String>,
+    len: usize,
+}
+
+impl Fields {
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// The next field, empty.
+    fn next(&mut self) -> &mut String {
+        if self.len == self.buffers.len() {
+            self.buffers.push(String::with_capacity(16));
+        }
+        let field = &mut self.buffers[self.len];
+        field.clear();
+        self.len += 1;
+        field
+    }
+
+    /// A number as [`num`] writes it.
+    fn num(&mut self, x: f64) {
+        push_fixed6(self.next(), x);
+    }
+
+    /// A number as [`num`] writes it, or nothing for none.
+    fn opt(&mut self, x: Option<f64>) {
+        let field = self.next();
+        if let Some(x) = x {
+            push_fixed6(field, x);
+        }
+    }
+
+    fn text(&mut self, text: &str) {
+        self.next().push_str(text);
+    }
+
+    fn as_slice(&self) -> &[String] {
+        &self.buffers[..self.len]
+    }
 }
 
 /// The trace file of robot `index` of `sim`: `trace.csv` for `[robot]`, `trace_<id>.csv`
@@ -153,10 +202,6 @@ fn push_fixed6(out: &mut String, x: f64) {
     out.push_str(std::str::from_utf8(&buf[at..]).expect("ASCII digits"));
 }
 
-fn opt(x: Option<f64>) -> String {
-    x.map(num).unwrap_or_default()
-}
-
 impl TraceWriter {
     /// Creates the partial trace of robot `index` in `dir` (see [`trace_file_name`]) and
     /// writes the header; the columns are the same for every robot.
@@ -186,6 +231,7 @@ impl TraceWriter {
             rows: mark.records.saturating_sub(1),
             has_target: sim.target_index().is_some(),
             robot: index,
+            fields: Fields::default(),
         })
     }
 }
@@ -210,6 +256,7 @@ impl<F: RowFile> TraceWriter<F> {
             rows: 0,
             has_target: sim.target_index().is_some(),
             robot: index,
+            fields: Fields::default(),
         })
     }
 
@@ -240,46 +287,49 @@ impl<F: RowFile> TraceWriter<F> {
         let out = sim.output_of(self.robot);
         let forces = sim.wheel_forces_of(self.robot);
         let drive = sim.drive();
-        let mut rec: Vec<String> = vec![
-            num(sim.time_s()),
-            num(robot.pose.x_m),
-            num(robot.pose.y_m),
-            num(robot.pose.theta_rad),
-            num(robot.v_mps),
-            num(robot.w_radps),
-            num(out.command.v_ref),
-            num(out.command.w_ref),
-            opt(forces.map(|f| f.left_torque_nm(drive))),
-            opt(forces.map(|f| f.right_torque_nm(drive))),
-            sim.contacts_of(self.robot).touching().len().to_string(),
-        ];
+        let rec = &mut self.fields;
+        rec.clear();
+        rec.num(sim.time_s());
+        rec.num(robot.pose.x_m);
+        rec.num(robot.pose.y_m);
+        rec.num(robot.pose.theta_rad);
+        rec.num(robot.v_mps);
+        rec.num(robot.w_radps);
+        rec.num(out.command.v_ref);
+        rec.num(out.command.w_ref);
+        rec.opt(forces.map(|f| f.left_torque_nm(drive)));
+        rec.opt(forces.map(|f| f.right_torque_nm(drive)));
+        let contacts = sim.contacts_of(self.robot).touching().len();
+        write!(rec.next(), "{contacts}").expect("writing to a string cannot fail");
         for p in sim.people() {
             let pose = p.motion.pose;
-            rec.extend([num(pose.x_m), num(pose.y_m), num(pose.theta_rad)]);
+            rec.num(pose.x_m);
+            rec.num(pose.y_m);
+            rec.num(pose.theta_rad);
         }
         if let (true, Some(t)) = (self.has_target, sim.target_index()) {
             let (rho, alpha, beta) = relative_state(&robot.pose, &sim.people()[t].motion.pose);
             let d = &out.diagnostics;
-            rec.extend([
-                num(rho),
-                num(alpha),
-                num(beta),
-                Zone::of_distance(rho).as_str().to_string(),
-                opt(d.interaction_force_n.map(|f| f[0])),
-                opt(d.interaction_force_n.map(|f| f[1])),
-                opt(d.compensator_ref),
-                opt(d.avoidance_ref),
-                opt(d.repulsion_n),
-                d.compensator_active
-                    .map(|a| u8::from(a).to_string())
-                    .unwrap_or_default(),
-                opt(d.position_error_in_robot_m.map(|e| e[0])),
-                opt(d.position_error_in_robot_m.map(|e| e[1])),
-                opt(d.cartesian_command_mps2.map(|u| u[0])),
-                opt(d.cartesian_command_mps2.map(|u| u[1])),
-            ]);
+            rec.num(rho);
+            rec.num(alpha);
+            rec.num(beta);
+            rec.text(Zone::of_distance(rho).as_str());
+            rec.opt(d.interaction_force_n.map(|f| f[0]));
+            rec.opt(d.interaction_force_n.map(|f| f[1]));
+            rec.opt(d.compensator_ref);
+            rec.opt(d.avoidance_ref);
+            rec.opt(d.repulsion_n);
+            rec.text(match d.compensator_active {
+                Some(true) => "1",
+                Some(false) => "0",
+                None => "",
+            });
+            rec.opt(d.position_error_in_robot_m.map(|e| e[0]));
+            rec.opt(d.position_error_in_robot_m.map(|e| e[1]));
+            rec.opt(d.cartesian_command_mps2.map(|u| u[0]));
+            rec.opt(d.cartesian_command_mps2.map(|u| u[1]));
         }
-        self.writer.write_record(&rec)?;
+        self.writer.write_record(self.fields.as_slice())?;
         // A row boundary for the sink.
         self.writer.flush()?;
         self.rows += 1;

@@ -241,59 +241,137 @@ fn disc_bearings(o: [f64; 2], centre: [f64; 2], radius: f64) -> Bearings {
     }
 }
 
+/// A segment's constants for [`Sweep::cast_segment_over`], as `cast_segment` takes them.
+struct SegmentCast<'a> {
+    segment: &'a Segment,
+    direction: Vector,
+    normal: Vector,
+    pose: &'a Pose,
+}
+
 impl Sweep {
-    /// Casts the beams that `bearings` may hold against one shape with `cast`, keeping the
-    /// nearest hit per beam. The beams tried are those near the bearings by their index (a
-    /// cone's then put to its own test): those left out cannot meet the shape, and the
-    /// minimum does not depend on the order the shapes are tried.
-    fn cast_over(&mut self, bearings: Bearings, mut cast: impl FnMut(&Ray, f32) -> Option<f32>) {
+    /// The ranges of beam indices that `bearings` may hold (at most two), and the cone whose
+    /// test each must then pass, if any: the beams left out cannot meet the shape.
+    fn beam_ranges(&self, bearings: Bearings) -> ([Option<(usize, usize)>; 2], Cone) {
         let n = self.rays.len();
-        let cone = match bearings {
-            Bearings::Cone { axis, cos_half } => Some((axis, cos_half)),
-            _ => None,
-        };
-        let mut try_beam = |k: usize, sweep: &mut Sweep| {
-            if let Some((axis, cos_half)) = cone {
-                let (sin, cos) = sweep.sin_cos[k];
-                if cos * axis[0] + sin * axis[1] < cos_half {
-                    return;
-                }
-            }
-            let best = sweep.best[k];
-            if let Some(toi) = cast(&sweep.rays[k], best)
-                && toi < best
-            {
-                sweep.best[k] = toi;
-            }
-        };
-        let (centre, half) = match bearings {
-            Bearings::All => {
-                (0..n).for_each(|k| try_beam(k, self));
-                return;
-            }
+        let all = ([Some((0, n - 1)), None], None);
+        let (centre, half, cone) = match bearings {
+            Bearings::All => return all,
             // The cone's bearings, a beam and a microradian wider on each side than the
             // rounding of acos and atan2 could ever need: its test decides.
             Bearings::Cone { axis, cos_half } => (
                 axis[1].atan2(axis[0]),
                 cos_half.clamp(-1.0, 1.0).acos() + 1e-6 + self.step,
+                Some((axis, cos_half)),
             ),
-            Bearings::Arc { centre, half } => (centre, half + 1e-6),
+            Bearings::Arc { centre, half } => (centre, half + 1e-6, None),
         };
         if half >= std::f64::consts::PI {
-            (0..n).for_each(|k| try_beam(k, self));
-            return;
+            return (all.0, cone);
         }
         let centre = wrap_angle(centre - self.first);
         // Beam bearings run from `first` over less than 2 pi: the bearings may hold beams at
         // their centre's bearing and one turn on.
-        for c in [centre, centre + 2.0 * std::f64::consts::PI] {
+        let range = |c: f64| {
             let lo = ((c - half) / self.step).floor();
             let hi = ((c + half) / self.step).ceil();
-            if hi < 0.0 || lo > (n - 1) as f64 {
-                continue;
+            (hi >= 0.0 && lo <= (n - 1) as f64)
+                .then(|| (lo.max(0.0) as usize, (hi as usize).min(n - 1)))
+        };
+        (
+            [range(centre), range(centre + 2.0 * std::f64::consts::PI)],
+            cone,
+        )
+    }
+
+    /// Casts the beams that `bearings` may hold against one shape with `cast`, keeping the
+    /// nearest hit per beam (the minimum does not depend on the order the shapes are tried).
+    fn cast_over(&mut self, bearings: Bearings, mut cast: impl FnMut(&Ray, f32) -> Option<f32>) {
+        if self.rays.is_empty() {
+            return;
+        }
+        let (ranges, cone) = self.beam_ranges(bearings);
+        for (lo, hi) in ranges.into_iter().flatten() {
+            for k in lo..=hi {
+                if let Some((axis, cos_half)) = cone {
+                    let (sin, cos) = self.sin_cos[k];
+                    if cos * axis[0] + sin * axis[1] < cos_half {
+                        continue;
+                    }
+                }
+                let best = self.best[k];
+                if let Some(toi) = cast(&self.rays[k], best)
+                    && toi < best
+                {
+                    self.best[k] = toi;
+                }
             }
-            let (lo, hi) = (lo.max(0.0) as usize, (hi as usize).min(n - 1));
-            (lo..=hi).for_each(|k| try_beam(k, self));
+        }
+    }
+
+    /// [`Sweep::cast_over`] for a static segment, each beam's cast being `cast_segment`'s
+    /// floats without its branches: every beam of a range goes through the same arithmetic
+    /// (so the loop runs without mispredictions, several beams in flight), and the few
+    /// whose lines are nearly parallel to the segment, where parry's own test decides, are
+    /// cast by parry afterwards.
+    fn cast_segment_over(&mut self, bearings: Bearings, seg: SegmentCast) {
+        const EPS: f32 = parry2d::math::DEFAULT_EPSILON;
+        let e = seg.direction.length_squared();
+        if self.rays.is_empty() || !(e > EPS) {
+            let pose = seg.pose;
+            return self.cast_over(bearings, |ray, best| {
+                seg.segment.cast_ray(pose, ray, best, true)
+            });
+        }
+        let (ranges, cone) = self.beam_ranges(bearings);
+        if cone.is_some() {
+            let pose = seg.pose;
+            return self.cast_over(bearings, |ray, best| {
+                seg.segment.cast_ray(pose, ray, best, true)
+            });
+        }
+        // What `ray.inverse_transform_by(pose)` and the closest points of the two lines
+        // compute, the parts shared by every beam (they have one origin) once.
+        let rotation = seg.pose.rotation.inverse();
+        let r = seg.pose.inverse_transform_point(self.rays[0].origin) - seg.segment.a;
+        let f = seg.direction.dot(r);
+        for (lo, hi) in ranges.into_iter().flatten() {
+            let mut unsure = false;
+            for (ray, best) in self.rays[lo..=hi].iter().zip(&mut self.best[lo..=hi]) {
+                let d = rotation * ray.dir;
+                let a = d.length_squared();
+                let c = d.dot(r);
+                let b = d.dot(seg.direction);
+                let ae = a * e;
+                let bb = b * b;
+                let denom = ae - bb;
+                // parry calls the lines parallel when `denom <= EPS` or `ae` and `bb` are
+                // within 4 ulps; a relative 1e-5 apart they are not.
+                let sure = (a > EPS) & (denom > EPS) & (denom > 1e-5 * ae);
+                let s = (b * f - c * e) / denom;
+                let t = (b * s + f) / e;
+                let dot = seg.normal.dot(d);
+                let hit = (s >= 0.0) & (s < *best) & (t >= 0.0) & (t <= 1.0) & (dot != 0.0);
+                unsure |= !sure;
+                // `dot != 0.0` holds for NaN too, where parry reports no hit; it comes only
+                // from a NaN direction, which is never `sure`.
+                *best = if sure & hit { s } else { *best };
+            }
+            if unsure {
+                for k in lo..=hi {
+                    let d = rotation * self.rays[k].dir;
+                    let (a, b) = (d.length_squared(), d.dot(seg.direction));
+                    let denom = a * e - b * b;
+                    if !((a > EPS) & (denom > EPS) & (denom > 1e-5 * (a * e))) {
+                        let best = self.best[k];
+                        if let Some(toi) = seg.segment.cast_ray(seg.pose, &self.rays[k], best, true)
+                            && toi < best
+                        {
+                            self.best[k] = toi;
+                        }
+                    }
+                }
+            }
         }
     }
 }
@@ -372,7 +450,23 @@ impl Sim {
                     ),
                     _ => sensing::bearing_cone(origin, &shape.aabb).into(),
                 };
-                sweep.cast_over(bearings, |ray, best| shape.cast(ray, best));
+                match &shape.kind {
+                    StaticKind::Segment {
+                        segment,
+                        direction,
+                        normal,
+                        ..
+                    } => sweep.cast_segment_over(
+                        bearings,
+                        SegmentCast {
+                            segment,
+                            direction: *direction,
+                            normal: *normal,
+                            pose: &shape.pose,
+                        },
+                    ),
+                    _ => sweep.cast_over(bearings, |ray, best| shape.cast(ray, best)),
+                }
             }
         }
         // The moving bodies, from the BVH: the static ones were cast above.
@@ -789,6 +883,32 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
                 got.map(f32::to_bits),
                 expect.map(f32::to_bits),
                 "{segment:?} {ray:?} {max_toi}"
+            );
+            // The sweep's branch-free cast over a range of beams, posed or not.
+            let pose =
+                [Pose::IDENTITY, Pose::new(Vector::new(0.5, -1.0), 0.3)][rng.random_range(0..2)];
+            let mut sweep = Sweep {
+                first: 0.0,
+                step: 1.0,
+                sin_cos: vec![(0.0, 1.0)],
+                rays: vec![ray],
+                best: vec![max_toi],
+            };
+            let seg = SegmentCast {
+                segment: &segment,
+                direction: segment.scaled_direction(),
+                normal: segment.normal().unwrap_or(Vector::ZERO),
+                pose: &pose,
+            };
+            sweep.cast_segment_over(Bearings::All, seg);
+            let expect = segment
+                .cast_ray(&pose, &ray, max_toi, true)
+                .filter(|&t| t < max_toi)
+                .unwrap_or(max_toi);
+            assert_eq!(
+                sweep.best[0].to_bits(),
+                expect.to_bits(),
+                "{segment:?} {ray:?} {pose:?}"
             );
             hits += got.is_some() as u32;
         }
