@@ -103,24 +103,53 @@ pub struct LidarScan {
     pub obstacles: Vec<ObstacleEstimate>,
 }
 
-/// A value that compares with `limit` as the distance from `a` to b` (`hypot`) does: the
-/// squared distance decides when it is clearly on one side (0 or infinity stand for it),
-/// `hypot` itself only within a relative 1e-9 of the limit, where rounding could matter.
-/// Clustering compares every hit with its neighbour, and `hypot` is slow.
-#[inline]
-fn distance_against(a: [f64; 2], b: [f64; 2], limit: f64) -> f64 {
-    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
-    // Limits whose square neither overflows nor loses precision to underflow.
-    if limit > 1e-100 && limit < 1e100 {
-        let (d2, l2) = (dx * dx + dy * dy, limit * limit);
-        if d2 < l2 * (1.0 - 1e-9) {
-            return 0.0;
-        }
-        if d2 > l2 * (1.0 + 1e-9) && d2.is_finite() {
-            return f64::INFINITY;
+/// A distance limit, with the squared bounds that decide most comparisons with it.
+#[derive(Clone, Copy)]
+struct Limit {
+    limit: f64,
+    /// Squared distances below `below` are surely under the limit, above `above` surely
+    /// over it (hypot is within an ulp, the squares within a few); between them, and for
+    /// limits whose square overflows or underflows, hypot decides.
+    below: f64,
+    above: f64,
+}
+
+impl Limit {
+    fn new(limit: f64) -> Limit {
+        let (below, above) = if limit > 1e-100 && limit < 1e100 {
+            let l2 = limit * limit;
+            (l2 * (1.0 - 1e-9), l2 * (1.0 + 1e-9))
+        } else {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        };
+        Limit {
+            limit,
+            below,
+            above,
         }
     }
-    dx.hypot(dy)
+
+    /// A value that compares with the limit as the distance from `a` to `b` (`hypot`)
+    /// does: 0 or infinity where the squared distance decides, `hypot` itself near the
+    /// limit. Clustering compares every hit with its neighbour, and `hypot` is slow.
+    #[inline]
+    fn distance(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+        let d2 = dx * dx + dy * dy;
+        if d2 < self.below {
+            0.0
+        } else if d2 > self.above {
+            f64::INFINITY
+        } else {
+            dx.hypot(dy)
+        }
+    }
+}
+
+/// [`Limit::distance`] for a limit used once.
+#[cfg(test)]
+fn distance_against(a: [f64; 2], b: [f64; 2], limit: f64) -> f64 {
+    Limit::new(limit).distance(a, b)
 }
 
 /// Groups consecutive hits into clusters: circles for compact ones, points along long ones.
@@ -129,8 +158,8 @@ pub fn cluster(
     origin: [f64; 2],
     beams: &[(f64, Option<[f64; 2]>)],
 ) -> Vec<ObstacleEstimate> {
-    let gap = spec.cluster_gap_m;
-    let near = |a: [f64; 2], b: [f64; 2]| distance_against(a, b, gap) <= gap;
+    let gap = Limit::new(spec.cluster_gap_m);
+    let near = |a: [f64; 2], b: [f64; 2]| gap.distance(a, b) <= gap.limit;
     // Every hit in beam order, and each cluster as the range of its hits there: no vector
     // per cluster.
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(beams.len());
@@ -177,18 +206,18 @@ pub fn cluster(
         }
     }
     let max_d = spec.max_circle_diameter_m;
+    let (diameter, spacing, tiny) = (Limit::new(max_d), Limit::new(max_d / 2.0), Limit::new(1e-6));
     let mut out = Vec::new();
     for (from, to) in clusters {
         let points = &points[from..to];
         let end = points[points.len() - 1];
-        if distance_against(points[0], end, max_d) <= max_d {
+        if diameter.distance(points[0], end) <= max_d {
             out.push(fit_circle(origin, points, max_d / 2.0));
         } else {
             // A wall or a long body: points spaced half the largest circle apart.
-            let spacing = max_d / 2.0;
             let mut last: Option<[f64; 2]> = None;
             for p in points {
-                if last.is_none_or(|q| distance_against(q, *p, spacing) >= spacing) {
+                if last.is_none_or(|q| spacing.distance(q, *p) >= spacing.limit) {
                     out.push(ObstacleEstimate {
                         center_in_world_m: *p,
                         radius_m: 0.0,
@@ -196,7 +225,7 @@ pub fn cluster(
                     last = Some(*p);
                 }
             }
-            if last.is_some_and(|q| distance_against(q, end, 1e-6) > 1e-6) {
+            if last.is_some_and(|q| tiny.distance(q, end) > tiny.limit) {
                 out.push(ObstacleEstimate {
                     center_in_world_m: end,
                     radius_m: 0.0,
