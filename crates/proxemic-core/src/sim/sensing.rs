@@ -163,7 +163,8 @@ pub fn cluster(
     // Every hit in beam order, and each cluster as the range of its hits there: no vector
     // per cluster.
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(beams.len());
-    let mut clusters: Vec<(usize, usize)> = Vec::new();
+    // Room for the clusters and obstacles of a cluttered scan, so they rarely grow.
+    let mut clusters: Vec<(usize, usize)> = Vec::with_capacity(32);
     let mut start = 0;
     for (_, hit) in beams {
         match hit {
@@ -207,7 +208,7 @@ pub fn cluster(
     }
     let max_d = spec.max_circle_diameter_m;
     let (diameter, spacing, tiny) = (Limit::new(max_d), Limit::new(max_d / 2.0), Limit::new(1e-6));
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(64);
     for (from, to) in clusters {
         let points = &points[from..to];
         let end = points[points.len() - 1];
