@@ -154,10 +154,10 @@ fn cast_segment(
     if parallel {
         return segment.cast_local_ray(ray, max_toi, true);
     }
-    if s >= 0.0 && s <= max_toi && t >= 0.0 && t <= 1.0 {
+    if s >= 0.0 && s <= max_toi && (0.0..=1.0).contains(&t) {
         // parry reports no hit when the dot product is zero (a segment of no length) or NaN.
         let dot = normal.dot(ray.dir);
-        (dot > 0.0 || dot < 0.0).then_some(s)
+        (dot.abs() > 0.0).then_some(s)
     } else {
         None
     }
@@ -214,7 +214,7 @@ fn segment_bearings(o: [f64; 2], [a, b]: [[f64; 2]; 2]) -> Bearings {
         0.0
     };
     let off = (da[0] + t * ab[0]).hypot(da[1] + t * ab[1]);
-    if !(off >= NEAR_M) {
+    if off.is_nan() || off < NEAR_M {
         return Bearings::All;
     }
     let (ra, rb) = (da[0].hypot(da[1]), db[0].hypot(db[1]));
@@ -231,7 +231,7 @@ fn segment_bearings(o: [f64; 2], [a, b]: [[f64; 2]; 2]) -> Bearings {
 /// segment's are.
 fn disc_bearings(o: [f64; 2], centre: [f64; 2], radius: f64) -> Bearings {
     let d = (centre[0] - o[0]).hypot(centre[1] - o[1]);
-    if !(d >= radius + NEAR_M) {
+    if d.is_nan() || d < radius + NEAR_M {
         return Bearings::All;
     }
     let pad_m = 1e-3 + 1e-5 * d;
@@ -317,7 +317,7 @@ impl Sweep {
     fn cast_segment_over(&mut self, bearings: Bearings, seg: SegmentCast) {
         const EPS: f32 = parry2d::math::DEFAULT_EPSILON;
         let e = seg.direction.length_squared();
-        if self.rays.is_empty() || !(e > EPS) {
+        if self.rays.is_empty() || e.is_nan() || e <= EPS {
             let pose = seg.pose;
             return self.cast_over(bearings, |ray, best| {
                 seg.segment.cast_ray(pose, ray, best, true)
@@ -351,10 +351,8 @@ impl Sweep {
                 let s = (b * f - c * e) / denom;
                 let t = (b * s + f) / e;
                 let dot = seg.normal.dot(d);
-                let hit = (s >= 0.0) & (s < *best) & (t >= 0.0) & (t <= 1.0) & (dot != 0.0);
+                let hit = (s >= 0.0) & (s < *best) & (0.0..=1.0).contains(&t) & (dot.abs() > 0.0);
                 unsure |= !sure;
-                // `dot != 0.0` holds for NaN too, where parry reports no hit; it comes only
-                // from a NaN direction, which is never `sure`.
                 *best = if sure & hit { s } else { *best };
             }
             if unsure {
