@@ -6,6 +6,7 @@
 use crate::files::{FileContext, FileError, RowFile, RowSink, WriteStopped};
 use crate::metrics::Zone;
 use crate::sim::{Sim, relative_state};
+use std::fmt::Write as _;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,54 @@ pub struct TraceWriter<F: RowFile = File> {
     rows: u64,
     has_target: bool,
     robot: usize,
+    /// The row being written, its fields' buffers kept from row to row.
+    fields: Fields,
+}
+
+/// The fields of a row in buffers that are cleared, not freed, between rows: a row has
+/// dozens of numbers, and allocating each was a tenth of the trace's cost.
+#[derive(Default)]
+struct Fields {
+    buffers: Vec<String>,
+    len: usize,
+}
+
+impl Fields {
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// The next field, empty.
+    fn next(&mut self) -> &mut String {
+        if self.len == self.buffers.len() {
+            self.buffers.push(String::with_capacity(16));
+        }
+        let field = &mut self.buffers[self.len];
+        field.clear();
+        self.len += 1;
+        field
+    }
+
+    /// A number as [`num`] writes it.
+    fn num(&mut self, x: f64) {
+        push_fixed6(self.next(), x);
+    }
+
+    /// A number as [`num`] writes it, or nothing for none.
+    fn opt(&mut self, x: Option<f64>) {
+        let field = self.next();
+        if let Some(x) = x {
+            push_fixed6(field, x);
+        }
+    }
+
+    fn text(&mut self, text: &str) {
+        self.next().push_str(text);
+    }
+
+    fn as_slice(&self) -> &[String] {
+        &self.buffers[..self.len]
+    }
 }
 
 /// The trace file of robot `index` of `sim`: `trace.csv` for `[robot]`, `trace_<id>.csv`
@@ -75,11 +124,82 @@ pub fn columns(sim: &Sim) -> Vec<String> {
 }
 
 fn num(x: f64) -> String {
-    format!("{x:.6}")
+    let mut s = String::with_capacity(16);
+    push_fixed6(&mut s, x);
+    s
 }
 
-fn opt(x: Option<f64>) -> String {
-    x.map(num).unwrap_or_default()
+/// Appends `x` as `format!("{x:.6}")` writes it, byte for byte: the exact binary value
+/// rounded to millionths, ties to even, from its integer mantissa and exponent. The traces
+/// write every number this way, and the standard formatter's general path was a tenth of a
+/// headless run. NaN, infinities and magnitudes from 2^64 millionths on go to it.
+fn push_fixed6(out: &mut String, x: f64) {
+    use std::fmt::Write;
+    // x = m 2^e exactly, m an integer below 2^53.
+    let bits = x.to_bits();
+    let exp_bits = ((bits >> 52) & 0x7ff) as i32;
+    let frac = bits & ((1u64 << 52) - 1);
+    if exp_bits == 0x7ff {
+        let _ = write!(out, "{x:.6}");
+        return;
+    }
+    let (m, e) = if exp_bits == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), exp_bits - 1075)
+    };
+    const SCALE: u128 = 1_000_000;
+    // n = |x| 10^6 rounded to an integer, half to even.
+    let n: u128 = if e >= 0 {
+        if e > 54 {
+            let _ = write!(out, "{x:.6}");
+            return;
+        }
+        ((m as u128) << e) * SCALE
+    } else {
+        let sh = (-e) as u32;
+        let num = m as u128 * SCALE;
+        if sh >= 100 {
+            0
+        } else {
+            let q = num >> sh;
+            let r = num & ((1u128 << sh) - 1);
+            let half = 1u128 << (sh - 1);
+            if r > half || (r == half && q & 1 == 1) {
+                q + 1
+            } else {
+                q
+            }
+        }
+    };
+    // Beyond 2^64 millionths (1.8e13) the standard formatter does it.
+    let Ok(n) = u64::try_from(n) else {
+        let _ = write!(out, "{x:.6}");
+        return;
+    };
+    if x.is_sign_negative() {
+        out.push('-');
+    }
+    // Digits right to left into a buffer: the integer part, the point, six decimals.
+    let mut buf = [0u8; 32];
+    let mut at = buf.len();
+    let (mut int, mut fr) = (n / 1_000_000, n % 1_000_000);
+    for _ in 0..6 {
+        at -= 1;
+        buf[at] = b'0' + (fr % 10) as u8;
+        fr /= 10;
+    }
+    at -= 1;
+    buf[at] = b'.';
+    loop {
+        at -= 1;
+        buf[at] = b'0' + (int % 10) as u8;
+        int /= 10;
+        if int == 0 {
+            break;
+        }
+    }
+    out.push_str(std::str::from_utf8(&buf[at..]).expect("ASCII digits"));
 }
 
 impl TraceWriter {
@@ -111,6 +231,7 @@ impl TraceWriter {
             rows: mark.records.saturating_sub(1),
             has_target: sim.target_index().is_some(),
             robot: index,
+            fields: Fields::default(),
         })
     }
 }
@@ -135,6 +256,7 @@ impl<F: RowFile> TraceWriter<F> {
             rows: 0,
             has_target: sim.target_index().is_some(),
             robot: index,
+            fields: Fields::default(),
         })
     }
 
@@ -165,46 +287,49 @@ impl<F: RowFile> TraceWriter<F> {
         let out = sim.output_of(self.robot);
         let forces = sim.wheel_forces_of(self.robot);
         let drive = sim.drive();
-        let mut rec: Vec<String> = vec![
-            num(sim.time_s()),
-            num(robot.pose.x_m),
-            num(robot.pose.y_m),
-            num(robot.pose.theta_rad),
-            num(robot.v_mps),
-            num(robot.w_radps),
-            num(out.command.v_ref),
-            num(out.command.w_ref),
-            opt(forces.map(|f| f.left_torque_nm(drive))),
-            opt(forces.map(|f| f.right_torque_nm(drive))),
-            sim.contacts_of(self.robot).touching().len().to_string(),
-        ];
+        let rec = &mut self.fields;
+        rec.clear();
+        rec.num(sim.time_s());
+        rec.num(robot.pose.x_m);
+        rec.num(robot.pose.y_m);
+        rec.num(robot.pose.theta_rad);
+        rec.num(robot.v_mps);
+        rec.num(robot.w_radps);
+        rec.num(out.command.v_ref);
+        rec.num(out.command.w_ref);
+        rec.opt(forces.map(|f| f.left_torque_nm(drive)));
+        rec.opt(forces.map(|f| f.right_torque_nm(drive)));
+        let contacts = sim.contacts_of(self.robot).touching().len();
+        write!(rec.next(), "{contacts}").expect("writing to a string cannot fail");
         for p in sim.people() {
             let pose = p.motion.pose;
-            rec.extend([num(pose.x_m), num(pose.y_m), num(pose.theta_rad)]);
+            rec.num(pose.x_m);
+            rec.num(pose.y_m);
+            rec.num(pose.theta_rad);
         }
         if let (true, Some(t)) = (self.has_target, sim.target_index()) {
             let (rho, alpha, beta) = relative_state(&robot.pose, &sim.people()[t].motion.pose);
             let d = &out.diagnostics;
-            rec.extend([
-                num(rho),
-                num(alpha),
-                num(beta),
-                Zone::of_distance(rho).as_str().to_string(),
-                opt(d.interaction_force_n.map(|f| f[0])),
-                opt(d.interaction_force_n.map(|f| f[1])),
-                opt(d.compensator_ref),
-                opt(d.avoidance_ref),
-                opt(d.repulsion_n),
-                d.compensator_active
-                    .map(|a| u8::from(a).to_string())
-                    .unwrap_or_default(),
-                opt(d.position_error_in_robot_m.map(|e| e[0])),
-                opt(d.position_error_in_robot_m.map(|e| e[1])),
-                opt(d.cartesian_command_mps2.map(|u| u[0])),
-                opt(d.cartesian_command_mps2.map(|u| u[1])),
-            ]);
+            rec.num(rho);
+            rec.num(alpha);
+            rec.num(beta);
+            rec.text(Zone::of_distance(rho).as_str());
+            rec.opt(d.interaction_force_n.map(|f| f[0]));
+            rec.opt(d.interaction_force_n.map(|f| f[1]));
+            rec.opt(d.compensator_ref);
+            rec.opt(d.avoidance_ref);
+            rec.opt(d.repulsion_n);
+            rec.text(match d.compensator_active {
+                Some(true) => "1",
+                Some(false) => "0",
+                None => "",
+            });
+            rec.opt(d.position_error_in_robot_m.map(|e| e[0]));
+            rec.opt(d.position_error_in_robot_m.map(|e| e[1]));
+            rec.opt(d.cartesian_command_mps2.map(|u| u[0]));
+            rec.opt(d.cartesian_command_mps2.map(|u| u[1]));
         }
-        self.writer.write_record(&rec)?;
+        self.writer.write_record(self.fields.as_slice())?;
         // A row boundary for the sink.
         self.writer.flush()?;
         self.rows += 1;
@@ -622,4 +747,57 @@ pub fn resume_file(
         partial,
         done,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast formatter writes what `format!("{x:.6}")` writes: random bit patterns,
+    /// numbers of every size a trace holds, exact ties (multiples of powers of two) and
+    /// the edges.
+    #[test]
+    fn numbers_are_formatted_as_the_standard_formatter_does() {
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut s = String::new();
+        let mut check = |x: f64| {
+            s.clear();
+            push_fixed6(&mut s, x);
+            assert_eq!(s, format!("{x:.6}"), "{x:e}");
+        };
+        for _ in 0..300_000 {
+            let r = next();
+            check(f64::from_bits(r));
+            let scale = [1e-6, 1e-3, 1.0, 30.0, 1e4, 1e9, 1e17][(r % 7) as usize];
+            check((r as f64 / u64::MAX as f64 - 0.5) * scale);
+            let (k, j) = ((next() % 2_000_000) as f64, (next() % 30) as i32);
+            check(k / 2f64.powi(j));
+            check(-k / 2f64.powi(j));
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+            2f64.powi(54),
+            2f64.powi(55) + 4.0,
+            0.0000005,
+            0.9999995,
+            999_999.999_999_5,
+            1.8446744073709e13,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            check(x);
+        }
+    }
 }
