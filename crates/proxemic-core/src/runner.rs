@@ -248,12 +248,14 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         for o in observers.iter_mut() {
             o.on_step(sim)?;
         }
-        sim.advance();
-        // The new state is checked before the controller or any observer sees it.
+        sim.advance_motion();
+        // The new state is checked before the controller, any observer or the contact logs
+        // see it: a step that blew up counts no collisions.
         if let Some(d) = divergence::check_state(sim) {
             self.diverged = Some(d);
             return Ok(true);
         }
+        sim.update_contacts();
         self.tick(observers)?;
         Ok(true)
     }

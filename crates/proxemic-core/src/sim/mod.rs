@@ -497,6 +497,13 @@ impl Sim {
 
     /// Advances one physics step with the held command.
     pub fn advance(&mut self) {
+        self.advance_motion();
+        self.update_contacts();
+    }
+
+    /// [`Sim::advance`] less the contact logs: the runner checks the new state first, so that
+    /// the contacts of a step that blew up are not counted.
+    pub(crate) fn advance_motion(&mut self) {
         let dt = self.dt_s();
         let now = self.time_s();
         let physics = &mut self.scene.physics;
@@ -526,6 +533,11 @@ impl Sim {
             self.tracker
                 .on_step(self.time_s(), self.people[t].motion.pose);
         }
+    }
+
+    /// Brings every robot's contact log up to the step just taken.
+    pub(crate) fn update_contacts(&mut self) {
+        let dt = self.dt_s();
         for i in 0..self.robots.len() {
             let touching = self.touching_partners(i);
             self.robots[i].contacts.update(touching, dt);
