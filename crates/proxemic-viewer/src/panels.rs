@@ -108,7 +108,13 @@ impl ControlsPanel {
                 }
             });
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(path_text).hint_text("path/to/world.toml"));
+            // Leave the button its room: a text field's default width pushes it off the panel.
+            let button_px = 56.0;
+            ui.add(
+                egui::TextEdit::singleline(path_text)
+                    .hint_text("path/to/world.toml")
+                    .desired_width((ui.available_width() - button_px).max(40.0)),
+            );
             if ui.button("Open").clicked() && !path_text.trim().is_empty() {
                 out.commands
                     .push(UiCommand::LoadWorld(PathBuf::from(path_text.trim())));
