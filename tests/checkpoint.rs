@@ -265,8 +265,15 @@ fn a_damaged_or_foreign_checkpoint_is_refused_with_its_path() {
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
     let foreign = dir.path().join("foreign.bin");
     std::fs::write(&foreign, b"not a checkpoint at all").unwrap();
+    // One bit flipped in the middle of the simulation state.
+    let flipped = dir.path().join("flipped.bin");
+    let mut changed = bytes.clone();
+    let middle = changed.len() / 2;
+    changed[middle] ^= 0x10;
+    std::fs::write(&flipped, changed).unwrap();
     for (file, says) in [
         (&cut, "is damaged"),
+        (&flipped, "its SHA-256 does not match"),
         (&foreign, "is not a proxemic checkpoint"),
     ] {
         let out = bin()

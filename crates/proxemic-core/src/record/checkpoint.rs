@@ -3,7 +3,9 @@
 //! [`super::resume_headless`] continues the run and its `trace.csv`, `crowd.csv` and metrics
 //! come out byte-identical to an uninterrupted run's.
 //!
-//! A checkpoint is taken between two physics steps, after every file's rows so far are written
+//! The file is a magic line, a layout version, the SHA-256 of the contents and the contents
+//! (postcard); a file cut short or changed is refused before anything is decoded. A
+//! checkpoint is taken between two physics steps, after every file's rows so far are written
 //! and synced; it is written to `checkpoint.bin.partial`, synced and renamed over the last
 //! one, so a run killed at any moment leaves either the previous checkpoint or the new one,
 //! never half of one.
@@ -15,6 +17,7 @@ use crate::runner::{Observer, ObserverError};
 use crate::sim::{Sim, StateSaveError};
 use crate::world::{World, WorldError, WorldSpec};
 use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -118,6 +121,15 @@ impl Checkpoint {
                 path: path.to_path_buf(),
                 found,
             });
+        }
+        // A flipped bit must be refused here: decoded, it could be a state that panics later.
+        let (digest, body) = body
+            .split_first_chunk::<32>()
+            .ok_or_else(|| damaged("it ends before its checksum".into()))?;
+        if Sha256::digest(body).as_slice() != digest {
+            return Err(damaged(
+                "its SHA-256 does not match its contents (cut short or changed)".into(),
+            ));
         }
         let contents: Contents = postcard::from_bytes(body).map_err(|e| damaged(e.to_string()))?;
         Ok(Checkpoint {
@@ -241,9 +253,11 @@ impl Recording {
             wall_time_s: plan.wall_time_s(),
             every_s: plan.every_s,
         };
+        let body = postcard::to_allocvec(&contents).expect("serialising to memory cannot fail");
         let mut bytes = MAGIC.to_vec();
         bytes.extend_from_slice(&VERSION.to_le_bytes());
-        bytes.extend(postcard::to_allocvec(&contents).expect("serialising to memory cannot fail"));
+        bytes.extend_from_slice(&Sha256::digest(&body));
+        bytes.extend(body);
         write_atomically(&plan.path, &bytes)?;
         plan.written += 1;
         plan.next_step = (sim.step_index() / plan.every_steps + 1) * plan.every_steps;
