@@ -9,6 +9,7 @@ use super::Sim;
 use super::sensing::{self, LidarScan};
 use crate::math::wrap_angle;
 use crate::scene;
+use crate::world::LidarSpec;
 use parry2d::bounding_volume::{Aabb, BoundingVolume};
 use parry2d::shape::{Ball, Cuboid, Segment};
 use rapier2d::prelude::*;
@@ -396,21 +397,10 @@ impl Sim {
         if let (true, Some(t)) = (spec.ignore_target, self.target) {
             filter = filter.exclude_rigid_body(self.scene.person_bodies[t]);
         }
-        // Robot 0 keeps the stream of a one-robot world; the others get streams of their own.
-        let seed = self.world.spec.run.seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        let seed = lidar_seed(self.world.spec.run.seed, index);
         let mut rng = sensing::lidar_rng(seed, self.ticks);
-        let full = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
         let n = spec.beams as usize;
-        let step = if full {
-            spec.fov_rad / n as f64
-        } else {
-            spec.fov_rad / (n.max(2) - 1) as f64
-        };
-        let first = if full {
-            pose.theta_rad - std::f64::consts::PI
-        } else {
-            pose.theta_rad - spec.fov_rad / 2.0
-        };
+        let (first, step) = beam_layout(spec, pose.theta_rad);
         let o = Vector::new(origin[0] as f32, origin[1] as f32);
         let max_toi = spec.range_m as f32;
         let sin_cos: Vec<(f64, f64)> = (0..n)
@@ -525,6 +515,27 @@ impl Sim {
     }
 }
 
+/// The bearing of the first beam and the step between beams, rad, for a robot heading
+/// `theta_rad`: a full circle spreads `beams` evenly (the last one short of the first), a
+/// narrower field of view puts its first and last beams on its edges.
+fn beam_layout(spec: &LidarSpec, theta_rad: f64) -> (f64, f64) {
+    let n = spec.beams as usize;
+    if spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9 {
+        (theta_rad - std::f64::consts::PI, spec.fov_rad / n as f64)
+    } else {
+        (
+            theta_rad - spec.fov_rad / 2.0,
+            spec.fov_rad / (n.max(2) - 1) as f64,
+        )
+    }
+}
+
+/// The seed of robot `index`'s lidar noise: robot 0 keeps the stream of a one-robot world,
+/// the others get streams of their own.
+fn lidar_seed(run_seed: u64, index: usize) -> u64 {
+    run_seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -617,20 +628,10 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
             filter = filter.exclude_rigid_body(sim.scene.person_bodies[t]);
         }
         let query = sim.scene.physics.query_pipeline_with_filter(filter);
-        let seed = sim.world.spec.run.seed ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03);
+        let seed = lidar_seed(sim.world.spec.run.seed, index);
         let mut rng = sensing::lidar_rng(seed, sim.ticks);
-        let full = spec.fov_rad >= 2.0 * std::f64::consts::PI - 1e-9;
         let n = spec.beams as usize;
-        let step = if full {
-            spec.fov_rad / n as f64
-        } else {
-            spec.fov_rad / (n.max(2) - 1) as f64
-        };
-        let first = if full {
-            pose.theta_rad - std::f64::consts::PI
-        } else {
-            pose.theta_rad - spec.fov_rad / 2.0
-        };
+        let (first, step) = beam_layout(spec, pose.theta_rad);
         let o = Vector::new(origin[0] as f32, origin[1] as f32);
         let max_toi = spec.range_m as f32;
         let reach = Aabb::new(o - Vector::splat(max_toi), o + Vector::splat(max_toi));
