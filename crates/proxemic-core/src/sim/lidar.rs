@@ -476,15 +476,8 @@ impl Sim {
             .enumerate()
             .map(|(k, (&(sin, cos), &best))| {
                 let angle = first + k as f64 * step;
-                let hit = (best < max_toi).then(|| {
-                    let noise = if spec.noise_m > 0.0 {
-                        spec.noise_m * sensing::standard_normal(&mut rng)
-                    } else {
-                        0.0
-                    };
-                    let range = (best as f64 + noise).max(0.0);
-                    [origin[0] + range * cos, origin[1] + range * sin]
-                });
+                let hit =
+                    (best < max_toi).then(|| noisy_hit(spec, origin, (sin, cos), best, &mut rng));
                 (wrap_angle(angle), hit)
             })
             .collect::<Vec<_>>();
@@ -513,6 +506,24 @@ impl Sim {
             self.next_scan_s += 1.0 / rate;
         }
     }
+}
+
+/// Where a beam of bearing `(sin, cos)` that hit at `best` metres reports its hit: the range
+/// with the sensor's Gaussian noise (one draw from `rng` when there is noise), never negative.
+fn noisy_hit(
+    spec: &LidarSpec,
+    origin: [f64; 2],
+    (sin, cos): (f64, f64),
+    best: f32,
+    rng: &mut rand_chacha::ChaCha8Rng,
+) -> [f64; 2] {
+    let noise = if spec.noise_m > 0.0 {
+        spec.noise_m * sensing::standard_normal(rng)
+    } else {
+        0.0
+    };
+    let range = (best as f64 + noise).max(0.0);
+    [origin[0] + range * cos, origin[1] + range * sin]
 }
 
 /// The bearing of the first beam and the step between beams, rad, for a robot heading
@@ -657,15 +668,8 @@ open_loop = { v_mps = 0.4, w_radps = -0.3 }
                         best = toi;
                     }
                 }
-                let hit = (best < max_toi).then(|| {
-                    let noise = if spec.noise_m > 0.0 {
-                        spec.noise_m * sensing::standard_normal(&mut rng)
-                    } else {
-                        0.0
-                    };
-                    let range = (best as f64 + noise).max(0.0);
-                    [origin[0] + range * cos, origin[1] + range * sin]
-                });
+                let hit =
+                    (best < max_toi).then(|| noisy_hit(spec, origin, (sin, cos), best, &mut rng));
                 (wrap_angle(angle), hit)
             })
             .collect::<Vec<_>>();
