@@ -27,6 +27,17 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// A CSV file's header and rows, as strings.
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|x| x.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
 /// The `time_s` column of a trace, checking that every field of every row is finite.
 fn finite_trace_times(path: &Path) -> Vec<f64> {
     let mut r = csv::Reader::from_path(path).unwrap();
@@ -191,12 +202,7 @@ fn a_sweep_records_the_diverged_row_and_goes_on() {
     assert!(stdout.contains("1 diverged"), "{stdout}");
     // The diverged job is listed once, with its time.
     assert_eq!(stdout.matches("diverged at t = ").count(), 1, "{stdout}");
-    let mut r = csv::Reader::from_path(&csv).unwrap();
-    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    let rows: Vec<Vec<String>> = r
-        .records()
-        .map(|x| x.unwrap().iter().map(String::from).collect())
-        .collect();
+    let (header, rows) = table(&csv);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     assert_eq!(rows.len(), 2);
     assert_eq!(rows[0][col("status")], "ok");
@@ -235,12 +241,7 @@ fn compare_records_the_diverged_controller_and_goes_on() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("diverged at"), "{stdout}");
-    let mut r = csv::Reader::from_path(out.join("compare.csv")).unwrap();
-    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    let rows: Vec<Vec<String>> = r
-        .records()
-        .map(|x| x.unwrap().iter().map(String::from).collect())
-        .collect();
+    let (header, rows) = table(&out.join("compare.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     assert_eq!(rows[0][col("controller")], "impedance");
     assert_eq!(rows[0][col("outcome")], "diverged");

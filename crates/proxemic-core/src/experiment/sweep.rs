@@ -352,16 +352,9 @@ impl Sweep {
     pub fn run(&self, shard: Shard, progress: &(dyn Fn(u64) + Sync)) -> Vec<SweepRow> {
         let jobs: Vec<u64> = (0..self.job_count()).filter(|&j| shard.holds(j)).collect();
         let done = AtomicU64::new(0);
-        let mut rows: Vec<SweepRow> = jobs
-            .par_iter()
-            .map(|&j| {
-                let row = self.run_job(j);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                row
-            })
-            .collect();
-        rows.sort_by_key(|r| r.job);
-        rows
+        self.run_jobs(&jobs, &|_| {
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1)
+        })
     }
 
     /// Runs `jobs` in parallel (each once, on rayon's pool), calling `each` with every row as
