@@ -111,6 +111,10 @@ pub struct Frame {
     pub robot_in_world_m: [f64; 2],
     /// Background colour.
     pub background: Rgba,
+    /// A title line across the top of the image (a lesson's or a figure's title).
+    pub title: Option<String>,
+    /// A caption line across the bottom of the image (a lesson's timed caption).
+    pub caption: Option<String>,
 }
 
 impl Frame {
