@@ -12,7 +12,7 @@ mod sweep;
 
 pub use sweep::{
     JobError, JobRecord, Journal, Param, SetPathError, Shard, Sweep, SweepIdentity, SweepRow,
-    job_values, merge_csv,
+    job_values, merge_csv, set_path,
 };
 
 /// Why an experiment could not run or write its results.

@@ -244,6 +244,15 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         if self.finished() {
             return Ok(false);
         }
+        self.physics_step(observers)?;
+        if self.diverged.is_none() {
+            self.tick(observers)?;
+        }
+        Ok(true)
+    }
+
+    /// One physics step without the tick it may bring.
+    fn physics_step(&mut self, observers: Observers) -> Result<(), ObserverError> {
         let sim = self.sim.borrow_mut();
         for o in observers.iter_mut() {
             o.on_step(sim)?;
@@ -253,10 +262,34 @@ impl<S: BorrowMut<Sim>> Runner<S> {
         // see it: a step that blew up counts no collisions.
         if let Some(d) = divergence::check_state(sim) {
             self.diverged = Some(d);
-            return Ok(true);
+            return Ok(());
         }
         sim.update_contacts();
-        self.tick(observers)?;
+        Ok(())
+    }
+
+    /// One control period: runs the control tick due now (the first call, the tick at
+    /// t = 0), then steps physics up to the step where the next tick is due, and leaves that
+    /// tick for the next call. The states, ticks and observer calls are those of
+    /// [`Runner::step`], cut at another place: between a tick's state and its controller, where
+    /// an agent outside (a learning environment) reads the observation and chooses the
+    /// command the tick will hold. Mixing it with [`Runner::step`] delays a pending tick by
+    /// a step. Returns `false`, doing nothing, when the run is at its end or has diverged.
+    pub fn control_period(&mut self, observers: Observers) -> Result<bool, ObserverError> {
+        if self.finished() {
+            return Ok(false);
+        }
+        if self.started {
+            self.tick(observers)?;
+        } else {
+            self.start(observers)?;
+        }
+        while !self.finished() {
+            self.physics_step(observers)?;
+            if self.sim().tick_due() {
+                break;
+            }
+        }
         Ok(true)
     }
 

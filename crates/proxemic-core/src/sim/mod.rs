@@ -477,11 +477,31 @@ impl Sim {
         }
     }
 
+    /// Whether a control tick falls on this step (the one [`Sim::tick_if_due`] would run).
+    pub fn tick_due(&self) -> bool {
+        self.step_index >= (self.ticks as f64 * self.steps_per_tick).round() as u64
+    }
+
+    /// Takes the lidar scan that the tick due now would take (worlds with
+    /// `sensing.lidar.rate_hz`), so that a program can read the tick's observation before the
+    /// tick runs; the tick then finds it taken and uses it, so the run is unchanged.
+    pub fn scan_for_tick(&mut self) {
+        if self.tick_due() {
+            self.scan_if_due();
+        }
+    }
+
+    /// The latest lidar scan robot `index`'s controller has: only in worlds with
+    /// `sensing.lidar.rate_hz` (without one every observation is a fresh
+    /// [`Sim::lidar_scan_for`]).
+    pub fn held_scan(&self, index: usize) -> Option<&sensing::LidarScan> {
+        self.robots[index].scan.as_ref()
+    }
+
     /// Runs the controller if a tick falls on this step, and says whether it did. Ticks fall
     /// on the physics step nearest to each multiple of the control period.
     pub fn tick_if_due(&mut self) -> bool {
-        let due_step = (self.ticks as f64 * self.steps_per_tick).round() as u64;
-        if self.step_index < due_step {
+        if !self.tick_due() {
             return false;
         }
         self.scan_if_due();

@@ -1,0 +1,175 @@
+"""Gymnasium environments: ``FollowEnv`` (registered as ``proxemic/Follow-v0``) and its
+vector version ``FollowVecEnv``, which steps N worlds in Rust on all cores.
+
+The agent drives ``[robot]`` of a world with the command ``[v_d, w_d]`` (the references of
+the robot's model, held for one control period) and is rewarded for following the target at
+the world's distance without entering their intimate zone or colliding. ``docs/python.md``
+lists the observation vector's entries and the reward's terms.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ._proxemic import FollowCore, FollowVecCore, World, load_world, shipped_world
+
+__all__ = ["DEFAULT_WORLD", "FollowEnv", "FollowVecEnv", "register_envs"]
+
+#: The shipped world ``FollowEnv`` uses when given none: twenty walkers on a square.
+DEFAULT_WORLD = "crowd_follow"
+
+
+def _world(world: World | str | None) -> World:
+    """A World from a World, a shipped world's name, or a path to a world file."""
+    if world is None:
+        return shipped_world(DEFAULT_WORLD)
+    if isinstance(world, World):
+        return world
+    from . import worlds
+
+    return shipped_world(world) if world in worlds() else load_world(world)
+
+
+def _spaces(world: World, lidar_sectors: int, nearby_people: int, max_speed_mps: float,
+            max_reverse_mps: float, max_turn_rate_radps: float):
+    spec = world.spec
+    model = spec["robot"]["model"]
+    low = np.array([-model["psi2"] * max_reverse_mps, -model["psi4"] * max_turn_rate_radps])
+    high = np.array([model["psi2"] * max_speed_mps, model["psi4"] * max_turn_rate_radps])
+    range_m = spec["sensing"]["lidar"]["range_m"]
+    n = 7 + lidar_sectors + 3 * nearby_people
+    obs_low = np.full(n, -np.inf, dtype=np.float32)
+    obs_high = np.full(n, np.inf, dtype=np.float32)
+    obs_low[4], obs_high[4] = 0.0, 1.0
+    obs_low[7 : 7 + lidar_sectors] = 0.0
+    obs_high[7 : 7 + lidar_sectors] = range_m
+    flags = 7 + lidar_sectors + 2 + 3 * np.arange(nearby_people)
+    obs_low[flags], obs_high[flags] = 0.0, 1.0
+    action_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+    observation_space = spaces.Box(obs_low, obs_high, dtype=np.float32)
+    return action_space, observation_space, low, high
+
+
+class FollowEnv(gymnasium.Env):
+    """Follow the target of a world through its crowd (``proxemic/Follow-v0``).
+
+    Args:
+        world: a ``proxemic.World``, the name of a shipped world, or a world file's path
+            (default: ``crowd_follow``, twenty walkers). ``[robot]`` is driven by the agent.
+        lidar_sectors: lidar ranges in the observation, each the nearest of its beams.
+        nearby_people: nearest people (target excluded) listed in the observation.
+        w_distance: penalty per metre of |rho - rho_d| per second.
+        w_bearing: penalty per radian of the target's bearing off the heading per second.
+        w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
+        w_entry: penalty per entry into the threshold zone (rho < rho_d).
+        w_collision: penalty per collision (the episode then terminates).
+        max_speed_mps, max_reverse_mps, max_turn_rate_radps: the steady velocities the
+            action box allows (v_d = psi2 v, w_d = psi4 w).
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        world: World | str | None = None,
+        *,
+        lidar_sectors: int = 36,
+        nearby_people: int = 0,
+        w_distance: float = 1.0,
+        w_bearing: float = 0.5,
+        w_intimate: float = 5.0,
+        w_entry: float = 2.0,
+        w_collision: float = 20.0,
+        max_speed_mps: float = 1.5,
+        max_reverse_mps: float = 0.5,
+        max_turn_rate_radps: float = 2.0,
+    ):
+        self.world = _world(world)
+        self.action_space, self.observation_space, low, high = _spaces(
+            self.world, lidar_sectors, nearby_people, max_speed_mps, max_reverse_mps,
+            max_turn_rate_radps,
+        )
+        self._core = FollowCore(
+            self.world, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate,
+            w_entry, w_collision, list(low), list(high),
+        )
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """A new episode. ``seed`` reseeds the world (crowd placement, sensor noise); without
+        one the episode is seeded from Gymnasium's ``np_random``, itself seeded by the last
+        seed given, so a seeded sequence of episodes repeats."""
+        super().reset(seed=seed)
+        world_seed = int(self.np_random.integers(0, 2**63 - 1))
+        obs = self._core.reset(world_seed)
+        return obs, {"seed": world_seed}
+
+    def step(self, action):
+        a = np.asarray(action, dtype=np.float64).reshape(2)
+        obs, reward, terminated, truncated, collisions, intimate_s, entries = self._core.step(
+            float(a[0]), float(a[1])
+        )
+        info = {
+            "time_s": self._core.time_s,
+            "collisions": collisions,
+            "intimate_s": intimate_s,
+            "threshold_entries": entries,
+        }
+        return obs, reward, terminated, truncated, info
+
+
+class FollowVecEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` copies of :class:`FollowEnv` stepped together in Rust, on all cores, with
+    the GIL released. Environment i of ``reset(seed=s)`` gets world seed ``s + i``. An
+    episode that ends is reset at the next ``step`` (Gymnasium's next-step autoreset), which
+    ignores that environment's action and returns its first observation. Takes the same
+    keyword arguments as :class:`FollowEnv`."""
+
+    metadata = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 2, world: World | str | None = None, *,
+                 lidar_sectors: int = 36, nearby_people: int = 0, w_distance: float = 1.0,
+                 w_bearing: float = 0.5, w_intimate: float = 5.0, w_entry: float = 2.0,
+                 w_collision: float = 20.0, max_speed_mps: float = 1.5,
+                 max_reverse_mps: float = 0.5, max_turn_rate_radps: float = 2.0):
+        self.world = _world(world)
+        self.num_envs = num_envs
+        single_action, single_obs, low, high = _spaces(
+            self.world, lidar_sectors, nearby_people, max_speed_mps, max_reverse_mps,
+            max_turn_rate_radps,
+        )
+        self.single_action_space = single_action
+        self.single_observation_space = single_obs
+        self.action_space = gymnasium.vector.utils.batch_space(single_action, num_envs)
+        self.observation_space = gymnasium.vector.utils.batch_space(single_obs, num_envs)
+        self._core = FollowVecCore(
+            self.world, num_envs, lidar_sectors, nearby_people, w_distance, w_bearing,
+            w_intimate, w_entry, w_collision, list(low), list(high),
+        )
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is None:
+            seed = int(np.random.default_rng().integers(0, 2**62))
+        self._np_random_seed = seed
+        return self._core.reset(seed), {}
+
+    def step(self, actions):
+        a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        obs, rewards, terminated, truncated = self._core.step(a)
+        return obs, rewards, terminated, truncated, {}
+
+
+def register_envs() -> None:
+    """Registers ``proxemic/Follow-v0`` (done when ``proxemic`` is imported)."""
+    if "proxemic/Follow-v0" not in gymnasium.registry:
+        gymnasium.register(
+            id="proxemic/Follow-v0",
+            entry_point="proxemic.gym:FollowEnv",
+            vector_entry_point="proxemic.gym:FollowVecEnv",
+        )
+
+
+register_envs()

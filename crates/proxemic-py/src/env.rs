@@ -1,0 +1,588 @@
+//! The Rust core of `proxemic.gym.FollowEnv`: one control period per step, the observation
+//! vector, the reward, and a batch of environments stepped on all cores with the GIL released.
+//!
+//! The agent's action is the command of the tick due at the start of the step, held (zero-order
+//! hold) through the physics steps up to the next tick, where the step returns that tick's
+//! observation: the same sequence of states as a headless run of the world with the agent as
+//! its `kind = "external"` controller ([`Runner::control_period`]).
+
+use crate::world::PyWorld;
+use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use proxemic_core::control::{Command, Controller, Observation, Output};
+use proxemic_core::experiment::with_controller;
+use proxemic_core::proxemics::INTIMATE_M;
+use proxemic_core::runner::{Observer, ObserverError, Runner};
+use proxemic_core::sim::{ExternalControllers, Sim, relative_state};
+use proxemic_core::world::{ControllerKind, PRIMARY_ROBOT_ID, World};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The agent's command, written by `step` and read by the tick (two f64 as bits).
+#[derive(Default)]
+struct Action([AtomicU64; 2]);
+
+impl Action {
+    fn set(&self, c: Command) {
+        self.0[0].store(c.v_ref.to_bits(), Ordering::Relaxed);
+        self.0[1].store(c.w_ref.to_bits(), Ordering::Relaxed);
+    }
+    fn get(&self) -> Command {
+        Command {
+            v_ref: f64::from_bits(self.0[0].load(Ordering::Relaxed)),
+            w_ref: f64::from_bits(self.0[1].load(Ordering::Relaxed)),
+        }
+    }
+}
+
+/// `[robot]`'s controller in the environment: whatever the agent chose for this tick.
+struct Agent(Arc<Action>);
+
+impl Controller for Agent {
+    fn name(&self) -> &'static str {
+        "agent"
+    }
+    fn tick(&mut self, _: &Observation) -> Output {
+        Output {
+            command: self.0.get(),
+            diagnostics: Default::default(),
+        }
+    }
+}
+
+/// The reward's weights (each a constructor argument of `FollowEnv`; `docs/python.md` gives
+/// the defaults and units).
+#[derive(Debug, Clone, Copy)]
+pub struct Weights {
+    /// Per metre of distance error |rho - rho_d| per second.
+    pub distance: f64,
+    /// Per radian of the target's bearing from the robot's heading per second.
+    pub bearing: f64,
+    /// Per second in the intimate zone (rho < 0.45 m).
+    pub intimate: f64,
+    /// Per entry into the threshold zone (rho < rho_d).
+    pub entry: f64,
+    /// Per collision (a new contact with a wall, box, obstacle, person or robot).
+    pub collision: f64,
+}
+
+/// The shape of the observation vector.
+#[derive(Debug, Clone, Copy)]
+pub struct Layout {
+    /// Lidar sectors (each the nearest range of its beams).
+    pub lidar_sectors: usize,
+    /// Nearest people listed (x, y, present), the target excluded.
+    pub nearby_people: usize,
+}
+
+impl Layout {
+    /// Entries before the lidar: target x, y, vx, vy (robot frame), target seen, own v, w.
+    const HEAD: usize = 7;
+
+    fn len(&self) -> usize {
+        Self::HEAD + self.lidar_sectors + 3 * self.nearby_people
+    }
+}
+
+/// Sums over one control period's physics steps (taken before each step, as the metrics do).
+#[derive(Default)]
+struct Tally {
+    rho_d_m: f64,
+    distance_m_s: f64,
+    bearing_rad_s: f64,
+    intimate_s: f64,
+    entries: u64,
+    in_threshold: bool,
+}
+
+impl Observer for Tally {
+    fn on_step(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        let Some(t) = sim.target_index() else {
+            return Ok(());
+        };
+        let dt = sim.dt_s();
+        let robot = sim.robot_state_of(0).pose;
+        let target = sim.people()[t].motion.pose;
+        let (rho, _, _) = relative_state(&robot, &target);
+        let bearing = proxemic_core::math::wrap_angle(
+            (target.y_m - robot.y_m).atan2(target.x_m - robot.x_m) - robot.theta_rad,
+        );
+        self.distance_m_s += (rho - self.rho_d_m).abs() * dt;
+        self.bearing_rad_s += bearing.abs() * dt;
+        if rho < INTIMATE_M {
+            self.intimate_s += dt;
+        }
+        let inside = rho < self.rho_d_m;
+        self.entries += (inside && !self.in_threshold) as u64;
+        self.in_threshold = inside;
+        Ok(())
+    }
+}
+
+/// One environment: a world with `[robot]` handed to the agent.
+pub struct FollowCore {
+    world: World,
+    runner: Runner,
+    action: Arc<Action>,
+    tally: Tally,
+    contacts: u64,
+    weights: Weights,
+    layout: Layout,
+    /// Bounds of the action, `[[v_lo, w_lo], [v_hi, w_hi]]`.
+    bounds: [[f64; 2]; 2],
+}
+
+/// What one step returns.
+pub struct StepOut {
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    collisions: u64,
+    intimate_s: f64,
+    entries: u64,
+}
+
+impl FollowCore {
+    fn new(
+        world: &World,
+        weights: Weights,
+        layout: Layout,
+        bounds: [[f64; 2]; 2],
+    ) -> Result<FollowCore, String> {
+        let world = with_controller(world, ControllerKind::External);
+        if world.target_index().is_none() {
+            return Err(format!(
+                "world {:?} has no target person (role = \"target\") to follow",
+                world.name()
+            ));
+        }
+        let action = Arc::new(Action::default());
+        let runner = Self::build(&world, &action, world.spec.run.seed)?;
+        Ok(FollowCore {
+            tally: Tally {
+                rho_d_m: world.spec.controller.rho_d_m(),
+                ..Tally::default()
+            },
+            world,
+            runner,
+            action,
+            contacts: 0,
+            weights,
+            layout,
+            bounds,
+        })
+    }
+
+    fn build(world: &World, action: &Arc<Action>, seed: u64) -> Result<Runner, String> {
+        let mut w = world.clone();
+        w.spec.run.seed = seed;
+        let agent: Box<dyn Controller> = Box::new(Agent(action.clone()));
+        let controllers: ExternalControllers = [(PRIMARY_ROBOT_ID.to_string(), agent)].into();
+        let mut sim = Sim::with_controllers(w, controllers).map_err(|e| e.to_string())?;
+        sim.scan_for_tick();
+        Ok(Runner::new(sim))
+    }
+
+    /// Starts a new episode, with `seed` (else the world's `run.seed`).
+    fn reset(&mut self, seed: Option<u64>) -> Result<(), String> {
+        self.runner = Self::build(
+            &self.world,
+            &self.action,
+            seed.unwrap_or(self.world.spec.run.seed),
+        )?;
+        self.tally = Tally {
+            rho_d_m: self.tally.rho_d_m,
+            ..Tally::default()
+        };
+        self.contacts = 0;
+        Ok(())
+    }
+
+    /// One control period with the command `action` (clipped to the bounds).
+    fn step(&mut self, action: [f64; 2]) -> StepOut {
+        let clip = |k: usize| {
+            let a = if action[k].is_finite() { action[k] } else { 0.0 };
+            a.clamp(self.bounds[0][k], self.bounds[1][k])
+        };
+        self.action.set(Command {
+            v_ref: clip(0),
+            w_ref: clip(1),
+        });
+        let before = (
+            self.tally.distance_m_s,
+            self.tally.bearing_rad_s,
+            self.tally.intimate_s,
+            self.tally.entries,
+        );
+        // The tally cannot fail, so neither can the period.
+        let _ = self.runner.control_period(&mut [&mut self.tally]);
+        self.runner.sim_mut().scan_for_tick();
+        let sim = self.runner.sim();
+        let contacts = sim.contacts_of(0).total();
+        let collisions = contacts - self.contacts;
+        self.contacts = contacts;
+        let t = &self.tally;
+        let w = &self.weights;
+        let intimate_s = t.intimate_s - before.2;
+        let entries = t.entries - before.3;
+        let reward = -(w.distance * (t.distance_m_s - before.0)
+            + w.bearing * (t.bearing_rad_s - before.1)
+            + w.intimate * intimate_s
+            + w.entry * entries as f64
+            + w.collision * collisions as f64);
+        let terminated = collisions > 0 || self.runner.divergence().is_some();
+        StepOut {
+            reward,
+            terminated,
+            truncated: !terminated && self.runner.finished(),
+            collisions,
+            intimate_s,
+            entries,
+        }
+    }
+
+    /// The observation vector now (see `docs/python.md`); non-finite entries (a diverged
+    /// state) are written as 0.
+    fn observe(&self, out: &mut [f32]) {
+        let sim = self.runner.sim();
+        let obs = sim.observe_for(0);
+        let r = obs.robot.pose;
+        let (s, c) = r.theta_rad.sin_cos();
+        let to_robot = |dx: f64, dy: f64| [c * dx + s * dy, -s * dx + c * dy];
+        let mut v = Vec::with_capacity(self.layout.len());
+        match obs.target {
+            Some(t) => {
+                v.extend(to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m));
+                v.extend(to_robot(t.velocity_in_world_mps[0], t.velocity_in_world_mps[1]));
+                v.push(1.0);
+            }
+            None => v.extend([0.0; 5]),
+        }
+        v.push(obs.robot.v_mps);
+        v.push(obs.robot.w_radps);
+        let lidar = &sim.world().spec.sensing.lidar;
+        let n = self.layout.lidar_sectors;
+        let fresh;
+        let scan = match sim.held_scan(0) {
+            Some(s) => Some(s),
+            None => {
+                fresh = sim.lidar_scan_for(0);
+                fresh.as_ref()
+            }
+        };
+        match scan {
+            Some(scan) if n > 0 => {
+                let (ranges, _) = crate::sim::ranges(scan);
+                let beams = ranges.len();
+                for k in 0..n {
+                    let (lo, hi) = (k * beams / n, ((k + 1) * beams / n).max(k * beams / n + 1));
+                    let nearest = ranges[lo..hi.min(beams)]
+                        .iter()
+                        .fold(lidar.range_m, |m, &x| m.min(x));
+                    v.push(nearest);
+                }
+            }
+            _ => v.extend(std::iter::repeat_n(lidar.range_m, n)),
+        }
+        if self.layout.nearby_people > 0 {
+            let target = sim.target_index();
+            let mut near: Vec<(f64, [f64; 2])> = sim
+                .people()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| Some(*i) != target)
+                .map(|(_, p)| p)
+                .chain(sim.crowd())
+                .map(|p| {
+                    let q = p.motion.pose;
+                    let rel = to_robot(q.x_m - r.x_m, q.y_m - r.y_m);
+                    (rel[0].hypot(rel[1]), rel)
+                })
+                .collect();
+            near.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for k in 0..self.layout.nearby_people {
+                match near.get(k) {
+                    Some((_, rel)) => v.extend([rel[0], rel[1], 1.0]),
+                    None => v.extend([0.0; 3]),
+                }
+            }
+        }
+        for (o, x) in out.iter_mut().zip(v) {
+            *o = if x.is_finite() { x as f32 } else { 0.0 };
+        }
+    }
+}
+
+/// The constructor arguments both Python classes share.
+#[allow(clippy::too_many_arguments)]
+fn core_from_args(
+    world: &PyWorld,
+    lidar_sectors: usize,
+    nearby_people: usize,
+    w_distance: f64,
+    w_bearing: f64,
+    w_intimate: f64,
+    w_entry: f64,
+    w_collision: f64,
+    action_low: [f64; 2],
+    action_high: [f64; 2],
+) -> PyResult<FollowCore> {
+    if (0..2).any(|k| !(action_low[k] < action_high[k])) {
+        return Err(PyValueError::new_err(
+            "action_low must be below action_high in both entries",
+        ));
+    }
+    FollowCore::new(
+        &world.world,
+        Weights {
+            distance: w_distance,
+            bearing: w_bearing,
+            intimate: w_intimate,
+            entry: w_entry,
+            collision: w_collision,
+        },
+        Layout {
+            lidar_sectors,
+            nearby_people,
+        },
+        [action_low, action_high],
+    )
+    .map_err(PyValueError::new_err)
+}
+
+/// One environment (`proxemic._proxemic.FollowCore`; `proxemic.gym.FollowEnv` wraps it).
+#[pyclass(name = "FollowCore", module = "proxemic", unsendable)]
+pub struct PyFollowCore {
+    core: FollowCore,
+}
+
+#[pymethods]
+impl PyFollowCore {
+    /// An environment on `world`; see `FollowEnv` for the arguments.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (world, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate, w_entry, w_collision, action_low, action_high))]
+    fn new(
+        world: PyRef<'_, PyWorld>,
+        lidar_sectors: usize,
+        nearby_people: usize,
+        w_distance: f64,
+        w_bearing: f64,
+        w_intimate: f64,
+        w_entry: f64,
+        w_collision: f64,
+        action_low: [f64; 2],
+        action_high: [f64; 2],
+    ) -> PyResult<PyFollowCore> {
+        Ok(PyFollowCore {
+            core: core_from_args(
+                &world,
+                lidar_sectors,
+                nearby_people,
+                w_distance,
+                w_bearing,
+                w_intimate,
+                w_entry,
+                w_collision,
+                action_low,
+                action_high,
+            )?,
+        })
+    }
+
+    /// Length of the observation vector.
+    #[getter]
+    fn obs_len(&self) -> usize {
+        self.core.layout.len()
+    }
+
+    /// Simulation time, s.
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.core.runner.sim().time_s()
+    }
+
+    /// A new episode with `seed` (else the world's); returns the first observation.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        self.core.reset(seed).map_err(PyValueError::new_err)?;
+        let mut obs = Array1::zeros(self.core.layout.len());
+        self.core
+            .observe(obs.as_slice_mut().expect("a contiguous array"));
+        Ok(obs.into_pyarray(py))
+    }
+
+    /// One control period with the command `(v_d, w_d)`: returns `(observation, reward,
+    /// terminated, truncated, collisions, intimate_s, entries)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        v_d: f64,
+        w_d: f64,
+    ) -> (Bound<'py, PyArray1<f32>>, f64, bool, bool, u64, f64, u64) {
+        let out = self.core.step([v_d, w_d]);
+        let mut obs = Array1::zeros(self.core.layout.len());
+        self.core
+            .observe(obs.as_slice_mut().expect("a contiguous array"));
+        (
+            obs.into_pyarray(py),
+            out.reward,
+            out.terminated,
+            out.truncated,
+            out.collisions,
+            out.intimate_s,
+            out.entries,
+        )
+    }
+}
+
+/// N environments stepped together on all cores with the GIL released
+/// (`proxemic._proxemic.FollowVecCore`; `proxemic.gym.FollowVecEnv` wraps it). An episode
+/// that ends is reset at the next call to `step`, which ignores that environment's action
+/// (Gymnasium's next-step autoreset).
+#[pyclass(name = "FollowVecCore", module = "proxemic", unsendable)]
+pub struct PyFollowVecCore {
+    cores: Vec<FollowCore>,
+    /// Whether each environment's episode ended at the last step.
+    ended: Vec<bool>,
+    /// The seed of each environment's next autoreset.
+    next_seed: Vec<u64>,
+}
+
+impl PyFollowVecCore {
+    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        let len = self.cores[0].layout.len();
+        let mut obs = Array2::zeros((self.cores.len(), len));
+        for (core, mut row) in self.cores.iter().zip(obs.rows_mut()) {
+            core.observe(row.as_slice_mut().expect("a contiguous row"));
+        }
+        obs.into_pyarray(py)
+    }
+}
+
+#[pymethods]
+impl PyFollowVecCore {
+    /// `num_envs` environments on `world`; see `FollowEnv` for the other arguments.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate, w_entry, w_collision, action_low, action_high))]
+    fn new(
+        world: PyRef<'_, PyWorld>,
+        num_envs: usize,
+        lidar_sectors: usize,
+        nearby_people: usize,
+        w_distance: f64,
+        w_bearing: f64,
+        w_intimate: f64,
+        w_entry: f64,
+        w_collision: f64,
+        action_low: [f64; 2],
+        action_high: [f64; 2],
+    ) -> PyResult<PyFollowVecCore> {
+        if num_envs == 0 {
+            return Err(PyValueError::new_err("num_envs must be at least 1"));
+        }
+        let cores = (0..num_envs)
+            .map(|_| {
+                core_from_args(
+                    &world,
+                    lidar_sectors,
+                    nearby_people,
+                    w_distance,
+                    w_bearing,
+                    w_intimate,
+                    w_entry,
+                    w_collision,
+                    action_low,
+                    action_high,
+                )
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(PyFollowVecCore {
+            ended: vec![false; num_envs],
+            next_seed: vec![0; num_envs],
+            cores,
+        })
+    }
+
+    /// Resets every environment: environment i gets seed `seed + i` (else the world's seed
+    /// plus i), and its later autoresets `seed + i + k num_envs`, k = 1, 2, ...
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.cores.len() as u64;
+        let base = seed.unwrap_or(self.cores[0].world.spec.run.seed);
+        for (i, core) in self.cores.iter_mut().enumerate() {
+            let s = base.wrapping_add(i as u64);
+            core.reset(Some(s)).map_err(PyValueError::new_err)?;
+            self.next_seed[i] = s.wrapping_add(n);
+        }
+        self.ended.fill(false);
+        Ok(self.observations(py))
+    }
+
+    /// Steps every environment with its row of `actions` (shape (N, 2)), in parallel with
+    /// the GIL released; returns `(observations, rewards, terminated, truncated)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let a = actions.as_array();
+        let n = self.cores.len();
+        if a.shape() != [n, 2] {
+            return Err(PyValueError::new_err(format!(
+                "actions must have shape ({n}, 2), not {:?}",
+                a.shape()
+            )));
+        }
+        let actions: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        let n64 = n as u64;
+        let Self {
+            cores,
+            ended,
+            next_seed,
+        } = self;
+        let results: Vec<Result<(f64, bool, bool), String>> = py.detach(|| {
+            cores
+                .par_iter_mut()
+                .zip(ended.par_iter_mut())
+                .zip(next_seed.par_iter_mut())
+                .zip(actions.par_iter())
+                .map(|(((core, ended), seed), &action)| {
+                    if *ended {
+                        core.reset(Some(*seed))?;
+                        *seed = seed.wrapping_add(n64);
+                        *ended = false;
+                        return Ok((0.0, false, false));
+                    }
+                    let out = core.step(action);
+                    *ended = out.terminated || out.truncated;
+                    Ok((out.reward, out.terminated, out.truncated))
+                })
+                .collect()
+        });
+        let results = results
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(PyValueError::new_err)?;
+        let rewards: Vec<f64> = results.iter().map(|r| r.0).collect();
+        let terminated: Vec<bool> = results.iter().map(|r| r.1).collect();
+        let truncated: Vec<bool> = results.iter().map(|r| r.2).collect();
+        Ok((
+            self.observations(py),
+            rewards.into_pyarray(py),
+            terminated.into_pyarray(py),
+            truncated.into_pyarray(py),
+        ))
+    }
+}

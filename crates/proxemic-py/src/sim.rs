@@ -1,0 +1,411 @@
+//! `proxemic.Sim`: a simulation stepped from Python, its observations and state as numpy
+//! arrays, and Python controllers (a callable, or an object with `tick`) driving the robots
+//! whose world says `kind = "external"`.
+
+use crate::world::PyWorld;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use proxemic_core::control::{Command, Controller, Observation, Output};
+use proxemic_core::runner::Runner;
+use proxemic_core::sim::sensing::LidarScan;
+use proxemic_core::sim::{ExternalControllers, Sim};
+use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::{Arc, Mutex};
+
+/// The robot's own state as its odometry reports it (`Observation.robot`).
+#[pyclass(name = "RobotState", module = "proxemic", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyRobotState {
+    /// Centroid position, world frame, m.
+    pub x_m: f64,
+    /// Centroid position, world frame, m.
+    pub y_m: f64,
+    /// Heading, world frame, rad.
+    pub theta_rad: f64,
+    /// Forward velocity, m/s.
+    pub v_mps: f64,
+    /// Angular velocity, rad/s.
+    pub w_radps: f64,
+}
+
+/// The target person as the robot's tracker sees them (`Observation.target`).
+#[pyclass(name = "Target", module = "proxemic", frozen, get_all)]
+#[derive(Clone, Copy)]
+pub struct PyTarget {
+    /// Position, world frame, m.
+    pub x_m: f64,
+    /// Position, world frame, m.
+    pub y_m: f64,
+    /// Heading, world frame, rad.
+    pub theta_rad: f64,
+    /// Velocity along x, world frame, m/s.
+    pub vx_mps: f64,
+    /// Velocity along y, world frame, m/s.
+    pub vy_mps: f64,
+    /// Turning rate, rad/s.
+    pub w_radps: f64,
+}
+
+/// What a controller reads at a control tick (`proxemic.Observation`), as the Rust
+/// controllers' `Observation`: time, the robot's odometry, the tracker's view of the target,
+/// the lidar's obstacle estimates, and (from `Sim.observation`) the lidar ranges.
+#[pyclass(name = "Observation", module = "proxemic", frozen, get_all)]
+pub struct PyObservation {
+    /// Simulation time, s.
+    pub time_s: f64,
+    /// Time since the previous tick, s (the nominal period at the first).
+    pub period_s: f64,
+    /// The robot's odometry.
+    pub robot: Py<PyRobotState>,
+    /// The target as tracked, or None (no target, or the tracker lost them).
+    pub target: Option<Py<PyTarget>>,
+    /// Obstacle estimates, shape (n, 3): centre x, centre y (world frame, m), radius (m).
+    pub obstacles: Py<PyArray2<f64>>,
+    /// Lidar range per beam, m (`inf` where the beam hit nothing in range), counter-clockwise
+    /// from the first beam; None without a lidar, and in a controller's tick.
+    pub lidar_ranges_m: Option<Py<PyArray1<f64>>>,
+    /// Each beam's bearing in the world frame, rad (None as for the ranges).
+    pub lidar_bearings_rad: Option<Py<PyArray1<f64>>>,
+}
+
+#[pymethods]
+impl PyObservation {
+    fn __repr__(&self) -> String {
+        let r = self.robot.get();
+        format!(
+            "Observation(t={:.4} s, robot=({:.3}, {:.3}, {:.3}), target={})",
+            self.time_s,
+            r.x_m,
+            r.y_m,
+            r.theta_rad,
+            if self.target.is_some() { "seen" } else { "None" }
+        )
+    }
+}
+
+/// Each beam's range from the sensor, m (`inf` for no hit), and its bearing.
+pub fn ranges(scan: &LidarScan) -> (Vec<f64>, Vec<f64>) {
+    let [ox, oy] = scan.origin_in_world_m;
+    scan.beams
+        .iter()
+        .map(|&(bearing, hit)| {
+            let range = hit.map_or(f64::INFINITY, |[x, y]| (x - ox).hypot(y - oy));
+            (range, bearing)
+        })
+        .unzip()
+}
+
+/// `obs` as a Python object, with the lidar scan's ranges when one is given.
+pub fn observation(
+    py: Python<'_>,
+    obs: &Observation,
+    scan: Option<&LidarScan>,
+) -> PyResult<PyObservation> {
+    let r = &obs.robot;
+    let robot = Py::new(
+        py,
+        PyRobotState {
+            x_m: r.pose.x_m,
+            y_m: r.pose.y_m,
+            theta_rad: r.pose.theta_rad,
+            v_mps: r.v_mps,
+            w_radps: r.w_radps,
+        },
+    )?;
+    let target = obs
+        .target
+        .map(|t| {
+            Py::new(
+                py,
+                PyTarget {
+                    x_m: t.pose.x_m,
+                    y_m: t.pose.y_m,
+                    theta_rad: t.pose.theta_rad,
+                    vx_mps: t.velocity_in_world_mps[0],
+                    vy_mps: t.velocity_in_world_mps[1],
+                    w_radps: t.w_radps,
+                },
+            )
+        })
+        .transpose()?;
+    let flat: Vec<f64> = obs
+        .obstacles
+        .iter()
+        .flat_map(|o| [o.center_in_world_m[0], o.center_in_world_m[1], o.radius_m])
+        .collect();
+    let obstacles = Array2::from_shape_vec((obs.obstacles.len(), 3), flat)
+        .expect("three numbers per obstacle")
+        .into_pyarray(py)
+        .unbind();
+    let (lidar_ranges_m, lidar_bearings_rad) = match scan.map(ranges) {
+        Some((r, b)) => (
+            Some(r.into_pyarray(py).unbind()),
+            Some(b.into_pyarray(py).unbind()),
+        ),
+        None => (None, None),
+    };
+    Ok(PyObservation {
+        time_s: obs.time_s,
+        period_s: obs.period_s,
+        robot,
+        target,
+        obstacles,
+        lidar_ranges_m,
+        lidar_bearings_rad,
+    })
+}
+
+/// The first error a Python controller raised in a run, re-raised when the run returns.
+pub type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
+
+/// A Python controller: `tick(observation) -> (v_d, w_d)` on an object, or a callable.
+struct PyController {
+    target: Py<PyAny>,
+    error: ErrorSlot,
+}
+
+impl PyController {
+    fn call(&self, py: Python<'_>, obs: &Observation) -> PyResult<Command> {
+        let obs = Py::new(py, observation(py, obs, None)?)?;
+        let target = self.target.bind(py);
+        let result = if target.hasattr("tick")? {
+            target.call_method1("tick", (obs,))?
+        } else {
+            target.call1((obs,))?
+        };
+        let (v_ref, w_ref): (f64, f64) = result.extract().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "a controller's tick must return (v_d, w_d), two floats; it returned {}",
+                result.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+            ))
+        })?;
+        Ok(Command { v_ref, w_ref })
+    }
+}
+
+impl Controller for PyController {
+    fn name(&self) -> &'static str {
+        "python"
+    }
+
+    fn tick(&mut self, obs: &Observation) -> Output {
+        let command = Python::attach(|py| {
+            self.call(py, obs).unwrap_or_else(|e| {
+                let mut slot = self.error.lock().expect("the error slot");
+                slot.get_or_insert(e);
+                // A NaN command stops the run at this tick (a divergence); the error is raised.
+                Command {
+                    v_ref: f64::NAN,
+                    w_ref: f64::NAN,
+                }
+            })
+        });
+        Output {
+            command,
+            diagnostics: Default::default(),
+        }
+    }
+}
+
+/// The Python controllers of `controllers` (robot id to controller) for `world`'s external
+/// robots, all reporting errors into `error`.
+pub fn external_controllers(
+    world: &PyWorld,
+    controllers: Option<&Bound<'_, PyDict>>,
+    error: &ErrorSlot,
+) -> PyResult<ExternalControllers> {
+    let mut out = ExternalControllers::new();
+    let Some(controllers) = controllers else {
+        return Ok(out);
+    };
+    let ids = world.world.spec.external_robots();
+    for (key, value) in controllers.iter() {
+        let id: String = key.extract().map_err(|_| {
+            PyTypeError::new_err("controllers are keyed by robot id (\"robot\" for [robot])")
+        })?;
+        if !ids.contains(&id.as_str()) {
+            return Err(PyValueError::new_err(format!(
+                "a controller was given for robot {id:?}, which is not a kind = \"external\" \
+                 robot of this world (those are: {:?}); use world.with_controller(\"external\")",
+                ids
+            )));
+        }
+        if !value.hasattr("tick")? && !value.is_callable() {
+            return Err(PyTypeError::new_err(format!(
+                "the controller for {id:?} is neither callable nor has a tick method"
+            )));
+        }
+        out.insert(
+            id,
+            Box::new(PyController {
+                target: value.unbind(),
+                error: error.clone(),
+            }),
+        );
+    }
+    Ok(out)
+}
+
+/// Raises the error a Python controller raised, if one did.
+pub fn raise_controller_error(error: &ErrorSlot) -> PyResult<()> {
+    match error.lock().expect("the error slot").take() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// A running simulation (`proxemic.Sim`).
+#[pyclass(name = "Sim", module = "proxemic", unsendable)]
+pub struct PySim {
+    runner: Runner,
+    error: ErrorSlot,
+}
+
+impl PySim {
+    fn robot_index(&self, robot: usize) -> PyResult<usize> {
+        let n = self.runner.sim().robot_count();
+        if robot < n {
+            Ok(robot)
+        } else {
+            Err(PyIndexError::new_err(format!(
+                "robot {robot}: the world has {n} robot(s), numbered from 0"
+            )))
+        }
+    }
+
+    fn check(&self) -> PyResult<()> {
+        raise_controller_error(&self.error)
+    }
+}
+
+#[pymethods]
+impl PySim {
+    /// A simulation of `world` at t = 0, with `seed` (else the world's `run.seed`) and a
+    /// Python controller for each `kind = "external"` robot, by robot id.
+    #[new]
+    #[pyo3(signature = (world, seed = None, controllers = None))]
+    fn new(
+        world: PyRef<'_, PyWorld>,
+        seed: Option<u64>,
+        controllers: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<PySim> {
+        let error = ErrorSlot::default();
+        let external = external_controllers(&world, controllers, &error)?;
+        let mut w = world.world.clone();
+        if let Some(seed) = seed {
+            w.spec.run.seed = seed;
+        }
+        let sim = Sim::with_controllers(w, external)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PySim {
+            runner: Runner::new(sim),
+            error,
+        })
+    }
+
+    /// One physics step (with the control tick it brings); False, doing nothing, at the end
+    /// of the run or after a divergence.
+    fn step(&mut self) -> PyResult<bool> {
+        let stepped = self
+            .runner
+            .step(&mut [])
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        self.check()?;
+        Ok(stepped)
+    }
+
+    /// Steps to the first physics step at or after `t_s` (or the end, or a divergence).
+    fn run_until(&mut self, t_s: f64) -> PyResult<()> {
+        self.runner
+            .run_until(t_s, &mut [])
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        self.check()
+    }
+
+    /// Simulation time, s.
+    #[getter]
+    fn time_s(&self) -> f64 {
+        self.runner.sim().time_s()
+    }
+
+    /// Physics time step, s.
+    #[getter]
+    fn dt_s(&self) -> f64 {
+        self.runner.sim().dt_s()
+    }
+
+    /// Whether the run can go no further (its duration reached, or a divergence).
+    #[getter]
+    fn finished(&self) -> bool {
+        self.runner.finished()
+    }
+
+    /// What diverged, or None.
+    #[getter]
+    fn divergence(&self) -> Option<String> {
+        self.runner.divergence().map(|d| format!("{d:?}"))
+    }
+
+    /// The observation robot `robot`'s controller would get now, with the lidar's ranges.
+    #[pyo3(signature = (robot = 0))]
+    fn observation(&self, py: Python<'_>, robot: usize) -> PyResult<PyObservation> {
+        let i = self.robot_index(robot)?;
+        let sim = self.runner.sim();
+        let fresh;
+        let scan = match sim.held_scan(i) {
+            Some(s) => Some(s),
+            None => {
+                fresh = sim.lidar_scan_for(i);
+                fresh.as_ref()
+            }
+        };
+        observation(py, &sim.observe_for(i), scan)
+    }
+
+    /// Every pose now: `people` (the world's people, then the crowd), `robots`, each an
+    /// array of shape (n, 3) with x (m), y (m), heading (rad) in the world frame, and their
+    /// ids (`people_ids`, `robot_ids`), plus `time_s`.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let sim = self.runner.sim();
+        let people: Vec<_> = sim.people().iter().chain(sim.crowd()).collect();
+        let poses = |it: &mut dyn Iterator<Item = [f64; 3]>, n: usize| {
+            Array2::from_shape_vec((n, 3), it.flatten().collect())
+                .expect("three numbers per pose")
+                .into_pyarray(py)
+        };
+        let d = PyDict::new(py);
+        d.set_item("time_s", sim.time_s())?;
+        d.set_item(
+            "people",
+            poses(
+                &mut people.iter().map(|p| {
+                    let q = p.motion.pose;
+                    [q.x_m, q.y_m, q.theta_rad]
+                }),
+                people.len(),
+            ),
+        )?;
+        d.set_item(
+            "people_ids",
+            people.iter().map(|p| p.id.clone()).collect::<Vec<_>>(),
+        )?;
+        let n = sim.robot_count();
+        d.set_item(
+            "robots",
+            poses(
+                &mut (0..n).map(|i| {
+                    let q = sim.robot_state_of(i).pose;
+                    [q.x_m, q.y_m, q.theta_rad]
+                }),
+                n,
+            ),
+        )?;
+        d.set_item(
+            "robot_ids",
+            (0..n).map(|i| sim.robot_id(i).to_string()).collect::<Vec<_>>(),
+        )?;
+        Ok(d)
+    }
+}

@@ -1,0 +1,181 @@
+//! `proxemic.World`: a validated world file, edited by the same dotted paths as
+//! `proxemic sweep --set`, and `proxemic.WorldError`, whose message is the command line's
+//! file:line:column report.
+
+use crate::shipped::SHIPPED;
+use proxemic_core::experiment::{set_path, with_controller};
+use proxemic_core::world::{self, ControllerKind, World};
+use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+pyo3::create_exception!(
+    _proxemic,
+    WorldError,
+    pyo3::exceptions::PyException,
+    "A world file that cannot be read or is not a valid world; the message is the same \
+     file:line:column report as `proxemic check` prints."
+);
+
+/// A world error raised as `proxemic.WorldError` with the command line's report.
+pub fn world_error(err: world::WorldError) -> PyErr {
+    WorldError::new_err(world::render_report(&err))
+}
+
+/// A validated world (`proxemic.World`).
+#[pyclass(name = "World", module = "proxemic")]
+#[derive(Clone)]
+pub struct PyWorld {
+    /// The validated world.
+    pub world: World,
+    /// The text it was validated from (edits rewrite it), for further edits.
+    text: String,
+}
+
+impl PyWorld {
+    fn parse(file: &str, text: String) -> PyResult<PyWorld> {
+        let world = World::from_source(file, &text).map_err(world_error)?;
+        Ok(PyWorld { world, text })
+    }
+}
+
+/// A Python value as a TOML value: bool, int, float, str, or a list of those.
+fn toml_value(value: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    // bool before int: Python's True is an int.
+    if value.is_instance_of::<PyBool>() {
+        Ok(toml::Value::Boolean(value.extract()?))
+    } else if value.is_instance_of::<PyInt>() {
+        Ok(toml::Value::Integer(value.extract()?))
+    } else if value.is_instance_of::<PyFloat>() {
+        Ok(toml::Value::Float(value.extract()?))
+    } else if value.is_instance_of::<PyString>() {
+        Ok(toml::Value::String(value.extract()?))
+    } else if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = value.try_iter()?.collect::<PyResult<_>>()?;
+        Ok(toml::Value::Array(
+            items.iter().map(toml_value).collect::<PyResult<_>>()?,
+        ))
+    } else {
+        Err(PyTypeError::new_err(format!(
+            "a world value must be a bool, int, float, str or list, not {}",
+            value.get_type().name()?
+        )))
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// Parses and validates world text; `name` stands for the file in error reports.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn from_toml(text: String, name: &str) -> PyResult<PyWorld> {
+        PyWorld::parse(name, text)
+    }
+
+    /// Sets the value at a dotted path (`"controller.impedance.stiffness_npm"`,
+    /// `"robots[0].controller.kind"`, `"seed"` for `run.seed`), as `proxemic sweep --set`
+    /// does, and validates the result; a world that the edit makes invalid raises
+    /// `WorldError` and stays as it was.
+    fn set(&mut self, path: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let path = if path == "seed" { "run.seed" } else { path };
+        let mut doc: toml::Table = toml::from_str(&self.text)
+            .map_err(|e| PyValueError::new_err(format!("{}: {e}", self.world.file.display())))?;
+        set_path(&mut doc, path, toml_value(value)?)
+            .map_err(|e| PyKeyError::new_err(e.to_string()))?;
+        let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let file = format!("{} [set {path}]", self.world.file.display());
+        let mut edited = PyWorld::parse(&file, text)?;
+        // Keep the file's own name (not the edit's label) for summaries.
+        edited.world.spec.name.get_or_insert_with(|| self.world.name());
+        edited.world.file = self.world.file.clone();
+        *self = edited;
+        Ok(())
+    }
+
+    /// A copy of this world with `[robot]`'s controller switched to `kind` (`"external"`
+    /// hands it to a Python controller), keeping that kind's table if the world has one.
+    fn with_controller(&self, kind: &str) -> PyResult<PyWorld> {
+        let kind: ControllerKind = toml::Value::String(kind.to_string())
+            .try_into()
+            .map_err(|e| PyValueError::new_err(format!("controller kind {kind:?}: {e}")))?;
+        let world = with_controller(&self.world, kind);
+        let text = toml::to_string(&world.spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PyWorld { world, text })
+    }
+
+    /// The world's name (`name` in the file, else the file stem).
+    #[getter]
+    fn name(&self) -> String {
+        self.world.name()
+    }
+
+    /// The file it was read from (or the name given to `from_toml`).
+    #[getter]
+    fn file(&self) -> String {
+        self.world.file.display().to_string()
+    }
+
+    /// The whole validated description, with every default filled in, as a dict.
+    #[getter]
+    fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let json = serde_json::to_string(&self.world.spec).expect("a world serialises");
+        py.import("json")?.call_method1("loads", (json,))
+    }
+
+    /// The ids of the robots: `"robot"` for `[robot]`, then every `[[robots]]` id.
+    #[getter]
+    fn robot_ids(&self) -> Vec<String> {
+        let spec = &self.world.spec;
+        (0..spec.robot_count())
+            .map(|i| spec.robot_id(i).to_string())
+            .collect()
+    }
+
+    /// The world as TOML text (after any edits).
+    fn to_toml(&self) -> String {
+        self.text.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World({:?}, {} s, {} robot(s))",
+            self.world.name(),
+            self.world.spec.run.duration_s,
+            self.world.spec.robot_count()
+        )
+    }
+}
+
+/// Reads and validates the world file at `path`.
+#[pyfunction]
+pub fn load_world(path: std::path::PathBuf) -> PyResult<PyWorld> {
+    let text = std::fs::read_to_string(&path).map_err(|source| {
+        world_error(world::WorldError::Io {
+            file: path.clone(),
+            source,
+        })
+    })?;
+    PyWorld::parse(&path.display().to_string(), text)
+}
+
+/// The shipped world `name` (one of `worlds()`), as `worlds/<name>.toml` in the repository.
+#[pyfunction]
+pub fn shipped_world(name: &str) -> PyResult<PyWorld> {
+    let (_, text) = SHIPPED
+        .iter()
+        .find(|(n, _)| *n == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
+            PyKeyError::new_err(format!(
+                "no shipped world {name:?}; the shipped worlds are {}",
+                names.join(", ")
+            ))
+        })?;
+    PyWorld::parse(&format!("worlds/{name}.toml"), text.to_string())
+}
+
+/// The names of the shipped worlds, sorted.
+#[pyfunction]
+pub fn worlds() -> Vec<&'static str> {
+    SHIPPED.iter().map(|(n, _)| *n).collect()
+}

@@ -1,0 +1,112 @@
+"""The Gymnasium environments."""
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import proxemic
+from proxemic.gym import FollowEnv, FollowVecEnv
+
+
+def short(world="crowd_follow", duration_s=3.0):
+    w = proxemic.shipped_world(world)
+    w.set("run.duration_s", duration_s)
+    return w
+
+
+def test_make_uses_the_default_crowd_world():
+    env = gymnasium.make("proxemic/Follow-v0")
+    obs, _ = env.reset(seed=1)
+    assert env.unwrapped.world.name == "crowd_follow"
+    assert obs.shape == env.observation_space.shape == (7 + 36,)
+
+
+def test_check_env_passes():
+    check_env(FollowEnv(short(), nearby_people=3), skip_render_check=True)
+
+
+def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
+    env = FollowEnv(short(), lidar_sectors=12, nearby_people=4)
+    obs, _ = env.reset(seed=5)
+    assert obs.shape == (7 + 12 + 3 * 4,) and obs.dtype == np.float32
+    env.action_space.seed(5)
+    done = False
+    while not done:
+        assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert np.isfinite(reward) and reward <= 0.0
+        done = terminated or truncated
+    # Target seen flag and lidar within range.
+    assert obs[4] in (0.0, 1.0)
+    range_m = env.world.spec["sensing"]["lidar"]["range_m"]
+    assert np.all((obs[7:19] >= 0) & (obs[7:19] <= range_m))
+
+
+def test_truncated_at_the_worlds_duration():
+    env = FollowEnv(short(duration_s=1.0))
+    env.reset(seed=0)
+    steps = 0
+    while True:
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        steps += 1
+        if terminated or truncated:
+            break
+    assert truncated and not terminated
+    # 50 Hz control over 1 s: 50 periods.
+    assert steps == 50
+    assert info["time_s"] == pytest.approx(1.0, abs=1e-9)
+
+
+def rollout(env, seed, steps=60):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(steps):
+        a = rng.uniform(env.action_space.low, env.action_space.high)
+        obs, r, terminated, truncated, _ = env.step(a)
+        out.append(np.append(obs, r))
+        if terminated or truncated:
+            break
+    return out
+
+
+def test_a_seeded_episode_repeats_exactly_and_seeds_differ():
+    env = FollowEnv(short(), nearby_people=3)
+    a, b = rollout(env, 7), rollout(env, 7)
+    assert len(a) == len(b)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    c = rollout(env, 8)
+    # Another seed places the crowd elsewhere: the nearby people differ from the start.
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_a_collision_terminates_with_the_collision_penalty():
+    env = FollowEnv(short("crowd_follow", 20.0), w_collision=100.0)
+    env.reset(seed=0)
+    # Full speed ahead along y = 1.8 m ends at the east wall (x = 16 m) at the latest.
+    ahead = np.array([env.action_space.high[0], 0.0])
+    for _ in range(1000):
+        _, reward, terminated, truncated, info = env.step(ahead)
+        if terminated or truncated:
+            break
+    assert terminated and info["collisions"] >= 1
+    assert reward <= -100.0
+
+
+def test_the_vector_env_matches_single_envs():
+    vec = FollowVecEnv(2, short())
+    singles = [FollowEnv(short()), FollowEnv(short())]
+    obs, _ = vec.reset(seed=10)
+    # The vector env seeds environment i with seed + i.
+    first = [env._core.reset(10 + i) for i, env in enumerate(singles)]
+    np.testing.assert_array_equal(obs, np.stack(first))
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        actions = rng.uniform(vec.single_action_space.low, vec.single_action_space.high, (2, 2))
+        vo, vr, vterm, vtrunc, _ = vec.step(actions)
+        for i, env in enumerate(singles):
+            o, r, term, trunc, _ = env.step(actions[i])
+            np.testing.assert_array_equal(vo[i], o)
+            assert vr[i] == r and vterm[i] == term and vtrunc[i] == trunc

@@ -1,0 +1,101 @@
+"""Sim: stepping, observations and state; Python controllers; proxemic.run."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import proxemic
+from pid_follower import PidFollower
+
+
+def test_step_and_run_until_advance_the_clock():
+    world = proxemic.shipped_world("straight_follow")
+    sim = proxemic.Sim(world, seed=3)
+    assert sim.time_s == 0.0
+    assert sim.step()
+    assert sim.time_s == pytest.approx(sim.dt_s, abs=1e-12)
+    sim.run_until(1.0)
+    # The first physics step at or after 1 s.
+    assert 1.0 - 1e-9 <= sim.time_s < 1.0 + sim.dt_s
+
+
+def test_observation_and_state_have_the_documented_shapes():
+    world = proxemic.shipped_world("crowd_follow")
+    sim = proxemic.Sim(world)
+    sim.run_until(0.5)
+    obs = sim.observation(robot=0)
+    lidar = world.spec["sensing"]["lidar"]
+    assert obs.lidar_ranges_m.shape == (lidar["beams"],)
+    assert obs.lidar_bearings_rad.shape == (lidar["beams"],)
+    hits = obs.lidar_ranges_m[np.isfinite(obs.lidar_ranges_m)]
+    assert np.all((hits >= 0) & (hits <= lidar["range_m"] + 5 * lidar["noise_m"] + 1e-9))
+    assert obs.obstacles.ndim == 2 and obs.obstacles.shape[1] == 3
+    assert obs.target is not None and math.isfinite(obs.target.x_m)
+    state = sim.state()
+    people = 1 + sum(g["count"] for g in world.spec["crowd"]["groups"])
+    assert state["people"].shape == (people, 3)
+    assert len(state["people_ids"]) == people
+    assert state["robots"].shape == (1, 3)
+    assert np.all(np.isfinite(state["people"]))
+    r = obs.robot
+    assert state["robots"][0] == pytest.approx([r.x_m, r.y_m, r.theta_rad], abs=1e-12)
+    with pytest.raises(IndexError):
+        sim.observation(robot=1)
+
+
+def test_a_python_pid_port_matches_the_builtin_pid_to_1e_9():
+    base = proxemic.shipped_world("straight_follow")
+    builtin = proxemic.run(base.with_controller("pid"))
+    world = base.with_controller("external")
+    ported = proxemic.run(world, controllers={"robot": PidFollower(world.spec["robot"]["model"])})
+    a, b = builtin.trace, ported.trace
+    assert len(a) == len(b) == builtin.summary["trace_rows"]
+    for name in ["time_s", "robot_x_m", "robot_y_m", "robot_theta_rad", "robot_v_mps",
+                 "robot_w_radps", "v_ref", "w_ref", "rho_m", "alpha_rad", "beta_rad"]:
+        np.testing.assert_allclose(b[name], a[name], rtol=0, atol=1e-9, err_msg=name)
+    assert ported.summary["controller"] == "external"
+
+
+def test_a_callable_drives_an_external_robot_and_run_writes_the_cli_files(tmp_path):
+    world = proxemic.shipped_world("straight").with_controller("external")
+    world.set("run.duration_s", 2.0)
+    ticks = []
+
+    def forward(obs):
+        ticks.append(obs.time_s)
+        return (0.05, 0.0)
+
+    result = proxemic.run(world, controllers={"robot": forward}, out=tmp_path)
+    assert result.outcome == "completed"
+    assert len(ticks) == len(result.trace)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["metrics"] == result.metrics
+    header = (tmp_path / "trace.csv").read_text().splitlines()[0].split(",")
+    assert list(result.trace.dtype.names) == header
+    # Held v_d = 0.05 settles at v = v_d / psi2.
+    psi2 = world.spec["robot"]["model"]["psi2"]
+    assert np.all(result.trace["v_ref"] == 0.05)
+    assert result.trace["robot_v_mps"][-1] == pytest.approx(0.05 / psi2, rel=0.1)
+
+
+def test_a_controller_error_is_raised():
+    world = proxemic.shipped_world("straight").with_controller("external")
+
+    def broken(obs):
+        raise ZeroDivisionError("inside the controller")
+
+    with pytest.raises(ZeroDivisionError, match="inside the controller"):
+        proxemic.run(world, controllers={"robot": broken})
+    sim = proxemic.Sim(world, controllers={"robot": lambda obs: (0.0, 0.0, 0.0)})
+    with pytest.raises(TypeError, match=r"\(v_d, w_d\)"):
+        sim.step()
+
+
+def test_external_robots_need_a_controller():
+    world = proxemic.shipped_world("straight").with_controller("external")
+    with pytest.raises(ValueError, match="external"):
+        proxemic.Sim(world)
+    with pytest.raises(ValueError, match="not a kind"):
+        proxemic.Sim(proxemic.shipped_world("straight"), controllers={"robot": lambda o: (0, 0)})

@@ -1,0 +1,59 @@
+"""Worlds: loading, dotted-path edits, and errors that point at the text."""
+
+import pathlib
+
+import pytest
+
+import proxemic
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+
+
+def test_every_shipped_world_is_carried_and_loads():
+    files = sorted(p.stem for p in (ROOT / "worlds").glob("*.toml"))
+    assert proxemic.worlds() == files
+    for name in files:
+        assert proxemic.shipped_world(name).name
+
+
+def test_load_world_reads_a_file():
+    world = proxemic.load_world(ROOT / "worlds" / "straight_follow.toml")
+    assert world.name == "straight_follow"
+    assert world.robot_ids == ["robot"]
+    assert world.spec["run"]["control_hz"] == 240.0
+
+
+def test_set_edits_by_dotted_path_and_validates():
+    world = proxemic.shipped_world("straight_follow")
+    world.set("controller.impedance.stiffness_npm", 0.3)
+    assert world.spec["controller"]["impedance"]["stiffness_npm"] == 0.3
+    world.set("seed", 42)
+    assert world.spec["run"]["seed"] == 42
+    with pytest.raises(proxemic.WorldError) as err:
+        world.set("run.dt_s", -1.0)
+    assert "run.dt_s" in str(err.value)
+    # A refused edit leaves the world as it was.
+    assert world.spec["run"]["dt_s"] > 0
+    with pytest.raises(KeyError):
+        world.set("robots[3].controller.kind", "pid")
+
+
+def test_a_broken_world_raises_with_line_and_column(tmp_path):
+    text = (ROOT / "worlds" / "straight.toml").read_text()
+    broken = text.replace("[run]", "[run]\ndt_z = 0.01", 1)
+    path = tmp_path / "broken.toml"
+    path.write_text(broken)
+    line = broken.splitlines().index("dt_z = 0.01") + 1
+    with pytest.raises(proxemic.WorldError) as err:
+        proxemic.load_world(path)
+    message = str(err.value)
+    assert f"{path}:{line}:1" in message
+    assert "unknown field" in message
+    with pytest.raises(proxemic.WorldError) as err:
+        proxemic.World.from_toml(broken, name="mine.toml")
+    assert f"mine.toml:{line}:1" in str(err.value)
+
+
+def test_a_missing_file_raises_world_error(tmp_path):
+    with pytest.raises(proxemic.WorldError, match="cannot read world file"):
+        proxemic.load_world(tmp_path / "none.toml")

@@ -1,0 +1,75 @@
+"""Environment steps per second: FollowEnv (one env), FollowVecEnv (2 envs) and Gymnasium's
+CartPole-v1 as the Python floor, measured in the same run with random actions, medians of 3;
+and the cost of one control tick of a headless Rust run of the same world.
+
+    pip install ./crates/proxemic-py gymnasium   # a release build (pip builds one)
+    python examples/python/bench_env.py [--seconds 3] [--world crowd_follow]
+"""
+
+import argparse
+import statistics
+import time
+
+import gymnasium
+
+import proxemic
+from proxemic.gym import FollowEnv, FollowVecEnv
+
+
+def rate_single(env, seconds: float) -> float:
+    """Env steps per second of a single env with random actions (resets included)."""
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for _ in range(100):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            steps += 1
+            if terminated or truncated:
+                env.reset()
+    return steps / (time.perf_counter() - start)
+
+
+def rate_vector(env, seconds: float) -> float:
+    """Env steps per second (all envs counted) of a vector env with random actions."""
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        for _ in range(100):
+            env.step(env.action_space.sample())
+            steps += env.num_envs
+    return steps / (time.perf_counter() - start)
+
+
+def median3(f) -> float:
+    return statistics.median(f() for _ in range(3))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--seconds", type=float, default=3.0)
+    parser.add_argument("--world", default="crowd_follow")
+    args = parser.parse_args()
+    world = proxemic.shipped_world(args.world)
+    spec = world.spec
+    people = len(spec["people"]) + sum(g["count"] for g in spec["crowd"]["groups"])
+    follow = FollowEnv(world)
+    vec = FollowVecEnv(2, world)
+    cartpole = gymnasium.make("CartPole-v1")
+    single = median3(lambda: rate_single(follow, args.seconds))
+    vector = median3(lambda: rate_vector(vec, args.seconds))
+    floor = median3(lambda: rate_single(cartpole, args.seconds))
+    tick_s = statistics.median(proxemic.control_tick_cost_s(world) for _ in range(3))
+    step_s = 1.0 / single
+    print(f"world {args.world}: {people} people, physics {1 / spec['run']['dt_s']:.0f} Hz, "
+          f"control {spec['run']['control_hz']:.0f} Hz")
+    print(f"{'FollowEnv (1 env)':<28}{single:>12.0f} steps/s")
+    print(f"{'FollowVecEnv (2 envs)':<28}{vector:>12.0f} steps/s  ({vector / single:.2f}x one env)")
+    print(f"{'CartPole-v1':<28}{floor:>12.0f} steps/s")
+    print(f"{'Rust headless control tick':<28}{1 / tick_s:>12.0f} ticks/s  "
+          f"({tick_s * 1e6:.1f} us; one env step costs {step_s / tick_s:.2f}x)")
+
+
+if __name__ == "__main__":
+    main()
