@@ -204,7 +204,11 @@ impl FollowCore {
     /// One control period with the command `action` (clipped to the bounds).
     fn step(&mut self, action: [f64; 2]) -> StepOut {
         let clip = |k: usize| {
-            let a = if action[k].is_finite() { action[k] } else { 0.0 };
+            let a = if action[k].is_finite() {
+                action[k]
+            } else {
+                0.0
+            };
             a.clamp(self.bounds[0][k], self.bounds[1][k])
         };
         self.action.set(Command {
@@ -256,7 +260,10 @@ impl FollowCore {
         match obs.target {
             Some(t) => {
                 v.extend(to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m));
-                v.extend(to_robot(t.velocity_in_world_mps[0], t.velocity_in_world_mps[1]));
+                v.extend(to_robot(
+                    t.velocity_in_world_mps[0],
+                    t.velocity_in_world_mps[1],
+                ));
                 v.push(1.0);
             }
             None => v.extend([0.0; 5]),
@@ -407,7 +414,11 @@ impl PyFollowCore {
 
     /// A new episode with `seed` (else the world's); returns the first observation.
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         self.core.reset(seed).map_err(PyValueError::new_err)?;
         let mut obs = Array1::zeros(self.core.layout.len());
         self.core
@@ -512,7 +523,11 @@ impl PyFollowVecCore {
     /// Resets every environment: environment i gets seed `seed + i` (else the world's seed
     /// plus i), and its later autoresets `seed + i + k num_envs`, k = 1, 2, ...
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.cores.len() as u64;
         let base = seed.unwrap_or(self.cores[0].world.spec.run.seed);
         for (i, core) in self.cores.iter_mut().enumerate() {

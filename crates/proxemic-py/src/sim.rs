@@ -80,7 +80,11 @@ impl PyObservation {
             r.x_m,
             r.y_m,
             r.theta_rad,
-            if self.target.is_some() { "seen" } else { "None" }
+            if self.target.is_some() {
+                "seen"
+            } else {
+                "None"
+            }
         )
     }
 }
@@ -297,8 +301,8 @@ impl PySim {
         if let Some(seed) = seed {
             w.spec.run.seed = seed;
         }
-        let sim = Sim::with_controllers(w, external)
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let sim =
+            Sim::with_controllers(w, external).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PySim {
             runner: Runner::new(sim),
             error,
@@ -404,7 +408,9 @@ impl PySim {
         )?;
         d.set_item(
             "robot_ids",
-            (0..n).map(|i| sim.robot_id(i).to_string()).collect::<Vec<_>>(),
+            (0..n)
+                .map(|i| sim.robot_id(i).to_string())
+                .collect::<Vec<_>>(),
         )?;
         Ok(d)
     }

@@ -86,7 +86,11 @@ impl PyWorld {
         let file = format!("{} [set {path}]", self.world.file.display());
         let mut edited = PyWorld::parse(&file, text)?;
         // Keep the file's own name (not the edit's label) for summaries.
-        edited.world.spec.name.get_or_insert_with(|| self.world.name());
+        edited
+            .world
+            .spec
+            .name
+            .get_or_insert_with(|| self.world.name());
         edited.world.file = self.world.file.clone();
         *self = edited;
         Ok(())
@@ -99,7 +103,8 @@ impl PyWorld {
             .try_into()
             .map_err(|e| PyValueError::new_err(format!("controller kind {kind:?}: {e}")))?;
         let world = with_controller(&self.world, kind);
-        let text = toml::to_string(&world.spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let text =
+            toml::to_string(&world.spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PyWorld { world, text })
     }
 
@@ -161,16 +166,13 @@ pub fn load_world(path: std::path::PathBuf) -> PyResult<PyWorld> {
 /// The shipped world `name` (one of `worlds()`), as `worlds/<name>.toml` in the repository.
 #[pyfunction]
 pub fn shipped_world(name: &str) -> PyResult<PyWorld> {
-    let (_, text) = SHIPPED
-        .iter()
-        .find(|(n, _)| *n == name)
-        .ok_or_else(|| {
-            let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
-            PyKeyError::new_err(format!(
-                "no shipped world {name:?}; the shipped worlds are {}",
-                names.join(", ")
-            ))
-        })?;
+    let (_, text) = SHIPPED.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+        let names: Vec<&str> = SHIPPED.iter().map(|(n, _)| *n).collect();
+        PyKeyError::new_err(format!(
+            "no shipped world {name:?}; the shipped worlds are {}",
+            names.join(", ")
+        ))
+    })?;
     PyWorld::parse(&format!("worlds/{name}.toml"), text.to_string())
 }
 
