@@ -337,7 +337,8 @@ fn core_from_args(
     action_low: [f64; 2],
     action_high: [f64; 2],
 ) -> PyResult<FollowCore> {
-    if (0..2).any(|k| !(action_low[k] < action_high[k])) {
+    // NaN bounds fail too.
+    if !(0..2).all(|k| action_low[k] < action_high[k]) {
         return Err(PyValueError::new_err(
             "action_low must be below action_high in both entries",
         ));

@@ -1,7 +1,7 @@
 //! `proxemic._proxemic`: the native half of the Python package `proxemic`.
 //!
-//! Worlds ([`world`]), simulations stepped from Python with Python controllers ([`sim`]),
-//! recorded runs ([`run`]) and the Gymnasium environment's Rust core ([`env`]). The pure
+//! Worlds (`world`), simulations stepped from Python with Python controllers (`sim`),
+//! recorded runs (`run`) and the Gymnasium environment's Rust core (`env`). The pure
 //! Python half (`python/proxemic/`) wraps these in Python habits: result objects, numpy
 //! structured traces, the Gymnasium classes. `docs/python.md` documents the API.
 
