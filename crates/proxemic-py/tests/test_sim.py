@@ -99,3 +99,14 @@ def test_external_robots_need_a_controller():
         proxemic.Sim(world)
     with pytest.raises(ValueError, match="not a kind"):
         proxemic.Sim(proxemic.shipped_world("straight"), controllers={"robot": lambda o: (0, 0)})
+
+
+def test_to_pandas_gives_the_trace_as_a_data_frame():
+    pd = pytest.importorskip("pandas")
+    world = proxemic.shipped_world("straight")
+    world.set("run.duration_s", 1.0)
+    result = proxemic.run(world)
+    frame = result.to_pandas()
+    assert isinstance(frame, pd.DataFrame)
+    assert list(frame.columns) == list(result.trace.dtype.names)
+    np.testing.assert_array_equal(frame["robot_x_m"].to_numpy(), result.trace["robot_x_m"])
