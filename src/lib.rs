@@ -13,3 +13,4 @@ pub use proxemic_render as render;
 pub use proxemic_viewer as app;
 
 pub mod capture;
+pub mod classroom;

@@ -66,6 +66,12 @@ fn main() -> Result<ExitCode> {
             };
             cli::run::snapshot(&world, &out, &shot, &overrides)
         }
+        Command::Lesson {
+            lesson,
+            out,
+            size,
+            fps,
+        } => cli::lesson::lesson(&lesson, &out, size, fps),
         Command::Compare {
             world,
             controllers,

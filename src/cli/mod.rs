@@ -10,6 +10,7 @@ use std::path::PathBuf;
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod lesson;
 pub mod run;
 pub mod shared;
 pub mod sweep;
@@ -77,6 +78,22 @@ pub enum Command {
         /// Checkpoint every S simulated seconds from here on (default: the run's interval).
         #[arg(long, value_name = "S", value_parser = positive_seconds)]
         checkpoint_every: Option<f64>,
+    },
+    /// Render a lesson headless for a class: OUT/animation.mp4 (through ffmpeg on PATH, else
+    /// OUT/animation.gif) with the captions, OUT/keyframes/*.png and OUT/handout.md with the
+    /// questions and their measured answers.
+    Lesson {
+        /// The lesson file (a world with a [lesson] table; see docs/teaching.md).
+        lesson: PathBuf,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Image size of the animation and key frames, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "960x540", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Animation frames per simulated second.
+        #[arg(long, default_value_t = 10.0, value_parser = positive_fps)]
+        fps: f64,
     },
     /// Render one moment of a world to a PNG.
     Snapshot {
@@ -314,5 +331,14 @@ fn room_side_m(text: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err(format!("{v} m: give a side between 4 and 1000 m"))
+    }
+}
+
+/// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
+/// 60 nothing plays them faster.
+fn positive_fps(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected frames per second from 1 to 60, got {s:?}")),
     }
 }

@@ -4,11 +4,13 @@
 
 use crate::files::{FileContext, FileError, ensure_writable_dir};
 use crate::record::{RecordError, RunOptions, Summary, run_headless};
-use crate::world::{ControllerKind, World};
+use crate::metrics::{COLLISION_KINDS, Metrics};
+use crate::world::{ControllerKind, Role, World, WorldSpec};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 mod sweep;
+pub(crate) use sweep::set_path;
 
 pub use sweep::{
     JobError, JobRecord, Journal, Param, SetPathError, Shard, Sweep, SweepIdentity, SweepRow,
@@ -71,7 +73,50 @@ pub fn metric_columns(summary: &Summary) -> Vec<(String, String)> {
     out
 }
 
-fn flatten(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, String)>) {
+/// Every column [`metric_columns`] gives for a run of `spec`, known before it runs: the
+/// summary's own fields, the metrics of `[robot]` and those of each `[[robots]]` entry.
+/// Lessons check their questions' metric names against it.
+pub fn metric_names(spec: &WorldSpec) -> Vec<String> {
+    let ids: Vec<String> = spec.people.iter().map(|p| p.id.clone()).collect();
+    let has_target = spec.people.iter().any(|p| p.role == Role::Target);
+    let robots = spec.robot_count() > 1;
+    let of_robot = |prefix: &str, index: usize, out: &mut Vec<(String, String)>| {
+        let m = Metrics::empty(&ids, has_target, spec.controller_of(index).rho_d_m());
+        let value = serde_json::to_value(&m).expect("metrics serialise");
+        flatten(prefix, &value, out);
+        // Contacts are listed once the run has begun; the kinds are fixed.
+        let kinds = COLLISION_KINDS.into_iter().chain(robots.then_some("robot"));
+        for with in kinds {
+            for field in ["count", "duration_s"] {
+                let name = format!("collisions.{with}.{field}");
+                out.push((join_key(prefix, &name), String::new()));
+            }
+        }
+    };
+    let mut out: Vec<(String, String)> = ["duration_s", "interrupted", "outcome", "diverged_at_s"]
+        .into_iter()
+        .map(|k| (k.to_string(), String::new()))
+        .collect();
+    of_robot("", 0, &mut out);
+    for i in 1..spec.robot_count() {
+        let prefix = format!("robots.{}", spec.robot_id(i));
+        out.push((format!("{prefix}.controller"), String::new()));
+        out.push((format!("{prefix}.ghost"), String::new()));
+        out.push((format!("{prefix}.trace"), String::new()));
+        of_robot(&format!("{prefix}.metrics"), i, &mut out);
+    }
+    out.into_iter().map(|(k, _)| k).collect()
+}
+
+fn join_key(prefix: &str, k: &str) -> String {
+    if prefix.is_empty() {
+        k.to_string()
+    } else {
+        format!("{prefix}.{k}")
+    }
+}
+
+pub(crate) fn flatten(prefix: &str, value: &serde_json::Value, out: &mut Vec<(String, String)>) {
     use serde_json::Value;
     let key = |k: &str| {
         if prefix.is_empty() {

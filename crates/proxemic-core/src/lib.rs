@@ -14,6 +14,7 @@ pub mod bench;
 pub mod control;
 pub mod experiment;
 pub mod files;
+pub mod lesson;
 pub mod math;
 pub mod metrics;
 pub mod plant;

@@ -43,6 +43,10 @@ pub struct MinDistance {
     pub at_s: f64,
 }
 
+/// The partner kinds `collisions` lists in every run (`robot` is added in worlds with
+/// several robots).
+pub const COLLISION_KINDS: [&str; 4] = ["wall", "box", "obstacle", "person"];
+
 /// Robot contacts of one kind.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Collisions {
@@ -202,18 +206,32 @@ impl Metrics {
     /// Empty metrics of robot `index` of `sim` (0 is `[robot]`).
     pub fn for_robot(sim: &Sim, index: usize, desired_distance_m: f64) -> Metrics {
         let spec = &sim.world().spec;
+        let ids: Vec<String> = sim.people().iter().map(|p| p.id.clone()).collect();
+        let mut m = Metrics::empty(&ids, sim.target_index().is_some(), desired_distance_m);
+        m.work = Work {
+            robot: index,
+            surfaces: Surfaces::from_arena(&spec.arena),
+            footprint_m: spec.robot.footprint.bounding_radius_m(),
+            ..Work::default()
+        };
+        m
+    }
+
+    /// Metrics before the first step for the people `person_ids` (with `Following` when
+    /// there is a target): the layout every run's metrics have, which lessons check their
+    /// metric names against before anything runs.
+    pub fn empty(person_ids: &[String], has_target: bool, desired_distance_m: f64) -> Metrics {
         Metrics {
-            min_distance: sim
-                .people()
+            min_distance: person_ids
                 .iter()
-                .map(|p| MinDistance {
-                    id: p.id.clone(),
+                .map(|id| MinDistance {
+                    id: id.clone(),
                     min_distance_m: f64::INFINITY,
                     at_s: 0.0,
                 })
                 .collect(),
             target_zone_time: ZoneTimes::default(),
-            following: sim.target_index().map(|_| Following {
+            following: has_target.then_some(Following {
                 desired_distance_m,
                 settling_time_s: None,
                 settled_at_end: false,
@@ -243,12 +261,7 @@ impl Metrics {
             },
             collisions: Vec::new(),
             covered_s: 0.0,
-            work: Work {
-                robot: index,
-                surfaces: Surfaces::from_arena(&spec.arena),
-                footprint_m: spec.robot.footprint.bounding_radius_m(),
-                ..Work::default()
-            },
+            work: Work::default(),
         }
     }
 
@@ -361,7 +374,7 @@ impl Metrics {
         let log = sim.contacts_of(self.work.robot);
         // Robots meet each other only in worlds with several.
         let robots = (sim.robot_count() > 1).then_some("robot");
-        self.collisions = ["wall", "box", "obstacle", "person"]
+        self.collisions = COLLISION_KINDS
             .into_iter()
             .chain(robots)
             .map(|with| Collisions {

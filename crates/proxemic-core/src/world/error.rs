@@ -206,6 +206,11 @@ impl<'i> SpannedDoc<'i> {
         }
     }
 
+    /// The source text.
+    pub(crate) fn source(&self) -> &'i str {
+        self.source
+    }
+
     /// The span of the deepest existing value along `path`; the whole file if none.
     pub(crate) fn span_of(&self, path: &str) -> Range<usize> {
         let Some(root) = &self.root else {

@@ -7,7 +7,7 @@
 //!
 //! The schema is split by TOML table, each table's type beside its checks: `run` (`plant`,
 //! `[run]`), `arena`, `people`, `crowd`, `sensing`, `robot` (`[robot]`, `[[robots]]`) and
-//! `controller`; `validate` holds the `Checker` and the order in which the tables are checked, and `limits`
+//! `controller`, and `lesson` (a world that teaches); `validate` holds the `Checker` and the order in which the tables are checked, and `limits`
 //! the bounds on every count, size, rate, duration and coordinate.
 
 mod arena;
@@ -15,6 +15,7 @@ mod controller;
 pub mod crossings;
 mod crowd;
 mod error;
+pub mod lesson;
 pub mod limits;
 mod people;
 mod robot;
@@ -80,6 +81,9 @@ pub struct WorldSpec {
     /// Robot-1 and Robot-2 side by side). They share `[robot]`'s hardware and the plant.
     #[serde(default)]
     pub robots: Vec<ExtraRobotSpec>,
+    /// What the world teaches, when it is a lesson (`proxemic lesson`); runs ignore it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lesson: Option<lesson::LessonSpec>,
 }
 
 impl WorldSpec {

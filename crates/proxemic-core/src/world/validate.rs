@@ -3,7 +3,9 @@
 
 use super::error::{Problem, SpannedDoc};
 use super::route::Route;
-use super::{WorldSpec, arena, controller, crowd, limits, people, robot, run, sensing};
+use super::{
+    WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing,
+};
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
@@ -143,6 +145,16 @@ pub(super) fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, V
         target.is_some(),
     );
     robot::check_robots(&mut c, spec, top_speed_mps, target.is_some());
+    if let Some(l) = &spec.lesson {
+        lesson::check(&mut c, spec, l);
+        // Each change is tried on the file's text as a sweep would; only a world that is
+        // valid itself can be changed, and one given without its text (a checkpoint's)
+        // was checked when it was read.
+        let text = doc.source();
+        if c.problem_count() == 0 && !text.is_empty() {
+            lesson::check_variants(&mut c, text, l);
+        }
+    }
 
     // A stable sort: problems at one place keep the order in which they were found.
     c.problems.sort_by_key(|p| p.span.start);
