@@ -317,7 +317,7 @@ fn check_question(c: &mut Checker<'_, '_>, path: &str, q: &QuestionSpec, names: 
             .iter()
             .filter(|n| n.starts_with(root) && !root.is_empty())
             .map(String::as_str)
-            .take(12)
+            .take(24)
             .collect();
         c.fail(
             &format!("{path}.metric"),
