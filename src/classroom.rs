@@ -112,10 +112,25 @@ impl AnimationWriter {
         let out = match format {
             AnimationFormat::Mp4 => {
                 let mut child = Command::new("ffmpeg")
-                    .args(["-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgba"])
+                    .args([
+                        "-y",
+                        "-loglevel",
+                        "error",
+                        "-f",
+                        "rawvideo",
+                        "-pix_fmt",
+                        "rgba",
+                    ])
                     .args(["-s", &format!("{}x{}", size_px[0], size_px[1])])
                     .args(["-r", &fps.to_string(), "-i", "-"])
-                    .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-movflags", "+faststart"])
+                    .args([
+                        "-c:v",
+                        "libx264",
+                        "-pix_fmt",
+                        "yuv420p",
+                        "-movflags",
+                        "+faststart",
+                    ])
                     .arg(&path)
                     .stdin(Stdio::piped())
                     .spawn()
@@ -282,7 +297,12 @@ impl GifDelta {
                     continue;
                 }
                 let l = row.iter().zip(old).position(|(a, b)| a != b).unwrap_or(0);
-                let r = w - row.iter().zip(old).rev().position(|(a, b)| a != b).unwrap_or(0);
+                let r = w - row
+                    .iter()
+                    .zip(old)
+                    .rev()
+                    .position(|(a, b)| a != b)
+                    .unwrap_or(0);
                 (x0, x1) = (x0.min(l), x1.max(r));
                 (y0, y1) = (y0.min(y), y + 1);
             }
@@ -508,7 +528,10 @@ pub fn handout(
     line("");
     for k in key_frames {
         let label = if k.moment.pause {
-            format!("**Pause at {:.1} s - predict:** {}", k.moment.at_s, k.moment.text)
+            format!(
+                "**Pause at {:.1} s - predict:** {}",
+                k.moment.at_s, k.moment.text
+            )
         } else {
             format!("**{:.1} s:** {}", k.moment.at_s, k.moment.text)
         };

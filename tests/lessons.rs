@@ -34,10 +34,18 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
             let s = lesson.spec();
             assert!(!s.paper.trim().is_empty() && !s.sandbox.trim().is_empty());
             assert!(!s.captions.is_empty() && !s.pauses.is_empty() && !s.questions.is_empty());
-            let answers = lesson.answer_questions(None).unwrap_or_else(|e| panic!("{e}"));
+            let answers = lesson
+                .answer_questions(None)
+                .unwrap_or_else(|e| panic!("{e}"));
             for a in &answers {
                 let q = &s.questions[a.question];
-                println!("{}: {}: {} = {}", file.display(), q.text, q.metric, a.measured);
+                println!(
+                    "{}: {}: {} = {}",
+                    file.display(),
+                    q.text,
+                    q.metric,
+                    a.measured
+                );
             }
             let wrong = answers
                 .iter()
@@ -108,7 +116,11 @@ fn a_plain_world_is_not_a_lesson_and_a_lesson_is_a_plain_world() {
         .args(["check", "lessons/03_social_repulsion.toml"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 #[test]
@@ -186,13 +198,22 @@ fn broken_lesson_fixtures_break_only_the_lesson_table() {
     let fixtures: Vec<_> = world_files("tests/broken_worlds")
         .unwrap()
         .into_iter()
-        .filter(|f| f.file_name().unwrap().to_string_lossy().starts_with("lesson_"))
+        .filter(|f| {
+            f.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("lesson_")
+        })
         .collect();
     assert!(fixtures.len() >= 5);
     for f in fixtures {
         let text = std::fs::read_to_string(&f).unwrap();
         let err = Lesson::from_source(&f, &text).unwrap_err();
-        assert!(err.to_string().contains(": lesson."), "{}: {err}", f.display());
+        assert!(
+            err.to_string().contains(": lesson."),
+            "{}: {err}",
+            f.display()
+        );
         // Without its [lesson] table the world is valid.
         let cut = text.find("[lesson]").unwrap();
         proxemic::world::World::from_source(&f, &text[..cut]).unwrap_or_else(|e| panic!("{e}"));

@@ -95,7 +95,11 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
             a.question + 1,
             q.check_text(),
             a.measured,
-            if q.set.is_empty() { "lesson run" } else { "its own run" },
+            if q.set.is_empty() {
+                "lesson run"
+            } else {
+                "its own run"
+            },
             a.measured_answer,
             a.stated_answer
         );
@@ -106,7 +110,8 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
     println!("  done in {:.1} s wall", started.elapsed().as_secs_f64());
     if !wrong.is_empty() {
         miette::bail!(
-            help = "the follower or the world changed: measure again and correct the lesson's answers",
+            help =
+                "the follower or the world changed: measure again and correct the lesson's answers",
             "{}: the runs disagree with the stated answers of question(s) {wrong:?}",
             path.display()
         );

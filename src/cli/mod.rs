@@ -339,6 +339,8 @@ fn room_side_m(text: &str) -> Result<f64, String> {
 fn positive_fps(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),
-        _ => Err(format!("expected frames per second from 1 to 60, got {s:?}")),
+        _ => Err(format!(
+            "expected frames per second from 1 to 60, got {s:?}"
+        )),
     }
 }

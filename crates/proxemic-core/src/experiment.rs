@@ -3,8 +3,8 @@
 //! Every run is an ordinary headless run, so a sweep row equals the single run it stands for.
 
 use crate::files::{FileContext, FileError, ensure_writable_dir};
-use crate::record::{RecordError, RunOptions, Summary, run_headless};
 use crate::metrics::{COLLISION_KINDS, Metrics};
+use crate::record::{RecordError, RunOptions, Summary, run_headless};
 use crate::world::{ControllerKind, Role, World, WorldSpec};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};

@@ -6,16 +6,16 @@
 //! applied (as a sweep job makes it), so its answer is what `proxemic run` would measure.
 
 use crate::experiment::metric_columns;
-use crate::record::{RecordError, RunOptions, Summary, run_metrics};
 use crate::proxemics;
+use crate::record::{RecordError, RunOptions, Summary, run_metrics};
 use crate::sim::Sim;
 use crate::view::{Traces, build_frame, force_arrow_tip};
 use crate::world::lesson::{
     AnswerSpec, CaptionSpec, Comparison, Highlight, LessonSpec, PauseSpec, QuestionSpec,
     variant_text,
 };
-use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
 use crate::world::{World, WorldError};
+use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -368,9 +368,10 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
             "robot" => Some(&traces.robot),
             id => person(id).and_then(|i| traces.people.get(i)),
         };
-        for pair in trace.into_iter().flat_map(|t| {
-            t.iter().zip(t.iter().skip(1))
-        }) {
+        for pair in trace
+            .into_iter()
+            .flat_map(|t| t.iter().zip(t.iter().skip(1)))
+        {
             let ((_, a), (_, b)) = pair;
             frame.lines.push(Line {
                 from_in_world_m: *a,
@@ -446,11 +447,7 @@ impl QuestionSpec {
                 format!("{} between {lo} and {hi}", self.metric)
             }
             (Some(op), Some(v), _) => format!("{} {} {v}", self.metric, op.as_str()),
-            _ => format!(
-                "{} (within {})",
-                self.metric,
-                self.tolerance.unwrap_or(0.0)
-            ),
+            _ => format!("{} (within {})", self.metric, self.tolerance.unwrap_or(0.0)),
         }
     }
 }

@@ -202,7 +202,11 @@ pub fn job_values(params: &[Param], mut job: u64) -> Vec<toml::Value> {
 /// Sets `path` (dotted) to `value` in a TOML document, creating tables as needed. A part
 /// `name[i]` steps into entry `i` of an array of tables that the world already has
 /// (`robots[0].controller.kind`).
-pub(crate) fn set_path(doc: &mut toml::Table, path: &str, value: toml::Value) -> Result<(), SetPathError> {
+pub(crate) fn set_path(
+    doc: &mut toml::Table,
+    path: &str,
+    value: toml::Value,
+) -> Result<(), SetPathError> {
     let mut parts: Vec<&str> = path.split('.').collect();
     let last = parts.pop().expect("paths have a part");
     let mut table = doc;

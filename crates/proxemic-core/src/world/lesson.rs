@@ -408,7 +408,9 @@ pub(crate) fn variant_text(
         crate::experiment::set_path(&mut doc, path, value.clone()).map_err(|e| e.to_string())?;
     }
     if let Some(kind) = set.get("controller.kind").and_then(toml::Value::as_str)
-        && let Some(ctrl) = doc.get_mut("controller").and_then(toml::Value::as_table_mut)
+        && let Some(ctrl) = doc
+            .get_mut("controller")
+            .and_then(toml::Value::as_table_mut)
     {
         ctrl.retain(|key, _| {
             key == "kind"

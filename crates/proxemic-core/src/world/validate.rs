@@ -3,9 +3,7 @@
 
 use super::error::{Problem, SpannedDoc};
 use super::route::Route;
-use super::{
-    WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing,
-};
+use super::{WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing};
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
