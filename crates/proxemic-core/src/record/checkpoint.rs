@@ -245,7 +245,12 @@ impl Recording {
         let contents = Contents {
             world_file: world.file.display().to_string(),
             world_sha256: world.sha256.clone(),
-            world: world.spec.clone(),
+            // A run does not use a lesson, and postcard cannot hold the TOML values of its
+            // changes: the checkpoint keeps the world without it.
+            world: crate::world::WorldSpec {
+                lesson: None,
+                ..world.spec.clone()
+            },
             at_s: sim.time_s(),
             sim: sim.save_state()?,
             metrics: Metrics::save_states(&self.metrics),

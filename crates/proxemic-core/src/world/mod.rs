@@ -82,7 +82,8 @@ pub struct WorldSpec {
     #[serde(default)]
     pub robots: Vec<ExtraRobotSpec>,
     /// What the world teaches, when it is a lesson (`proxemic lesson`); runs ignore it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Always serialised (`None` too), as postcard, which checkpoints use, needs.
+    #[serde(default)]
     pub lesson: Option<lesson::LessonSpec>,
 }
 
