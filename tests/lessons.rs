@@ -228,12 +228,23 @@ fn a_lesson_run_checkpoints_and_resumes_like_any_world() {
             .args(args)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     };
     let a = dir.path().join("a");
     let b = dir.path().join("b");
     let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
-    run(&["run", "lessons/03_social_repulsion.toml", "--out", a, "--checkpoint-every", "2"]);
+    run(&[
+        "run",
+        "lessons/03_social_repulsion.toml",
+        "--out",
+        a,
+        "--checkpoint-every",
+        "2",
+    ]);
     run(&["resume", &format!("{a}/checkpoint.bin"), "--out", b]);
     let trace = |d: &str| std::fs::read(format!("{d}/trace.csv")).unwrap();
     assert_eq!(trace(a), trace(b));
