@@ -116,6 +116,17 @@ pub fn describe(world: &World) -> String {
             cr.model.desired_speed_mps
         );
     }
+    if let Some(lesson) = &s.lesson {
+        let _ = write!(
+            o,
+            "\n  lesson: {:?}: {} caption(s), {} pause(s), {} change(s) to try, {} question(s)",
+            lesson.title,
+            lesson.captions.len(),
+            lesson.pauses.len(),
+            lesson.try_this.len(),
+            lesson.questions.len()
+        );
+    }
     let l = &s.sensing.lidar;
     let t = &s.sensing.tracker;
     let _ = write!(
