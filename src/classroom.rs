@@ -353,7 +353,7 @@ impl GifDelta {
     }
 }
 
-/// What [`render_lesson`] makes.
+/// How a [`LessonCapture`] renders: image size, frame rate and format.
 pub struct LessonOptions {
     /// Image size, `[width, height]` pixels (even, for MP4).
     pub size_px: [u32; 2],
