@@ -557,7 +557,7 @@ pub fn handout(
                 .collect();
             line(&format!("{}. {}", i + 1, t.text.trim()));
             line(&format!(
-                "   `proxemic sweep {} {} --out out/try{}`",
+                "   `proxemic sweep {} {} --out out/try{}.csv`",
                 lesson_file.display(),
                 sets.join(" "),
                 i + 1
