@@ -556,12 +556,24 @@ pub fn handout(
                 .map(|(k, v)| format!("--set '{k}={v}'"))
                 .collect();
             line(&format!("{}. {}", i + 1, t.text.trim()));
-            line(&format!(
-                "   `proxemic sweep {} {} --out out/try{}.csv`",
-                lesson_file.display(),
-                sets.join(" "),
-                i + 1
-            ));
+            let kind = t.set.get("controller.kind").and_then(|v| v.as_str());
+            let command = match kind {
+                // A change of follower alone is a comparison, which drops the other
+                // follower's table as the lesson does (a sweep would keep it).
+                Some(kind) if t.set.len() == 1 => format!(
+                    "proxemic compare {} --controllers {},{kind} --out out/try{}",
+                    lesson_file.display(),
+                    lesson.world().spec.controller.kind.as_str(),
+                    i + 1
+                ),
+                _ => format!(
+                    "proxemic sweep {} {} --out out/try{}.csv",
+                    lesson_file.display(),
+                    sets.join(" "),
+                    i + 1
+                ),
+            };
+            line(&format!("   `{command}`"));
         }
         line("");
     }
