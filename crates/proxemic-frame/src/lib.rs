@@ -275,4 +275,41 @@ impl View {
             self.size_px[1] as f64 / 2.0 - (p_in_world_m[1] - cy) * self.px_per_m,
         ]
     }
+
+    /// The inverse of [`View::px_from_world`]: the world point (metres) under a pixel-frame
+    /// point (origin top-left, y down), for picking what the pointer is on.
+    pub fn world_from_px(&self, p_in_px: [f64; 2]) -> [f64; 2] {
+        let [cx, cy] = self.center_in_world_m;
+        [
+            cx + (p_in_px[0] - self.size_px[0] as f64 / 2.0) / self.px_per_m,
+            cy - (p_in_px[1] - self.size_px[1] as f64 / 2.0) / self.px_per_m,
+        ]
+    }
+}
+
+#[cfg(test)]
+mod view_tests {
+    use super::*;
+
+    #[test]
+    fn world_from_px_inverts_px_from_world() {
+        let view = View {
+            center_in_world_m: [3.0, -1.5],
+            px_per_m: 37.5,
+            size_px: [1280, 800],
+        };
+        // The image centre shows the view centre; +y in the world is up the image.
+        assert_eq!(view.px_from_world([3.0, -1.5]), [640.0, 400.0]);
+        assert_eq!(view.world_from_px([640.0, 400.0 - 37.5]), [3.0, -0.5]);
+        for p in [[0.0, 0.0], [-12.25, 7.5], [100.0, -33.0]] {
+            let back = view.world_from_px(view.px_from_world(p));
+            // Round trip through one multiply and one divide: a few ulps of the coordinates.
+            for k in 0..2 {
+                assert!(
+                    (back[k] - p[k]).abs() < 1e-12 * (1.0 + p[k].abs()),
+                    "{p:?} -> {back:?}"
+                );
+            }
+        }
+    }
 }

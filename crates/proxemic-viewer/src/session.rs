@@ -3,9 +3,11 @@
 //! runs headless, so the commands are tested without a window or a GPU.
 
 mod commands;
+mod edit;
 mod plots;
 
 pub use commands::{Layer, Limit, Param, ResetTo, Switch, UiCommand};
+pub use edit::{Body, BodyInfo};
 use plots::Plots;
 pub use plots::Sample;
 use proxemic_core::metrics::Metrics;
@@ -319,6 +321,13 @@ impl Session {
                     self.runner.sim().robot_count()
                 ));
             }
+            UiCommand::MoveBody(body, to_in_world_m) => self.move_body(body, to_in_world_m),
+            UiCommand::AddObstacle {
+                center_in_world_m,
+                radius_m,
+            } => self.add_obstacle(center_in_world_m, radius_m),
+            UiCommand::RemoveObstacle(i) => self.remove_obstacle(i),
+            UiCommand::SaveWorldAs(path) => self.save_world_as(&path),
         }
     }
 

@@ -1,16 +1,23 @@
 //! The window: a winit event loop that steps the [`Session`] on a fixed-step accumulator each
 //! frame, draws the scene with the headless path's [`Renderer`] straight into the surface
 //! texture, then egui on top; screenshots read the surface texture back.
+//!
+//! On a software rasteriser (Mesa's lavapipe) drawing egui's panels costs far more than the
+//! scene: filling their pixels every frame held the window to about 23 fps. So the panels are
+//! drawn into a texture of their own at [`PANEL_HZ`] (and at once on input over them, or a
+//! change of layout), and each frame copies that texture's panel rectangles round the freshly
+//! drawn scene. What egui draws over the scene (tooltips, pop-ups) is drawn every frame.
+//! Surfaces that cannot be copied into draw every panel every frame.
 
 use super::panels::{ControlsPanel, PanelOutput, Panels};
 use super::session::{Session, UiCommand};
 use super::{AppError, GpuError, ScreenshotError, ViewOptions, ViewReport, WindowError};
 use proxemic_core::sim::people::KeyboardInput;
 use proxemic_render::offscreen::padded_row_bytes;
-use proxemic_render::{Camera, Image, ReadbackError, Renderer};
+use proxemic_render::{Camera, Image, ReadbackError, Renderer, View};
 use std::path::Path;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -23,6 +30,10 @@ pub const WALK_MPS: f64 = 1.2;
 pub const STEP_BACK_MPS: f64 = 0.5;
 /// Turning rate, rad/s.
 pub const TURN_RADPS: f64 = 1.5;
+
+/// How often the panels are redrawn without input over them, Hz: their numbers and plots stay
+/// live while the scene runs at the display's rate.
+pub const PANEL_HZ: f64 = 8.0;
 
 /// Held movement keys.
 #[derive(Debug, Default, Clone, Copy)]
@@ -63,6 +74,60 @@ struct Gfx {
     egui_renderer: egui_wgpu::Renderer,
     egui_state: egui_winit::State,
     adapter: String,
+    /// The panels drawn at [`PANEL_HZ`]; `None` when the surface cannot be copied into.
+    panel_cache: Option<PanelCache>,
+    can_copy_into_surface: bool,
+}
+
+/// The panels' last drawing, and the scene rect (surface pixels) it was drawn round.
+struct PanelCache {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size_px: [u32; 2],
+    scene_rect_px: [u32; 4],
+    drawn_at: Instant,
+}
+
+impl PanelCache {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, size_px: [u32; 2]) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("panels"),
+            size: wgpu::Extent3d {
+                width: size_px[0],
+                height: size_px[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Self {
+            texture,
+            view,
+            size_px,
+            scene_rect_px: [0; 4],
+            drawn_at: Instant::now(),
+        }
+    }
+
+    /// The rectangles round the scene, `[x, y, w, h]` in pixels: above, below, left, right.
+    fn panel_rects(&self) -> Vec<[u32; 4]> {
+        let [w, h] = self.size_px;
+        let [x0, y0, x1, y1] = self.scene_rect_px;
+        [
+            [0, 0, w, y0],
+            [0, y1, w, h.saturating_sub(y1)],
+            [0, y0, x0, y1.saturating_sub(y0)],
+            [x1, y0, w.saturating_sub(x1), y1.saturating_sub(y0)],
+        ]
+        .into_iter()
+        .filter(|r| r[2] > 0 && r[3] > 0)
+        .collect()
+    }
 }
 
 struct App {
@@ -95,6 +160,8 @@ pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppErro
         plots: Default::default(),
         metrics: Default::default(),
         caption: Default::default(),
+        edit: Default::default(),
+        scene: Default::default(),
         hidden: options.hide_panels,
     };
     let mut app = App {
@@ -185,6 +252,10 @@ impl Gfx {
         if caps.usages.contains(wgpu::TextureUsages::COPY_SRC) {
             config.usage |= wgpu::TextureUsages::COPY_SRC;
         }
+        let can_copy_into_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
+        if can_copy_into_surface {
+            config.usage |= wgpu::TextureUsages::COPY_DST;
+        }
         surface.configure(&device, &config);
         let renderer = Renderer::new(&device, config.format);
         let egui_renderer = egui_wgpu::Renderer::new(
@@ -213,6 +284,8 @@ impl Gfx {
             egui_renderer,
             egui_state,
             adapter: adapter_name,
+            panel_cache: None,
+            can_copy_into_surface,
         })
     }
 
@@ -296,6 +369,7 @@ impl App {
         self.first_frame.get_or_insert(now);
 
         let raw = gfx.egui_state.take_egui_input(&gfx.window);
+        let had_events = !raw.events.is_empty();
         let mut out = PanelOutput::default();
         let mut scene_rect = egui::Rect::NOTHING;
         let ctx = gfx.egui_state.egui_ctx().clone();
@@ -323,8 +397,62 @@ impl App {
         ];
         // The stamp and scale bar go in the scene area, not under the panels.
         frame.overlay_rect_px = Some(rect_px);
-        let camera = camera_for_rect(frame.bounds_in_world_m, rect_px, size_px);
-        let paint_jobs = ctx.tessellate(full.shapes, ppp);
+        let camera = self.panels.scene.camera.apply(camera_for_rect(
+            frame.bounds_in_world_m,
+            rect_px,
+            size_px,
+        ));
+        self.panels.scene.view = Some(View::new(&camera, &frame, size_px));
+
+        self.frames += 1;
+        let auto = self
+            .options
+            .screenshot_after_frames
+            .is_some_and(|n| self.frames == n);
+        let shot = out
+            .screenshot
+            .or_else(|| auto.then(|| self.options.screenshot_path.clone()));
+
+        // What egui draws over the scene (tooltips, pop-ups) is drawn every frame; the rest is
+        // the panels, drawn into their cache when due.
+        let over_scene = scene_rect.shrink(0.5);
+        let (overlay, mut panel_shapes): (Vec<_>, Vec<_>) =
+            full.shapes.into_iter().partition(|c| {
+                c.clip_rect
+                    .intersect(c.shape.visual_bounding_rect())
+                    .intersects(over_scene)
+            });
+        let scene_rect_px = [
+            rect_px[0].round().clamp(0.0, size_px[0] as f64) as u32,
+            rect_px[1].round().clamp(0.0, size_px[1] as f64) as u32,
+            rect_px[2].round().clamp(0.0, size_px[0] as f64) as u32,
+            rect_px[3].round().clamp(0.0, size_px[1] as f64) as u32,
+        ];
+        let pointer_on_panels = ctx
+            .input(|i| i.pointer.latest_pos())
+            .is_some_and(|p| !scene_rect.contains(p));
+        let egui_wants_now = full
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero());
+        let cached = gfx.can_copy_into_surface;
+        let panels_due = match &gfx.panel_cache {
+            _ if !cached => true,
+            None => true,
+            Some(c) => {
+                c.size_px != size_px
+                    || c.scene_rect_px != scene_rect_px
+                    || shot.is_some()
+                    || (had_events && (pointer_on_panels || ctx.egui_wants_keyboard_input()))
+                    || (egui_wants_now && pointer_on_panels)
+                    || now - c.drawn_at >= Duration::from_secs_f64(1.0 / PANEL_HZ)
+            }
+        };
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size_px,
+            pixels_per_point: ppp,
+        };
+
         // Take the deltas out: a TexturesDelta dropped with unapplied ones asserts.
         let mut textures_delta = full.textures_delta;
         let texture_sets = std::mem::take(&mut textures_delta.set);
@@ -334,6 +462,27 @@ impl App {
                 gfx.egui_renderer
                     .update_texture(&gfx.device, &gfx.queue, *id, delta);
             }
+        }
+        if cached && panels_due {
+            let cache = match gfx.panel_cache.take() {
+                Some(c) if c.size_px == size_px => c,
+                _ => PanelCache::new(&gfx.device, gfx.config.format, size_px),
+            };
+            let jobs = ctx.tessellate(std::mem::take(&mut panel_shapes), ppp);
+            let mut encoder = gfx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("panels"),
+                });
+            // Its own submission: egui's vertex buffers are written again for the overlay.
+            let extra = egui_pass(gfx, &mut encoder, &cache.view, &jobs, &screen, true);
+            gfx.queue
+                .submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
+            gfx.panel_cache = Some(PanelCache {
+                scene_rect_px,
+                drawn_at: now,
+                ..cache
+            });
         }
         let texture = match gfx.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
@@ -361,47 +510,40 @@ impl App {
             &frame,
             &camera,
         );
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: size_px,
-            pixels_per_point: ppp,
+        let on_top = if let Some(cache) = gfx.panel_cache.as_ref().filter(|_| cached) {
+            for [x, y, w, h] in cache.panel_rects() {
+                let origin = wgpu::Origin3d { x, y, z: 0 };
+                encoder.copy_texture_to_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &cache.texture,
+                        mip_level: 0,
+                        origin,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture.texture,
+                        mip_level: 0,
+                        origin,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::Extent3d {
+                        width: w,
+                        height: h,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+            overlay
+        } else {
+            // No cache: every shape, panels first, every frame.
+            panel_shapes.into_iter().chain(overlay).collect()
         };
-        let extra = gfx.egui_renderer.update_buffers(
-            &gfx.device,
-            &gfx.queue,
-            &mut encoder,
-            &paint_jobs,
-            &screen,
-        );
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            // Keep the scene drawn under the panels.
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
-            gfx.egui_renderer.render(&mut pass, &paint_jobs, &screen);
-        }
-        self.frames += 1;
-        let auto = self
-            .options
-            .screenshot_after_frames
-            .is_some_and(|n| self.frames == n);
-        let shot = out
-            .screenshot
-            .or_else(|| auto.then(|| self.options.screenshot_path.clone()));
+        let extra = if on_top.is_empty() {
+            Vec::new()
+        } else {
+            let jobs = ctx.tessellate(on_top, ppp);
+            egui_pass(gfx, &mut encoder, &view, &jobs, &screen, false)
+        };
         let readback = shot.as_ref().map(|_| {
             let buffer = gfx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("screenshot"),
@@ -452,6 +594,45 @@ impl App {
         }
         Ok(())
     }
+}
+
+/// Encodes egui's `jobs` into `target`: cleared first (the panel cache) or over what is there
+/// (the scene). Returns egui's extra command buffers, to submit before `encoder`'s.
+fn egui_pass(
+    gfx: &mut Gfx,
+    encoder: &mut wgpu::CommandEncoder,
+    target: &wgpu::TextureView,
+    jobs: &[egui::ClippedPrimitive],
+    screen: &egui_wgpu::ScreenDescriptor,
+    clear: bool,
+) -> Vec<wgpu::CommandBuffer> {
+    let extra = gfx
+        .egui_renderer
+        .update_buffers(&gfx.device, &gfx.queue, encoder, jobs, screen);
+    let mut pass = encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("egui"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: if clear {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime();
+    gfx.egui_renderer.render(&mut pass, jobs, screen);
+    extra
 }
 
 fn save(image: &Image, path: &Path) -> Result<(), ScreenshotError> {

@@ -1,5 +1,6 @@
 //! The viewer's commands: every change the user can make, as data, so a session replays.
 
+use super::edit::Body;
 use proxemic_core::sim::people::KeyboardInput;
 use std::path::PathBuf;
 
@@ -119,4 +120,18 @@ pub enum UiCommand {
     StopRecording,
     /// Show robot `i`'s metrics, plots, lidar and X_d (0 is `[robot]`).
     SelectRobot(usize),
+    /// Drag a body so that it starts at this point, world metres (a person's route moves
+    /// with it); the run restarts at t = 0 from the edited layout.
+    MoveBody(Body, [f64; 2]),
+    /// Add a circular obstacle: centre in world metres, radius in metres; restarts the run.
+    AddObstacle {
+        /// Centre, world metres.
+        center_in_world_m: [f64; 2],
+        /// Radius, m.
+        radius_m: f64,
+    },
+    /// Delete `arena.obstacles[i]` (later ones move down one index); restarts the run.
+    RemoveObstacle(usize),
+    /// Write the session's world (layout edits and parameters) as a world file.
+    SaveWorldAs(PathBuf),
 }
