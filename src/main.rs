@@ -107,6 +107,7 @@ fn main() -> Result<ExitCode> {
                 exit_after_screenshot: exit,
                 worlds_dir,
                 hide_panels,
+                panels_every_frame: false,
             };
             cli::view::view(&world, options, &overrides)
         }

@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 /// closes. `options.worlds_dir`, when `None`, becomes the world's own folder.
 pub fn view(path: &Path, mut options: ViewOptions, overrides: &Overrides) -> Result<()> {
     options.worlds_dir = options.worlds_dir.or_else(|| own_folder(path));
+    // The frame-rate benchmark's "before": every panel drawn every frame.
+    options.panels_every_frame |=
+        std::env::var_os("PROXEMIC_VIEW_PANELS_EVERY_FRAME").is_some_and(|v| v == "1");
     let world = load(path, overrides)?;
     // External controllers come from a program, and the viewer is not one.
     if !world.spec.external_robots().is_empty() {

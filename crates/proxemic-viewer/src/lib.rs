@@ -28,6 +28,10 @@ pub struct ViewOptions {
     pub worlds_dir: Option<PathBuf>,
     /// Start with the panels hidden (the H key toggles them).
     pub hide_panels: bool,
+    /// Draw every panel every frame instead of at [`window::PANEL_HZ`] (how the viewer drew
+    /// before the panel cache; for the frame-rate benchmark's comparison). `proxemic view`
+    /// sets it when the environment has `PROXEMIC_VIEW_PANELS_EVERY_FRAME=1`.
+    pub panels_every_frame: bool,
 }
 
 /// What a viewer session did, for the command line to print.

@@ -435,7 +435,7 @@ impl App {
             .viewport_output
             .get(&egui::ViewportId::ROOT)
             .is_some_and(|v| v.repaint_delay.is_zero());
-        let cached = gfx.can_copy_into_surface;
+        let cached = gfx.can_copy_into_surface && !self.options.panels_every_frame;
         let panels_due = match &gfx.panel_cache {
             _ if !cached => true,
             None => true,
