@@ -4,9 +4,9 @@
 //!
 //! On a software rasteriser (Mesa's lavapipe) drawing egui's panels costs far more than the
 //! scene: filling their pixels every frame held the window to about 23 fps. So the panels are
-//! drawn into a texture of their own at [`PANEL_HZ`] (and at once on input over them, or a
-//! change of layout), and each frame copies that texture's panel rectangles round the freshly
-//! drawn scene. What egui draws over the scene (tooltips, pop-ups) is drawn every frame.
+//! drawn into a texture of their own at [`PANEL_HZ`] (but not within [`PANEL_MIN_FRAMES`]
+//! frames of the last time; at once on input over them or a change of layout), and each frame
+//! copies that texture's panel rectangles round the freshly drawn scene. What egui draws over the scene (tooltips, pop-ups) is drawn every frame.
 //! Surfaces that cannot be copied into draw every panel every frame.
 
 use super::panels::{ControlsPanel, PanelOutput, Panels};
@@ -33,7 +33,12 @@ pub const TURN_RADPS: f64 = 1.5;
 
 /// How often the panels are redrawn without input over them, Hz: their numbers and plots stay
 /// live while the scene runs at the display's rate.
-pub const PANEL_HZ: f64 = 8.0;
+pub const PANEL_HZ: f64 = 5.0;
+
+/// Fewest scene frames between two timed redraws of the panels: on a machine so loaded that
+/// one panel drawing outlasts 1/[`PANEL_HZ`], the panels would otherwise be drawn every frame
+/// and the scene with them.
+pub const PANEL_MIN_FRAMES: u64 = 4;
 
 /// Held movement keys.
 #[derive(Debug, Default, Clone, Copy)]
@@ -86,6 +91,8 @@ struct PanelCache {
     size_px: [u32; 2],
     scene_rect_px: [u32; 4],
     drawn_at: Instant,
+    /// The window's frame count when it was drawn.
+    drawn_at_frame: u64,
 }
 
 impl PanelCache {
@@ -111,6 +118,7 @@ impl PanelCache {
             size_px,
             scene_rect_px: [0; 4],
             drawn_at: Instant::now(),
+            drawn_at_frame: 0,
         }
     }
 
@@ -445,7 +453,8 @@ impl App {
                     || shot.is_some()
                     || (had_events && (pointer_on_panels || ctx.egui_wants_keyboard_input()))
                     || (egui_wants_now && pointer_on_panels)
-                    || now - c.drawn_at >= Duration::from_secs_f64(1.0 / PANEL_HZ)
+                    || (now - c.drawn_at >= Duration::from_secs_f64(1.0 / PANEL_HZ)
+                        && self.frames - c.drawn_at_frame >= PANEL_MIN_FRAMES)
             }
         };
         let screen = egui_wgpu::ScreenDescriptor {
@@ -481,6 +490,7 @@ impl App {
             gfx.panel_cache = Some(PanelCache {
                 scene_rect_px,
                 drawn_at: now,
+                drawn_at_frame: self.frames,
                 ..cache
             });
         }
