@@ -50,6 +50,8 @@ fn only_people_and_zones() -> Layers {
         traces: false,
         time_stamp: false,
         scale_bar: false,
+        labels: false,
+        legend: false,
         ..Layers::default()
     }
 }
@@ -182,4 +184,119 @@ fn an_srgb_target_shows_the_same_opaque_colours() {
             "({x}, {y}): {a:?} vs {b:?}"
         );
     }
+}
+
+/// Whether `p` is within `tol` (per channel) of the colour `c`.
+fn near(p: [u8; 4], c: proxemic::render::Rgba, tol: i32) -> bool {
+    distance(p, rgb(c)) <= tol
+}
+
+#[test]
+fn every_label_is_drawn_in_its_box_and_none_covers_another_or_a_robot() {
+    use proxemic::render::View;
+    use proxemic::render::overlay::{self, Item};
+    use proxemic::runner::simulate_to;
+    use proxemic::view::Traces;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // Two robots round one target past obstacles: every kind of label (robot ids, forces,
+    // zones, the person, rings, d_s) and a full legend.
+    let world = World::load(root.join("worlds/s_curve_two_robots.toml")).unwrap();
+    let mut traces = Traces::default();
+    let sim = simulate_to(world, 12.0, &mut [&mut traces]).unwrap();
+    let mut frame = build_frame(&sim, &Layers::default(), Some(&traces));
+    frame.title = Some("Two robots follow one target".into());
+    frame.caption = Some("Each keeps its own threshold rho_d".into());
+    let size = [1280, 720];
+    let camera = Camera::default();
+    let view = View::new(&camera, &frame, size);
+    let layout = overlay::layout(&frame, &view);
+    // At this size there is room for all of them.
+    assert!(
+        layout.dropped_labels.is_empty(),
+        "dropped {:?}",
+        layout.dropped_labels
+    );
+    let kinds = [
+        "robot",
+        "F_i",
+        "threshold",
+        "intimate",
+        "personal",
+        "social",
+        "d_s",
+    ];
+    for k in kinds {
+        assert!(
+            frame.labels.iter().any(|l| l.text.contains(k)),
+            "no {k} label"
+        );
+    }
+    let labels: Vec<(usize, [f64; 4])> = layout
+        .boxes
+        .iter()
+        .filter_map(|(item, r)| match item {
+            Item::Label(i) => Some((*i, *r)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(labels.len(), frame.labels.len());
+    // No box (label, legend, stamp, bands) overlaps another, nor a label a robot.
+    for (i, (_, a)) in layout.boxes.iter().enumerate() {
+        for (_, b) in &layout.boxes[i + 1..] {
+            assert!(!overlaps(a, b), "{a:?} overlaps {b:?}");
+        }
+    }
+    for (_, r) in &labels {
+        for k in 0..sim.robot_count() {
+            let c = view.px_from_world(sim.robot_state_of(k).pose.position());
+            let radius = sim.world().spec.robot.footprint.bounding_radius_m() * view.px_per_m;
+            assert!(
+                !overlay::overlaps_disc(r, c, radius),
+                "{r:?} covers robot {k}"
+            );
+        }
+    }
+    // Drawn: inside each label's box, pixels of the label's own colour (its glyphs' fully
+    // covered stems), at least one per character; outside the text the box is the light
+    // backing.
+    let image = offscreen(size).render(&frame, &camera).unwrap();
+    for (i, r) in &labels {
+        let label = &frame.labels[*i];
+        let (x0, y0, x1, y1) = (r[0] as u32, r[1] as u32, r[2] as u32, r[3] as u32);
+        let ink = (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| near(image.pixel(x, y), label.color, 40))
+            .count();
+        assert!(
+            ink >= label.text.chars().filter(|c| !c.is_whitespace()).count(),
+            "label {:?}: {ink} pixels of its colour in {r:?}",
+            label.text
+        );
+        // The box's corner texel is backing (white over whatever lies beneath, at 85%).
+        let corner = image.pixel(x0, y0);
+        assert!(
+            corner[..3].iter().all(|&c| c >= 200),
+            "{:?} corner {corner:?}",
+            label.text
+        );
+    }
+    // The title, the caption and the legend are text too.
+    for item in [
+        Item::Title,
+        Item::Caption,
+        Item::Legend,
+        Item::TimeStamp,
+        Item::ScaleBar,
+    ] {
+        let r = layout.boxes.iter().find(|(k, _)| *k == item).unwrap().1;
+        let dark = (r[1] as u32..r[3] as u32)
+            .flat_map(|y| (r[0] as u32..r[2] as u32).map(move |x| (x, y)))
+            .filter(|&(x, y)| near(image.pixel(x, y), palette::BLACK, 40))
+            .count();
+        assert!(dark >= 10, "{item:?}: {dark} dark pixels");
+    }
+}
+
+fn overlaps(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    proxemic::render::overlay::overlaps(a, b)
 }

@@ -1,4 +1,4 @@
-//! Golden images: fixed moments of the shipped worlds rendered offscreen at 320x180 match the
+//! Golden images: fixed moments of the shipped worlds rendered offscreen at 640x360 match the
 //! PNGs committed in `tests/snapshots/` within a tolerance. On a mismatch the test writes
 //! `<name>-actual.png` and `<name>-diff.png` next to the golden (both git-ignored); run with
 //! `UPDATE_SNAPSHOTS=1` to rewrite the goldens after a deliberate change. Without a GPU
@@ -13,11 +13,21 @@ use std::path::{Path, PathBuf};
 /// Pixels whose largest channel difference exceeds this count as different.
 const PIXEL_THRESHOLD: u8 = 24;
 /// At most this fraction of pixels may differ (antialiasing on another rasteriser).
+///
+/// Text adds no variance of its own: its glyphs are rasterised on the CPU (ab_glyph, the same
+/// coverage on every machine), placed at whole pixels and read texel for texel without
+/// filtering, so a Mesa upgrade can only move the blend of a glyph's coverage by a rounding
+/// step (1/255), far under `PIXEL_THRESHOLD`. What differs between rasterisers stays the
+/// shapes' edges (their coverage comes from the fragment shader's float maths), a thin ring
+/// round every disc and line: half a percent of the image leaves room for that and fails a
+/// shape moved by a few pixels or a label moved to another spot (see the test below).
 const MAX_DIFFERENT_FRACTION: f64 = 0.005;
 /// And the mean absolute channel difference must stay below this (0..255).
 const MAX_MEAN_DIFFERENCE: f64 = 1.0;
 
-const SIZE_PX: [u32; 2] = [320, 180];
+/// Large enough that labels and the legend fit beside the scene at their smallest size
+/// (11 px text).
+const SIZE_PX: [u32; 2] = [640, 360];
 
 /// `(world file, time shown in seconds)`.
 const MOMENTS: [(&str, f64); 6] = [

@@ -114,23 +114,25 @@ pub fn compare(
     Ok(())
 }
 
+/// The colours of the compared paths, in run order, with their names for the terminal:
+/// Okabe-Ito, skipping the colours the scene already uses for people and the robot.
+const PATH_COLORS: [(Rgba, &str); 6] = [
+    (Rgba::rgb8(0xd5, 0x5e, 0x00), "vermillion"),
+    (Rgba::rgb8(0x00, 0x9e, 0x73), "bluish green"),
+    (Rgba::rgb8(0xcc, 0x79, 0xa7), "reddish purple"),
+    (Rgba::rgb8(0x56, 0xb4, 0xe9), "sky blue"),
+    (Rgba::rgb8(0xf0, 0xe4, 0x42), "yellow"),
+    (Rgba::rgb8(0x00, 0x00, 0x00), "black"),
+];
+
 /// One image of the world at its end with every controller's robot path in its own colour.
 fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> {
     let mut traces = Traces::new(f64::INFINITY);
     let end = world.spec.run.duration_s;
     let sim = runner::simulate_to(world.clone(), end, &mut [&mut traces])
         .map_err(|e| miette::miette!("{e}"))?;
-    // Okabe-Ito, skipping the colours the scene already uses for people and the robot.
-    let palette = [
-        Rgba::rgb8(0xd5, 0x5e, 0x00),
-        Rgba::rgb8(0x00, 0x9e, 0x73),
-        Rgba::rgb8(0xcc, 0x79, 0xa7),
-        Rgba::rgb8(0x56, 0xb4, 0xe9),
-        Rgba::rgb8(0xf0, 0xe4, 0x42),
-        Rgba::rgb8(0x00, 0x00, 0x00),
-    ];
     let mut paths = Vec::with_capacity(runs.len());
-    for (run, color) in runs.iter().zip(palette.iter().cycle()) {
+    for (run, (color, _)) in runs.iter().zip(PATH_COLORS.iter().cycle()) {
         let mut reader = csv::Reader::from_path(run.dir.join("trace.csv")).into_diagnostic()?;
         let header = reader.headers().into_diagnostic()?.clone();
         let col = |name: &str| {
@@ -150,7 +152,7 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
             let value = |i: usize| r[i].parse::<f64>().unwrap_or(f64::NAN);
             poses.push(Pose2::new(value(ix), value(iy), value(itheta)));
         }
-        paths.push((*color, poses));
+        paths.push((*color, run.kind.as_str().to_string(), poses));
     }
     let frame = view::compare_frame(&sim, &traces, &paths);
     let mut offscreen = Offscreen::new([1280, 720]).into_diagnostic()?;
@@ -160,19 +162,8 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
     image.save_png(file).into_diagnostic()?;
     let legend: Vec<String> = runs
         .iter()
-        .zip(
-            [
-                "vermillion",
-                "bluish green",
-                "reddish purple",
-                "sky blue",
-                "yellow",
-                "black",
-            ]
-            .iter()
-            .cycle(),
-        )
-        .map(|(r, c)| format!("{} = {c}", r.kind.as_str()))
+        .zip(PATH_COLORS.iter().cycle())
+        .map(|(r, (_, name))| format!("{} = {name}", r.kind.as_str()))
         .collect();
     println!("compare.png paths: {}", legend.join(", "));
     Ok(())

@@ -5,7 +5,9 @@
 use crate::proxemics;
 use crate::sim::Sim;
 use crate::world::{Footprint, RobotSpec, Role};
-use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
+use proxemic_frame::{
+    Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Rgba, Swatch, palette,
+};
 use std::collections::VecDeque;
 
 /// Recent paths of the robot and every person, for fading traces. The caller records once
@@ -285,16 +287,222 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             }
         }
     }
+    // Robots and named people stay readable: no label covers them.
+    for i in 0..sim.robot_count() {
+        frame.keep_clear.push(KeepClear {
+            center_in_world_m: sim.robot_state_of(i).pose.position(),
+            radius_m: spec.robot.footprint.bounding_radius_m(),
+        });
+    }
+    if layers.people {
+        for p in sim.people() {
+            frame.keep_clear.push(KeepClear {
+                center_in_world_m: p.motion.pose.position(),
+                radius_m: p.radius_m,
+            });
+        }
+    }
+    if layers.labels {
+        push_labels(&mut frame, sim, layers);
+    }
+    if layers.legend {
+        push_legend(&mut frame, sim, layers);
+    }
     frame
 }
 
+/// Dark enough on the labels' white boxes: the force arrow's bluish green, darkened.
+const FORCE_INK: Rgba = Rgba::rgb8(0, 110, 80);
+
+/// `n` points round a circle, starting at `start_deg` (counter-clockwise from +x) and going
+/// round in eighths: the anchors of a ring's label.
+fn ring_anchors(center: [f64; 2], radius_m: f64, start_deg: f64) -> Vec<[f64; 2]> {
+    (0..8)
+        .map(|k| {
+            let a = (start_deg + 45.0 * k as f64).to_radians();
+            [
+                center[0] + radius_m * a.cos(),
+                center[1] + radius_m * a.sin(),
+            ]
+        })
+        .collect()
+}
+
+/// The labels layer, most important first (the renderer drops from the end of the list
+/// when space runs out): robot ids, force values, the target's threshold and intimate zone,
+/// people's ids, the personal and social rings, the obstacles' d_s rings.
+fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
+    let spec = &sim.world().spec;
+    let label = |text: String, color: Rgba, anchors: Vec<[f64; 2]>, clearance_m: f64| Label {
+        text,
+        color,
+        anchors_in_world_m: anchors,
+        clearance_m,
+    };
+    let mut labels = Vec::new();
+    if layers.robot {
+        for i in 0..sim.robot_count() {
+            labels.push(label(
+                sim.robot_id(i).to_string(),
+                palette::BLACK,
+                vec![sim.robot_state_of(i).pose.position()],
+                spec.robot.footprint.bounding_radius_m(),
+            ));
+        }
+    }
+    if layers.forces && layers.force_n_per_m > 0.0 {
+        for i in 0..sim.robot_count() {
+            if let Some([fx, fy]) = sim.output_of(i).diagnostics.interaction_force_n {
+                let from = sim.robot_state_of(i).pose.position();
+                let tip = force_arrow_tip(from, [fx, fy], layers.force_n_per_m);
+                // At the arrow's tip, else round the robot from the arrow's side on (a short
+                // arrow's tip lies inside the robot's keep-clear disc).
+                let reach_m = (tip[0] - from[0])
+                    .hypot(tip[1] - from[1])
+                    .max(spec.robot.footprint.bounding_radius_m());
+                let mut anchors = vec![tip];
+                anchors.extend(ring_anchors(from, reach_m, fy.atan2(fx).to_degrees()));
+                labels.push(label(
+                    format!("F_i {:.1} N", fx.hypot(fy)),
+                    FORCE_INK,
+                    anchors,
+                    0.0,
+                ));
+            }
+        }
+    }
+    let target = sim
+        .target_index()
+        .map(|i| sim.people()[i].motion.pose.position());
+    let mut rings = Vec::new();
+    if let (Some(c), true) = (target, layers.target_zones) {
+        for rho_d_m in
+            distinct_desc((0..sim.robot_count()).map(|i| spec.controller_of(i).rho_d_m()))
+        {
+            rings.push((
+                format!("threshold rho_d = {rho_d_m:.2} m"),
+                palette::BLACK,
+                ring_anchors(c, rho_d_m, 60.0),
+            ));
+        }
+        rings.push((
+            format!("intimate {:.2} m", proxemics::INTIMATE_M),
+            palette::VERMILLION,
+            ring_anchors(c, proxemics::INTIMATE_M, 120.0),
+        ));
+    }
+    labels.extend(rings.drain(..).map(|(t, c, a)| label(t, c, a, 0.0)));
+    if layers.people {
+        for p in sim.people() {
+            labels.push(label(
+                p.id.clone(),
+                palette::BLACK,
+                vec![p.motion.pose.position()],
+                p.radius_m,
+            ));
+        }
+    }
+    if let (Some(c), true) = (target, layers.proxemic_rings) {
+        for (name, r, start) in [
+            ("personal", proxemics::PERSONAL_M, 30.0),
+            ("social", proxemics::SOCIAL_M, 20.0),
+        ] {
+            labels.push(label(
+                format!("{name} {r:.2} m"),
+                palette::BLUE,
+                ring_anchors(c, r, start),
+                0.0,
+            ));
+        }
+    }
+    if layers.obstacles && layers.obstacle_safe_range {
+        // One label per distinct d_s, on the obstacle nearest the robot (the one that
+        // matters now).
+        let robot = sim.robot_state().pose.position();
+        let dist = |c: [f64; 2]| (c[0] - robot[0]).hypot(c[1] - robot[1]);
+        let nearest = spec
+            .arena
+            .obstacles
+            .iter()
+            .min_by(|a, b| dist(a.center).total_cmp(&dist(b.center)));
+        if let Some(o) = nearest {
+            for d_s_m in distinct_desc(
+                (0..sim.robot_count()).filter_map(|i| spec.controller_of(i).safe_range_m()),
+            ) {
+                labels.push(label(
+                    format!("d_s {d_s_m:.2} m"),
+                    palette::WALL,
+                    ring_anchors(o.center, o.radius_m + d_s_m, 45.0),
+                    0.0,
+                ));
+            }
+        }
+    }
+    frame.labels = labels;
+}
+
+/// The legend: one row for each kind of thing the frame shows, in the colour it is drawn in.
+fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
+    let spec = &sim.world().spec;
+    let mut rows = Vec::new();
+    let mut row = |color: Rgba, swatch: Swatch, text: String| {
+        rows.push(LegendEntry {
+            color,
+            swatch,
+            text,
+        })
+    };
+    if layers.robot {
+        for i in 0..sim.robot_count() {
+            row(
+                palette::robot(i),
+                Swatch::Fill,
+                format!("{} ({})", sim.robot_id(i), sim.controller_name(i)),
+            );
+        }
+    }
+    if layers.people {
+        if sim.target_index().is_some() {
+            row(palette::BLUE, Swatch::Fill, "target".into());
+        }
+        let bystanders = sim.people().iter().chain(sim.crowd());
+        if bystanders.into_iter().any(|p| p.role != Role::Target) {
+            row(palette::REDDISH_PURPLE, Swatch::Fill, "bystander".into());
+        }
+    }
+    if sim.target_index().is_some() && layers.target_zones {
+        row(palette::VERMILLION, Swatch::Fill, "intimate zone".into());
+        row(palette::SKY_BLUE, Swatch::Fill, "threshold rho_d".into());
+    }
+    if sim.target_index().is_some() && layers.proxemic_rings {
+        row(palette::BLUE, Swatch::Ring, "personal, social".into());
+    }
+    let forces = layers.forces
+        && layers.force_n_per_m > 0.0
+        && (0..sim.robot_count())
+            .any(|i| sim.output_of(i).diagnostics.interaction_force_n.is_some());
+    if forces {
+        row(palette::BLUISH_GREEN, Swatch::Line, "force F_i".into());
+    }
+    let safe_ranges =
+        (0..sim.robot_count()).any(|i| spec.controller_of(i).safe_range_m().is_some());
+    if layers.obstacles && !spec.arena.obstacles.is_empty() {
+        row(palette::WALL, Swatch::Fill, "obstacle".into());
+        if layers.obstacle_safe_range && safe_ranges {
+            row(palette::WALL, Swatch::Ring, "safe range d_s".into());
+        }
+    }
+    frame.legend = rows;
+}
+
 /// `compare.png`'s frame: `sim`'s world at its end (people, their `traces`, zones), without
-/// its own robot, and each of `paths` (a colour and a robot's poses, oldest first, as a trace
-/// file holds them) drawn as a line with that robot at its last finite pose in that colour.
+/// its own robot, and each of `paths` (a colour, the controller's name, and a robot's poses,
+/// oldest first, as a trace file holds them) drawn as a line with that robot at its last
+/// finite pose in that colour; the legend names each colour's controller first.
 pub fn compare_frame(
     sim: &Sim,
     traces: &Traces,
-    paths: &[(Rgba, Vec<crate::math::Pose2>)],
+    paths: &[(Rgba, String, Vec<crate::math::Pose2>)],
 ) -> Frame {
     // The world's own robot is not one of the compared.
     let people_only = Traces {
@@ -308,7 +516,15 @@ pub fn compare_frame(
         ..Layers::default()
     };
     let mut frame = build_frame(sim, &layers, Some(&people_only));
-    for (color, poses) in paths {
+    // The world's own robot is not drawn: nothing to keep clear of.
+    frame.keep_clear.drain(..sim.robot_count());
+    let controllers = paths.iter().map(|(color, name, _)| LegendEntry {
+        color: *color,
+        swatch: Swatch::Line,
+        text: name.clone(),
+    });
+    frame.legend.splice(0..0, controllers);
+    for (color, _, poses) in paths {
         let finite: Vec<&crate::math::Pose2> = poses
             .iter()
             .filter(|p| p.x_m.is_finite() && p.y_m.is_finite() && p.theta_rad.is_finite())
@@ -335,13 +551,17 @@ pub fn compare_frame(
         }
     }
     // Each robot at its last finite pose (a diverged run's trace ends in its last finite row).
-    for (color, poses) in paths {
+    for (color, _, poses) in paths {
         if let Some(p) = poses
             .iter()
             .rev()
             .find(|p| p.x_m.is_finite() && p.y_m.is_finite() && p.theta_rad.is_finite())
         {
             push_robot_at(&mut frame, &sim.world().spec.robot, *p, *color);
+            frame.keep_clear.push(KeepClear {
+                center_in_world_m: p.position(),
+                radius_m: sim.world().spec.robot.footprint.bounding_radius_m(),
+            });
         }
     }
     frame

@@ -115,6 +115,61 @@ pub struct Frame {
     pub title: Option<String>,
     /// A caption line across the bottom of the image (a lesson's timed caption).
     pub caption: Option<String>,
+    /// Text labels beside points of the scene (the labels layer), in priority order: the
+    /// renderer places each in the first free spot round its anchors and drops one that has
+    /// none (see `proxemic_render::overlay`).
+    pub labels: Vec<Label>,
+    /// Areas no label may cover (the robots' footprints), drawn or not.
+    pub keep_clear: Vec<KeepClear>,
+    /// The legend box (colour -> meaning) in the top-right corner; none when empty.
+    pub legend: Vec<LegendEntry>,
+}
+
+/// A text label beside a point of the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// The text, one line.
+    pub text: String,
+    /// Text colour (drawn on a light backing box, so a dark one reads best).
+    pub color: Rgba,
+    /// Points the label may sit beside, most preferred first, world metres (several points
+    /// round a ring, say, so a crowded side can be avoided).
+    pub anchors_in_world_m: Vec<[f64; 2]>,
+    /// How far the label keeps from its anchor, metres (a body's radius, so that a label
+    /// beside a person does not cover the person).
+    pub clearance_m: f64,
+}
+
+/// A disc no label may overlap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeepClear {
+    /// Centre in the world frame, metres.
+    pub center_in_world_m: [f64; 2],
+    /// Radius, metres.
+    pub radius_m: f64,
+}
+
+/// How a legend entry shows its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Swatch {
+    /// A filled square (bodies, zones).
+    #[default]
+    Fill,
+    /// A square outline (rings).
+    Ring,
+    /// A short thick line (paths, arrows).
+    Line,
+}
+
+/// One row of the legend: a colour swatch and what it means.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegendEntry {
+    /// The colour as the scene draws it.
+    pub color: Rgba,
+    /// How the swatch is drawn.
+    pub swatch: Swatch,
+    /// What the colour means.
+    pub text: String,
 }
 
 impl Frame {
@@ -178,6 +233,11 @@ pub struct Layers {
     pub time_stamp: bool,
     /// The scale bar.
     pub scale_bar: bool,
+    /// Text labels: zones with their radii, person and robot ids, the force in newtons, the
+    /// d_s rings.
+    pub labels: bool,
+    /// The legend box (colour -> meaning) of what the frame shows.
+    pub legend: bool,
 }
 
 impl Default for Layers {
@@ -196,6 +256,8 @@ impl Default for Layers {
             trace_segment_m: 0.1,
             time_stamp: true,
             scale_bar: true,
+            labels: true,
+            legend: true,
         }
     }
 }

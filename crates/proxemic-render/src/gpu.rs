@@ -1,10 +1,14 @@
 //! The wgpu part: a [`Renderer`] that draws a [`Frame`] into any `&wgpu::TextureView`, so a
 //! window's surface and an offscreen texture share one path. All discs go in one instanced
 //! draw and all lines in another; shapes are signed-distance quads antialiased in the
-//! fragment shader (see `shapes.wgsl`).
+//! fragment shader (see `shapes.wgsl`). The overlay ([`crate::overlay`]: backing boxes,
+//! strokes, text) follows in the same pass: boxes and strokes as lines, then every glyph in a
+//! third instanced draw that reads the glyph atlas ([`crate::text`]).
 
+use crate::overlay::{self, TextRun};
+use crate::text::GlyphAtlas;
 use bytemuck::{Pod, Zeroable};
-use proxemic_frame::{Camera, Disc, Frame, Rgba, View, palette};
+use proxemic_frame::{Camera, Frame, Rgba, View};
 
 /// One disc or ring as the shader reads it (a per-instance vertex buffer entry).
 #[repr(C)]
@@ -40,13 +44,30 @@ pub struct LineInstance {
     pub color: [f32; 4],
 }
 
+/// One glyph as the shader reads it: a quad of exactly its atlas entry's size.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GlyphInstance {
+    /// Top-left corner in the pixel frame, whole pixels.
+    pub origin_px: [f32; 2],
+    /// Size, pixels.
+    pub size_px: [f32; 2],
+    /// Top-left texel of the glyph in the atlas.
+    pub atlas_px: [f32; 2],
+    /// Colour, straight alpha, in the target's encoding.
+    pub color: [f32; 4],
+}
+
 /// The instances of one image: what [`Renderer::encode`] uploads.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Instances {
     /// Discs, in drawing order.
     pub discs: Vec<DiscInstance>,
-    /// Lines, in drawing order (over the discs).
+    /// Lines, in drawing order (over the discs): the scene's, then the overlay's boxes and
+    /// strokes.
     pub lines: Vec<LineInstance>,
+    /// The overlay's text, drawn last (the renderer turns it into [`GlyphInstance`]s).
+    pub text: Vec<TextRun>,
 }
 
 fn srgb_to_linear(c: f32) -> f32 {
@@ -67,34 +88,33 @@ fn encode(c: Rgba, linear: bool) -> [f32; 4] {
     }
 }
 
-/// Maps `frame` through `view` into pixel-space instances, adding the overlays (time stamp,
-/// scale bar) in screen space. `linear` converts colours for an sRGB target.
+/// Maps `frame` through `view` into pixel-space instances, adding the overlay (title,
+/// caption, time stamp, scale bar, legend, labels; see [`overlay::layout`]) in screen space.
+/// `linear` converts colours for an sRGB target.
 pub fn instances(frame: &Frame, view: &View, linear: bool) -> Instances {
+    instances_with(frame, view, &overlay::layout(frame, view), linear)
+}
+
+/// [`instances`] with the overlay laid out already.
+fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool) -> Instances {
     let px = |p: [f64; 2]| {
         let q = view.px_from_world(p);
         [q[0] as f32, q[1] as f32]
     };
     let mut out = Instances {
-        discs: Vec::with_capacity(frame.discs.len() + 8),
-        lines: Vec::with_capacity(frame.lines.len() + 64),
+        discs: Vec::with_capacity(frame.discs.len()),
+        lines: Vec::with_capacity(frame.lines.len() + o.boxes.len() + o.strokes.len()),
+        text: Vec::new(),
     };
-    let disc = |d: &Disc, out: &mut Instances, center_px: [f32; 2], radius_px: f32| {
+    for d in &frame.discs {
         out.discs.push(DiscInstance {
-            center_px,
-            radius_px,
+            center_px: px(d.center_in_world_m),
+            radius_px: (d.radius_m * view.px_per_m) as f32,
             stroke_px: d.stroke_px,
             fill: encode(d.fill, linear),
             stroke: encode(d.stroke, linear),
             dashes: d.dashes as f32,
         });
-    };
-    for d in &frame.discs {
-        disc(
-            d,
-            &mut out,
-            px(d.center_in_world_m),
-            (d.radius_m * view.px_per_m) as f32,
-        );
     }
     for l in &frame.lines {
         let width_px = if l.width_in_m {
@@ -110,164 +130,36 @@ pub fn instances(frame: &Frame, view: &View, linear: bool) -> Instances {
             color: encode(l.color, linear),
         });
     }
-    let ink = palette::BLACK;
-    let [ox0, oy0, ox1, oy1] =
-        frame
-            .overlay_rect_px
-            .unwrap_or([0.0, 0.0, view.size_px[0] as f64, view.size_px[1] as f64]);
-    let h_px = oy1 - oy0;
-    // Glyphs scale with the image so goldens and large frames look alike.
-    let glyph_h_px = (h_px / 24.0).clamp(7.0, 28.0);
-    let margin_px = glyph_h_px * 0.6;
-    if let Some(t) = frame.time_s {
-        let text = format!("{t:.2} s");
-        seven_segment(
-            &mut out,
-            &text,
-            [ox0 + margin_px, oy0 + margin_px],
-            glyph_h_px,
-            ink,
-            linear,
-        );
+    let f32s = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
+    // A box is a flat-ended line along its middle row, as thick as the box is tall.
+    for (_, [x0, y0, x1, y1]) in &o.boxes {
+        let mid = (y0 + y1) / 2.0;
+        out.lines.push(LineInstance {
+            from_px: f32s([*x0, mid]),
+            to_px: f32s([*x1, mid]),
+            half_width_px: ((y1 - y0) / 2.0) as f32,
+            round: 0.0,
+            color: encode(overlay::BACKING, linear),
+        });
     }
-    if frame.scale_bar && view.px_per_m > 0.0 {
-        let length_m = nice_length_m((ox1 - ox0) / 6.0 / view.px_per_m);
-        let bar_px = length_m * view.px_per_m;
-        let y = oy1 - margin_px;
-        let x0 = ox0 + margin_px;
-        let stroke = |a: [f64; 2], b: [f64; 2], out: &mut Instances| {
-            out.lines.push(LineInstance {
-                from_px: [a[0] as f32, a[1] as f32],
-                to_px: [b[0] as f32, b[1] as f32],
-                half_width_px: 1.0,
-                round: 0.0,
-                color: encode(ink, linear),
-            });
-        };
-        stroke([x0, y], [x0 + bar_px, y], &mut out);
-        let tick = glyph_h_px * 0.4;
-        stroke([x0, y + 1.0], [x0, y - tick], &mut out);
-        stroke([x0 + bar_px, y + 1.0], [x0 + bar_px, y - tick], &mut out);
-        let label = format!("{} m", format_length_m(length_m));
-        let label_x = x0 + bar_px + glyph_h_px * 0.4;
-        seven_segment(
-            &mut out,
-            &label,
-            [label_x, y - glyph_h_px],
-            glyph_h_px,
-            ink,
-            linear,
-        );
+    for s in &o.strokes {
+        out.lines.push(LineInstance {
+            from_px: f32s(s.from_px),
+            to_px: f32s(s.to_px),
+            half_width_px: s.half_width_px as f32,
+            round: 0.0,
+            color: encode(s.color, linear),
+        });
     }
+    out.text = o
+        .runs
+        .iter()
+        .map(|r| TextRun {
+            color: Rgba(encode(r.color, linear)),
+            ..r.clone()
+        })
+        .collect();
     out
-}
-
-/// The largest 1, 2 or 5 times a power of ten that is at most `max_m` (at least 1 mm).
-pub fn nice_length_m(max_m: f64) -> f64 {
-    let max_m = max_m.max(1e-3);
-    let decade = 10f64.powf(max_m.log10().floor());
-    [5.0, 2.0, 1.0]
-        .into_iter()
-        .map(|k| k * decade)
-        .find(|&l| l <= max_m * (1.0 + 1e-9))
-        .unwrap_or(decade)
-}
-
-fn format_length_m(length_m: f64) -> String {
-    if length_m >= 1.0 {
-        format!("{length_m:.0}")
-    } else {
-        let s = format!("{length_m:.3}");
-        s.trim_end_matches('0').to_string()
-    }
-}
-
-/// Draws digits, `.`, `-`, ` `, `m` and `s` as seven-segment glyphs with the top-left at `origin_px`: a
-/// time stamp and scale label with no font to ship.
-fn seven_segment(
-    out: &mut Instances,
-    text: &str,
-    origin_px: [f64; 2],
-    height_px: f64,
-    color: Rgba,
-    linear: bool,
-) {
-    // Segment bits: a (top), b (top right), c (bottom right), d (bottom), e (bottom left),
-    // f (top left), g (middle).
-    const DIGITS: [u8; 10] = [0x3F, 0x06, 0x5B, 0x4F, 0x66, 0x6D, 0x7D, 0x07, 0x7F, 0x6F];
-    let w = height_px * 0.5;
-    let half = height_px / 2.0;
-    let half_width_px = (height_px / 14.0).max(0.75) as f32;
-    let color = encode(color, linear);
-    let mut x = origin_px[0];
-    let y = origin_px[1];
-    for ch in text.chars() {
-        let bits = match ch {
-            '0'..='9' => DIGITS[ch as usize - '0' as usize],
-            '-' => 0x40,
-            '.' => {
-                out.discs.push(DiscInstance {
-                    center_px: [(x + w * 0.1) as f32, (y + height_px) as f32],
-                    radius_px: half_width_px * 1.3,
-                    stroke_px: 0.0,
-                    fill: color,
-                    stroke: color,
-                    dashes: 0.0,
-                });
-                x += w * 0.6;
-                continue;
-            }
-            ' ' => {
-                x += w;
-                continue;
-            }
-            _ => 0,
-        };
-        let mut stroke = |a: [f64; 2], b: [f64; 2]| {
-            out.lines.push(LineInstance {
-                from_px: [(x + a[0]) as f32, (y + a[1]) as f32],
-                to_px: [(x + b[0]) as f32, (y + b[1]) as f32],
-                half_width_px,
-                round: 1.0,
-                color,
-            });
-        };
-        match ch {
-            // Lower-case units in the lower half: `m` as three legs under a bar, `s` as a
-            // half-height 5.
-            'm' => {
-                stroke([0.0, half], [w, half]);
-                for k in [0.0, 0.5, 1.0] {
-                    stroke([k * w, half], [k * w, height_px]);
-                }
-            }
-            's' => {
-                let q = half + half / 2.0;
-                stroke([w, half], [0.0, half]);
-                stroke([0.0, half], [0.0, q]);
-                stroke([0.0, q], [w, q]);
-                stroke([w, q], [w, height_px]);
-                stroke([w, height_px], [0.0, height_px]);
-            }
-            _ => {
-                let segments: [([f64; 2], [f64; 2]); 7] = [
-                    ([0.0, 0.0], [w, 0.0]),
-                    ([w, 0.0], [w, half]),
-                    ([w, half], [w, height_px]),
-                    ([0.0, height_px], [w, height_px]),
-                    ([0.0, half], [0.0, height_px]),
-                    ([0.0, 0.0], [0.0, half]),
-                    ([0.0, half], [w, half]),
-                ];
-                for (i, (a, b)) in segments.iter().enumerate() {
-                    if bits & (1 << i) != 0 {
-                        stroke(*a, *b);
-                    }
-                }
-            }
-        }
-        x += w * 1.5;
-    }
 }
 
 /// The uniform block of `shapes.wgsl`.
@@ -316,15 +208,23 @@ impl InstanceBuffer {
     }
 }
 
-/// Draws frames with two pipelines (discs, lines) into textures of one format.
+/// Side of the glyph atlas, texels: room for a few thousand glyphs of label sizes.
+const ATLAS_SIDE_PX: u32 = 1024;
+
+/// Draws frames with three pipelines (discs, lines, glyphs) into textures of one format.
 pub struct Renderer {
     format: wgpu::TextureFormat,
     disc_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
+    glyph_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    atlas: GlyphAtlas,
+    atlas_texture: wgpu::Texture,
+    atlas_bind_group: wgpu::BindGroup,
     discs: InstanceBuffer,
     lines: InstanceBuffer,
+    glyphs: InstanceBuffer,
 }
 
 impl Renderer {
@@ -366,16 +266,65 @@ impl Renderer {
             bind_group_layouts: &[Some(&globals_layout)],
             immediate_size: 0,
         });
+        let atlas_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("proxemic glyph atlas"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        });
+        let glyph_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("proxemic glyphs"),
+            bind_group_layouts: &[Some(&globals_layout), Some(&atlas_layout)],
+            immediate_size: 0,
+        });
+        let atlas_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("proxemic glyph atlas"),
+            size: wgpu::Extent3d {
+                width: ATLAS_SIDE_PX,
+                height: ATLAS_SIDE_PX,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let atlas_view = atlas_texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let atlas_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("proxemic glyph atlas"),
+            layout: &atlas_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&atlas_view),
+            }],
+        });
         let disc_attributes = wgpu::vertex_attr_array![
             0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4, 4 => Float32x4, 5 => Float32
         ];
         let line_attributes = wgpu::vertex_attr_array![
             0 => Float32x2, 1 => Float32x2, 2 => Float32, 3 => Float32, 4 => Float32x4
         ];
-        let pipeline = |label, vs, fs, stride: usize, attributes: &[wgpu::VertexAttribute]| {
+        let glyph_attributes = wgpu::vertex_attr_array![
+            0 => Float32x2, 1 => Float32x2, 2 => Float32x2, 3 => Float32x4
+        ];
+        let pipeline = |label,
+                        layout: &wgpu::PipelineLayout,
+                        vs,
+                        fs,
+                        stride: usize,
+                        attributes: &[wgpu::VertexAttribute]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
-                layout: Some(&layout),
+                layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: &shader,
                     entry_point: Some(vs),
@@ -408,6 +357,7 @@ impl Renderer {
         };
         let disc_pipeline = pipeline(
             "proxemic discs",
+            &layout,
             "disc_vs",
             "disc_fs",
             size_of::<DiscInstance>(),
@@ -415,17 +365,30 @@ impl Renderer {
         );
         let line_pipeline = pipeline(
             "proxemic lines",
+            &layout,
             "line_vs",
             "line_fs",
             size_of::<LineInstance>(),
             &line_attributes,
         );
+        let glyph_pipeline = pipeline(
+            "proxemic glyphs",
+            &glyph_layout,
+            "glyph_vs",
+            "glyph_fs",
+            size_of::<GlyphInstance>(),
+            &glyph_attributes,
+        );
         Renderer {
             format,
             disc_pipeline,
             line_pipeline,
+            glyph_pipeline,
             globals,
             bind_group,
+            atlas: GlyphAtlas::new(ATLAS_SIDE_PX),
+            atlas_texture,
+            atlas_bind_group,
             discs: InstanceBuffer::new(
                 device,
                 "proxemic disc instances",
@@ -438,6 +401,77 @@ impl Renderer {
                 size_of::<LineInstance>(),
                 1024,
             ),
+            glyphs: InstanceBuffer::new(
+                device,
+                "proxemic glyph instances",
+                size_of::<GlyphInstance>(),
+                512,
+            ),
+        }
+    }
+
+    /// The glyph quads of `runs`, rasterising glyphs the atlas lacks; a full atlas is
+    /// cleared once and the frame's glyphs rasterised afresh.
+    fn glyph_instances(&mut self, runs: &[TextRun]) -> Vec<GlyphInstance> {
+        let mut cleared = false;
+        'retry: loop {
+            let mut out = Vec::new();
+            for run in runs {
+                let [x, y] = run.origin_px;
+                for g in crate::text::layout_line(&run.text, run.size_px).glyphs {
+                    let Some(e) = self.atlas.entry(g.id, run.size_px) else {
+                        if cleared {
+                            continue;
+                        }
+                        self.atlas.clear();
+                        cleared = true;
+                        continue 'retry;
+                    };
+                    if e.size_px[0] == 0 || e.size_px[1] == 0 {
+                        continue;
+                    }
+                    out.push(GlyphInstance {
+                        origin_px: [
+                            (x as i32 + g.x_px + e.offset_px[0]) as f32,
+                            (y as i32 + e.offset_px[1]) as f32,
+                        ],
+                        size_px: [e.size_px[0] as f32, e.size_px[1] as f32],
+                        atlas_px: [e.origin_px[0] as f32, e.origin_px[1] as f32],
+                        color: run.color.0,
+                    });
+                }
+            }
+            return out;
+        }
+    }
+
+    /// Copies the atlas rectangles rasterised since the last frame to the GPU.
+    fn upload_atlas(&mut self, queue: &wgpu::Queue) {
+        let side = self.atlas.side_px();
+        let (dirty, pixels) = self.atlas.take_dirty();
+        for ([x, y], [w, h]) in dirty {
+            if w == 0 || h == 0 {
+                continue;
+            }
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.atlas_texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &pixels[(y * side + x) as usize..],
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(side),
+                    rows_per_image: Some(h),
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+            );
         }
     }
 
@@ -471,6 +505,9 @@ impl Renderer {
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         self.discs.upload(device, queue, &inst.discs);
         self.lines.upload(device, queue, &inst.lines);
+        let glyphs = self.glyph_instances(&inst.text);
+        self.upload_atlas(queue);
+        self.glyphs.upload(device, queue, &glyphs);
         let [r, g, b, a] = encode(frame.background, linear);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("proxemic frame"),
@@ -504,24 +541,19 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
             pass.draw(0..4, 0..inst.lines.len() as u32);
         }
+        if !glyphs.is_empty() {
+            pass.set_pipeline(&self.glyph_pipeline);
+            pass.set_bind_group(1, &self.atlas_bind_group, &[]);
+            pass.set_vertex_buffer(0, self.glyphs.buffer.slice(..));
+            pass.draw(0..4, 0..glyphs.len() as u32);
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proxemic_frame::Line;
-
-    #[test]
-    fn nice_lengths_are_one_two_or_five_times_a_power_of_ten() {
-        assert_eq!(nice_length_m(3.7), 2.0);
-        assert_eq!(nice_length_m(5.0), 5.0);
-        assert_eq!(nice_length_m(0.9), 0.5);
-        assert!((nice_length_m(0.15) - 0.1).abs() < 1e-12);
-        assert_eq!(nice_length_m(19.0), 10.0);
-        assert_eq!(format_length_m(0.5), "0.5");
-        assert_eq!(format_length_m(2.0), "2");
-    }
+    use proxemic_frame::{Disc, Line, palette};
 
     #[test]
     fn instances_map_world_metres_to_pixels_and_add_overlays() {
@@ -556,14 +588,15 @@ mod tests {
         assert_eq!(inst.discs[0].radius_px, 20.0);
         assert_eq!(inst.lines[0].from_px, [100.0, 50.0]);
         assert_eq!(inst.lines[0].half_width_px, 2.0);
-        // Time "1.50 s": 1, 5, 0 and s take 2 + 5 + 6 + 5 segments and the point is a disc.
-        // Scale bar: 200 px / 6 / 40 px/m = 0.83 m rounds down to 0.5 m = 20 px, a bar and
-        // two ticks, labelled "0.5 m" (6 + 5 + 4 segments and a point).
-        assert_eq!(inst.discs.len(), 3);
-        let overlay = &inst.lines[1..];
-        assert_eq!(overlay.len(), 18 + 3 + 15);
-        let bar = overlay[18];
+        // The overlay: the stamp's and the scale bar's boxes, then the bar and its two ticks
+        // (200 px / 6 / 40 px/m = 0.83 m rounds down to 0.5 m = 20 px), as lines over the
+        // scene's one line; their text as two runs.
+        assert_eq!(inst.discs.len(), 1);
+        assert_eq!(inst.lines.len(), 1 + 2 + 3);
+        let bar = inst.lines[3];
         assert!((bar.to_px[0] - bar.from_px[0] - 20.0).abs() < 1e-4);
+        let texts: Vec<&str> = inst.text.iter().map(|r| r.text.as_str()).collect();
+        assert_eq!(texts, ["1.50 s", "0.5 m"]);
         let srgb = instances(&frame, &view, true);
         assert!(srgb.discs[0].fill[2] < inst.discs[0].fill[2]);
 
@@ -575,10 +608,12 @@ mod tests {
         };
         let inside = instances(&framed, &view, false);
         for l in &inside.lines[1..] {
+            let h = l.half_width_px;
             for p in [l.from_px, l.to_px] {
                 let (x, y) = (p[0] as f64, p[1] as f64);
+                let h = h as f64;
                 assert!(
-                    x >= rect[0] && x <= rect[2] && y >= rect[1] && y <= rect[3],
+                    x >= rect[0] && x <= rect[2] && y - h >= rect[1] && y + h <= rect[3],
                     "{p:?}"
                 );
             }

@@ -1,17 +1,23 @@
 //! The wgpu renderer of proxemic: [`gpu::Renderer`] draws a [`Frame`] (plain shapes in world
 //! metres, from the `proxemic-frame` crate) into any `wgpu::TextureView`, the window's surface
 //! or an offscreen texture; [`offscreen`] reads it back and writes PNGs; [`FrameRecorder`]
-//! writes a run's frames and its animation. Its input is a `Frame` and nothing else: no
+//! writes a run's frames and its animation; [`overlay`] lays out the text (labels, legend,
+//! title, caption, stamp, scale bar) and [`text`] holds the font and glyph atlas. Its input is a `Frame` and nothing else: no
 //! physics type reaches this crate.
 
 #![warn(missing_docs)]
 
 pub mod gpu;
 pub mod offscreen;
+pub mod overlay;
+pub mod text;
 
 pub use gpu::Renderer;
 pub use offscreen::{Gpu, Image, Offscreen};
-pub use proxemic_frame::{self as frame, Camera, Disc, Frame, Layers, Line, Rgba, View, palette};
+pub use proxemic_frame::{
+    self as frame, Camera, Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Rgba, Swatch,
+    View, palette,
+};
 
 use std::path::{Path, PathBuf};
 

@@ -136,3 +136,39 @@ fn line_fs(in: LineOut) -> @location(0) vec4<f32> {
     let a = in.color.a * cov * dim;
     return vec4<f32>(in.color.rgb * a, a);
 }
+
+// Glyphs: a quad of exactly the glyph's atlas size at a whole-pixel position. Each pixel
+// reads its own atlas texel (no sampler, no filtering), so text is the same on every
+// rasteriser; the atlas holds coverage, 0..1.
+@group(1) @binding(0) var atlas: texture_2d<f32>;
+
+struct GlyphIn {
+    @location(0) origin_px: vec2<f32>,
+    @location(1) size_px: vec2<f32>,
+    @location(2) atlas_px: vec2<f32>,
+    @location(3) color: vec4<f32>,
+};
+
+struct GlyphOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) atlas_px: vec2<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+@vertex
+fn glyph_vs(@builtin(vertex_index) vi: u32, g: GlyphIn) -> GlyphOut {
+    let c = (corner(vi) + vec2<f32>(1.0, 1.0)) * 0.5;
+    var out: GlyphOut;
+    out.pos = clip_from_px(g.origin_px + c * g.size_px);
+    out.atlas_px = g.atlas_px + c * g.size_px;
+    out.color = g.color;
+    return out;
+}
+
+@fragment
+fn glyph_fs(in: GlyphOut) -> @location(0) vec4<f32> {
+    // Pixel centres fall half a texel into each texel: floor picks that texel.
+    let coverage = textureLoad(atlas, vec2<i32>(floor(in.atlas_px)), 0).r;
+    let a = in.color.a * coverage;
+    return vec4<f32>(in.color.rgb * a, a);
+}

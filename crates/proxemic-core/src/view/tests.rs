@@ -171,9 +171,12 @@ fn layers_switch_their_shapes_off() {
         trace_segment_m: 0.1,
         time_stamp: false,
         scale_bar: false,
+        labels: false,
+        legend: false,
     };
     let empty = build_frame(&s, &none, None);
     assert!(empty.discs.is_empty() && empty.lines.is_empty());
+    assert!(empty.labels.is_empty() && empty.legend.is_empty());
     assert_eq!(empty.time_s, None);
 }
 
@@ -294,8 +297,17 @@ fn the_compare_frame_draws_every_robot_at_its_last_pose_in_its_colour_and_not_th
     let frame = compare_frame(
         &sim,
         &traces,
-        &[(orange, path(1.0, 6.0)), (green, path(3.0, 4.0))],
+        &[
+            (orange, "impedance".to_string(), path(1.0, 6.0)),
+            (green, "pure_pursuit".to_string(), path(3.0, 4.0)),
+        ],
     );
+    // The legend names each colour's controller, first.
+    let legend: Vec<(Rgba, &str)> = frame.legend[..2]
+        .iter()
+        .map(|e| (e.color, e.text.as_str()))
+        .collect();
+    assert_eq!(legend, [(orange, "impedance"), (green, "pure_pursuit")]);
     for (color, at) in [(orange, [6.0, 1.0]), (green, [4.0, 3.0])] {
         let robots: Vec<&Disc> = frame.discs.iter().filter(|d| d.fill == color).collect();
         assert_eq!(robots.len(), 1, "one robot in {color:?}");
@@ -304,4 +316,67 @@ fn the_compare_frame_draws_every_robot_at_its_last_pose_in_its_colour_and_not_th
     }
     // The world's own robot (open loop, at x = 1 m) is not one of the compared.
     assert!(!frame.discs.iter().any(|d| d.fill == palette::robot(0)));
+}
+
+#[test]
+fn labels_and_the_legend_name_only_what_the_frame_shows() {
+    let s = sim();
+    let frame = build_frame(&s, &Layers::default(), None);
+    let texts: Vec<&str> = frame.labels.iter().map(|l| l.text.as_str()).collect();
+    let robot = s.robot_id(0).to_string();
+    // Open loop keeps no threshold of its own: the default rho_d; no force, no d_s.
+    assert_eq!(
+        texts,
+        [
+            robot.as_str(),
+            "threshold rho_d = 1.00 m",
+            "intimate 0.45 m",
+            "t",
+            "personal 1.20 m",
+            "social 3.60 m"
+        ]
+    );
+    // A ring's label may sit anywhere on its ring; a body's beside the body.
+    let target = s.people()[0].motion.pose.position();
+    for (l, r) in frame.labels[1..3].iter().zip([1.0, 0.45]) {
+        for a in &l.anchors_in_world_m {
+            let d = (a[0] - target[0]).hypot(a[1] - target[1]);
+            assert!((d - r).abs() < 1e-9, "{} at {d} m", l.text);
+        }
+    }
+    assert_eq!(frame.labels[3].clearance_m, s.people()[0].radius_m);
+    // The robot and the person are kept clear.
+    assert_eq!(frame.keep_clear.len(), 2);
+    let legend: Vec<&str> = frame.legend.iter().map(|e| e.text.as_str()).collect();
+    let robot_row = format!("{} ({})", robot, s.controller_name(0));
+    assert_eq!(
+        legend,
+        [
+            robot_row.as_str(),
+            "target",
+            "intimate zone",
+            "threshold rho_d",
+            "personal, social",
+            "obstacle"
+        ]
+    );
+    // Zones off: their labels and rows go with them.
+    let no_zones = Layers {
+        target_zones: false,
+        proxemic_rings: false,
+        ..Layers::default()
+    };
+    let frame = build_frame(&s, &no_zones, None);
+    assert!(frame.labels.iter().all(|l| !l.text.contains(" m")));
+    assert!(frame.legend.iter().all(|e| !e.text.contains("zone")
+        && !e.text.contains("rho_d")
+        && !e.text.contains("social")));
+    // Labels off: none, whatever else is shown.
+    let quiet = Layers {
+        labels: false,
+        legend: false,
+        ..Layers::default()
+    };
+    let frame = build_frame(&s, &quiet, None);
+    assert!(frame.labels.is_empty() && frame.legend.is_empty());
 }

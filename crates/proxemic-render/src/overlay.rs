@@ -1,0 +1,577 @@
+//! The frame's text and screen-space furniture, laid out in pixels without a GPU: the title
+//! band across the top, the caption band across the bottom, the time stamp (top left), the
+//! scale bar (bottom left), the legend (top right) and the labels, each on a light backing
+//! box. [`layout`] gives what the renderer draws; tests read its rectangles.
+//!
+//! Label placement ([`place`]): labels are taken in the frame's order (its priority). Each
+//! tries the eight spots round each of its anchors (right, above right, above, above left,
+//! left, below left, below, below right, at the label's clearance from the anchor) and takes
+//! the first spot that lies inside the free area and overlaps neither a box already placed
+//! (furniture or an earlier label) nor a keep-clear disc (a robot). A label with no free spot
+//! is dropped, not drawn over something: the legend still names its colour.
+
+use crate::text;
+use proxemic_frame::{Frame, Rgba, Swatch, View, palette};
+
+/// A rectangle in the pixel frame: `[x0, y0, x1, y1]`, x0 <= x1, y0 <= y1.
+pub type RectPx = [f64; 4];
+
+/// What a backing box holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Item {
+    /// The title band.
+    Title,
+    /// The caption band.
+    Caption,
+    /// The time stamp.
+    TimeStamp,
+    /// The scale bar and its length.
+    ScaleBar,
+    /// The legend.
+    Legend,
+    /// `frame.labels[i]`.
+    Label(usize),
+}
+
+/// One line of text to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextRun {
+    /// The text.
+    pub text: String,
+    /// The left end of its baseline, whole pixels.
+    pub origin_px: [f64; 2],
+    /// Font size, pixels.
+    pub size_px: f32,
+    /// Colour.
+    pub color: Rgba,
+}
+
+/// A straight flat-ended stroke in pixels (the scale bar, legend swatches).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stroke {
+    /// Start, pixels.
+    pub from_px: [f64; 2],
+    /// End, pixels.
+    pub to_px: [f64; 2],
+    /// Half the width, pixels.
+    pub half_width_px: f64,
+    /// Colour.
+    pub color: Rgba,
+}
+
+/// Everything drawn over the scene, in drawing order: boxes, then strokes, then text.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Overlay {
+    /// Backing boxes and what each holds.
+    pub boxes: Vec<(Item, RectPx)>,
+    /// Strokes over the boxes.
+    pub strokes: Vec<Stroke>,
+    /// Lines of text over both.
+    pub runs: Vec<TextRun>,
+    /// Indices of `frame.labels` that found no free spot.
+    pub dropped_labels: Vec<usize>,
+}
+
+/// The colour of backing boxes: near-white, translucent enough to hint at what is beneath.
+pub const BACKING: Rgba = Rgba([1.0, 1.0, 1.0, 0.85]);
+
+/// The body text size for an overlay area `height_px` tall: 1/30 of it, 11 to 20 px.
+pub fn text_size_px(height_px: f64) -> f32 {
+    (height_px / 30.0).clamp(11.0, 20.0).round() as f32
+}
+
+/// A label waiting for a spot: its box size and where it may go, in pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabelBox {
+    /// `[width, height]` of the backing box, pixels.
+    pub size_px: [f64; 2],
+    /// Anchor points, most preferred first.
+    pub anchors_px: Vec<[f64; 2]>,
+    /// Distance kept from the anchor, pixels.
+    pub clearance_px: f64,
+}
+
+/// Whether two rectangles share interior (touching edges do not overlap).
+pub fn overlaps(a: &RectPx, b: &RectPx) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+/// Whether a rectangle reaches inside a disc.
+pub fn overlaps_disc(r: &RectPx, center_px: [f64; 2], radius_px: f64) -> bool {
+    let x = center_px[0].clamp(r[0], r[2]);
+    let y = center_px[1].clamp(r[1], r[3]);
+    (x - center_px[0]).hypot(y - center_px[1]) < radius_px
+}
+
+/// Gap between a label and its anchor's clearance circle, pixels.
+const GAP_PX: f64 = 2.0;
+
+/// Places `labels` greedily (see the module's rule): the spot of each, `None` for a dropped
+/// one. `blocked` are boxes already on the image, `keep_clear` discs (centre, radius in
+/// pixels) and `area` the rectangle labels must stay inside.
+pub fn place(
+    labels: &[LabelBox],
+    blocked: &[RectPx],
+    keep_clear: &[([f64; 2], f64)],
+    area: RectPx,
+) -> Vec<Option<RectPx>> {
+    const D: f64 = std::f64::consts::FRAC_1_SQRT_2;
+    const DIRECTIONS: [[f64; 2]; 8] = [
+        [1.0, 0.0],
+        [D, -D],
+        [0.0, -1.0],
+        [-D, -D],
+        [-1.0, 0.0],
+        [-D, D],
+        [0.0, 1.0],
+        [D, D],
+    ];
+    let mut taken: Vec<RectPx> = blocked.to_vec();
+    let mut out = Vec::with_capacity(labels.len());
+    for label in labels {
+        let [w, h] = label.size_px;
+        let spot = label.anchors_px.iter().find_map(|p| {
+            DIRECTIONS.iter().find_map(|&[dx, dy]| {
+                let d = label.clearance_px + GAP_PX;
+                let q = [p[0] + d * dx, p[1] + d * dy];
+                let side = |q: f64, u: f64, len: f64| {
+                    if u > 0.1 {
+                        q
+                    } else if u < -0.1 {
+                        q - len
+                    } else {
+                        q - len / 2.0
+                    }
+                };
+                // Whole pixels, so the text in the box is crisp.
+                let x0 = side(q[0], dx, w).round();
+                let y0 = side(q[1], dy, h).round();
+                let r = [x0, y0, x0 + w, y0 + h];
+                let inside =
+                    r[0] >= area[0] && r[1] >= area[1] && r[2] <= area[2] && r[3] <= area[3];
+                let free = inside
+                    && !taken.iter().any(|t| overlaps(&r, t))
+                    && !keep_clear.iter().any(|&(c, rad)| overlaps_disc(&r, c, rad));
+                free.then_some(r)
+            })
+        });
+        if let Some(r) = spot {
+            taken.push(r);
+        }
+        out.push(spot);
+    }
+    out
+}
+
+/// The largest 1, 2 or 5 times a power of ten that is at most `max_m` (at least 1 mm).
+pub fn nice_length_m(max_m: f64) -> f64 {
+    let max_m = max_m.max(1e-3);
+    let decade = 10f64.powf(max_m.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|k| k * decade)
+        .find(|&l| l <= max_m * (1.0 + 1e-9))
+        .unwrap_or(decade)
+}
+
+/// A length for the scale bar: whole metres plain, fractions without trailing zeros.
+pub fn format_length_m(length_m: f64) -> String {
+    if length_m >= 1.0 {
+        format!("{length_m:.0}")
+    } else {
+        let s = format!("{length_m:.3}");
+        s.trim_end_matches('0').to_string()
+    }
+}
+
+/// Builds text lines into a box whose top-left is `at`.
+struct Block {
+    size_px: f32,
+    pad_px: f64,
+    ascent_px: f64,
+    line_px: f64,
+}
+
+impl Block {
+    fn new(size_px: f32) -> Block {
+        let m = text::metrics(size_px);
+        Block {
+            size_px,
+            pad_px: (size_px as f64 * 0.3).round().max(2.0),
+            ascent_px: m.ascent_px,
+            line_px: m.line_height_px,
+        }
+    }
+
+    fn height_px(&self, lines: usize) -> f64 {
+        lines as f64 * self.line_px + 2.0 * self.pad_px
+    }
+
+    /// The run of line `i` of a box at `[x0, y0]` with its text starting at `x_px`.
+    fn run(&self, text: &str, x_px: f64, y0: f64, i: usize, color: Rgba) -> TextRun {
+        TextRun {
+            text: text.to_string(),
+            origin_px: [
+                x_px.round(),
+                (y0 + self.pad_px + i as f64 * self.line_px + self.ascent_px).round(),
+            ],
+            size_px: self.size_px,
+            color,
+        }
+    }
+}
+
+/// A band across `[x0, x1]` holding `text` wrapped to fit, centred; shrunk (down to 11 px)
+/// until it takes at most two lines. Returns the band's height.
+fn band(
+    out: &mut Overlay,
+    item: Item,
+    text: &str,
+    size_px: f32,
+    x0: f64,
+    x1: f64,
+    top_or_bottom: Result<f64, f64>,
+) -> f64 {
+    let mut size = size_px;
+    let (block, lines) = loop {
+        let block = Block::new(size);
+        let lines = text::wrap(text, size, x1 - x0 - 2.0 * block.pad_px);
+        let fits = lines.len() <= 2
+            && lines
+                .iter()
+                .all(|l| text::width_px(l, size) <= x1 - x0 - 2.0 * block.pad_px);
+        if fits || size <= 11.0 {
+            break (block, lines);
+        }
+        size -= 1.0;
+    };
+    let h = block.height_px(lines.len());
+    let y0 = match top_or_bottom {
+        Ok(top) => top,
+        Err(bottom) => bottom - h,
+    };
+    out.boxes.push((item, [x0, y0, x1, y0 + h]));
+    for (i, line) in lines.iter().enumerate() {
+        let w = text::width_px(line, size);
+        out.runs
+            .push(block.run(line, (x0 + x1 - w) / 2.0, y0, i, palette::BLACK));
+    }
+    h
+}
+
+/// Lays out `frame`'s overlay for `view`: bands, stamp, scale bar, legend, then the labels
+/// in the space left.
+pub fn layout(frame: &Frame, view: &View) -> Overlay {
+    let mut out = Overlay::default();
+    let [ox0, mut oy0, ox1, mut oy1] =
+        frame
+            .overlay_rect_px
+            .unwrap_or([0.0, 0.0, view.size_px[0] as f64, view.size_px[1] as f64]);
+    let size = text_size_px(oy1 - oy0);
+    let block = Block::new(size);
+    let margin_px = (size as f64 * 0.5).round();
+    if let Some(title) = frame.title.as_deref().filter(|t| !t.trim().is_empty()) {
+        oy0 += band(
+            &mut out,
+            Item::Title,
+            title,
+            (size * 1.25).round(),
+            ox0,
+            ox1,
+            Ok(oy0),
+        );
+    }
+    if let Some(caption) = frame.caption.as_deref().filter(|t| !t.trim().is_empty()) {
+        oy1 -= band(&mut out, Item::Caption, caption, size, ox0, ox1, Err(oy1));
+    }
+    let ink = palette::BLACK;
+    if let Some(t) = frame.time_s {
+        let text = format!("{t:.2} s");
+        let (x0, y0) = (ox0 + margin_px, oy0 + margin_px);
+        let w = text::width_px(&text, size) + 2.0 * block.pad_px;
+        out.boxes
+            .push((Item::TimeStamp, [x0, y0, x0 + w, y0 + block.height_px(1)]));
+        out.runs
+            .push(block.run(&text, x0 + block.pad_px, y0, 0, ink));
+    }
+    if frame.scale_bar && view.px_per_m > 0.0 {
+        let length_m = nice_length_m((ox1 - ox0) / 6.0 / view.px_per_m);
+        let bar_px = length_m * view.px_per_m;
+        let label = format!("{} m", format_length_m(length_m));
+        let label_w = text::width_px(&label, size);
+        let h = block.height_px(1);
+        let (x0, y1) = (ox0 + margin_px, oy1 - margin_px);
+        let y0 = y1 - h;
+        let w = block.pad_px * 3.0 + bar_px + label_w;
+        out.boxes.push((Item::ScaleBar, [x0, y0, x0 + w, y1]));
+        // The bar sits on the text's baseline, ticks rising a third of the line.
+        let run = block.run(&label, x0 + 2.0 * block.pad_px + bar_px, y0, 0, ink);
+        let base = run.origin_px[1];
+        let bx = x0 + block.pad_px;
+        let tick = (block.line_px / 3.0).round();
+        for (from, to) in [
+            ([bx, base], [bx + bar_px, base]),
+            ([bx, base + 1.0], [bx, base - tick]),
+            ([bx + bar_px, base + 1.0], [bx + bar_px, base - tick]),
+        ] {
+            out.strokes.push(Stroke {
+                from_px: from,
+                to_px: to,
+                half_width_px: 1.0,
+                color: ink,
+            });
+        }
+        out.runs.push(run);
+    }
+    if !frame.legend.is_empty() {
+        let swatch_px = (block.line_px * 0.7).round();
+        let text_w = frame
+            .legend
+            .iter()
+            .map(|e| text::width_px(&e.text, size))
+            .fold(0.0, f64::max);
+        let w = 3.0 * block.pad_px + swatch_px + text_w;
+        let (x1, y0) = (ox1 - margin_px, oy0 + margin_px);
+        let x0 = x1 - w;
+        out.boxes.push((
+            Item::Legend,
+            [x0, y0, x1, y0 + block.height_px(frame.legend.len())],
+        ));
+        for (i, e) in frame.legend.iter().enumerate() {
+            let run = block.run(
+                &e.text,
+                x0 + 2.0 * block.pad_px + swatch_px,
+                y0,
+                i,
+                palette::BLACK,
+            );
+            let top = y0 + block.pad_px + i as f64 * block.line_px;
+            let mid = (top + block.line_px / 2.0).round();
+            let (sx0, sx1) = (x0 + block.pad_px, x0 + block.pad_px + swatch_px);
+            let color = e.color.with_alpha(e.color.0[3].max(0.6));
+            let mut stroke = |from_px, to_px, half_width_px| {
+                out.strokes.push(Stroke {
+                    from_px,
+                    to_px,
+                    half_width_px,
+                    color,
+                })
+            };
+            let half = swatch_px / 2.0;
+            match e.swatch {
+                Swatch::Fill => stroke([sx0, mid], [sx1, mid], half),
+                Swatch::Line => stroke([sx0, mid], [sx1, mid], 1.5),
+                Swatch::Ring => {
+                    let (t, b) = (mid - half + 1.0, mid + half - 1.0);
+                    stroke([sx0, t], [sx1, t], 1.0);
+                    stroke([sx0, b], [sx1, b], 1.0);
+                    stroke([sx0 + 1.0, t], [sx0 + 1.0, b], 1.0);
+                    stroke([sx1 - 1.0, t], [sx1 - 1.0, b], 1.0);
+                }
+            }
+            out.runs.push(run);
+        }
+    }
+    if !frame.labels.is_empty() {
+        let boxes: Vec<LabelBox> = frame
+            .labels
+            .iter()
+            .map(|l| LabelBox {
+                size_px: [
+                    text::width_px(&l.text, size) + 2.0 * block.pad_px,
+                    block.height_px(1),
+                ],
+                anchors_px: l
+                    .anchors_in_world_m
+                    .iter()
+                    .map(|&p| view.px_from_world(p))
+                    .collect(),
+                clearance_px: l.clearance_m * view.px_per_m,
+            })
+            .collect();
+        let keep_clear: Vec<([f64; 2], f64)> = frame
+            .keep_clear
+            .iter()
+            .map(|k| {
+                (
+                    view.px_from_world(k.center_in_world_m),
+                    k.radius_m * view.px_per_m,
+                )
+            })
+            .collect();
+        let blocked: Vec<RectPx> = out.boxes.iter().map(|(_, r)| *r).collect();
+        let spots = place(&boxes, &blocked, &keep_clear, [ox0, oy0, ox1, oy1]);
+        for (i, (label, spot)) in frame.labels.iter().zip(spots).enumerate() {
+            match spot {
+                Some(r) => {
+                    out.boxes.push((Item::Label(i), r));
+                    out.runs.push(block.run(
+                        &label.text,
+                        r[0] + block.pad_px,
+                        r[1],
+                        0,
+                        label.color,
+                    ));
+                }
+                None => out.dropped_labels.push(i),
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn label(w: f64, h: f64, at: [f64; 2]) -> LabelBox {
+        LabelBox {
+            size_px: [w, h],
+            anchors_px: vec![at],
+            clearance_px: 0.0,
+        }
+    }
+
+    #[test]
+    fn labels_at_one_anchor_take_disjoint_spots_round_it_and_the_rest_are_dropped() {
+        let area = [0.0, 0.0, 400.0, 400.0];
+        let labels: Vec<LabelBox> = (0..8).map(|_| label(40.0, 12.0, [200.0, 200.0])).collect();
+        let spots = place(&labels, &[], &[], area);
+        // A 40x12 box 2 px from the anchor: right (centred on its height) comes first; above
+        // right and above overlap it; the corner spots above left and below left touch
+        // neither it nor each other (their rows 187..199 and 201..213 miss).
+        assert_eq!(spots[0], Some([202.0, 194.0, 242.0, 206.0]));
+        assert_eq!(spots[1], Some([159.0, 187.0, 199.0, 199.0]));
+        assert_eq!(spots[2], Some([159.0, 201.0, 199.0, 213.0]));
+        // Every remaining spot (left, above, below, the right-hand corners) overlaps one of
+        // these three, so the others are dropped rather than drawn over them.
+        assert!(spots[3..].iter().all(Option::is_none), "{spots:?}");
+    }
+
+    #[test]
+    fn labels_keep_off_the_robot_the_furniture_and_the_edges() {
+        let robot = ([100.0, 100.0], 30.0);
+        let legend = [130.0, 60.0, 200.0, 140.0];
+        let area = [0.0, 0.0, 200.0, 200.0];
+        // Anchored on the robot's rim with no clearance: the spots that would cover it, the
+        // legend or leave the image are skipped.
+        let l = LabelBox {
+            size_px: [50.0, 14.0],
+            anchors_px: vec![[130.0, 100.0], [100.0, 70.0]],
+            clearance_px: 0.0,
+        };
+        let r = place(&[l.clone()], &[legend], &[robot], area)[0].unwrap();
+        assert!(
+            !overlaps_disc(&r, robot.0, robot.1) && !overlaps(&r, &legend),
+            "{r:?}"
+        );
+        // Surrounded on every side: dropped, never drawn over the robot.
+        let walls = [[0.0, 0.0, 200.0, 69.0], [0.0, 69.0, 69.0, 200.0]];
+        let spots = place(&[l], &[walls[0], walls[1], legend], &[robot], area);
+        assert_eq!(spots, [None]);
+    }
+
+    #[test]
+    fn many_labels_never_overlap_each_other_or_a_keep_clear_disc() {
+        // A deterministic scatter of anchors and sizes over a small image.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as f64 / (1u64 << 31) as f64
+        };
+        let area = [0.0, 0.0, 320.0, 180.0];
+        let discs: Vec<([f64; 2], f64)> = (0..3)
+            .map(|_| ([next() * 320.0, next() * 180.0], 5.0 + 20.0 * next()))
+            .collect();
+        let labels: Vec<LabelBox> = (0..40)
+            .map(|_| LabelBox {
+                size_px: [20.0 + 60.0 * next(), 14.0],
+                anchors_px: vec![[next() * 320.0, next() * 180.0]; 2],
+                clearance_px: 10.0 * next(),
+            })
+            .collect();
+        let spots = place(&labels, &[], &discs, area);
+        let placed: Vec<RectPx> = spots.iter().flatten().copied().collect();
+        assert!(placed.len() > 10, "{}", placed.len());
+        for (i, a) in placed.iter().enumerate() {
+            assert!(a[0] >= 0.0 && a[1] >= 0.0 && a[2] <= 320.0 && a[3] <= 180.0);
+            for &(c, r) in &discs {
+                assert!(!overlaps_disc(a, c, r));
+            }
+            for b in &placed[i + 1..] {
+                assert!(!overlaps(a, b));
+            }
+        }
+    }
+
+    #[test]
+    fn nice_lengths_are_one_two_or_five_times_a_power_of_ten() {
+        assert_eq!(nice_length_m(3.7), 2.0);
+        assert_eq!(nice_length_m(5.0), 5.0);
+        assert_eq!(nice_length_m(0.9), 0.5);
+        assert!((nice_length_m(0.15) - 0.1).abs() < 1e-12);
+        assert_eq!(nice_length_m(19.0), 10.0);
+        assert_eq!(format_length_m(0.5), "0.5");
+        assert_eq!(format_length_m(2.0), "2");
+    }
+
+    #[test]
+    fn the_layout_stacks_bands_stamp_scale_bar_and_legend_inside_the_area() {
+        use proxemic_frame::{Camera, LegendEntry};
+        let frame = Frame {
+            time_s: Some(1.5),
+            scale_bar: true,
+            title: Some("A title long enough that it has to wrap on a narrow image".into()),
+            caption: Some("The caption".into()),
+            legend: vec![LegendEntry {
+                color: palette::BLUE,
+                swatch: Swatch::Fill,
+                text: "target".into(),
+            }],
+            overlay_rect_px: Some([20.0, 10.0, 300.0, 170.0]),
+            ..Frame::default()
+        };
+        let camera = Camera::Fixed {
+            center_in_world_m: [0.0, 0.0],
+            px_per_m: 40.0,
+        };
+        let view = View::new(&camera, &frame, [320, 180]);
+        let o = layout(&frame, &view);
+        let item = |k: Item| o.boxes.iter().find(|(i, _)| *i == k).unwrap().1;
+        let (title, caption) = (item(Item::Title), item(Item::Caption));
+        assert_eq!([title[0], title[1], title[2]], [20.0, 10.0, 300.0]);
+        assert_eq!([caption[0], caption[2], caption[3]], [20.0, 300.0, 170.0]);
+        // Wrapped: the title takes two lines (two runs), each narrower than the band.
+        let title_runs: Vec<&TextRun> = o
+            .runs
+            .iter()
+            .filter(|r| r.origin_px[1] < title[3])
+            .collect();
+        assert_eq!(title_runs.len(), 2);
+        for r in title_runs {
+            assert!(text::width_px(&r.text, r.size_px) <= 280.0);
+        }
+        let (stamp, bar, legend) = (
+            item(Item::TimeStamp),
+            item(Item::ScaleBar),
+            item(Item::Legend),
+        );
+        assert!(stamp[1] >= title[3] && bar[3] <= caption[1] && legend[1] >= title[3]);
+        for (i, (_, a)) in o.boxes.iter().enumerate() {
+            assert!(
+                a[0] >= 20.0 && a[2] <= 300.0 && a[1] >= 10.0 && a[3] <= 170.0,
+                "{a:?}"
+            );
+            for (_, b) in &o.boxes[i + 1..] {
+                assert!(!overlaps(a, b), "{a:?} {b:?}");
+            }
+        }
+        assert!(o.runs.iter().any(|r| r.text == "1.50 s"));
+        // 280 px / 6 / 40 px/m = 1.17 m rounds down to 1 m = 40 px between the ticks.
+        assert!(o.runs.iter().any(|r| r.text == "1 m"));
+        let bar_stroke = o.strokes[0];
+        assert_eq!(bar_stroke.to_px[0] - bar_stroke.from_px[0], 40.0);
+    }
+}
