@@ -33,6 +33,7 @@ fn main() -> Result<ExitCode> {
             size,
             follow,
             checkpoint_every,
+            no_labels,
             overrides,
         } => {
             let frames = RunFrames {
@@ -40,6 +41,7 @@ fn main() -> Result<ExitCode> {
                 animation,
                 size_px: size,
                 follow_px_per_m: follow,
+                labels: !no_labels,
             };
             // The subcommands whose exit code says more than success or error.
             return cli::run::run(&world, &out, &frames, checkpoint_every, &overrides);
@@ -56,6 +58,7 @@ fn main() -> Result<ExitCode> {
             size,
             follow,
             trace_s,
+            no_labels,
             overrides,
         } => {
             let shot = SnapshotView {
@@ -63,6 +66,7 @@ fn main() -> Result<ExitCode> {
                 size_px: size,
                 follow_px_per_m: follow,
                 trace_s,
+                labels: !no_labels,
             };
             cli::run::snapshot(&world, &out, &shot, &overrides)
         }

@@ -18,10 +18,12 @@ const PIXEL_THRESHOLD: u8 = 24;
 /// coverage on every machine), placed at whole pixels and read texel for texel without
 /// filtering, so a Mesa upgrade can only move the blend of a glyph's coverage by a rounding
 /// step (1/255), far under `PIXEL_THRESHOLD`. What differs between rasterisers stays the
-/// shapes' edges (their coverage comes from the fragment shader's float maths), a thin ring
-/// round every disc and line: half a percent of the image leaves room for that and fails a
-/// shape moved by a few pixels or a label moved to another spot (see the test below).
-const MAX_DIFFERENT_FRACTION: f64 = 0.005;
+/// shapes' edges (their coverage comes from the fragment shader's float maths), a ring one
+/// pixel wide round every disc and line. At 320x180 half a percent of the image was allowed
+/// for it; at twice the side those edge pixels are half the fraction (perimeter over area),
+/// hence 0.25%, which a label moved to another spot (about 0.45% of the image) or a shape
+/// moved by a few pixels exceeds (see the test below).
+const MAX_DIFFERENT_FRACTION: f64 = 0.0025;
 /// And the mean absolute channel difference must stay below this (0..255).
 const MAX_MEAN_DIFFERENCE: f64 = 1.0;
 
@@ -172,6 +174,24 @@ fn the_comparison_catches_a_moved_shape() {
     let a = offscreen.render(&frame_at(0.0), &camera).unwrap();
     let same = offscreen.render(&frame_at(0.0), &camera).unwrap();
     let moved = offscreen.render(&frame_at(1.0), &camera).unwrap();
+    assert_eq!(compare(&same, &a).different_fraction, 0.0);
+    assert!(compare(&moved, &a).different_fraction > MAX_DIFFERENT_FRACTION);
+
+    // And a label moved to another spot (its anchor 2 m = 20 px away) fails it too,
+    // while the same label drawn twice matches exactly.
+    use proxemic::render::Label;
+    let labelled = |x_m: f64| Frame {
+        labels: vec![Label {
+            text: "threshold rho_d = 1.00 m".into(),
+            color: palette::BLACK,
+            anchors_in_world_m: vec![[x_m, 0.0]],
+            clearance_m: 0.0,
+        }],
+        ..frame_at(0.0)
+    };
+    let a = offscreen.render(&labelled(0.0), &camera).unwrap();
+    let same = offscreen.render(&labelled(0.0), &camera).unwrap();
+    let moved = offscreen.render(&labelled(2.0), &camera).unwrap();
     assert_eq!(compare(&same, &a).different_fraction, 0.0);
     assert!(compare(&moved, &a).different_fraction > MAX_DIFFERENT_FRACTION);
 }

@@ -62,6 +62,9 @@ pub enum Command {
         /// the whole simulation state, from which `proxemic resume` continues the run.
         #[arg(long, value_name = "S", value_parser = positive_seconds)]
         checkpoint_every: Option<f64>,
+        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
+        #[arg(long)]
+        no_labels: bool,
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -97,6 +100,9 @@ pub enum Command {
         /// Seconds of path history drawn behind everyone (traces fade with age).
         #[arg(long, default_value_t = 10.0, value_parser = positive_seconds)]
         trace_s: f64,
+        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
+        #[arg(long)]
+        no_labels: bool,
         #[command(flatten)]
         overrides: Overrides,
     },

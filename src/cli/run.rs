@@ -29,6 +29,17 @@ pub struct RunFrames {
     pub size_px: [u32; 2],
     /// Follow the robot at this zoom, pixels per metre, instead of fitting the arena.
     pub follow_px_per_m: Option<f64>,
+    /// Draw the labels layer and the legend.
+    pub labels: bool,
+}
+
+/// The layers of `run`'s and `snapshot`'s images: all, the labels and legend as asked.
+fn layers(labels: bool) -> Layers {
+    Layers {
+        labels,
+        legend: labels,
+        ..Layers::default()
+    }
 }
 
 /// The exit code of a run whose state diverged (0 completed or interrupted, 1 an error, 2 a
@@ -90,6 +101,7 @@ pub fn run(
     let mut recorder = FrameRecorder::new(offscreen, outputs).into_diagnostic()?;
     recorder.camera = camera_for(frames.follow_px_per_m);
     let mut recorder = FrameCapture::new(recorder, every);
+    recorder.layers = layers(frames.labels);
     let report = run_headless_with(world, out, options, &mut [&mut recorder]).into_diagnostic()?;
     let written = recorder.finish().into_diagnostic()?;
     print_run(&report);
@@ -138,6 +150,8 @@ pub struct SnapshotView {
     pub follow_px_per_m: Option<f64>,
     /// Seconds of path history drawn behind everyone.
     pub trace_s: f64,
+    /// Draw the labels layer and the legend.
+    pub labels: bool,
 }
 
 /// Simulates the world at `path` up to `shot.at_s` and writes that moment to the PNG `out`.
@@ -146,7 +160,7 @@ pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overri
     let mut traces = Traces::new(shot.trace_s);
     let sim = runner::simulate_to(world, shot.at_s, &mut [&mut traces])
         .map_err(|e| miette::miette!("{e}"))?;
-    let frame = view::build_frame(&sim, &Layers::default(), Some(&traces));
+    let frame = view::build_frame(&sim, &layers(shot.labels), Some(&traces));
     let camera = camera_for(shot.follow_px_per_m);
     let mut offscreen = Offscreen::new(shot.size_px).into_diagnostic()?;
     let image = offscreen.render(&frame, &camera).into_diagnostic()?;

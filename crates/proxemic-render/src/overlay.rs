@@ -460,7 +460,7 @@ mod tests {
             anchors_px: vec![[130.0, 100.0], [100.0, 70.0]],
             clearance_px: 0.0,
         };
-        let r = place(&[l.clone()], &[legend], &[robot], area)[0].unwrap();
+        let r = place(std::slice::from_ref(&l), &[legend], &[robot], area)[0].unwrap();
         assert!(
             !overlaps_disc(&r, robot.0, robot.1) && !overlaps(&r, &legend),
             "{r:?}"

@@ -128,6 +128,9 @@ pub struct AtlasEntry {
     pub offset_px: [i32; 2],
 }
 
+/// A rectangle of the atlas: top-left texel and size, texels.
+pub type AtlasRect = ([u32; 2], [u32; 2]);
+
 /// A square single-channel atlas of rasterised glyphs, packed in shelves. The CPU copy is
 /// the truth; [`GlyphAtlas::take_dirty`] says which rectangles the GPU copy lacks.
 pub struct GlyphAtlas {
@@ -137,7 +140,7 @@ pub struct GlyphAtlas {
     shelf_x: u32,
     shelf_y: u32,
     shelf_h: u32,
-    dirty: Vec<([u32; 2], [u32; 2])>,
+    dirty: Vec<AtlasRect>,
 }
 
 impl GlyphAtlas {
@@ -213,7 +216,7 @@ impl GlyphAtlas {
     }
 
     /// The rectangles (origin, size) changed since the last call, with the atlas texels.
-    pub fn take_dirty(&mut self) -> (Vec<([u32; 2], [u32; 2])>, &[u8]) {
+    pub fn take_dirty(&mut self) -> (Vec<AtlasRect>, &[u8]) {
         (std::mem::take(&mut self.dirty), &self.pixels)
     }
 }

@@ -391,6 +391,7 @@ impl LayersPanel {
                 (Layer::Lidar, "lidar", l.lidar),
                 (Layer::Traces, "traces", l.traces),
                 (Layer::DesiredPosition, "X_d", l.desired_position),
+                (Layer::Labels, "labels", l.labels),
             ] {
                 let mut v = on;
                 if ui.checkbox(&mut v, label).changed() {

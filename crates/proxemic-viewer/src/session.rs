@@ -45,6 +45,8 @@ pub struct ViewLayers {
     pub traces: bool,
     /// The desired position X_d.
     pub desired_position: bool,
+    /// Text labels (zones, ids, forces) and the legend.
+    pub labels: bool,
 }
 
 impl Default for ViewLayers {
@@ -55,6 +57,7 @@ impl Default for ViewLayers {
             lidar: false,
             traces: true,
             desired_position: true,
+            labels: true,
         }
     }
 }
@@ -300,6 +303,7 @@ impl Session {
                     Layer::Lidar => l.lidar = on,
                     Layer::Traces => l.traces = on,
                     Layer::DesiredPosition => l.desired_position = on,
+                    Layer::Labels => l.labels = on,
                 }
             }
             UiCommand::StartRecording(dir) => {
@@ -503,6 +507,8 @@ impl Session {
             proxemic_rings: l.zones,
             forces: l.forces,
             traces: l.traces,
+            labels: l.labels,
+            legend: l.labels,
             ..Layers::default()
         };
         let mut frame = view::build_frame(self.runner.sim(), &layers, Some(&self.traces));

@@ -73,6 +73,8 @@ pub enum Layer {
     Traces,
     /// The follower's desired position X_d.
     DesiredPosition,
+    /// Text labels and the legend.
+    Labels,
 }
 
 /// What "reset parameters" goes back to.
