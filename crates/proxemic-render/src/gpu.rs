@@ -225,6 +225,8 @@ pub struct Renderer {
     discs: InstanceBuffer,
     lines: InstanceBuffer,
     glyphs: InstanceBuffer,
+    /// Discs, lines and glyphs uploaded by the latest [`Renderer::prepare`].
+    counts: [u32; 3],
 }
 
 impl Renderer {
@@ -407,6 +409,7 @@ impl Renderer {
                 size_of::<GlyphInstance>(),
                 512,
             ),
+            counts: [0; 3],
         }
     }
 
@@ -495,20 +498,8 @@ impl Renderer {
         frame: &Frame,
         camera: &Camera,
     ) {
-        let linear = self.format.is_srgb();
-        let view = View::new(camera, frame, size_px);
-        let inst = instances(frame, &view, linear);
-        let globals = Globals {
-            size_px: [size_px[0] as f32, size_px[1] as f32],
-            _pad: [0.0; 2],
-        };
-        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        self.discs.upload(device, queue, &inst.discs);
-        self.lines.upload(device, queue, &inst.lines);
-        let glyphs = self.glyph_instances(&inst.text);
-        self.upload_atlas(queue);
-        self.glyphs.upload(device, queue, &glyphs);
-        let [r, g, b, a] = encode(frame.background, linear);
+        self.prepare(device, queue, size_px, frame, camera);
+        let [r, g, b, a] = encode(frame.background, self.format.is_srgb());
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("proxemic frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -530,22 +521,57 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        self.draw(&mut pass);
+    }
+
+    /// The first half of [`Renderer::encode`], for a caller that owns the render pass (an
+    /// egui paint callback): uploads `frame` as seen by `camera` on an area of `size_px`
+    /// (the pass's viewport) and rasterises any new glyphs. Then [`Renderer::draw`].
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        size_px: [u32; 2],
+        frame: &Frame,
+        camera: &Camera,
+    ) {
+        let linear = self.format.is_srgb();
+        let view = View::new(camera, frame, size_px);
+        let inst = instances(frame, &view, linear);
+        let globals = Globals {
+            size_px: [size_px[0] as f32, size_px[1] as f32],
+            _pad: [0.0; 2],
+        };
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        self.discs.upload(device, queue, &inst.discs);
+        self.lines.upload(device, queue, &inst.lines);
+        let glyphs = self.glyph_instances(&inst.text);
+        self.upload_atlas(queue);
+        self.glyphs.upload(device, queue, &glyphs);
+        self.counts = [inst.discs.len(), inst.lines.len(), glyphs.len()].map(|n| n as u32);
+    }
+
+    /// The second half of [`Renderer::encode`]: draws what [`Renderer::prepare`] uploaded into
+    /// `pass` (its target in this renderer's format), over what the pass holds (no clear:
+    /// the frame's background is the caller's).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let [discs, lines, glyphs] = self.counts;
         pass.set_bind_group(0, &self.bind_group, &[]);
-        if !inst.discs.is_empty() {
+        if discs > 0 {
             pass.set_pipeline(&self.disc_pipeline);
             pass.set_vertex_buffer(0, self.discs.buffer.slice(..));
-            pass.draw(0..4, 0..inst.discs.len() as u32);
+            pass.draw(0..4, 0..discs);
         }
-        if !inst.lines.is_empty() {
+        if lines > 0 {
             pass.set_pipeline(&self.line_pipeline);
             pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
-            pass.draw(0..4, 0..inst.lines.len() as u32);
+            pass.draw(0..4, 0..lines);
         }
-        if !glyphs.is_empty() {
+        if glyphs > 0 {
             pass.set_pipeline(&self.glyph_pipeline);
             pass.set_bind_group(1, &self.atlas_bind_group, &[]);
             pass.set_vertex_buffer(0, self.glyphs.buffer.slice(..));
-            pass.draw(0..4, 0..glyphs.len() as u32);
+            pass.draw(0..4, 0..glyphs);
         }
     }
 }
