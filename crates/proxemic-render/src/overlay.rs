@@ -126,7 +126,13 @@ pub fn place(
         [0.0, 1.0],
         [D, D],
     ];
-    let mut taken: Vec<RectPx> = blocked.to_vec();
+    let mut grid = Grid::new(area);
+    for r in blocked {
+        grid.insert(Shape::Rect(*r));
+    }
+    for &(c, rad) in keep_clear {
+        grid.insert(Shape::Disc(c, rad));
+    }
     let mut out = Vec::with_capacity(labels.len());
     for label in labels {
         let [w, h] = label.size_px;
@@ -149,18 +155,97 @@ pub fn place(
                 let r = [x0, y0, x0 + w, y0 + h];
                 let inside =
                     r[0] >= area[0] && r[1] >= area[1] && r[2] <= area[2] && r[3] <= area[3];
-                let free = inside
-                    && !taken.iter().any(|t| overlaps(&r, t))
-                    && !keep_clear.iter().any(|&(c, rad)| overlaps_disc(&r, c, rad));
-                free.then_some(r)
+                (inside && !grid.hits(&r)).then_some(r)
             })
         });
         if let Some(r) = spot {
-            taken.push(r);
+            grid.insert(Shape::Rect(r));
         }
         out.push(spot);
     }
     out
+}
+
+/// Something a label may not overlap.
+#[derive(Debug, Clone, Copy)]
+enum Shape {
+    Rect(RectPx),
+    Disc([f64; 2], f64),
+}
+
+impl Shape {
+    fn bounds(&self) -> RectPx {
+        match *self {
+            Shape::Rect(r) => r,
+            Shape::Disc([x, y], r) => [x - r, y - r, x + r, y + r],
+        }
+    }
+
+    fn hit_by(&self, r: &RectPx) -> bool {
+        match *self {
+            Shape::Rect(s) => overlaps(r, &s),
+            Shape::Disc(c, rad) => overlaps_disc(r, c, rad),
+        }
+    }
+}
+
+/// Shapes bucketed in square cells over the area, so a candidate spot is checked against
+/// its neighbours only (a crowd of a thousand named people stays cheap).
+struct Grid {
+    origin: [f64; 2],
+    columns: usize,
+    rows: usize,
+    shapes: Vec<Shape>,
+    cells: Vec<Vec<u32>>,
+}
+
+/// Side of a grid cell, pixels: a few label heights.
+const CELL_PX: f64 = 48.0;
+
+impl Grid {
+    fn new(area: RectPx) -> Grid {
+        let columns = ((area[2] - area[0]) / CELL_PX).ceil().max(1.0) as usize;
+        let rows = ((area[3] - area[1]) / CELL_PX).ceil().max(1.0) as usize;
+        Grid {
+            origin: [area[0], area[1]],
+            columns,
+            rows,
+            shapes: Vec::new(),
+            cells: vec![Vec::new(); columns * rows],
+        }
+    }
+
+    /// The cells `r` touches (clamped to the grid: shapes beyond it sit in its edge cells).
+    fn cells_of(&self, r: &RectPx) -> impl Iterator<Item = usize> + use<> {
+        let cell =
+            |v: f64, o: f64, n: usize| (((v - o) / CELL_PX).floor().max(0.0) as usize).min(n - 1);
+        let (c0, c1) = (
+            cell(r[0], self.origin[0], self.columns),
+            cell(r[2], self.origin[0], self.columns),
+        );
+        let (r0, r1) = (
+            cell(r[1], self.origin[1], self.rows),
+            cell(r[3], self.origin[1], self.rows),
+        );
+        let columns = self.columns;
+        (r0..=r1).flat_map(move |row| (c0..=c1).map(move |col| row * columns + col))
+    }
+
+    fn insert(&mut self, shape: Shape) {
+        let index = self.shapes.len() as u32;
+        self.shapes.push(shape);
+        for c in self.cells_of(&shape.bounds()).collect::<Vec<_>>() {
+            self.cells[c].push(index);
+        }
+    }
+
+    fn hits(&self, r: &RectPx) -> bool {
+        self.cells_of(r).any(|c| {
+            self.cells[c]
+                .iter()
+                .any(|&i| self.shapes[i as usize].hit_by(r))
+        })
+    }
 }
 
 /// The largest 1, 2 or 5 times a power of ten that is at most `max_m` (at least 1 mm).
