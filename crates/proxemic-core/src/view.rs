@@ -287,7 +287,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             }
         }
     }
-    // Robots and named people stay readable: no label covers them.
+    // Robots, named people and obstacles stay readable: no label covers them.
     for i in 0..sim.robot_count() {
         frame.keep_clear.push(KeepClear {
             center_in_world_m: sim.robot_state_of(i).pose.position(),
@@ -299,6 +299,14 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             frame.keep_clear.push(KeepClear {
                 center_in_world_m: p.motion.pose.position(),
                 radius_m: p.radius_m,
+            });
+        }
+    }
+    if layers.obstacles {
+        for o in &spec.arena.obstacles {
+            frame.keep_clear.push(KeepClear {
+                center_in_world_m: o.center,
+                radius_m: o.radius_m,
             });
         }
     }
@@ -328,9 +336,17 @@ fn ring_anchors(center: [f64; 2], radius_m: f64, start_deg: f64) -> Vec<[f64; 2]
         .collect()
 }
 
+/// The anchors of a body's label: its rim, then a ring 0.5 m further out (for when its
+/// neighbours crowd the rim); the body itself is kept clear, so the label sits beside it.
+fn body_anchors(center: [f64; 2], radius_m: f64) -> Vec<[f64; 2]> {
+    let mut anchors = ring_anchors(center, radius_m, 0.0);
+    anchors.extend(ring_anchors(center, radius_m + 0.5, 0.0));
+    anchors
+}
+
 /// The labels layer, most important first (the renderer drops from the end of the list
-/// when space runs out): robot ids, force values, the target's threshold and intimate zone,
-/// people's ids, the personal and social rings, the obstacles' d_s rings.
+/// when space runs out): robot ids, people's ids, force values, the target's threshold and
+/// intimate zone, the personal and social rings, the obstacles' d_s rings.
 fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     let spec = &sim.world().spec;
     let label = |text: String, color: Rgba, anchors: Vec<[f64; 2]>, clearance_m: f64| Label {
@@ -345,8 +361,21 @@ fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
             labels.push(label(
                 sim.robot_id(i).to_string(),
                 palette::BLACK,
-                vec![sim.robot_state_of(i).pose.position()],
-                spec.robot.footprint.bounding_radius_m(),
+                body_anchors(
+                    sim.robot_state_of(i).pose.position(),
+                    spec.robot.footprint.bounding_radius_m(),
+                ),
+                0.0,
+            ));
+        }
+    }
+    if layers.people {
+        for p in sim.people() {
+            labels.push(label(
+                p.id.clone(),
+                palette::BLACK,
+                body_anchors(p.motion.pose.position(), p.radius_m),
+                0.0,
             ));
         }
     }
@@ -392,16 +421,6 @@ fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         ));
     }
     labels.extend(rings.drain(..).map(|(t, c, a)| label(t, c, a, 0.0)));
-    if layers.people {
-        for p in sim.people() {
-            labels.push(label(
-                p.id.clone(),
-                palette::BLACK,
-                vec![p.motion.pose.position()],
-                p.radius_m,
-            ));
-        }
-    }
     if let (Some(c), true) = (target, layers.proxemic_rings) {
         for (name, r, start) in [
             ("personal", proxemics::PERSONAL_M, 30.0),

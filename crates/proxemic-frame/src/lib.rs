@@ -119,7 +119,8 @@ pub struct Frame {
     /// renderer places each in the first free spot round its anchors and drops one that has
     /// none (see `proxemic_render::overlay`).
     pub labels: Vec<Label>,
-    /// Areas no label may cover (the robots' footprints), drawn or not.
+    /// Areas no label may cover: the robots' footprints (drawn or not), named people and
+    /// obstacles.
     pub keep_clear: Vec<KeepClear>,
     /// The legend box (colour -> meaning) in the top-right corner; none when empty.
     pub legend: Vec<LegendEntry>,

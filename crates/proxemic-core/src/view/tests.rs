@@ -329,24 +329,29 @@ fn labels_and_the_legend_name_only_what_the_frame_shows() {
         texts,
         [
             robot.as_str(),
+            "t",
             "threshold rho_d = 1.00 m",
             "intimate 0.45 m",
-            "t",
             "personal 1.20 m",
             "social 3.60 m"
         ]
     );
     // A ring's label may sit anywhere on its ring; a body's beside the body.
     let target = s.people()[0].motion.pose.position();
-    for (l, r) in frame.labels[1..3].iter().zip([1.0, 0.45]) {
+    for (l, r) in frame.labels[2..4].iter().zip([1.0, 0.45]) {
         for a in &l.anchors_in_world_m {
             let d = (a[0] - target[0]).hypot(a[1] - target[1]);
             assert!((d - r).abs() < 1e-9, "{} at {d} m", l.text);
         }
     }
-    assert_eq!(frame.labels[3].clearance_m, s.people()[0].radius_m);
-    // The robot and the person are kept clear.
-    assert_eq!(frame.keep_clear.len(), 2);
+    // A body's label: on its rim or beyond (its disc is kept clear, so never over it).
+    let r = s.people()[0].radius_m;
+    for a in &frame.labels[1].anchors_in_world_m {
+        let d = (a[0] - target[0]).hypot(a[1] - target[1]);
+        assert!(d >= r - 1e-9, "{d} m");
+    }
+    // The robot, the person and the obstacle are kept clear.
+    assert_eq!(frame.keep_clear.len(), 3);
     let legend: Vec<&str> = frame.legend.iter().map(|e| e.text.as_str()).collect();
     let robot_row = format!("{} ({})", robot, s.controller_name(0));
     assert_eq!(
