@@ -164,8 +164,12 @@ impl Sim {
             .iter()
             .zip(&world.routes)
             .zip(speeds)
-            .map(|((p, route), speed)| {
+            .zip(&world.tracks)
+            .map(|(((p, route), speed), track)| {
                 let driver = match p.motion {
+                    MotionKind::Replay => {
+                        Driver::Replay(track.clone().expect("a replayed person's track"))
+                    }
                     MotionKind::Keyboard => Driver::Keyboard(KeyboardInput::default()),
                     MotionKind::Script => Driver::Script(route.clone()),
                     MotionKind::Crowd => Driver::Crowd(Walker {
@@ -178,12 +182,16 @@ impl Sim {
                         },
                     }),
                 };
+                let motion = match &driver {
+                    Driver::Replay(track) => track.start(),
+                    _ => route.sample(0.0),
+                };
                 Person {
                     id: p.id.clone(),
                     role: p.role,
                     radius_m: p.radius_m,
                     driver,
-                    motion: route.sample(0.0),
+                    motion,
                 }
             })
             .collect();
@@ -384,7 +392,7 @@ impl Sim {
             }) => true,
             Some(
                 person @ Person {
-                    driver: Driver::Script(_),
+                    driver: Driver::Script(_) | Driver::Replay(_),
                     ..
                 },
             ) => {

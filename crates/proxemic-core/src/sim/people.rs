@@ -1,8 +1,9 @@
-//! People: scripted walkers that follow their route exactly, and keyboard-driven ones.
+//! People: scripted walkers that follow their route exactly, replayed ones that walk a
+//! recorded trajectory, and keyboard-driven ones.
 
 use super::crowd::Walker;
 use crate::math::{Pose2, wrap_angle};
-use crate::world::{PersonMotion, Role, Route};
+use crate::world::{PersonMotion, Role, Route, Track};
 
 /// Walking and turning wishes for a keyboard-driven person, set between steps by the viewer.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -22,6 +23,8 @@ pub enum Driver {
     Keyboard(KeyboardInput),
     /// Pushed by the social force model; Rapier integrates the motion.
     Crowd(Walker),
+    /// Along a recorded track, reacting to no one (a kinematic body, like a scripted one).
+    Replay(Track),
 }
 
 /// One person in the simulation (the rapier body lives in the scene).
@@ -46,6 +49,7 @@ impl Person {
         match &self.driver {
             Driver::Crowd(_) => self.motion,
             Driver::Script(route) => route.sample(now_s + dt_s),
+            Driver::Replay(track) => track.sample(now_s + dt_s, dt_s, &self.motion),
             Driver::Keyboard(input) => {
                 let p = self.motion.pose;
                 // Exact integration of a constant-curvature step.

@@ -219,9 +219,10 @@ impl Default for SocialForceSpec {
     }
 }
 
-/// Checks `[crowd]`; `spec` gives the arena, people and robots a group must fit among, and
-/// the time step flows arrive on.
-pub(super) fn check(c: &mut Checker, spec: &WorldSpec) {
+/// Checks `[crowd]`; `spec` gives the arena and robots a group must fit among, and the time
+/// step flows arrive on, and `people` where each named person (whole-file replays expanded)
+/// starts, with their radius.
+pub(super) fn check(c: &mut Checker, spec: &WorldSpec, people: Vec<([f64; 2], f64)>) {
     let crowd = &spec.crowd;
     let m = &crowd.model;
     for (name, v) in [
@@ -276,11 +277,7 @@ pub(super) fn check(c: &mut Checker, spec: &WorldSpec) {
     // What a group is placed among at t = 0, as `Sim::new` places it: the arena's surfaces,
     // the named people and every robot's start.
     let surfaces = Surfaces::from_arena(&spec.arena);
-    let mut taken: Vec<([f64; 2], f64)> = spec
-        .people
-        .iter()
-        .map(|p| ([p.start.x_m, p.start.y_m], p.radius_m))
-        .collect();
+    let mut taken = people;
     for i in 0..spec.robot_count() {
         taken.push((
             spec.robot_start(i).position(),

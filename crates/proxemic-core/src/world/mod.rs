@@ -22,6 +22,7 @@ pub mod route;
 mod run;
 mod sensing;
 pub mod summary;
+pub mod trajectory;
 mod validate;
 
 pub use arena::{ArenaSpec, BoxSpec, ObstacleSpec, WallSpec};
@@ -31,11 +32,12 @@ pub use controller::{
 };
 pub use crowd::{CrowdSpec, FlowSpec, GroupSpec, Region, SocialForceSpec};
 pub use error::{Problem, WorldError, line_column, render_report};
-pub use people::{Leg, MotionKind, PersonSpec, Role};
+pub use people::{Leg, MotionKind, PersonSpec, Role, replay_person_id};
 pub use robot::{ExtraRobotSpec, Footprint, ModelSpec, PRIMARY_ROBOT_ID, RobotSpec};
 pub use route::{PersonMotion, Route, RouteError};
 pub use run::{PlantKind, RunSpec, duration_problem};
 pub use sensing::{LidarSpec, SensingSpec, TrackerSpec};
+pub use trajectory::{ReplaySpec, Track, TrajectoryError, TrajectoryFormat};
 
 use crate::math::Pose2;
 use error::SpannedDoc;
@@ -63,7 +65,8 @@ pub struct WorldSpec {
     /// Static walls, boxes and circular obstacles.
     #[serde(default)]
     pub arena: ArenaSpec,
-    /// The target person and bystanders.
+    /// The target person and bystanders. A loaded [`World`] holds one entry per person: an
+    /// entry that replays a whole trajectory file is replaced by one entry per id of it.
     #[serde(default)]
     pub people: Vec<PersonSpec>,
     /// Crowd groups and flows moved by the social force model.
@@ -137,6 +140,8 @@ pub struct World {
     pub sha256: String,
     /// The compiled route of every person, in `spec.people` order (empty for non-scripted people).
     pub routes: Vec<Route>,
+    /// The recorded track of every replayed person, in `spec.people` order (`None` for others).
+    pub tracks: Vec<Option<Track>>,
 }
 
 impl World {
@@ -180,10 +185,13 @@ impl World {
             let help = help_for_serde_message(&message);
             invalid(vec![doc.problem(doc.path_at(&span), span, message, help)])
         })?;
-        let (routes, problems) = validate::validate(&spec, &doc);
+        let base_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
+        let (people, problems) = validate::validate(&spec, &doc, &base_dir);
         if !problems.is_empty() {
             return Err(invalid(problems));
         }
+        let mut spec = spec;
+        spec.people = people.specs;
         let sha256 = Sha256::digest(text.as_bytes())
             .iter()
             .map(|b| format!("{b:02x}"))
@@ -192,7 +200,8 @@ impl World {
             spec,
             file,
             sha256,
-            routes,
+            routes: people.routes,
+            tracks: people.tracks,
         })
     }
 }
@@ -208,7 +217,8 @@ impl World {
     ) -> Result<World, WorldError> {
         let file = file.as_ref().to_path_buf();
         let doc = SpannedDoc::parse("");
-        let (routes, problems) = validate::validate(&spec, &doc);
+        let base_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
+        let (people, problems) = validate::validate(&spec, &doc, &base_dir);
         if !problems.is_empty() {
             return Err(WorldError::Invalid {
                 file,
@@ -216,11 +226,14 @@ impl World {
                 problems,
             });
         }
+        let mut spec = spec;
+        spec.people = people.specs;
         Ok(World {
             spec,
             file,
             sha256,
-            routes,
+            routes: people.routes,
+            tracks: people.tracks,
         })
     }
 }

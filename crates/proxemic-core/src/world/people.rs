@@ -3,9 +3,11 @@
 
 use super::limits::{BODY_WHY, DURATION_WHY, MAX_BODY_RADIUS_M, MAX_DURATION_S};
 use super::route::Route;
+use super::trajectory::{ReplaySpec, Track, TrajectoryFile, TrajectoryFormat};
 use super::validate::{Checker, usable_id};
 use crate::math::Pose2;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// One person in the world.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -16,8 +18,9 @@ pub struct PersonSpec {
     /// Whether the robot follows this person.
     #[serde(default)]
     pub role: Role,
-    /// Pose at t = 0.
-    pub start: Pose2,
+    /// Pose at t = 0; required except with `motion = "replay"`, where the trajectory says it.
+    #[serde(default)]
+    pub start: Option<Pose2>,
     /// Body radius, metres.
     #[serde(default = "default_person_radius_m")]
     pub radius_m: f64,
@@ -31,6 +34,9 @@ pub struct PersonSpec {
     /// Preferred walking speed of a crowd person, m/s (default: the crowd's).
     #[serde(default)]
     pub desired_speed_mps: Option<f64>,
+    /// The recorded walk of a person with `motion = "replay"`.
+    #[serde(default)]
+    pub replay: Option<ReplaySpec>,
 }
 
 /// Also the default body radius of crowd walkers.
@@ -60,6 +66,8 @@ pub enum MotionKind {
     Keyboard,
     /// Moved by the social force model towards its route's `walk_to` points.
     Crowd,
+    /// Walks a recorded trajectory (`replay`), without reacting to anyone.
+    Replay,
 }
 
 /// One leg of a scripted route. Exactly one kind per table, for example
@@ -127,12 +135,42 @@ impl Leg {
     }
 }
 
-/// Checks `[[people]]` and compiles each person's route; returns the routes, in `people`
-/// order, and the index of the target person.
-pub(super) fn check(c: &mut Checker, people: &[PersonSpec]) -> (Vec<Route>, Option<usize>) {
-    let mut routes = Vec::with_capacity(people.len());
-    let mut ids: Vec<(&str, usize)> = Vec::new();
-    let mut target: Option<usize> = None;
+/// The people a world's `[[people]]` entries make once every whole-file replay is expanded
+/// into one person per id of its file, with what each moves along.
+pub(super) struct People {
+    /// The people, in file order, a whole-file replay's where its entry stood.
+    pub(super) specs: Vec<PersonSpec>,
+    /// Each person's compiled route (empty for all but scripted people).
+    pub(super) routes: Vec<Route>,
+    /// Each replayed person's track.
+    pub(super) tracks: Vec<Option<Track>>,
+    /// Index of the target person in `specs`.
+    pub(super) target: Option<usize>,
+}
+
+/// The id of the person a whole-file replay entry `entry` makes of file id `track`: both
+/// joined by `_`, with anything but letters, digits and `_` in the file id made `_`.
+pub fn replay_person_id(entry: &str, track: &str) -> String {
+    let clean: String = track
+        .chars()
+        .map(|ch| if ch.is_ascii_alphanumeric() { ch } else { '_' })
+        .collect();
+    format!("{entry}_{clean}")
+}
+
+/// Checks `[[people]]`, compiles each person's route and reads each replayed person's
+/// trajectory file (relative paths from `base_dir`); expands whole-file replays.
+pub(super) fn check(c: &mut Checker, people: &[PersonSpec], base_dir: &Path) -> People {
+    let mut out = People {
+        specs: Vec::with_capacity(people.len()),
+        routes: Vec::with_capacity(people.len()),
+        tracks: Vec::with_capacity(people.len()),
+        target: None,
+    };
+    // Where each id came from, for the duplicate check: (id, entry index).
+    let mut ids: Vec<(String, usize)> = Vec::new();
+    // Each file read once per validation, however many people it makes.
+    let mut files: Vec<(ReplaySpec, Result<TrajectoryFile, String>)> = Vec::new();
     for (i, person) in people.iter().enumerate() {
         let p = format!("people[{i}]");
         if !usable_id(&person.id) {
@@ -142,25 +180,27 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec]) -> (Vec<Route>, Opti
                 "use letters, digits and _ only, for example \"alice\"",
             );
         }
-        if let Some((_, first)) = ids.iter().find(|(id, _)| *id == person.id) {
-            c.fail(
-                &format!("{p}.id"),
-                format!("id {:?} is already used by people[{first}]", person.id),
-                "give every person a unique id",
-            );
-        }
-        ids.push((&person.id, i));
-        if person.role == Role::Target {
-            if let Some(first) = target {
+        let start = match (person.start, person.motion) {
+            (Some(start), MotionKind::Replay) => {
                 c.fail(
-                    &format!("{p}.role"),
-                    format!("a second target: people[{first}] is the target already"),
-                    "make one person the target and the others \"bystander\"",
+                    &format!("{p}.start"),
+                    "a replayed person starts where their trajectory starts",
+                    "remove start (move the walk with replay.offset_m)",
                 );
+                start
             }
-            target = Some(i);
-        }
-        c.pose(&format!("{p}.start"), &person.start);
+            (Some(start), _) => start,
+            (None, MotionKind::Replay) => Pose2::default(),
+            (None, _) => {
+                c.fail(
+                    &p,
+                    "missing field `start`",
+                    "add start = { x_m = 0.0, y_m = 0.0, theta_rad = 0.0 }",
+                );
+                Pose2::default()
+            }
+        };
+        c.pose(&format!("{p}.start"), &start);
         c.positive(
             &format!("{p}.radius_m"),
             person.radius_m,
@@ -173,35 +213,11 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec]) -> (Vec<Route>, Opti
             "the person's radius",
             BODY_WHY,
         );
-        for (k, leg) in person.route.iter().enumerate() {
-            let at = format!("{p}.route[{k}].{}", leg.kind());
-            match *leg {
-                Leg::WalkTo { to, .. } => c.point(&format!("{at}.to"), to),
-                Leg::Arc { radius_m, .. } => {
-                    c.length_at_most_extent(&format!("{at}.radius_m"), radius_m, "the arc radius")
-                }
-                Leg::StepBack { distance_m, .. } => {
-                    c.length_at_most_extent(&format!("{at}.distance_m"), distance_m, "the distance")
-                }
-                Leg::Stop { duration_s } | Leg::Turn { duration_s, .. } => c.at_most(
-                    &format!("{at}.duration_s"),
-                    duration_s,
-                    MAX_DURATION_S,
-                    "the duration",
-                    DURATION_WHY,
-                ),
-                Leg::SpeedChange { over_s, .. } => c.at_most(
-                    &format!("{at}.over_s"),
-                    over_s,
-                    MAX_DURATION_S,
-                    "the duration",
-                    DURATION_WHY,
-                ),
-            }
-        }
-        let mut route = Route::compile(person.start, &[]).expect("an empty route compiles");
+        check_legs(c, &p, person);
+        let mut route = Route::compile(start, &[]).expect("an empty route compiles");
+        let mut made: Vec<(PersonSpec, Option<Track>)> = Vec::new();
         match person.motion {
-            MotionKind::Script => match Route::compile(person.start, &person.route) {
+            MotionKind::Script => match Route::compile(start, &person.route) {
                 Ok(r) => route = r,
                 Err(e) => c.fail(
                     &format!("{p}.route[{}].{}", e.leg, e.field),
@@ -229,8 +245,200 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec]) -> (Vec<Route>, Opti
                     c.positive(&format!("{p}.desired_speed_mps"), v, "the preferred speed");
                 }
             }
+            MotionKind::Replay => made = check_replay(c, &p, person, base_dir, &mut files),
         }
-        routes.push(route);
+        if person.motion != MotionKind::Replay && person.replay.is_some() {
+            c.fail(
+                &format!("{p}.replay"),
+                "only a replayed person has a replay table",
+                "set motion = \"replay\", or remove replay",
+            );
+        }
+        if made.is_empty() {
+            made.push((person.clone(), None));
+        }
+        for (spec, track) in made {
+            if let Some((_, first)) = ids.iter().find(|(id, _)| *id == spec.id) {
+                c.fail(
+                    &format!("{p}.id"),
+                    format!("id {:?} is already used by people[{first}]", spec.id),
+                    "give every person a unique id",
+                );
+            }
+            ids.push((spec.id.clone(), i));
+            if spec.role == Role::Target {
+                if let Some(first) = out.target {
+                    c.fail(
+                        &format!("{p}.role"),
+                        format!(
+                            "a second target: {} is the target already",
+                            out.specs[first].id
+                        ),
+                        "make one person the target and the others \"bystander\"",
+                    );
+                }
+                out.target = Some(out.specs.len());
+            }
+            let route = match &track {
+                Some(t) => Route::compile(t.start().pose, &[]).expect("an empty route compiles"),
+                None => route.clone(),
+            };
+            out.specs.push(spec);
+            out.routes.push(route);
+            out.tracks.push(track);
+        }
     }
-    (routes, target)
+    out
+}
+
+fn check_legs(c: &mut Checker, p: &str, person: &PersonSpec) {
+    for (k, leg) in person.route.iter().enumerate() {
+        let at = format!("{p}.route[{k}].{}", leg.kind());
+        match *leg {
+            Leg::WalkTo { to, .. } => c.point(&format!("{at}.to"), to),
+            Leg::Arc { radius_m, .. } => {
+                c.length_at_most_extent(&format!("{at}.radius_m"), radius_m, "the arc radius")
+            }
+            Leg::StepBack { distance_m, .. } => {
+                c.length_at_most_extent(&format!("{at}.distance_m"), distance_m, "the distance")
+            }
+            Leg::Stop { duration_s } | Leg::Turn { duration_s, .. } => c.at_most(
+                &format!("{at}.duration_s"),
+                duration_s,
+                MAX_DURATION_S,
+                "the duration",
+                DURATION_WHY,
+            ),
+            Leg::SpeedChange { over_s, .. } => c.at_most(
+                &format!("{at}.over_s"),
+                over_s,
+                MAX_DURATION_S,
+                "the duration",
+                DURATION_WHY,
+            ),
+        }
+    }
+}
+
+/// Checks a replayed person's table and reads their file: the people the entry makes, each
+/// with their track (none when something is wrong).
+fn check_replay(
+    c: &mut Checker,
+    p: &str,
+    person: &PersonSpec,
+    base_dir: &Path,
+    files: &mut Vec<(ReplaySpec, Result<TrajectoryFile, String>)>,
+) -> Vec<(PersonSpec, Option<Track>)> {
+    let Some(replay) = &person.replay else {
+        c.fail(
+            p,
+            "a replayed person needs a replay table",
+            "add replay = { file = \"walks.csv\" } (csv, eth_ucy or jupedsim)",
+        );
+        return Vec::new();
+    };
+    let r = format!("{p}.replay");
+    if !person.route.is_empty() {
+        c.fail(
+            &format!("{p}.route"),
+            "a replayed person walks their trajectory, not a route",
+            "remove route, or set motion = \"script\"",
+        );
+    }
+    let before = c.problem_count();
+    c.positive(&format!("{r}.scale"), replay.scale, "the scale");
+    c.point(&format!("{r}.offset_m"), replay.offset_m);
+    let format = replay
+        .format
+        .or_else(|| TrajectoryFormat::from_extension(&replay.file));
+    match (format, replay.frame_rate_hz) {
+        (Some(TrajectoryFormat::EthUcy), Some(hz)) => {
+            c.positive(&format!("{r}.frame_rate_hz"), hz, "the frame rate")
+        }
+        (Some(TrajectoryFormat::EthUcy), None) => c.fail(
+            &r,
+            "an eth_ucy file counts frames: its frame rate is needed",
+            "add frame_rate_hz (25 for the ETH and UCY sets' frame numbers)",
+        ),
+        (Some(f), Some(_)) => c.fail(
+            &format!("{r}.frame_rate_hz"),
+            format!("a {} file carries its own times", f.as_str()),
+            "remove frame_rate_hz (it is for eth_ucy files)",
+        ),
+        _ => {}
+    }
+    if c.problem_count() > before {
+        return Vec::new();
+    }
+    // One read per file and reading of it (everything but the track).
+    let key = ReplaySpec {
+        track: None,
+        ..replay.clone()
+    };
+    let k = match files.iter().position(|(s, _)| *s == key) {
+        Some(k) => k,
+        None => {
+            let read = TrajectoryFile::load(&key, base_dir).map_err(|e| e.to_string());
+            files.push((key, read));
+            files.len() - 1
+        }
+    };
+    let file = match &files[k].1 {
+        Ok(f) => f,
+        Err(e) => {
+            c.fail(
+                &format!("{r}.file"),
+                e.clone(),
+                "fix the file, or point replay.file at another (relative to the world file)",
+            );
+            return Vec::new();
+        }
+    };
+    match &replay.track {
+        Some(id) => match file.track(id) {
+            Some(t) => vec![(person.clone(), Some(t.clone()))],
+            None => {
+                let some: Vec<&str> = file.tracks.iter().take(8).map(|t| t.id.as_str()).collect();
+                c.fail(
+                    &format!("{r}.track"),
+                    format!(
+                        "{} has no id {id:?}; it holds {} id(s): {}{}",
+                        replay.file.display(),
+                        file.tracks.len(),
+                        some.join(", "),
+                        if file.tracks.len() > some.len() {
+                            ", ..."
+                        } else {
+                            ""
+                        }
+                    ),
+                    "give one of the file's ids, or remove track to replay them all",
+                );
+                Vec::new()
+            }
+        },
+        None if person.role == Role::Target => {
+            c.fail(
+                &format!("{p}.role"),
+                "a whole file of people cannot be the target",
+                "pick the target's id with replay.track",
+            );
+            Vec::new()
+        }
+        None => file
+            .tracks
+            .iter()
+            .map(|t| {
+                let spec = PersonSpec {
+                    id: replay_person_id(&person.id, &t.id),
+                    replay: Some(ReplaySpec {
+                        track: Some(t.id.clone()),
+                        ..replay.clone()
+                    }),
+                    ..person.clone()
+                };
+                (spec, Some(t.clone()))
+            })
+            .collect(),
+    }
 }

@@ -35,7 +35,7 @@ pub fn describe(world: &World) -> String {
         s.arena.boxes.len(),
         s.arena.obstacles.len()
     );
-    for (p, route) in s.people.iter().zip(&world.routes) {
+    for (i, (p, route)) in s.people.iter().zip(&world.routes).enumerate() {
         let motion = match p.motion {
             MotionKind::Script if route.segments().is_empty() => "stands still".to_string(),
             MotionKind::Script => format!(
@@ -47,15 +47,27 @@ pub fn describe(world: &World) -> String {
             ),
             MotionKind::Keyboard => "keyboard".into(),
             MotionKind::Crowd => "crowd".into(),
+            MotionKind::Replay => match &world.tracks[i] {
+                Some(t) => format!(
+                    "replays {} ({} samples, to t = {:.2} s)",
+                    p.replay
+                        .as_ref()
+                        .map_or(String::new(), |r| r.file.display().to_string()),
+                    t.times_s.len(),
+                    t.end_s()
+                ),
+                None => "replay".into(),
+            },
         };
+        let start = route.sample(0.0).pose;
         let _ = writeln!(
             o,
             "  person {:<10} {:<9} from ({:.2}, {:.2}, {:.2} rad), r {:.2} m: {motion}",
             p.id,
             format!("{:?}", p.role).to_lowercase(),
-            p.start.x_m,
-            p.start.y_m,
-            p.start.theta_rad,
+            start.x_m,
+            start.y_m,
+            start.theta_rad,
             p.radius_m
         );
     }

@@ -2,8 +2,9 @@
 //! order in which the tables are checked. Each table's checks live beside its type.
 
 use super::error::{Problem, SpannedDoc};
-use super::route::Route;
+use super::people::People;
 use super::{WorldSpec, arena, controller, crowd, limits, people, robot, run, sensing};
+use std::path::Path;
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
@@ -118,17 +119,29 @@ impl Checker<'_, '_> {
     }
 }
 
-/// Checks every table of `spec`; returns each person's compiled route and every problem, in
-/// the order of their place in the file.
-pub(super) fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, Vec<Problem>) {
+/// Checks every table of `spec` (trajectory files relative to `base_dir`); returns the people
+/// (whole-file replays expanded) with their routes and tracks, and every problem, in the order
+/// of their place in the file.
+pub(super) fn validate(
+    spec: &WorldSpec,
+    doc: &SpannedDoc<'_>,
+    base_dir: &Path,
+) -> (People, Vec<Problem>) {
     let mut c = Checker {
         doc,
         problems: Vec::new(),
     };
     run::check(&mut c, &spec.run);
     arena::check(&mut c, &spec.arena);
-    let (routes, target) = people::check(&mut c, &spec.people);
-    crowd::check(&mut c, spec);
+    let people = people::check(&mut c, &spec.people, base_dir);
+    let target = people.target;
+    let starts: Vec<([f64; 2], f64)> = people
+        .specs
+        .iter()
+        .zip(&people.routes)
+        .map(|(p, r)| (r.sample(0.0).pose.position(), p.radius_m))
+        .collect();
+    crowd::check(&mut c, spec, starts);
     sensing::check(&mut c, &spec.sensing, spec.run.dt_s);
     robot::check_robot(&mut c, &spec.robot);
 
@@ -146,7 +159,7 @@ pub(super) fn validate(spec: &WorldSpec, doc: &SpannedDoc<'_>) -> (Vec<Route>, V
 
     // A stable sort: problems at one place keep the order in which they were found.
     c.problems.sort_by_key(|p| p.span.start);
-    (routes, c.problems)
+    (people, c.problems)
 }
 
 /// Whether `id` can name a trace column or file: letters, digits and `_`, not empty.
