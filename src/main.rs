@@ -33,6 +33,7 @@ fn main() -> Result<ExitCode> {
             size,
             follow,
             checkpoint_every,
+            mcap,
             overrides,
         } => {
             let frames = RunFrames {
@@ -40,6 +41,7 @@ fn main() -> Result<ExitCode> {
                 animation,
                 size_px: size,
                 follow_px_per_m: follow,
+                mcap,
             };
             // The subcommands whose exit code says more than success or error.
             return cli::run::run(&world, &out, &frames, checkpoint_every, &overrides);

@@ -62,6 +62,10 @@ pub enum Command {
         /// the whole simulation state, from which `proxemic resume` continues the run.
         #[arg(long, value_name = "S", value_parser = positive_seconds)]
         checkpoint_every: Option<f64>,
+        /// Also write OUT/run.mcap for Foxglove: the scene, transforms and trace rows at every
+        /// control tick (`proxemic resume` does not continue it).
+        #[arg(long)]
+        mcap: bool,
         #[command(flatten)]
         overrides: Overrides,
     },

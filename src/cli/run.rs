@@ -29,6 +29,8 @@ pub struct RunFrames {
     pub size_px: [u32; 2],
     /// Follow the robot at this zoom, pixels per metre, instead of fitting the arena.
     pub follow_px_per_m: Option<f64>,
+    /// Also write `OUT/run.mcap` for Foxglove.
+    pub mcap: bool,
 }
 
 /// The exit code of a run whose state diverged (0 completed or interrupted, 1 an error, 2 a
@@ -69,7 +71,10 @@ pub fn run(
         human_bytes(estimated_output_bytes(&world.spec)),
         out.display()
     );
-    let options = interruptible(checkpoint_every_s)?;
+    let options = RunOptions {
+        mcap: frames.mcap,
+        ..interruptible(checkpoint_every_s)?
+    };
     if frames.every_ticks.is_none() && !frames.animation {
         // Headless runs never touch the GPU unless frames are asked for.
         let report = run_headless(world, out, options).into_diagnostic()?;

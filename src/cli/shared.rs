@@ -74,6 +74,9 @@ pub fn print_run(report: &RunReport) {
     if let Some(r) = &s.resumed_from {
         println!("  resumed at t = {:.3} s from {}", r.at_s, r.checkpoint);
     }
+    if let Some(m) = &report.mcap {
+        println!("  wrote {} (open it in Foxglove)", m.display());
+    }
     if let Some(c) = &s.checkpoint {
         if s.outcome == Outcome::Interrupted {
             println!(

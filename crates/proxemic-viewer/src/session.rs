@@ -436,7 +436,10 @@ impl Session {
 
     fn start_recording(&mut self, dir: &Path) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let mut files = Recorder::create(dir, self.runner.sim())?;
+        // The traces as `proxemic run` writes them, and run.mcap as `proxemic run --mcap` does.
+        let mut files = Recorder::create(dir, self.runner.sim())?
+            .with_mcap(dir, self.runner.sim())
+            .map_err(std::io::Error::other)?;
         // The tick at t = 0 happened when the run (re)started; its row belongs to the trace.
         if self.runner.sim().step_index() == 0 {
             files

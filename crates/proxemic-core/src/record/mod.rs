@@ -4,12 +4,13 @@
 //! its last finite tick) and says so in `outcome`.
 
 mod checkpoint;
+pub mod foxglove;
 mod trace;
 
 pub use checkpoint::{CHECKPOINT_FILE, Checkpoint, CheckpointError};
 pub use trace::{
     CrowdWriter, FileMark, FinishError, Recorder, Synced, TraceWriter, columns, resume_file,
-    trace_file_name,
+    trace_file_name, trace_row,
 };
 
 use crate::files::{FileContext, FileError, WriteStopped, ensure_writable_dir};
@@ -187,6 +188,10 @@ pub struct RunOptions<'a> {
     /// Write `OUT/checkpoint.bin` every this many simulated seconds, and when the run is
     /// stopped (Ctrl-C); [`resume_headless`] continues from it.
     pub checkpoint_every_s: Option<f64>,
+    /// Also write `OUT/run.mcap` for Foxglove ([`foxglove`]). A resumed run cannot continue
+    /// one: [`resume_headless`] refuses this option, and leaves a stopped run's `run.mcap`
+    /// as it was (the run up to where it stopped).
+    pub mcap: bool,
 }
 
 /// Why a run could not be made or could not write its outputs.
@@ -230,6 +235,13 @@ pub enum RecordError {
     /// A checkpoint could not be written or resumed from.
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// `run.mcap` cannot be continued from a checkpoint.
+    #[error(
+        "run.mcap cannot be continued from a checkpoint: it is written in one pass; resume \
+         without it (a stopped run's run.mcap covers the run up to the stop), or run the world \
+         again with --mcap"
+    )]
+    McapNotResumable,
     /// An observer of the run (a recorder, a frame capture) failed.
     #[error("while recording into {}: {source}", path.display())]
     Observer {
@@ -261,6 +273,8 @@ pub struct RunReport {
     pub trace: PathBuf,
     /// Path of `summary.json`.
     pub summary_path: PathBuf,
+    /// Path of `run.mcap`, when the run wrote one.
+    pub mcap: Option<PathBuf>,
 }
 
 /// Runs `world` to its end (or until `stop` is set, or until it diverges) as fast as possible,
@@ -305,8 +319,12 @@ pub fn run_headless_with(
         }
         None => None,
     };
+    let mut recorder = io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?;
+    if options.mcap {
+        recorder = recorder.with_mcap(out_dir, &sim)?;
+    }
     let recording = checkpoint::Recording {
-        recorder: io(Recorder::create(out_dir, &sim), "cannot write", out_dir)?,
+        recorder,
         metrics: Metrics::for_every_robot(&sim),
         plan,
     };
@@ -332,6 +350,9 @@ pub fn resume_headless(
     out_dir: &Path,
     options: RunOptions<'_>,
 ) -> Result<RunReport, RecordError> {
+    if options.mcap {
+        return Err(RecordError::McapNotResumable);
+    }
     let saved = Checkpoint::read(checkpoint)?;
     ensure_writable_dir(out_dir)?;
     let world = saved.world()?;
@@ -407,6 +428,7 @@ fn drive(
     } = recording;
     let sim = runner.sim();
     let trace_rows = recorder.rows();
+    let mcap = recorder.mcap_path();
     let timing = |end| RunTiming {
         duration_s: sim.time_s(),
         trace_rows,
@@ -466,6 +488,7 @@ fn drive(
         summary,
         trace: trace_path,
         summary_path,
+        mcap,
     })
 }
 

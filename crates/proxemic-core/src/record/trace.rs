@@ -202,6 +202,64 @@ fn push_fixed6(out: &mut String, x: f64) {
     out.push_str(std::str::from_utf8(&buf[at..]).expect("ASCII digits"));
 }
 
+/// The fields of robot `robot`'s trace row now, as `trace.csv` writes them (with the target's
+/// columns when `has_target`).
+fn fill_row(rec: &mut Fields, sim: &Sim, robot_index: usize, has_target: bool) {
+    let robot = sim.robot_state_of(robot_index);
+    let out = sim.output_of(robot_index);
+    let forces = sim.wheel_forces_of(robot_index);
+    let drive = sim.drive();
+    rec.clear();
+    rec.num(sim.time_s());
+    rec.num(robot.pose.x_m);
+    rec.num(robot.pose.y_m);
+    rec.num(robot.pose.theta_rad);
+    rec.num(robot.v_mps);
+    rec.num(robot.w_radps);
+    rec.num(out.command.v_ref);
+    rec.num(out.command.w_ref);
+    rec.opt(forces.map(|f| f.left_torque_nm(drive)));
+    rec.opt(forces.map(|f| f.right_torque_nm(drive)));
+    let contacts = sim.contacts_of(robot_index).touching().len();
+    write!(rec.next(), "{contacts}").expect("writing to a string cannot fail");
+    for p in sim.people() {
+        let pose = p.motion.pose;
+        rec.num(pose.x_m);
+        rec.num(pose.y_m);
+        rec.num(pose.theta_rad);
+    }
+    if let (true, Some(t)) = (has_target, sim.target_index()) {
+        let (rho, alpha, beta) = relative_state(&robot.pose, &sim.people()[t].motion.pose);
+        let d = &out.diagnostics;
+        rec.num(rho);
+        rec.num(alpha);
+        rec.num(beta);
+        rec.text(Zone::of_distance(rho).as_str());
+        rec.opt(d.interaction_force_n.map(|f| f[0]));
+        rec.opt(d.interaction_force_n.map(|f| f[1]));
+        rec.opt(d.compensator_ref);
+        rec.opt(d.avoidance_ref);
+        rec.opt(d.repulsion_n);
+        rec.text(match d.compensator_active {
+            Some(true) => "1",
+            Some(false) => "0",
+            None => "",
+        });
+        rec.opt(d.position_error_in_robot_m.map(|e| e[0]));
+        rec.opt(d.position_error_in_robot_m.map(|e| e[1]));
+        rec.opt(d.cartesian_command_mps2.map(|u| u[0]));
+        rec.opt(d.cartesian_command_mps2.map(|u| u[1]));
+    }
+}
+
+/// Robot `robot_index`'s trace row now, field by field as `trace.csv` writes it (an empty
+/// field for a value the row does not have), in the order of [`columns`].
+pub fn trace_row(sim: &Sim, robot_index: usize) -> Vec<String> {
+    let mut fields = Fields::default();
+    fill_row(&mut fields, sim, robot_index, sim.target_index().is_some());
+    fields.as_slice().to_vec()
+}
+
 impl TraceWriter {
     /// Creates the partial trace of robot `index` in `dir` (see [`trace_file_name`]) and
     /// writes the header; the columns are the same for every robot.
@@ -283,52 +341,7 @@ impl<F: RowFile> TraceWriter<F> {
     }
 
     fn try_row(&mut self, sim: &Sim) -> std::io::Result<()> {
-        let robot = sim.robot_state_of(self.robot);
-        let out = sim.output_of(self.robot);
-        let forces = sim.wheel_forces_of(self.robot);
-        let drive = sim.drive();
-        let rec = &mut self.fields;
-        rec.clear();
-        rec.num(sim.time_s());
-        rec.num(robot.pose.x_m);
-        rec.num(robot.pose.y_m);
-        rec.num(robot.pose.theta_rad);
-        rec.num(robot.v_mps);
-        rec.num(robot.w_radps);
-        rec.num(out.command.v_ref);
-        rec.num(out.command.w_ref);
-        rec.opt(forces.map(|f| f.left_torque_nm(drive)));
-        rec.opt(forces.map(|f| f.right_torque_nm(drive)));
-        let contacts = sim.contacts_of(self.robot).touching().len();
-        write!(rec.next(), "{contacts}").expect("writing to a string cannot fail");
-        for p in sim.people() {
-            let pose = p.motion.pose;
-            rec.num(pose.x_m);
-            rec.num(pose.y_m);
-            rec.num(pose.theta_rad);
-        }
-        if let (true, Some(t)) = (self.has_target, sim.target_index()) {
-            let (rho, alpha, beta) = relative_state(&robot.pose, &sim.people()[t].motion.pose);
-            let d = &out.diagnostics;
-            rec.num(rho);
-            rec.num(alpha);
-            rec.num(beta);
-            rec.text(Zone::of_distance(rho).as_str());
-            rec.opt(d.interaction_force_n.map(|f| f[0]));
-            rec.opt(d.interaction_force_n.map(|f| f[1]));
-            rec.opt(d.compensator_ref);
-            rec.opt(d.avoidance_ref);
-            rec.opt(d.repulsion_n);
-            rec.text(match d.compensator_active {
-                Some(true) => "1",
-                Some(false) => "0",
-                None => "",
-            });
-            rec.opt(d.position_error_in_robot_m.map(|e| e[0]));
-            rec.opt(d.position_error_in_robot_m.map(|e| e[1]));
-            rec.opt(d.cartesian_command_mps2.map(|u| u[0]));
-            rec.opt(d.cartesian_command_mps2.map(|u| u[1]));
-        }
+        fill_row(&mut self.fields, sim, self.robot, self.has_target);
         self.writer.write_record(self.fields.as_slice())?;
         // A row boundary for the sink.
         self.writer.flush()?;
@@ -428,6 +441,7 @@ impl crate::runner::Observer for Recorder {
 pub struct Recorder {
     traces: Vec<TraceWriter>,
     crowd: Option<CrowdWriter>,
+    mcap: Option<super::foxglove::McapWriter>,
 }
 
 impl Recorder {
@@ -439,7 +453,20 @@ impl Recorder {
         Ok(Recorder {
             traces,
             crowd: CrowdWriter::for_world(dir, sim)?,
+            mcap: None,
         })
+    }
+
+    /// The recorder writing `dir/run.mcap` for Foxglove as well ([`super::foxglove`]), from
+    /// the next tick on.
+    pub fn with_mcap(mut self, dir: &Path, sim: &Sim) -> Result<Recorder, FileError> {
+        self.mcap = Some(super::foxglove::McapWriter::create(dir, sim)?);
+        Ok(self)
+    }
+
+    /// Where `run.mcap` will be once finished, if this recorder writes one.
+    pub fn mcap_path(&self) -> Option<PathBuf> {
+        self.mcap.as_ref().map(|m| m.path().to_path_buf())
     }
 
     /// Appends the rows of the tick that just ran: every robot's trace, and the crowd's
@@ -449,6 +476,9 @@ impl Recorder {
             t.row(sim)?;
         }
         let row = self.rows() - 1;
+        if let Some(m) = self.mcap.as_mut() {
+            m.tick(sim)?;
+        }
         match self.crowd.as_mut() {
             Some(c) => c.sample(sim, row),
             None => Ok(()),
@@ -505,7 +535,11 @@ impl Recorder {
         } else {
             None
         };
-        Ok(Recorder { traces, crowd })
+        Ok(Recorder {
+            traces,
+            crowd,
+            mcap: None,
+        })
     }
 
     /// Trace rows written so far (the same in every robot's trace).
@@ -539,6 +573,9 @@ impl Recorder {
         for f in files {
             f.rename()?;
         }
+        if let Some(m) = self.mcap {
+            m.finish()?;
+        }
         Ok(trace)
     }
 
@@ -550,6 +587,9 @@ impl Recorder {
         }
         if let Some(c) = self.crowd {
             let _ = c.sync(at_s);
+        }
+        if let Some(m) = self.mcap {
+            m.abandon();
         }
     }
 }
