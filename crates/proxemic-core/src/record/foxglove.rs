@@ -153,14 +153,13 @@ impl McapWriter {
         let (scene, tf) = (self.scene, self.tf);
         self.write(scene, time_ns, &scene_update(sim, &stamp))?;
         self.write(tf, time_ns, &frame_transforms(sim, &stamp))?;
-        for i in 0..self.traces.len() {
+        for (i, channel) in self.traces.clone().into_iter().enumerate() {
             let row: serde_json::Map<String, Value> = self
                 .columns
                 .iter()
                 .zip(trace_row(sim, i))
                 .map(|(name, field)| (name.clone(), field_value(&field)))
                 .collect();
-            let channel = self.traces[i];
             self.write(channel, time_ns, &Value::Object(row))?;
         }
         Ok(())

@@ -170,7 +170,7 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec], base_dir: &Path) -> 
     // Where each id came from, for the duplicate check: (id, entry index).
     let mut ids: Vec<(String, usize)> = Vec::new();
     // Each file read once per validation, however many people it makes.
-    let mut files: Vec<(ReplaySpec, Result<TrajectoryFile, String>)> = Vec::new();
+    let mut files: FileCache = Vec::new();
     for (i, person) in people.iter().enumerate() {
         let p = format!("people[{i}]");
         if !usable_id(&person.id) {
@@ -320,6 +320,9 @@ fn check_legs(c: &mut Checker, p: &str, person: &PersonSpec) {
     }
 }
 
+/// The trajectory files read so far in one validation, by how they are read.
+type FileCache = Vec<(ReplaySpec, Result<TrajectoryFile, String>)>;
+
 /// Checks a replayed person's table and reads their file: the people the entry makes, each
 /// with their track (none when something is wrong).
 fn check_replay(
@@ -327,7 +330,7 @@ fn check_replay(
     p: &str,
     person: &PersonSpec,
     base_dir: &Path,
-    files: &mut Vec<(ReplaySpec, Result<TrajectoryFile, String>)>,
+    files: &mut FileCache,
 ) -> Vec<(PersonSpec, Option<Track>)> {
     let Some(replay) = &person.replay else {
         c.fail(

@@ -186,13 +186,9 @@ impl Track {
             -6.0 * s2 + 6.0 * s,
             3.0 * s2 - 2.0 * s,
         );
-        let mut pos = [0.0; 2];
-        let mut vel = [0.0; 2];
-        for i in 0..2 {
-            pos[i] = h00 * p0[i] + h10 * h * m0[i] + h01 * p1[i] + h11 * h * m1[i];
-            vel[i] = (d00 * p0[i] + d01 * p1[i]) / h + d10 * m0[i] + d11 * m1[i];
-        }
-        (pos, vel)
+        let pos = |i: usize| h00 * p0[i] + h10 * h * m0[i] + h01 * p1[i] + h11 * h * m1[i];
+        let vel = |i: usize| (d00 * p0[i] + d01 * p1[i]) / h + d10 * m0[i] + d11 * m1[i];
+        ([pos(0), pos(1)], [vel(0), vel(1)])
     }
 
     /// The person's motion at `t_s`, given where they were one step of `dt_s` before
@@ -516,8 +512,9 @@ fn build(path: &Path, raw: Vec<Raw>, spec: &ReplaySpec) -> Result<TrajectoryFile
         });
     }
     let t0 = raw.iter().map(|r| r.time_s).fold(f64::INFINITY, f64::min);
-    let mut by_id: BTreeMap<(Option<i64>, String), (Vec<f64>, Vec<[f64; 2]>, String)> =
-        BTreeMap::new();
+    // By id (integers in numeric order): times, world positions, where the last was read.
+    type Samples = (Vec<f64>, Vec<[f64; 2]>, String);
+    let mut by_id: BTreeMap<(Option<i64>, String), Samples> = BTreeMap::new();
     for r in raw {
         let (x, y) = if spec.swap_xy {
             (r.xy[1], r.xy[0])
@@ -598,8 +595,8 @@ mod tests {
             let (a, _) = t.position_velocity(time - h);
             let (b, _) = t.position_velocity(time + h);
             let (_, v) = t.position_velocity(time);
-            for i in 0..2 {
-                assert!(((b[i] - a[i]) / (2.0 * h) - v[i]).abs() < 1e-6);
+            for ((a, b), v) in a.iter().zip(b).zip(v) {
+                assert!(((b - a) / (2.0 * h) - v).abs() < 1e-6);
             }
         }
     }
