@@ -130,20 +130,32 @@ fn a_run_writes_one_scene_transform_and_trace_row_per_tick_ending_where_the_trac
     assert_eq!(zones.len(), 2, "rho_d and the intimate zone");
     assert!(!by_id("people")["cylinders"].as_array().unwrap().is_empty());
     assert_eq!(by_id("robots")["cylinders"].as_array().unwrap().len(), 1);
-    // The force arrow points along the trace's interaction force.
-    let force: Vec<f64> = ["interaction_force_x_n", "interaction_force_y_n"]
-        .iter()
-        .map(|c| csv[*c].parse().unwrap())
-        .collect();
-    assert!(
-        force[0].hypot(force[1]) > 0.0,
-        "the follower pulls at the end"
-    );
-    let arrow = &by_id("forces")["arrows"][0];
-    let q = &arrow["pose"]["orientation"];
-    let angle = 2.0 * q["z"].as_f64().unwrap().atan2(q["w"].as_f64().unwrap());
-    let want = force[1].atan2(force[0]);
-    assert!((angle - want).abs() < 1e-5, "{angle} vs {want}");
+    // Where the trace has an interaction force, the scene of that tick has its arrow, along it.
+    let scenes: Vec<_> = all.iter().filter(|m| m.0 == "/scene").collect();
+    let mut arrows_checked = 0;
+    for ((_, _, _, scene), (_, _, _, row)) in scenes.iter().zip(&traces) {
+        let force = [&row["interaction_force_x_n"], &row["interaction_force_y_n"]];
+        let (Some(fx), Some(fy)) = (force[0].as_f64(), force[1].as_f64()) else {
+            continue;
+        };
+        let forces = scene["entities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["id"] == "forces")
+            .unwrap();
+        let arrows = forces["arrows"].as_array().unwrap();
+        if fx.hypot(fy) < 1e-3 {
+            continue;
+        }
+        assert_eq!(arrows.len(), 1);
+        let q = &arrows[0]["pose"]["orientation"];
+        let angle = 2.0 * q["z"].as_f64().unwrap().atan2(q["w"].as_f64().unwrap());
+        // The trace's 6 decimals of the force bound the angle's error.
+        assert!((angle - fy.atan2(fx)).abs() < 1e-3, "{angle} vs {fx}, {fy}");
+        arrows_checked += 1;
+    }
+    assert!(arrows_checked > 0, "the follower pulled at some tick");
 }
 
 #[test]
