@@ -34,6 +34,7 @@ fn main() -> Result<ExitCode> {
             follow,
             checkpoint_every,
             no_labels,
+            mcap,
             overrides,
         } => {
             let frames = RunFrames {
@@ -42,6 +43,7 @@ fn main() -> Result<ExitCode> {
                 size_px: size,
                 follow_px_per_m: follow,
                 labels: !no_labels,
+                mcap,
             };
             // The subcommands whose exit code says more than success or error.
             return cli::run::run(&world, &out, &frames, checkpoint_every, &overrides);

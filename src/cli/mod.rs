@@ -66,6 +66,10 @@ pub enum Command {
         /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
         #[arg(long)]
         no_labels: bool,
+        /// Also write OUT/run.mcap for Foxglove: the scene, transforms and trace rows at every
+        /// control tick (`proxemic resume` does not continue it).
+        #[arg(long)]
+        mcap: bool,
         #[command(flatten)]
         overrides: Overrides,
     },

@@ -31,6 +31,8 @@ pub struct RunFrames {
     pub follow_px_per_m: Option<f64>,
     /// Draw the labels layer and the legend.
     pub labels: bool,
+    /// Also write `OUT/run.mcap` for Foxglove.
+    pub mcap: bool,
 }
 
 /// The layers of `run`'s and `snapshot`'s images: all, the labels and legend as asked.
@@ -80,7 +82,10 @@ pub fn run(
         human_bytes(estimated_output_bytes(&world.spec)),
         out.display()
     );
-    let options = interruptible(checkpoint_every_s)?;
+    let options = RunOptions {
+        mcap: frames.mcap,
+        ..interruptible(checkpoint_every_s)?
+    };
     if frames.every_ticks.is_none() && !frames.animation {
         // Headless runs never touch the GPU unless frames are asked for.
         let report = run_headless(world, out, options).into_diagnostic()?;
