@@ -74,7 +74,15 @@ fn edits_save_a_world_that_loads_with_the_edited_layout() {
     let spec = &world.spec;
     // The target starts where it was dropped and its route moved with it: s_curve's first
     // leg walks from (2, 4) to (6, 4), so after the move by (0.5, 1) it ends at (6.5, 5).
-    assert_eq!(position(&spec.people[0].start), [2.5, 5.0]);
+    assert_eq!(
+        position(
+            spec.people[0]
+                .start
+                .as_ref()
+                .expect("a scripted person has a start")
+        ),
+        [2.5, 5.0]
+    );
     assert_eq!(
         spec.people[0].route[0],
         match &original.spec.people[0].route[0] {

@@ -3,7 +3,6 @@
 
 use super::error::{Problem, SpannedDoc};
 use super::people::People;
-use super::route::Route;
 use super::{WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing};
 use std::path::Path;
 

@@ -125,12 +125,13 @@ impl Session {
                     .people
                     .get_mut(i)
                     .ok_or(format!("there is no person {i}"))?;
-                let shift = [
-                    to_in_world_m[0] - p.start.x_m,
-                    to_in_world_m[1] - p.start.y_m,
-                ];
-                p.start.x_m = to_in_world_m[0];
-                p.start.y_m = to_in_world_m[1];
+                // A replayed person's path is the recording's: there is no start to move.
+                let start = p.start.as_mut().ok_or(format!(
+                    "person {i} replays a recorded walk; edit the trajectory file to move it"
+                ))?;
+                let shift = [to_in_world_m[0] - start.x_m, to_in_world_m[1] - start.y_m];
+                start.x_m = to_in_world_m[0];
+                start.y_m = to_in_world_m[1];
                 for leg in &mut p.route {
                     if let Leg::WalkTo { to, .. } = leg {
                         *to = [to[0] + shift[0], to[1] + shift[1]];
