@@ -4,10 +4,12 @@
 
 mod commands;
 mod edit;
+mod lesson;
 mod plots;
 
 pub use commands::{Layer, Limit, Param, ResetTo, Switch, UiCommand};
 pub use edit::{Body, BodyInfo};
+pub use lesson::{Check, LessonState, lesson_files};
 use plots::Plots;
 pub use plots::Sample;
 use proxemic_core::metrics::Metrics;
@@ -93,6 +95,8 @@ pub struct Session {
     pub message: Option<String>,
     /// Summaries of recordings finished in this session: (folder, trace rows).
     pub finished_recordings: Vec<(PathBuf, u64)>,
+    /// The lesson, when the loaded world has a `[lesson]` (lesson mode).
+    lesson: Option<LessonState>,
 }
 
 /// Why the viewer cannot run `world`: it has robots whose controller the program supplies.
@@ -127,7 +131,12 @@ impl Session {
             keyboard: KeyboardInput::default(),
             message: None,
             finished_recordings: Vec::new(),
+            lesson: None,
         };
+        match lesson::lesson_of(&session.loaded) {
+            Ok(l) => session.lesson = l,
+            Err(e) => session.message = Some(e),
+        }
         session.observe(|runner, observers| runner.start(observers));
         session
     }
@@ -193,10 +202,19 @@ impl Session {
     pub fn apply(&mut self, command: UiCommand) {
         match command {
             UiCommand::Pause => self.paused = true,
-            UiCommand::Resume => {
+            UiCommand::Resume | UiCommand::ContinueFromPause => {
+                if let Some(l) = &mut self.lesson {
+                    l.pending_pause = None;
+                }
                 self.paused = false;
                 self.accumulator_s = 0.0;
             }
+            UiCommand::OpenLesson(path) => self.open_lesson(&path),
+            UiCommand::NextCaption => self.step_caption(1),
+            UiCommand::PreviousCaption => self.step_caption(-1),
+            UiCommand::TryThis(i) => self.try_this(i),
+            UiCommand::LessonWorld => self.lesson_world(),
+            UiCommand::CheckQuestion(i) => self.check_question(i),
             UiCommand::Step => {
                 self.paused = true;
                 self.step();
@@ -211,9 +229,17 @@ impl Session {
                     self.message = Some(external_message(&world));
                 }
                 Ok(world) => {
+                    self.message = None;
+                    // A lesson file opens in lesson mode; any other world leaves it.
+                    match lesson::lesson_of(&world) {
+                        Ok(l) => self.lesson = l,
+                        Err(e) => {
+                            self.lesson = None;
+                            self.message = Some(e);
+                        }
+                    }
                     self.loaded = world.clone();
                     self.world = world;
-                    self.message = None;
                     self.restart();
                 }
                 Err(e) => self.message = Some(proxemic_core::world::render_report(&e)),
@@ -341,7 +367,8 @@ impl Session {
         let dt = self.runner.sim().dt_s();
         self.accumulator_s += real_dt_s.clamp(0.0, MAX_CATCH_UP_S) * self.speed;
         let mut steps = 0;
-        while self.accumulator_s >= dt && !self.runner.finished() {
+        // A prediction point pauses the run mid-frame: the rest of the frame's time is dropped.
+        while self.accumulator_s >= dt && !self.runner.finished() && !self.paused {
             self.step();
             self.accumulator_s -= dt;
             steps += 1;
@@ -353,6 +380,14 @@ impl Session {
     /// the headless run, so that a recording matches `proxemic run`. A step that diverges
     /// pauses the session and shows the divergence as its message.
     pub fn step(&mut self) {
+        let from_s = self.runner.sim().time_s();
+        self.step_without_pauses();
+        let to_s = self.runner.sim().time_s();
+        self.stop_at_pause(from_s, to_s);
+    }
+
+    /// [`Session::step`] without stopping at a lesson's prediction points.
+    fn step_without_pauses(&mut self) {
         let before = self.runner.divergence().is_some();
         self.observe(|runner, observers| runner.step(observers).map(|_| ()));
         if !before && let Some(d) = self.runner.divergence() {
@@ -404,6 +439,9 @@ impl Session {
         }
         self.accumulator_s = 0.0;
         self.keyboard = KeyboardInput::default();
+        if let Some(l) = &mut self.lesson {
+            l.pending_pause = None;
+        }
         self.observe(|runner, observers| runner.start(observers));
         // A restart while recording starts a fresh recording of the new run.
         if let Some(dir) = recording
@@ -514,7 +552,11 @@ impl Session {
             traces: l.traces,
             ..Layers::default()
         };
-        let mut frame = view::build_frame(self.runner.sim(), &layers, Some(&self.traces));
+        // A lesson's frame carries its title, the caption showing now and its highlight.
+        let mut frame = match &self.lesson {
+            Some(l) => l.lesson.frame(self.runner.sim(), &layers, Some(&self.traces)),
+            None => view::build_frame(self.runner.sim(), &layers, Some(&self.traces)),
+        };
         if l.lidar
             && let Some(scan) = self.runner.sim().lidar_scan_for(self.selected)
         {

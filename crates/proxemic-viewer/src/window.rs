@@ -9,7 +9,7 @@
 //! copies that texture's panel rectangles round the freshly drawn scene. What egui draws over the scene (tooltips, pop-ups) is drawn every frame.
 //! Surfaces that cannot be copied into draw every panel every frame.
 
-use super::panels::{ControlsPanel, PanelOutput, Panels};
+use super::panels::{ControlsPanel, LessonPanel, PanelOutput, Panels};
 use super::session::{Session, UiCommand};
 use super::{AppError, GpuError, ScreenshotError, ViewOptions, ViewReport, WindowError};
 use proxemic_core::sim::people::KeyboardInput;
@@ -145,6 +145,10 @@ struct App {
     gfx: Option<Gfx>,
     keys: Keys,
     commands: Vec<UiCommand>,
+    /// Scripted commands still to apply, by frame number.
+    script: Vec<(u64, UiCommand)>,
+    /// What the lesson panel showed when the panels were last drawn.
+    drawn_lesson_key: Option<[usize; 4]>,
     last_frame: Option<Instant>,
     first_frame: Option<Instant>,
     frames: u64,
@@ -155,6 +159,17 @@ struct App {
 
 /// Opens the window and runs until it is closed (or `--exit` after the screenshot).
 pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppError> {
+    run_scripted(options, session, Vec::new())
+}
+
+/// [`run`] with `script`: each `(frame, command)` is applied before frame number `frame`
+/// (1 is the first) is stepped and drawn, as if its panel had asked for it; so a test or a
+/// demo drives a real window the way a user would.
+pub fn run_scripted(
+    options: ViewOptions,
+    session: Session,
+    script: Vec<(u64, UiCommand)>,
+) -> Result<ViewReport, AppError> {
     let event_loop = EventLoop::new().map_err(WindowError::from)?;
     event_loop.set_control_flow(ControlFlow::Poll);
     let worlds_dir = options
@@ -170,6 +185,7 @@ pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppErro
         caption: Default::default(),
         edit: Default::default(),
         scene: Default::default(),
+        lesson: LessonPanel::new(&session.world().file),
         hidden: options.hide_panels,
     };
     let mut app = App {
@@ -179,6 +195,8 @@ pub fn run(options: ViewOptions, session: Session) -> Result<ViewReport, AppErro
         gfx: None,
         keys: Keys::default(),
         commands: Vec::new(),
+        script,
+        drawn_lesson_key: None,
         last_frame: None,
         first_frame: None,
         frames: 0,
@@ -376,6 +394,8 @@ impl App {
         self.last_frame = Some(now);
         self.first_frame.get_or_insert(now);
 
+        // The lesson state the panels drawn this frame show (commands apply after them).
+        let lesson_key = self.session.lesson_key();
         let raw = gfx.egui_state.take_egui_input(&gfx.window);
         let had_events = !raw.events.is_empty();
         let mut out = PanelOutput::default();
@@ -389,10 +409,23 @@ impl App {
             .handle_platform_output(&gfx.window, full.platform_output);
 
         // Commands from keys and panels apply between steps, then time advances.
-        for c in self.commands.drain(..).chain(out.commands) {
+        let this_frame = self.frames + 1;
+        let (due, later): (Vec<_>, Vec<_>) = std::mem::take(&mut self.script)
+            .into_iter()
+            .partition(|(f, _)| *f <= this_frame);
+        self.script = later;
+        for c in self
+            .commands
+            .drain(..)
+            .chain(out.commands)
+            .chain(due.into_iter().map(|(_, c)| c))
+        {
             self.session.apply(c);
         }
         self.session.advance_real(real_dt_s);
+        self.session.poll_checks();
+        // A new caption, prediction point or answer shows at once, not at the timed redraw.
+        let lesson_changed = lesson_key != self.drawn_lesson_key;
 
         let size_px = [gfx.config.width, gfx.config.height];
         let ppp = full.pixels_per_point;
@@ -451,6 +484,7 @@ impl App {
                 c.size_px != size_px
                     || c.scene_rect_px != scene_rect_px
                     || shot.is_some()
+                    || lesson_changed
                     || (had_events && (pointer_on_panels || ctx.egui_wants_keyboard_input()))
                     || (egui_wants_now && pointer_on_panels)
                     || (now - c.drawn_at >= Duration::from_secs_f64(1.0 / PANEL_HZ)
@@ -487,6 +521,7 @@ impl App {
             let extra = egui_pass(gfx, &mut encoder, &cache.view, &jobs, &screen, true);
             gfx.queue
                 .submit(extra.into_iter().chain(std::iter::once(encoder.finish())));
+            self.drawn_lesson_key = lesson_key;
             gfx.panel_cache = Some(PanelCache {
                 scene_rect_px,
                 drawn_at: now,

@@ -134,4 +134,18 @@ pub enum UiCommand {
     RemoveObstacle(usize),
     /// Write the session's world (layout edits and parameters) as a world file.
     SaveWorldAs(PathBuf),
+    /// Open a lesson file (a world with `[lesson]`) in lesson mode; restarts at t = 0.
+    OpenLesson(PathBuf),
+    /// Jump to the lesson's next caption: restart and run to its time.
+    NextCaption,
+    /// Jump to the lesson's previous caption (from the first: the first again).
+    PreviousCaption,
+    /// Leave the prediction point the run stopped at and play on.
+    ContinueFromPause,
+    /// Apply the lesson's "try this" change number `i` and restart from the changed world.
+    TryThis(usize),
+    /// Undo a "try this": the lesson's own world again, from t = 0.
+    LessonWorld,
+    /// Run question `i`'s world headless (in the background) and show the measured answer.
+    CheckQuestion(usize),
 }
