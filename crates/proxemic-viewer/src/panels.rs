@@ -534,7 +534,12 @@ impl CaptionPanel {
             if !w.spec.description.is_empty() {
                 ui.label(&w.spec.description);
             }
-            ui.label(format!("- {}", what_to_watch(w)));
+            // In lesson mode the bar shows the lesson's caption for now.
+            let caption = session
+                .caption_index()
+                .zip(session.lesson())
+                .map(|(i, l)| l.lesson.spec().captions[i].text.as_str());
+            ui.label(format!("- {}", caption.unwrap_or_else(|| what_to_watch(w))));
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 ui.label(format!("{fps:.0} fps"));
             });
@@ -599,12 +604,14 @@ impl LessonPanel {
         ui.separator();
         let index = session.caption_index();
         let count = spec.captions.len();
-        ui.label(egui::RichText::new(format!(
-            "Caption {} of {count} (t = {:.2} s)",
-            index.map_or(0, |i| i + 1),
-            session.sim().time_s()
-        ))
-        .strong());
+        ui.label(
+            egui::RichText::new(format!(
+                "Caption {} of {count} (t = {:.2} s)",
+                index.map_or(0, |i| i + 1),
+                session.sim().time_s()
+            ))
+            .strong(),
+        );
         if let Some(c) = index.map(|i| &spec.captions[i]) {
             ui.label(&c.text);
         }

@@ -554,7 +554,9 @@ impl Session {
         };
         // A lesson's frame carries its title, the caption showing now and its highlight.
         let mut frame = match &self.lesson {
-            Some(l) => l.lesson.frame(self.runner.sim(), &layers, Some(&self.traces)),
+            Some(l) => l
+                .lesson
+                .frame(self.runner.sim(), &layers, Some(&self.traces)),
             None => view::build_frame(self.runner.sim(), &layers, Some(&self.traces)),
         };
         if l.lidar

@@ -14,7 +14,10 @@ const PLAIN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../worlds/straight.
 
 fn lesson_session() -> Session {
     let s = Session::new(World::load(LESSON).unwrap());
-    assert!(s.lesson().is_some(), "a world with [lesson] opens in lesson mode");
+    assert!(
+        s.lesson().is_some(),
+        "a world with [lesson] opens in lesson mode"
+    );
     assert_eq!(s.message, None);
     s
 }
@@ -22,7 +25,9 @@ fn lesson_session() -> Session {
 /// The caption text the panel shows and the frame carries.
 fn caption(s: &Session) -> String {
     let l = s.lesson().unwrap();
-    let panel = l.lesson.spec().captions[s.caption_index().unwrap()].text.clone();
+    let panel = l.lesson.spec().captions[s.caption_index().unwrap()]
+        .text
+        .clone();
     assert_eq!(s.frame().caption.as_deref(), Some(panel.as_str()));
     panel
 }
@@ -30,7 +35,10 @@ fn caption(s: &Session) -> String {
 /// A jump lands on the first physics step at or after the caption's time.
 fn assert_at(s: &Session, at_s: f64) {
     let (t, dt) = (s.sim().time_s(), s.sim().dt_s());
-    assert!(t >= at_s && t < at_s + dt + 1e-9, "t = {t}, caption at {at_s}");
+    assert!(
+        t >= at_s && t < at_s + dt + 1e-9,
+        "t = {t}, caption at {at_s}"
+    );
 }
 
 #[test]
@@ -74,7 +82,10 @@ fn the_run_pauses_at_a_prediction_point_until_continue() {
     }
     assert_eq!(s.lesson().unwrap().pending_pause, Some(0));
     let (t, dt) = (s.sim().time_s(), s.sim().dt_s());
-    assert!(t >= pause.at_s && t < pause.at_s + dt + 1e-9, "paused at {t}");
+    assert!(
+        t >= pause.at_s && t < pause.at_s + dt + 1e-9,
+        "paused at {t}"
+    );
     // Paused: time stands still.
     assert_eq!(s.advance_real(0.1), 0);
     s.apply(UiCommand::ContinueFromPause);
@@ -162,7 +173,9 @@ fn lessons_open_from_the_picker_and_a_plain_world_is_refused() {
     // The picker lists lessons/ beside the world's folder worlds/.
     let files = lesson_files(Path::new(PLAIN));
     assert!(
-        files.iter().any(|f| f.ends_with("03_social_repulsion.toml")),
+        files
+            .iter()
+            .any(|f| f.ends_with("03_social_repulsion.toml")),
         "{files:?}"
     );
     assert!(files.windows(2).all(|w| w[0] < w[1]));

@@ -90,11 +90,7 @@ impl Session {
     pub fn caption_index(&self) -> Option<usize> {
         let l = self.lesson.as_ref()?;
         let t = self.runner.sim().time_s();
-        l.lesson
-            .spec()
-            .captions
-            .iter()
-            .rposition(|c| c.at_s <= t)
+        l.lesson.spec().captions.iter().rposition(|c| c.at_s <= t)
     }
 
     /// What the lesson panel shows, as numbers: the caption, the pending pause, the applied
