@@ -48,7 +48,10 @@ fn next_and_previous_jump_the_run_to_each_caption_deterministically() {
     assert!(captions.len() >= 3);
     assert_eq!(caption(&s), captions[0].text);
     for (i, c) in captions.iter().enumerate().skip(1) {
+        let key = s.lesson_key();
         s.apply(UiCommand::NextCaption);
+        // The window redraws its cached panels when this changes.
+        assert_ne!(s.lesson_key(), key, "caption {i}");
         assert_eq!(s.message, None);
         assert_eq!(s.caption_index(), Some(i));
         assert_at(&s, c.at_s);
@@ -81,6 +84,11 @@ fn the_run_pauses_at_a_prediction_point_until_continue() {
         assert!(frames < 1000, "never paused; t = {}", s.sim().time_s());
     }
     assert_eq!(s.lesson().unwrap().pending_pause, Some(0));
+    assert_eq!(
+        s.lesson_key().unwrap()[1],
+        1,
+        "the pause shows in the panel's key"
+    );
     let (t, dt) = (s.sim().time_s(), s.sim().dt_s());
     assert!(
         t >= pause.at_s && t < pause.at_s + dt + 1e-9,
