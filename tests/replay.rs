@@ -103,15 +103,15 @@ fn a_replayed_target_is_followed_and_does_not_react_to_the_robot_it_meets() {
         csv.push_str(&format!("{t},1,{},0\n", 1.0 + 0.8 * t));
         csv.push_str(&format!("{t},2,{},5\n", 10.0 - t));
     }
-    let text = format!(
+    let text = String::from(
         "[run]\nduration_s = 10.0\ndt_s = 0.01\ncontrol_hz = 50\n\
          [[people]]\nid = \"t\"\nrole = \"target\"\nmotion = \"replay\"\n\
-         replay = {{ file = \"w.csv\", track = \"1\" }}\n\
-         [[people]]\nid = \"b\"\nmotion = \"replay\"\nreplay = {{ file = \"w.csv\", track = \"2\" }}\n\
-         [robot]\nstart = {{ x_m = 5.0, y_m = 5.0, theta_rad = 0.0 }}\n\
-         footprint = {{ disc = {{ radius_m = 0.3 }} }}\n\
+         replay = { file = \"w.csv\", track = \"1\" }\n\
+         [[people]]\nid = \"b\"\nmotion = \"replay\"\nreplay = { file = \"w.csv\", track = \"2\" }\n\
+         [robot]\nstart = { x_m = 5.0, y_m = 5.0, theta_rad = 0.0 }\n\
+         footprint = { disc = { radius_m = 0.3 } }\n\
          [controller]\nkind = \"open_loop\"\n\
-         [controller.open_loop]\nv_mps = 0.0\nw_radps = 0.0\n"
+         [controller.open_loop]\nv_mps = 0.0\nw_radps = 0.0\n",
     );
     let world = world_with(dir.path(), &text, &[("w.csv", &csv)]).unwrap();
     assert_eq!(world.target_index(), Some(0));
