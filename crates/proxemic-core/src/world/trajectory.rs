@@ -663,7 +663,10 @@ mod tests {
         };
         let f = build(p, raw, &spec).unwrap();
         let t = f.track("1").expect("integral float ids read as integers");
-        assert_eq!(t.times_s, vec![0.0, 0.4]);
+        // 790 / 25 - 780 / 25: the difference of two seconds near 31.6 s carries their
+        // rounding, a few ulps of 31.6.
+        assert_eq!(t.times_s[0], 0.0);
+        assert!((t.times_s[1] - 0.4).abs() <= 4.0 * f64::EPSILON * 31.6);
         assert_eq!(t.points_m[0], [2.0 * 3.59 + 1.0, 2.0 * 8.46 - 1.0]);
         let e = parse_eth_ucy(p, "1 2 3\n", 25.0).err().unwrap();
         assert_eq!(e.at, "1:1");
