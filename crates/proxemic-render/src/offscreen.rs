@@ -148,6 +148,32 @@ impl Image {
     }
 }
 
+/// A 2D texture of `size_px` in `format` that can be drawn into and copied out of (an
+/// offscreen image, a window's cached panels), with its view.
+pub fn render_target(
+    device: &wgpu::Device,
+    label: &str,
+    format: wgpu::TextureFormat,
+    size_px: [u32; 2],
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: size_px[0],
+            height: size_px[1],
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    (texture, view)
+}
+
 /// Bytes per row of a copy from a texture `width_px` wide, padded to
 /// `COPY_BYTES_PER_ROW_ALIGNMENT` (256) as texture-to-buffer copies require.
 pub fn padded_row_bytes(width_px: u32) -> u32 {
@@ -190,21 +216,7 @@ impl Offscreen {
         );
         let size_px = [size_px[0].max(1), size_px[1].max(1)];
         let renderer = Renderer::new(&gpu.device, format);
-        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("proxemic offscreen"),
-            size: wgpu::Extent3d {
-                width: size_px[0],
-                height: size_px[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let (texture, view) = render_target(&gpu.device, "proxemic offscreen", format, size_px);
         let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("proxemic readback"),
             size: padded_row_bytes(size_px[0]) as u64 * size_px[1] as u64,

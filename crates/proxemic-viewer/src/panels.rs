@@ -948,6 +948,23 @@ pub const LEFT_PANEL_W: f32 = 330.0;
 pub const BOTTOM_PANEL_H: f32 = 190.0;
 
 impl Panels {
+    /// The panels with `controls` and `lesson` as given and every other panel in its default
+    /// state; `hidden` shows only the caption.
+    pub fn new(controls: ControlsPanel, lesson: LessonPanel, hidden: bool) -> Self {
+        Self {
+            controls,
+            params: Default::default(),
+            layers: Default::default(),
+            plots: Default::default(),
+            metrics: Default::default(),
+            caption: Default::default(),
+            edit: Default::default(),
+            scene: Default::default(),
+            lesson,
+            hidden,
+        }
+    }
+
     /// Lays out the panels round the scene and returns the rect left for it, in points.
     pub fn ui(
         &mut self,
@@ -1088,18 +1105,11 @@ mod tests {
         .unwrap();
         let session = Session::new(world);
         let dir = tempfile::tempdir().unwrap();
-        let mut panels = Panels {
-            controls: ControlsPanel::new(dir.path(), Path::new("shot.png")),
-            params: Default::default(),
-            layers: Default::default(),
-            plots: Default::default(),
-            metrics: Default::default(),
-            caption: Default::default(),
-            edit: Default::default(),
-            scene: Default::default(),
-            lesson: Default::default(),
-            hidden: false,
-        };
+        let mut panels = Panels::new(
+            ControlsPanel::new(dir.path(), Path::new("shot.png")),
+            Default::default(),
+            false,
+        );
         let ctx = egui::Context::default();
         let screen = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 800.0));
         let over_left = egui::pos2(LEFT_PANEL_W / 2.0, 500.0);

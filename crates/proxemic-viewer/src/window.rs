@@ -97,21 +97,8 @@ struct PanelCache {
 
 impl PanelCache {
     fn new(device: &wgpu::Device, format: wgpu::TextureFormat, size_px: [u32; 2]) -> Self {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("panels"),
-            size: wgpu::Extent3d {
-                width: size_px[0],
-                height: size_px[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let (texture, view) =
+            proxemic_render::offscreen::render_target(device, "panels", format, size_px);
         Self {
             texture,
             view,
@@ -176,18 +163,11 @@ pub fn run_scripted(
         .worlds_dir
         .clone()
         .unwrap_or_else(|| "worlds".into());
-    let panels = Panels {
-        controls: ControlsPanel::new(&worlds_dir, &options.screenshot_path),
-        params: Default::default(),
-        layers: Default::default(),
-        plots: Default::default(),
-        metrics: Default::default(),
-        caption: Default::default(),
-        edit: Default::default(),
-        scene: Default::default(),
-        lesson: LessonPanel::new(&session.world().file),
-        hidden: options.hide_panels,
-    };
+    let panels = Panels::new(
+        ControlsPanel::new(&worlds_dir, &options.screenshot_path),
+        LessonPanel::new(&session.world().file),
+        options.hide_panels,
+    );
     let mut app = App {
         options,
         session,
