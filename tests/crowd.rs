@@ -282,3 +282,97 @@ open_loop = {{ v_mps = 0.0 }}
         .fold(0.0, f64::max);
     assert!(moved > 0.5, "nobody walked anywhere");
 }
+
+#[test]
+fn a_walker_passing_the_robot_changes_hands_without_a_jump() {
+    // One walker in a 30 m corridor walks from its far end to a point 3.5 m from a standing
+    // robot and back: it gets a Rapier body inside the hand-off distance (the lidar's 8 m,
+    // the radii and 1 m) and gives it up beyond that plus 1 m, its path continuous throughout.
+    let text = r#"
+[run]
+dt_s = 0.01
+duration_s = 45.0
+seed = 3
+
+[arena]
+walls = [
+  { from = [0, 0], to = [30, 0] }, { from = [30, 0], to = [30, 4] },
+  { from = [30, 4], to = [0, 4] }, { from = [0, 4], to = [0, 0] },
+]
+
+[[crowd.groups]]
+id = "w"
+count = 1
+region = { min = [26.5, 1.5], max = [27.5, 2.5] }
+goal_region = { min = [27.0, 1.8], max = [27.5, 2.2] }
+via = [ [5.5, 2.0] ]
+
+[robot]
+start = { x_m = 2.0, y_m = 2.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let mut sim = Sim::new(world("hand_off.toml", text));
+    assert_eq!(sim.crowd_with_body(), 0, "it starts 25 m from the robot");
+    // The callback sees every control tick.
+    let dt = 1.0 / sim.world().spec.run.control_hz;
+    let mut last = sim.crowd()[0].motion;
+    let mut first_body_at = None;
+    let mut farthest_with_body = 0.0f64;
+    let (mut nearest, mut nearest_had_body) = (f64::INFINITY, false);
+    let mut gave_it_up = false;
+    run_to_end(&mut sim, |s| {
+        let now = s.crowd()[0].motion;
+        // From the robot's pose, as the hand-off measures it.
+        let robot = s.robot_state().pose;
+        let d = (now.pose.x_m - robot.x_m).hypot(now.pose.y_m - robot.y_m);
+        let has_body = s.crowd_with_body() == 1;
+        if d < nearest {
+            (nearest, nearest_had_body) = (d, has_body);
+        }
+        if has_body {
+            first_body_at.get_or_insert(d);
+            farthest_with_body = farthest_with_body.max(d);
+        } else if first_body_at.is_some() {
+            gave_it_up = true;
+        }
+        // At most 1.3 times a preferred speed well under 2.5 m/s, and an acceleration of
+        // at most 20 m/s^2 (the driving term's 2 v / tau and the walls' push 2 m away are
+        // far below it): a body put in the wrong place or at rest would break either.
+        let step_m = (now.pose.x_m - last.pose.x_m).hypot(now.pose.y_m - last.pose.y_m);
+        assert!(
+            step_m < 3.3 * dt,
+            "a jump of {step_m} m at {} s",
+            s.time_s()
+        );
+        let dv = (now.velocity_mps[0] - last.velocity_mps[0])
+            .hypot(now.velocity_mps[1] - last.velocity_mps[1]);
+        assert!(
+            dv < 20.0 * dt,
+            "a velocity jump of {dv} m/s at {} s",
+            s.time_s()
+        );
+        last = now;
+    });
+    assert!(
+        nearest < 5.0 && nearest_had_body,
+        "nearest {nearest} m, body {nearest_had_body}"
+    );
+    assert!(gave_it_up, "it never gave its body up");
+    // The robot's bounding radius and the walker's 0.25 m. A tick is two steps of at most
+    // 3.3 cm: it changes hands within that of each distance.
+    let robot_radius_m = sim.world().spec.robot.footprint.bounding_radius_m();
+    let near = 8.0 + robot_radius_m + 0.25 + 1.0;
+    let first = first_body_at.expect("it got a body");
+    assert!(
+        first < near && first > near - 3.3 * dt,
+        "a body at {first} m, not {near} m"
+    );
+    let far = near + 1.0;
+    assert!(
+        farthest_with_body <= far && farthest_with_body > far - 3.3 * dt,
+        "it kept its body out to {farthest_with_body} m, not {far} m"
+    );
+}

@@ -4,7 +4,6 @@
 use super::Overrides;
 use super::shared::{load, world_report};
 use miette::{IntoDiagnostic, Result};
-use proxemic::bench::compare_neighbour_search;
 use proxemic::record::{RunOptions, run_headless};
 use proxemic::render::{self, Camera, Layers, Offscreen};
 use proxemic::runner::{self, Runner};
@@ -129,7 +128,7 @@ fn peak_rss_mib() -> Option<f64> {
 
 /// `bench crowd`: for each size, the median of `repeats` timed runs of `steps` physics steps
 /// (after 50 untimed ones) in a `room_m` room, as agent-steps per CPU second (and per wall
-/// second), with the neighbour-search comparison and the peak memory.
+/// second), with the peak memory.
 pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<()> {
     println!(
         "bench crowd: {room_m} m x {room_m} m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
@@ -140,7 +139,6 @@ pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<(
         let mut cpu = Vec::with_capacity(repeats);
         let mut wall = Vec::with_capacity(repeats);
         let mut placed = 0;
-        let mut search = None;
         for _ in 0..repeats {
             let sim = Sim::new(world.clone());
             // Everyone the crowd model moves: the group and the target walking among them.
@@ -156,25 +154,18 @@ pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<(
             }
             cpu.push(cpu_time_s() - cpu_started);
             wall.push(started.elapsed().as_secs_f64());
-            search = Some(compare_neighbour_search(runner.sim_mut()));
         }
         cpu.sort_by(f64::total_cmp);
         wall.sort_by(f64::total_cmp);
         let (cpu_s, wall_s) = (cpu[cpu.len() / 2], wall[wall.len() / 2]);
         let agents = placed as f64;
-        let s = search.expect("at least one run");
         println!(
             "  N = {placed:>5}: {:>9.0} agent-steps per CPU-s ({:.0} per wall-s), {:>6.1}x real \
-             time, {:.3} ms/step; neighbour search grid {:.3} ms vs broad phase {:.3} ms \
-             ({} / {} pairs); peak RSS {}",
+             time, {:.3} ms/step; peak RSS {}",
             agents * steps as f64 / cpu_s,
             agents * steps as f64 / wall_s,
             steps as f64 * 0.01 / cpu_s,
             1e3 * cpu_s / steps as f64,
-            1e3 * s.grid_s,
-            1e3 * s.broad_phase_s,
-            s.grid_pairs,
-            s.broad_phase_pairs,
             peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.0} MiB")),
         );
     }

@@ -66,7 +66,7 @@ struct RigState<P, O, C, S> {
 
 /// The sim's state; `Saved` borrows it from a sim, `Loaded` owns what was read back.
 #[derive(Serialize, Deserialize)]
-struct SimState<W, People, Rigs, Handles, Members, Rng, Tr> {
+struct SimState<W, People, Rigs, Handles, Members, MemberBodies, Rng, Tr> {
     physics: W,
     robot_bodies: Handles,
     person_bodies: Handles,
@@ -76,7 +76,7 @@ struct SimState<W, People, Rigs, Handles, Members, Rng, Tr> {
     ticks: u64,
     last_tick_s: Option<f64>,
     crowd_members: Members,
-    crowd_bodies: Handles,
+    crowd_bodies: MemberBodies,
     crowd_serials: Vec<usize>,
     crowd_flow_of: Vec<Option<usize>>,
     crowd_next_serial: usize,
@@ -92,6 +92,7 @@ type Loaded = SimState<
     Vec<RigState<Plant, Output, ContactLog, Option<LidarScan>>>,
     Vec<RigidBodyHandle>,
     Vec<Person>,
+    Vec<Option<RigidBodyHandle>>,
     ChaCha8Rng,
     Tracker,
 >;
@@ -196,6 +197,8 @@ impl Sim {
         let crowd = &mut sim.crowd;
         crowd.members = saved.crowd_members;
         crowd.bodies = saved.crowd_bodies;
+        // Scratch of the step, filled before it is read: only its length matters.
+        crowd.free_next = vec![([0.0; 2], [0.0; 2]); crowd.members.len()];
         crowd.serials = saved.crowd_serials;
         crowd.flow_of = saved.crowd_flow_of;
         crowd.next_serial = saved.crowd_next_serial;

@@ -298,17 +298,16 @@ pub struct Grid {
     order: Vec<u32>,
     /// Each item's cell range `[x0, y0, x1, y1]` (inclusive), kept between the two passes.
     spans: Vec<[u32; 4]>,
-    /// After [`Grid::rebuild_reach`], each person's reach as a disc `[x, y, radius^2]` round
-    /// their ellipse's centre with its semi-major axis: a cheap test (no square root) that
-    /// rejects most candidates a cell lists before the exact one.
-    discs: Vec<[f64; 3]>,
+    /// After [`Grid::rebuild_reach`], what each person's push needs, with the disc of their
+    /// reach.
+    sources: Vec<Source>,
 }
 
 impl Grid {
     /// Rebuilds the grid for `boxes` with cells of `cell_m`.
     pub fn rebuild(&mut self, boxes: &[Extent], cell_m: f64) {
         self.cell_m = cell_m;
-        self.discs.clear();
+        self.sources.clear();
         let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
         for b in boxes {
             for k in 0..2 {
@@ -368,25 +367,28 @@ impl Grid {
             .collect();
         self.rebuild(&boxes, Self::reach_cell_m(params));
         let minor = CUTOFF_RANGES * params.person_range_m;
-        self.discs.clear();
-        self.discs.extend(agents.iter().map(|a| {
-            let s = [a.vel[0] * params.step_time_s, a.vel[1] * params.step_time_s];
-            [
-                a.pos[0] + 0.5 * s[0],
-                a.pos[1] + 0.5 * s[1],
-                minor * minor + 0.25 * (s[0] * s[0] + s[1] * s[1]),
-            ]
-        }));
+        self.sources.clear();
+        self.sources.extend(
+            agents
+                .iter()
+                .map(|a| Source::with_reach(a, params.step_time_s, minor)),
+        );
     }
 
     /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person whose potential may reach
     /// `p` (a superset of those with `b <= 8 sigma` there), in a fixed order.
     pub fn for_each_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
+        self.for_each_source_reaching(p, |j, _| f(j));
+    }
+
+    /// [`Grid::for_each_reaching`], with what each one's push needs.
+    #[inline]
+    fn for_each_source_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize, &Source)) {
         self.for_each_at(p, |j| {
-            let d = &self.discs[j];
-            let (dx, dy) = (p[0] - d[0], p[1] - d[1]);
-            if dx * dx + dy * dy <= d[2] {
-                f(j);
+            let d = &self.sources[j];
+            let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
+            if dx * dx + dy * dy <= d.reach2 {
+                f(j, d);
             }
         });
     }
@@ -442,6 +444,74 @@ pub fn ellipse_b(a: &AgentState, b: &AgentState, step_s: f64) -> f64 {
     0.5 * ((rn + rsn).powi(2) - sn * sn).max(0.0).sqrt()
 }
 
+/// What a person's push on others needs of them, computed once per step rather than once per
+/// pair: their position, the step `s = v_b dt` with its length, and the disc round their
+/// ellipse's centre with its semi-major axis (a cheap test, no square root, that rejects most
+/// candidates a cell lists before the exact one). One cache line each.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
+struct Source {
+    pos: [f64; 2],
+    s: [f64; 2],
+    sn: f64,
+    /// The disc: centre `x_b + s / 2` and squared radius.
+    centre: [f64; 2],
+    reach2: f64,
+}
+
+impl Source {
+    #[inline]
+    fn of(b: &AgentState, step_s: f64) -> Source {
+        let s = [b.vel[0] * step_s, b.vel[1] * step_s];
+        Source {
+            pos: b.pos,
+            s,
+            sn: len(s[0], s[1]),
+            centre: [b.pos[0] + 0.5 * s[0], b.pos[1] + 0.5 * s[1]],
+            reach2: 0.0,
+        }
+    }
+
+    /// [`Source::of`] with the disc of the reach out to `minor_m` (`8 sigma`).
+    #[inline]
+    fn with_reach(b: &AgentState, step_s: f64, minor_m: f64) -> Source {
+        let mut src = Source::of(b, step_s);
+        let s = src.s;
+        src.reach2 = minor_m * minor_m + 0.25 * (s[0] * s[0] + s[1] * s[1]);
+        src
+    }
+
+    /// The repulsion of [`person_repulsion`] on someone at `a_pos`, and `r = a_pos - pos`
+    /// with its length (for the field-of-view weight); `None` beyond its reach.
+    #[inline]
+    fn push_on(
+        &self,
+        a_pos: [f64; 2],
+        strength_m2ps2: f64,
+        range_m: f64,
+    ) -> Option<([f64; 2], [f64; 2], f64)> {
+        let r = [a_pos[0] - self.pos[0], a_pos[1] - self.pos[1]];
+        let rs = [r[0] - self.s[0], r[1] - self.s[1]];
+        let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), self.sn);
+        if rn < 1e-9 {
+            return None;
+        }
+        let inner = ((rn + rsn).powi(2) - sn * sn).max(0.0);
+        let bb = (0.5 * inner.sqrt()).max(1e-6);
+        let x = bb / range_m;
+        if x >= CUTOFF_RANGES {
+            return None;
+        }
+        let k = strength_m2ps2 / range_m * (-x).exp() * taper(x) * (rn + rsn) / (4.0 * bb);
+        let rsn = rsn.max(1e-9);
+        Some((
+            [k * (r[0] / rn + rs[0] / rsn), k * (r[1] / rn + rs[1] / rsn)],
+            r,
+            rn,
+        ))
+    }
+}
+
 /// The repulsive acceleration of Helbing and Molnar's elliptical potential on `a` from `b`:
 /// `V(b) = V0 exp(-b/sigma)` with `2b = sqrt((|r| + |r - s|)^2 - |s|^2)`, `r = x_a - x_b`,
 /// `s = v_b dt` (see [`ellipse_b`]). Returns `-grad V`, m/s^2, tapered to zero between 7 and
@@ -453,22 +523,9 @@ pub fn person_repulsion(
     range_m: f64,
     step_s: f64,
 ) -> [f64; 2] {
-    let r = [a.pos[0] - b.pos[0], a.pos[1] - b.pos[1]];
-    let s = [b.vel[0] * step_s, b.vel[1] * step_s];
-    let rs = [r[0] - s[0], r[1] - s[1]];
-    let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), len(s[0], s[1]));
-    if rn < 1e-9 {
-        return [0.0, 0.0];
-    }
-    let inner = ((rn + rsn).powi(2) - sn * sn).max(0.0);
-    let bb = (0.5 * inner.sqrt()).max(1e-6);
-    let x = bb / range_m;
-    if x >= CUTOFF_RANGES {
-        return [0.0, 0.0];
-    }
-    let k = strength_m2ps2 / range_m * (-x).exp() * taper(x) * (rn + rsn) / (4.0 * bb);
-    let rsn = rsn.max(1e-9);
-    [k * (r[0] / rn + rs[0] / rsn), k * (r[1] / rn + rs[1] / rsn)]
+    Source::of(b, step_s)
+        .push_on(a.pos, strength_m2ps2, range_m)
+        .map_or([0.0, 0.0], |(f, _, _)| f)
 }
 
 /// The repulsive acceleration `U0/R exp(-d/R)` of a wall or obstacle at distance `d`, tapered
@@ -494,48 +551,45 @@ pub fn accelerations(
     robots: &[AgentState],
 ) -> Vec<[f64; 2]> {
     let cos_fov = params.fov_half_angle_rad.cos();
-    let weight = |a: &AgentState, toward: [f64; 2]| {
-        // In view when the source lies within the half-angle round the heading.
-        let d = len(toward[0], toward[1]);
-        if d < 1e-9 || a.heading[0] * toward[0] + a.heading[1] * toward[1] >= d * cos_fov {
-            1.0
-        } else {
-            params.out_of_view_weight
-        }
-    };
+    let step_s = params.step_time_s;
+    let robot_sources: Vec<Source> = robots.iter().map(|b| Source::of(b, step_s)).collect();
     members
         .iter()
         .zip(desired_vel)
         .map(|(&i, v0)| {
             let a = &agents[i];
-            // The repulsion from `b` (a person or a robot), weighted by whether a sees it.
-            let social = |b: &AgentState, strength_m2ps2: f64| {
-                let f = person_repulsion(
-                    a,
-                    b,
-                    strength_m2ps2,
-                    params.person_range_m,
-                    params.step_time_s,
-                );
+            // The repulsion from `b` (a person or a robot), weighted down when `a` does not
+            // see it: in view when `b` lies within the half-angle round a's heading.
+            let social = |b: &Source, strength_m2ps2: f64| {
+                let Some((f, r, rn)) = b.push_on(a.pos, strength_m2ps2, params.person_range_m)
+                else {
+                    return [0.0, 0.0];
+                };
                 if f == [0.0, 0.0] {
                     return f;
                 }
-                let w = weight(a, [b.pos[0] - a.pos[0], b.pos[1] - a.pos[1]]);
+                // `-r` points from a to b and has length `rn` (negation is exact).
+                let toward = [-r[0], -r[1]];
+                let w = if a.heading[0] * toward[0] + a.heading[1] * toward[1] >= rn * cos_fov {
+                    1.0
+                } else {
+                    params.out_of_view_weight
+                };
                 [w * f[0], w * f[1]]
             };
             let mut acc = [
                 (v0[0] - a.vel[0]) / params.relaxation_time_s,
                 (v0[1] - a.vel[1]) / params.relaxation_time_s,
             ];
-            grid.for_each_reaching(a.pos, |j| {
+            grid.for_each_source_reaching(a.pos, |j, b| {
                 if j == i {
                     return;
                 }
-                let f = social(&agents[j], params.person_strength_m2ps2);
+                let f = social(b, params.person_strength_m2ps2);
                 acc[0] += f[0];
                 acc[1] += f[1];
             });
-            for robot in robots {
+            for robot in &robot_sources {
                 let f = social(robot, params.robot_strength_m2ps2);
                 acc[0] += f[0];
                 acc[1] += f[1];

@@ -3,11 +3,13 @@
 //! back, their goals updated and walkers that reached the way out let go.
 
 use super::Sim;
-use super::crowd::{self, AgentState, Goal, Grid};
+use super::crowd::{self, AgentState, Goal};
+use super::free_walk::{self, FixedDisc, FreeBody};
 use super::people::Driver;
 use super::spawn::random_point;
 use crate::math::{Pose2, wrap_angle};
-use crate::world::{PersonMotion, SocialForceSpec};
+use crate::scene::{self, Partner};
+use crate::world::PersonMotion;
 use rapier2d::prelude::*;
 
 impl Sim {
@@ -52,9 +54,16 @@ impl Sim {
         let mut bodies = Vec::with_capacity(members.capacity());
         let mut desired = Vec::with_capacity(members.capacity());
         let mut caps = Vec::with_capacity(members.capacity());
-        let named = self.people.iter().zip(&self.scene.person_bodies);
-        let joined = self.crowd.members.iter().zip(&self.crowd.bodies);
-        for (i, (p, &body)) in named.chain(joined).enumerate() {
+        let named = self
+            .people
+            .iter()
+            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)));
+        let joined = self
+            .crowd
+            .members
+            .iter()
+            .zip(self.crowd.bodies.iter().copied());
+        for (i, (p, body)) in named.chain(joined).enumerate() {
             let Driver::Crowd(w) = &p.driver else {
                 continue;
             };
@@ -83,20 +92,114 @@ impl Sim {
             &robots,
         );
         let dt = self.dt_s();
+        self.crowd.free_acc.clear();
         for (((&i, &body), mut a), cap) in members.iter().zip(&bodies).zip(acc).zip(caps) {
             let v = agents[i].vel;
             // Walkers do not exceed their top speed, however hard they are pushed socially;
-            // contacts (Rapier) may still shove them faster.
+            // contacts may still shove them faster.
             let next = [v[0] + a[0] * dt, v[1] + a[1] * dt];
             let speed = next[0].hypot(next[1]);
             if speed > cap {
                 let k = cap / speed;
                 a = [(next[0] * k - v[0]) / dt, (next[1] * k - v[1]) / dt];
             }
-            let b = &mut self.scene.physics.bodies[body];
-            b.reset_forces(true);
-            let m = params.mass_kg;
-            b.add_force(Vector::new((m * a[0]) as f32, (m * a[1]) as f32), true);
+            match body {
+                Some(body) => {
+                    let b = &mut self.scene.physics.bodies[body];
+                    b.reset_forces(true);
+                    let m = params.mass_kg;
+                    b.add_force(Vector::new((m * a[0]) as f32, (m * a[1]) as f32), true);
+                }
+                None => self.crowd.free_acc.push((i - self.people.len(), a)),
+            }
+        }
+    }
+
+    /// Steps the crowd members without a Rapier body ([`super::free_walk`]) after Rapier has
+    /// stepped: pushed out of everyone who has one (as they are after the step), of each
+    /// other and of the walls; the result waits in `free_next` for [`Sim::sync_crowd`].
+    pub(super) fn step_free_walkers(&mut self) {
+        if self.crowd.free_acc.is_empty() {
+            return;
+        }
+        let physics = &self.scene.physics;
+        let crowd = &mut self.crowd;
+        let mut free: Vec<FreeBody> = Vec::with_capacity(crowd.free_acc.len());
+        let mut acc = Vec::with_capacity(crowd.free_acc.len());
+        for &(k, a) in &crowd.free_acc {
+            let m = &crowd.members[k];
+            free.push(FreeBody {
+                pos: m.motion.pose.position(),
+                vel_mps: m.motion.velocity_mps,
+                radius_m: m.radius_m,
+            });
+            acc.push(a);
+        }
+        let with_body = self
+            .people
+            .iter()
+            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)))
+            .chain(crowd.members.iter().zip(crowd.bodies.iter().copied()));
+        let fixed: Vec<FixedDisc> = with_body
+            .filter_map(|(p, body)| {
+                let b = &physics.bodies[body?];
+                let (t, v) = (b.translation(), b.linvel());
+                Some(FixedDisc {
+                    pos: [t.x as f64, t.y as f64],
+                    vel_mps: [v.x as f64, v.y as f64],
+                    radius_m: p.radius_m,
+                })
+            })
+            .collect();
+        let dt = self.world.spec.run.dt_s;
+        free_walk::step(
+            &mut free,
+            &acc,
+            &fixed,
+            &crowd.surfaces,
+            dt,
+            &mut crowd.free_grid,
+        );
+        for (&(k, _), b) in crowd.free_acc.iter().zip(&free) {
+            crowd.free_next[k] = (b.pos, b.vel_mps);
+        }
+    }
+
+    /// Gives a Rapier body to every crowd member who came within `near_m` of a robot, and
+    /// takes it from those farther than `far_m` from every robot, in member order.
+    pub(super) fn hand_off_crowd(&mut self) {
+        let robots: Vec<[f64; 2]> = (0..self.robots.len())
+            .map(|i| self.robot_state_of(i).pose.position())
+            .collect();
+        let crowd = &mut self.crowd;
+        let (near2, far2) = (crowd.near_m.powi(2), crowd.far_m.powi(2));
+        let physics = &mut self.scene.physics;
+        for k in 0..crowd.members.len() {
+            let m = &crowd.members[k];
+            let p = m.motion.pose.position();
+            let d2 = robots
+                .iter()
+                .map(|r| (r[0] - p[0]).powi(2) + (r[1] - p[1]).powi(2))
+                .fold(f64::INFINITY, f64::min);
+            match crowd.bodies[k] {
+                None if d2 < near2 => {
+                    let body = scene::insert_walker(
+                        physics,
+                        p,
+                        m.radius_m,
+                        crowd.params.mass_kg,
+                        Partner::CrowdMember(crowd.serials[k]),
+                    );
+                    let v = m.motion.velocity_mps;
+                    physics.bodies[body].set_linvel(Vector::new(v[0] as f32, v[1] as f32), true);
+                    crowd.bodies[k] = Some(body);
+                }
+                Some(body) if d2 > far2 => {
+                    physics.remove_body(body);
+                    crowd.bodies[k] = None;
+                }
+                _ => {}
+            }
         }
     }
 
@@ -106,17 +209,29 @@ impl Sim {
         let tolerance = self.crowd.params.goal_tolerance_m;
         let physics = &self.scene.physics;
         let crowd_start = self.people.len();
-        let named = self.people.iter_mut().zip(&self.scene.person_bodies);
-        let joined = self.crowd.members.iter_mut().zip(&self.crowd.bodies);
+        let named = self
+            .people
+            .iter_mut()
+            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)));
+        let joined = self
+            .crowd
+            .members
+            .iter_mut()
+            .zip(self.crowd.bodies.iter().copied());
+        let free_next = &self.crowd.free_next;
         let mut leaving = Vec::new();
-        for (i, (p, &body)) in named.chain(joined).enumerate() {
+        for (i, (p, body)) in named.chain(joined).enumerate() {
             let Driver::Crowd(w) = &mut p.driver else {
                 continue;
             };
-            let b = &physics.bodies[body];
-            let (t, v) = (b.translation(), b.linvel());
-            let pos = [t.x as f64, t.y as f64];
-            let vel = [v.x as f64, v.y as f64];
+            let (pos, vel) = match body {
+                Some(body) => {
+                    let b = &physics.bodies[body];
+                    let (t, v) = (b.translation(), b.linvel());
+                    ([t.x as f64, t.y as f64], [v.x as f64, v.y as f64])
+                }
+                None => free_next[i - crowd_start],
+            };
             let speed = vel[0].hypot(vel[1]);
             let old = p.motion.pose.theta_rad;
             // Face the way one walks; a standing person keeps their heading.
@@ -168,17 +283,6 @@ impl Sim {
             self.crowd.despawn(&mut self.scene, k);
         }
         self.spawn_flows(dt);
-    }
-
-    /// The crowd model's parameters, its neighbour grid and the physics world, for timing the
-    /// neighbour search in [`crate::bench`].
-    pub(crate) fn neighbour_search_parts(
-        &mut self,
-    ) -> (&SocialForceSpec, &mut Grid, &PhysicsWorld) {
-        (
-            &self.crowd.params,
-            &mut self.crowd.grid,
-            &self.scene.physics,
-        )
+        self.hand_off_crowd();
     }
 }

@@ -12,6 +12,7 @@ mod contacts;
 pub mod crowd;
 mod crowd_step;
 mod drive;
+mod free_walk;
 mod lidar;
 pub mod people;
 mod rig;
@@ -195,7 +196,6 @@ impl Sim {
                 }
             })
             .collect();
-        let mut scene = scene;
         let mut crowd = CrowdState {
             members: Vec::new(),
             bodies: Vec::new(),
@@ -207,6 +207,11 @@ impl Sim {
             grid: Grid::default(),
             surfaces: Surfaces::from_arena(&spec.arena),
             params,
+            near_m: spawn::hand_off_near_m(spec),
+            far_m: spawn::hand_off_near_m(spec) + spawn::HAND_OFF_HYSTERESIS_M,
+            free_grid: Default::default(),
+            free_next: Vec::new(),
+            free_acc: Vec::new(),
         };
         let mut taken: Vec<([f64; 2], f64)> = people
             .iter()
@@ -234,7 +239,7 @@ impl Sim {
                     flow: None,
                     desired_speed_mps: Some(spot.desired_speed_mps),
                 };
-                crowd.spawn(&mut scene, new);
+                crowd.spawn(new);
             }
         }
         let dt = spec.run.dt_s;
@@ -242,7 +247,7 @@ impl Sim {
         if let Some(t) = world.target_index() {
             tracker.on_step(0.0, people[t].motion.pose);
         }
-        Sim {
+        let mut sim = Sim {
             target: world.target_index(),
             total_steps: (spec.run.duration_s / dt).round() as u64,
             steps_per_tick: 1.0 / (spec.run.control_hz * dt),
@@ -258,7 +263,15 @@ impl Sim {
             tracker,
             next_scan_s: 0.0,
             statics,
-        }
+        };
+        sim.hand_off_crowd();
+        sim
+    }
+
+    /// How many crowd members have a Rapier body now (those near a robot, or all of them
+    /// with `crowd.bodies = "all"`); the others walk without one.
+    pub fn crowd_with_body(&self) -> usize {
+        self.crowd.bodies.iter().filter(|b| b.is_some()).count()
     }
 
     /// Crowd members from groups and flows (not the world file's `[[people]]`), in the
@@ -555,6 +568,7 @@ impl Sim {
 
         self.push_crowd(now);
         self.scene.physics.step();
+        self.step_free_walkers();
         self.step_index += 1;
         self.sync_crowd(now + dt);
         if let Some(t) = self.target {

@@ -3,10 +3,13 @@
 
 use super::Sim;
 use super::crowd::{Goal, Grid, Surfaces, Walker};
+use super::free_walk::PointGrid;
 use super::people::{Driver, Person};
 use crate::math::Pose2;
-use crate::scene::{self, Partner, Scene};
-use crate::world::{Leg, MotionKind, PersonMotion, Region, Role, SocialForceSpec, WorldSpec};
+use crate::scene::Scene;
+use crate::world::{
+    CrowdBodies, Leg, MotionKind, PersonMotion, Region, Role, SocialForceSpec, WorldSpec,
+};
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -15,7 +18,9 @@ use rapier2d::prelude::*;
 /// Crowd members (group and flow walkers) and what moves them.
 pub(super) struct CrowdState {
     pub(super) members: Vec<Person>,
-    pub(super) bodies: Vec<RigidBodyHandle>,
+    /// Each member's Rapier body: only near a robot ([`CrowdState::near_m`]); the others
+    /// walk in [`super::free_walk`].
+    pub(super) bodies: Vec<Option<RigidBodyHandle>>,
     pub(super) serials: Vec<usize>,
     /// Which flow each member belongs to (`None` for group members).
     pub(super) flow_of: Vec<Option<usize>>,
@@ -26,6 +31,19 @@ pub(super) struct CrowdState {
     pub(super) grid: Grid,
     pub(super) surfaces: Surfaces,
     pub(super) params: SocialForceSpec,
+    /// A member comes nearer than this to a robot and gets a Rapier body, m: beyond the
+    /// lidar's range and the robot's reach, so whatever a robot senses or touches is Rapier's.
+    pub(super) near_m: f64,
+    /// A member with a body gives it up farther than this from every robot, m (more than
+    /// `near_m`, so nobody changes hands back and forth at one distance).
+    pub(super) far_m: f64,
+    /// Scratch for the free walkers' step.
+    pub(super) free_grid: PointGrid,
+    /// Where each free member is after the step being taken, with its velocity, indexed
+    /// like `members` (unused for those with a body).
+    pub(super) free_next: Vec<([f64; 2], [f64; 2])>,
+    /// The free members stepped this step (index into `members`) with their accelerations.
+    pub(super) free_acc: Vec<(usize, [f64; 2])>,
 }
 
 /// Where every crowd group's walkers start, the first goal each walks to and their preferred
@@ -280,8 +298,9 @@ pub(super) struct NewMember {
 }
 
 impl CrowdState {
-    /// Adds a walker to the crowd, with a Rapier body of its own and a drawn speed.
-    pub(super) fn spawn(&mut self, scene: &mut Scene, new: NewMember) {
+    /// Adds a walker to the crowd with a drawn speed, without a Rapier body: the next hand-off
+    /// ([`super::Sim::hand_off_crowd`]) gives one to those near a robot.
+    pub(super) fn spawn(&mut self, new: NewMember) {
         let NewMember {
             id,
             pos,
@@ -293,13 +312,6 @@ impl CrowdState {
         } = new;
         let serial = self.next_serial;
         self.next_serial += 1;
-        let body = scene::insert_walker(
-            &mut scene.physics,
-            pos,
-            radius_m,
-            self.params.mass_kg,
-            Partner::CrowdMember(serial),
-        );
         let walker = Walker {
             desired_speed_mps: desired_speed_mps
                 .unwrap_or_else(|| draw_speed(&mut self.rng, &self.params)),
@@ -319,19 +331,23 @@ impl CrowdState {
                 ..PersonMotion::default()
             },
         });
-        self.bodies.push(body);
+        self.bodies.push(None);
+        self.free_next.push((pos, [0.0, 0.0]));
         self.serials.push(serial);
         self.flow_of.push(flow);
     }
 
     /// Removes member `k` and its body; its flow, if any, has one fewer alive.
     pub(super) fn despawn(&mut self, scene: &mut Scene, k: usize) {
-        scene.physics.remove_body(self.bodies[k]);
+        if let Some(body) = self.bodies[k] {
+            scene.physics.remove_body(body);
+        }
         if let Some(f) = self.flow_of[k] {
             self.flows[f].1 -= 1;
         }
         self.members.remove(k);
         self.bodies.remove(k);
+        self.free_next.remove(k);
         self.serials.remove(k);
         self.flow_of.remove(k);
     }
@@ -386,10 +402,35 @@ impl Sim {
                         flow: Some(f),
                         desired_speed_mps: None,
                     };
-                    crowd.spawn(&mut self.scene, new);
+                    crowd.spawn(new);
                     break;
                 }
             }
         }
     }
+}
+
+/// How much farther than [`hand_off_near_m`] a walker must be from every robot to give up its
+/// Rapier body, m.
+pub(super) const HAND_OFF_HYSTERESIS_M: f64 = 1.0;
+
+/// The distance from a robot within which every crowd member has a Rapier body, m: the
+/// lidar's range (when it is on), plus the robot's and the widest walker's radius, plus a
+/// metre of margin, which neither a robot nor a walker closes in the one step between two
+/// hand-offs.
+/// Infinite with `crowd.bodies = "all"`.
+pub(super) fn hand_off_near_m(spec: &WorldSpec) -> f64 {
+    if spec.crowd.bodies == CrowdBodies::All {
+        return f64::INFINITY;
+    }
+    let lidar = &spec.sensing.lidar;
+    let sensed = if lidar.enabled { lidar.range_m } else { 0.0 };
+    let widest = spec
+        .crowd
+        .groups
+        .iter()
+        .map(|g| g.radius_m)
+        .chain(spec.crowd.flows.iter().map(|f| f.radius_m))
+        .fold(0.0, f64::max);
+    sensed + spec.robot.footprint.bounding_radius_m() + widest + 1.0
 }

@@ -24,6 +24,21 @@ pub struct CrowdSpec {
     /// Write `crowd.csv` (every crowd member's pose) every this many control ticks; 0 = never.
     #[serde(default = "default_crowd_trace_every")]
     pub trace_every_ticks: u32,
+    /// Which crowd members have a Rapier body: by default only those near a robot.
+    #[serde(default)]
+    pub bodies: CrowdBodies,
+}
+
+/// Which crowd members (group and flow walkers) Rapier simulates.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CrowdBodies {
+    /// Those within a robot's lidar range and a margin more (everything a robot senses or
+    /// touches); the others walk with contacts resolved by projection, which is cheaper.
+    #[default]
+    NearRobots,
+    /// Every one of them, wherever they are.
+    All,
 }
 
 fn default_crowd_trace_every() -> u32 {
