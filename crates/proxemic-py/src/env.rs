@@ -6,9 +6,9 @@
 //! observation: the same sequence of states as a headless run of the world with the agent as
 //! its `kind = "external"` controller ([`Runner::control_period`]).
 
+use crate::crew::Crew;
 use crate::world::PyWorld;
-use numpy::ndarray::{Array1, Array2};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use proxemic_core::control::{Command, Controller, Observation, Output};
 use proxemic_core::experiment::with_controller;
 use proxemic_core::proxemics::INTIMATE_M;
@@ -16,10 +16,12 @@ use proxemic_core::runner::{Observer, ObserverError, Runner};
 use proxemic_core::sim::{ExternalControllers, Sim, relative_state};
 use proxemic_core::world::{ControllerKind, PRIMARY_ROBOT_ID, World};
 use pyo3::exceptions::PyValueError;
+use pyo3::intern;
 use pyo3::prelude::*;
-use rayon::prelude::*;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
+use pyo3::types::PyDict;
+use std::sync::atomic::AtomicU64;
+use std::sync::atomic::Ordering;
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// The agent's command, written by `step` and read by the tick (two f64 as bits).
 #[derive(Default)]
@@ -248,29 +250,30 @@ impl FollowCore {
         }
     }
 
-    /// The observation vector now (see `docs/python.md`); non-finite entries (a diverged
-    /// state) are written as 0.
+    /// Writes the observation vector now (see `docs/python.md`) into `out` (of
+    /// [`Layout::len`] entries); non-finite entries (a diverged state) are written as 0.
     fn observe(&self, out: &mut [f32]) {
+        let mut k = 0;
+        let mut put = |x: f64| {
+            out[k] = if x.is_finite() { x as f32 } else { 0.0 };
+            k += 1;
+        };
         let sim = self.runner.sim();
         let obs = sim.observe_for(0);
         let r = obs.robot.pose;
         let (s, c) = r.theta_rad.sin_cos();
         let to_robot = |dx: f64, dy: f64| [c * dx + s * dy, -s * dx + c * dy];
-        let mut v = Vec::with_capacity(self.layout.len());
         match obs.target {
             Some(t) => {
-                v.extend(to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m));
-                v.extend(to_robot(
-                    t.velocity_in_world_mps[0],
-                    t.velocity_in_world_mps[1],
-                ));
-                v.push(1.0);
+                let [x, y] = to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m);
+                let [vx, vy] = to_robot(t.velocity_in_world_mps[0], t.velocity_in_world_mps[1]);
+                [x, y, vx, vy, 1.0].into_iter().for_each(&mut put);
             }
-            None => v.extend([0.0; 5]),
+            None => [0.0; 5].into_iter().for_each(&mut put),
         }
-        v.push(obs.robot.v_mps);
-        v.push(obs.robot.w_radps);
-        let lidar = &sim.world().spec.sensing.lidar;
+        put(obs.robot.v_mps);
+        put(obs.robot.w_radps);
+        let range_m = sim.world().spec.sensing.lidar.range_m;
         let n = self.layout.lidar_sectors;
         let fresh;
         let scan = match sim.held_scan(0) {
@@ -282,17 +285,19 @@ impl FollowCore {
         };
         match scan {
             Some(scan) if n > 0 => {
-                let (ranges, _) = crate::sim::ranges(scan);
-                let beams = ranges.len();
+                let [ox, oy] = scan.origin_in_world_m;
+                let beams = &scan.beams;
                 for k in 0..n {
-                    let (lo, hi) = (k * beams / n, ((k + 1) * beams / n).max(k * beams / n + 1));
-                    let nearest = ranges[lo..hi.min(beams)]
-                        .iter()
-                        .fold(lidar.range_m, |m, &x| m.min(x));
-                    v.push(nearest);
+                    let lo = k * beams.len() / n;
+                    let hi = ((k + 1) * beams.len() / n).max(lo + 1).min(beams.len());
+                    // A beam without a hit reads infinity, so the sector reads the range.
+                    let nearest = beams[lo..hi].iter().fold(range_m, |m, &(_, hit)| {
+                        m.min(hit.map_or(f64::INFINITY, |[x, y]| (x - ox).hypot(y - oy)))
+                    });
+                    put(nearest);
                 }
             }
-            _ => v.extend(std::iter::repeat_n(lidar.range_m, n)),
+            _ => (0..n).for_each(|_| put(range_m)),
         }
         if self.layout.nearby_people > 0 {
             let target = sim.target_index();
@@ -312,14 +317,19 @@ impl FollowCore {
             near.sort_by(|a, b| a.0.total_cmp(&b.0));
             for k in 0..self.layout.nearby_people {
                 match near.get(k) {
-                    Some((_, rel)) => v.extend([rel[0], rel[1], 1.0]),
-                    None => v.extend([0.0; 3]),
+                    Some((_, rel)) => [rel[0], rel[1], 1.0].into_iter().for_each(&mut put),
+                    None => [0.0; 3].into_iter().for_each(&mut put),
                 }
             }
         }
-        for (o, x) in out.iter_mut().zip(v) {
-            *o = if x.is_finite() { x as f32 } else { 0.0 };
-        }
+    }
+
+    /// The observation as a new numpy array.
+    fn observation<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let obs = PyArray1::zeros(py, self.layout.len(), false);
+        // Safety: the array was made here and is not shared yet.
+        self.observe(unsafe { obs.as_slice_mut() }.expect("a new contiguous array"));
+        obs
     }
 }
 
@@ -421,58 +431,105 @@ impl PyFollowCore {
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         self.core.reset(seed).map_err(PyValueError::new_err)?;
-        let mut obs = Array1::zeros(self.core.layout.len());
-        self.core
-            .observe(obs.as_slice_mut().expect("a contiguous array"));
-        Ok(obs.into_pyarray(py))
+        Ok(self.core.observation(py))
     }
 
-    /// One control period with the command `(v_d, w_d)`: returns `(observation, reward,
-    /// terminated, truncated, collisions, intimate_s, entries)`.
+    /// One control period with the command `(v_d, w_d)`: returns Gymnasium's `(observation,
+    /// reward, terminated, truncated, info)`, `info` with `time_s`, `collisions`,
+    /// `intimate_s` and `threshold_entries` (built here: one step's Python work is the
+    /// environment's overhead on top of the tick).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         v_d: f64,
         w_d: f64,
-    ) -> (Bound<'py, PyArray1<f32>>, f64, bool, bool, u64, f64, u64) {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         let out = self.core.step([v_d, w_d]);
-        let mut obs = Array1::zeros(self.core.layout.len());
-        self.core
-            .observe(obs.as_slice_mut().expect("a contiguous array"));
-        (
-            obs.into_pyarray(py),
+        let info = PyDict::new(py);
+        info.set_item(intern!(py, "time_s"), self.core.runner.sim().time_s())?;
+        info.set_item(intern!(py, "collisions"), out.collisions)?;
+        info.set_item(intern!(py, "intimate_s"), out.intimate_s)?;
+        info.set_item(intern!(py, "threshold_entries"), out.entries)?;
+        Ok((
+            self.core.observation(py),
             out.reward,
             out.terminated,
             out.truncated,
-            out.collisions,
-            out.intimate_s,
-            out.entries,
-        )
+            info,
+        ))
     }
+}
+
+/// One environment of the vector env, with what its next step needs and what it returns.
+struct Slot {
+    core: FollowCore,
+    /// Whether the episode ended at the last step.
+    ended: bool,
+    /// The seed of the next autoreset.
+    next_seed: u64,
+    /// The action of the next step.
+    action: [f64; 2],
+    /// The last step's reward, terminated, truncated (or the autoreset's error).
+    out: Result<(f64, bool, bool), String>,
+    /// The observation after the last step or reset.
+    obs: Vec<f32>,
+}
+
+impl Slot {
+    /// Steps (or autoresets) the environment and observes it.
+    fn step(&mut self, seed_stride: u64) {
+        self.out = if self.ended {
+            let seed = self.next_seed;
+            self.core.reset(Some(seed)).map(|()| {
+                self.next_seed = seed.wrapping_add(seed_stride);
+                self.ended = false;
+                (0.0, false, false)
+            })
+        } else {
+            let out = self.core.step(self.action);
+            self.ended = out.terminated || out.truncated;
+            Ok((out.reward, out.terminated, out.truncated))
+        };
+        self.core.observe(&mut self.obs);
+    }
+}
+
+/// A slot's lock; a panic in an earlier step (raised to Python then) leaves no other harm.
+fn lock(slot: &Mutex<Slot>) -> MutexGuard<'_, Slot> {
+    slot.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// N environments stepped together on all cores with the GIL released
 /// (`proxemic._proxemic.FollowVecCore`; `proxemic.gym.FollowVecEnv` wraps it). An episode
 /// that ends is reset at the next call to `step`, which ignores that environment's action
-/// (Gymnasium's next-step autoreset).
+/// (Gymnasium's next-step autoreset). Each environment is stepped exactly as a single one,
+/// whichever thread steps it, so the results do not depend on the number of threads.
 #[pyclass(name = "FollowVecCore", module = "proxemic", unsendable)]
 pub struct PyFollowVecCore {
-    cores: Vec<FollowCore>,
-    /// Whether each environment's episode ended at the last step.
-    ended: Vec<bool>,
-    /// The seed of each environment's next autoreset.
-    next_seed: Vec<u64>,
+    /// The environments, shared with `crew`'s workers.
+    slots: Arc<Vec<Mutex<Slot>>>,
+    /// min(N, cores) threads, the caller's included; an item is one environment's step.
+    crew: Crew,
 }
 
 impl PyFollowVecCore {
+    /// The environments' observations, one row each.
     fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
-        let len = self.cores[0].layout.len();
-        let mut obs = Array2::zeros((self.cores.len(), len));
-        for (core, mut row) in self.cores.iter().zip(obs.rows_mut()) {
-            core.observe(row.as_slice_mut().expect("a contiguous row"));
+        let len = lock(&self.slots[0]).obs.len();
+        let obs = PyArray2::zeros(py, (self.slots.len(), len), false);
+        // Safety: the array was made here and is not shared yet.
+        let rows = unsafe { obs.as_slice_mut() }.expect("a new contiguous array");
+        for (slot, row) in self.slots.iter().zip(rows.chunks_exact_mut(len.max(1))) {
+            row.copy_from_slice(&lock(slot).obs);
         }
-        obs.into_pyarray(py)
+        obs
     }
 }
 
@@ -498,9 +555,9 @@ impl PyFollowVecCore {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
-        let cores = (0..num_envs)
+        let slots = (0..num_envs)
             .map(|_| {
-                core_from_args(
+                let core = core_from_args(
                     &world,
                     lidar_sectors,
                     nearby_people,
@@ -511,14 +568,36 @@ impl PyFollowVecCore {
                     w_collision,
                     action_low,
                     action_high,
-                )
+                )?;
+                let obs = vec![0.0; core.layout.len()];
+                Ok(Mutex::new(Slot {
+                    core,
+                    ended: false,
+                    next_seed: 0,
+                    action: [0.0; 2],
+                    out: Ok((0.0, false, false)),
+                    obs,
+                }))
             })
             .collect::<PyResult<Vec<_>>>()?;
+        let slots = Arc::new(slots);
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let work = {
+            let slots = slots.clone();
+            let stride = num_envs as u64;
+            Arc::new(move |i: usize| lock(&slots[i]).step(stride))
+        };
         Ok(PyFollowVecCore {
-            ended: vec![false; num_envs],
-            next_seed: vec![0; num_envs],
-            cores,
+            crew: Crew::new(num_envs.min(cores), num_envs, work),
+            slots,
         })
+    }
+
+    /// Threads that step the environments (the calling one included): the smaller of
+    /// `num_envs` and the number of cores.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.crew.threads()
     }
 
     /// Resets every environment: environment i gets seed `seed + i` (else the world's seed
@@ -529,14 +608,16 @@ impl PyFollowVecCore {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = self.cores.len() as u64;
-        let base = seed.unwrap_or(self.cores[0].world.spec.run.seed);
-        for (i, core) in self.cores.iter_mut().enumerate() {
+        let n = self.slots.len() as u64;
+        let base = seed.unwrap_or(lock(&self.slots[0]).core.world.spec.run.seed);
+        for (i, slot) in self.slots.iter().enumerate() {
+            let slot = &mut *lock(slot);
             let s = base.wrapping_add(i as u64);
-            core.reset(Some(s)).map_err(PyValueError::new_err)?;
-            self.next_seed[i] = s.wrapping_add(n);
+            slot.core.reset(Some(s)).map_err(PyValueError::new_err)?;
+            slot.next_seed = s.wrapping_add(n);
+            slot.ended = false;
+            slot.core.observe(&mut slot.obs);
         }
-        self.ended.fill(false);
         Ok(self.observations(py))
     }
 
@@ -554,51 +635,34 @@ impl PyFollowVecCore {
         Bound<'py, PyArray1<bool>>,
     )> {
         let a = actions.as_array();
-        let n = self.cores.len();
+        let n = self.slots.len();
         if a.shape() != [n, 2] {
             return Err(PyValueError::new_err(format!(
                 "actions must have shape ({n}, 2), not {:?}",
                 a.shape()
             )));
         }
-        let actions: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
-        let n64 = n as u64;
-        let Self {
-            cores,
-            ended,
-            next_seed,
-        } = self;
-        let results: Vec<Result<(f64, bool, bool), String>> = py.detach(|| {
-            cores
-                .par_iter_mut()
-                .zip(ended.par_iter_mut())
-                .zip(next_seed.par_iter_mut())
-                .zip(actions.par_iter())
-                .map(|(((core, ended), seed), &action)| {
-                    if *ended {
-                        core.reset(Some(*seed))?;
-                        *seed = seed.wrapping_add(n64);
-                        *ended = false;
-                        return Ok((0.0, false, false));
-                    }
-                    let out = core.step(action);
-                    *ended = out.terminated || out.truncated;
-                    Ok((out.reward, out.terminated, out.truncated))
-                })
-                .collect()
-        });
-        let results = results
-            .into_iter()
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(PyValueError::new_err)?;
-        let rewards: Vec<f64> = results.iter().map(|r| r.0).collect();
-        let terminated: Vec<bool> = results.iter().map(|r| r.1).collect();
-        let truncated: Vec<bool> = results.iter().map(|r| r.2).collect();
-        Ok((
-            self.observations(py),
-            rewards.into_pyarray(py),
-            terminated.into_pyarray(py),
-            truncated.into_pyarray(py),
-        ))
+        for (slot, row) in self.slots.iter().zip(a.rows()) {
+            lock(slot).action = [row[0], row[1]];
+        }
+        let crew = &self.crew;
+        py.detach(|| crew.run());
+        let rewards = PyArray1::zeros(py, n, false);
+        let terminated = PyArray1::zeros(py, n, false);
+        let truncated = PyArray1::zeros(py, n, false);
+        {
+            // Safety: the arrays were made here and are not shared yet.
+            let (r, te, tr) = unsafe {
+                (
+                    rewards.as_slice_mut().expect("a new array"),
+                    terminated.as_slice_mut().expect("a new array"),
+                    truncated.as_slice_mut().expect("a new array"),
+                )
+            };
+            for (i, slot) in self.slots.iter().enumerate() {
+                (r[i], te[i], tr[i]) = lock(slot).out.clone().map_err(PyValueError::new_err)?;
+            }
+        }
+        Ok((self.observations(py), rewards, terminated, truncated))
     }
 }

@@ -110,3 +110,33 @@ def test_the_vector_env_matches_single_envs():
             o, r, term, trunc, _ = env.step(actions[i])
             np.testing.assert_array_equal(vo[i], o)
             assert vr[i] == r and vterm[i] == term and vtrunc[i] == trunc
+
+
+def test_the_vector_env_autoresets_as_single_envs_reset_with_its_seeds():
+    # Three envs on the worker threads (uneven over two cores), episodes of 15 steps: each
+    # environment is stepped and reset exactly as a single one would be.
+    n, seed = 3, 20
+    vec = FollowVecEnv(n, short(duration_s=0.3), nearby_people=2)
+    singles = [FollowEnv(short(duration_s=0.3), nearby_people=2) for _ in range(n)]
+    obs, _ = vec.reset(seed=seed)
+    next_seed = [seed + i for i in range(n)]
+    for i, env in enumerate(singles):
+        np.testing.assert_array_equal(obs[i], env._core.reset(next_seed[i]))
+        next_seed[i] += n
+    ended = [False] * n
+    rng = np.random.default_rng(2)
+    resets = 0
+    for _ in range(40):
+        actions = rng.uniform(vec.single_action_space.low, vec.single_action_space.high, (n, 2))
+        vo, vr, vterm, vtrunc, _ = vec.step(actions)
+        for i, env in enumerate(singles):
+            if ended[i]:
+                o, r, term, trunc = env._core.reset(next_seed[i]), 0.0, False, False
+                next_seed[i] += n
+                resets += 1
+            else:
+                o, r, term, trunc, _ = env.step(actions[i])
+            ended[i] = term or trunc
+            np.testing.assert_array_equal(vo[i], o)
+            assert vr[i] == r and vterm[i] == term and vtrunc[i] == trunc
+    assert resets >= n

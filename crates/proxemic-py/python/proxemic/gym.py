@@ -108,17 +108,13 @@ class FollowEnv(gymnasium.Env):
         return obs, {"seed": world_seed}
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64).reshape(2)
-        obs, reward, terminated, truncated, collisions, intimate_s, entries = self._core.step(
-            float(a[0]), float(a[1])
-        )
-        info = {
-            "time_s": self._core.time_s,
-            "collisions": collisions,
-            "intimate_s": intimate_s,
-            "threshold_entries": entries,
-        }
-        return obs, reward, terminated, truncated, info
+        # The common case (a numpy array of two, as policies and action_space.sample() give)
+        # skips the conversions; the core builds the info dict.
+        if type(action) is np.ndarray and action.shape == (2,):
+            v_d, w_d = action.tolist()
+        else:
+            v_d, w_d = np.asarray(action, dtype=np.float64).reshape(2).tolist()
+        return self._core.step(v_d, w_d)
 
 
 class FollowVecEnv(gymnasium.vector.VectorEnv):

@@ -1,0 +1,174 @@
+//! Long-lived worker threads for the vector environment: the calling thread and the workers
+//! take the items of a job (one environment's step each) from a shared counter.
+//!
+//! A vector step is ~100 us of work per environment. Rayon's per-call hand-off (inject the
+//! job, wake a sleeping worker, block the caller until it is done) cost more than that on a
+//! 2-core machine, so two environments ran slower than one. Here a worker spins briefly on
+//! an epoch counter (yielding the core to anything else that wants it), so a step that
+//! follows within the spin window starts at once, and parks after it, so an idle vector env
+//! costs no CPU. The caller works too and takes every item
+//! no worker has taken, so a worker that is slow to wake (a busy machine) costs no waiting.
+
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::{self, JoinHandle, Thread};
+use std::time::{Duration, Instant};
+
+/// How long a waiting thread spins before it parks: more than the Python side of a vector
+/// step (actions in, arrays out), so a training loop keeps the workers awake. Waking a
+/// parked thread costs tens of microseconds on a virtual machine, a large part of a step.
+const SPIN: Duration = Duration::from_micros(200);
+
+/// One item of work, by index; the same function for every step.
+pub type Work = Arc<dyn Fn(usize) + Send + Sync>;
+
+/// State shared by the caller and the workers.
+struct Shared {
+    /// Items per job.
+    items: usize,
+    work: Work,
+    /// Bumped by the caller when a job starts: wakes the workers.
+    epoch: AtomicU64,
+    /// The next item to take; at or past `items` when all are taken.
+    next: AtomicUsize,
+    /// Items finished in this job.
+    finished: AtomicUsize,
+    /// Set, with an epoch bump, when the crew is dropped.
+    stop: AtomicBool,
+    /// The thread that runs the job, to wake when the last item is finished.
+    caller: Mutex<Thread>,
+    /// The first panic of an item in this job.
+    panic: Mutex<Option<Box<dyn Any + Send>>>,
+}
+
+impl Shared {
+    /// Takes and runs items until none is left.
+    fn take_items(&self) {
+        loop {
+            let i = self.next.fetch_add(1, Ordering::AcqRel);
+            if i >= self.items {
+                return;
+            }
+            if let Err(p) = catch_unwind(AssertUnwindSafe(|| (self.work)(i))) {
+                lock(&self.panic).get_or_insert(p);
+            }
+            if self.finished.fetch_add(1, Ordering::AcqRel) + 1 == self.items {
+                lock(&self.caller).unpark();
+            }
+        }
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Spins (then yields) until `ready()`, for up to [`SPIN`], then parks until it is (the
+/// other side unparks this thread after making it true).
+fn wait(ready: impl Fn() -> bool) {
+    let start = Instant::now();
+    let mut spins = 0u32;
+    while !ready() {
+        spins = spins.wrapping_add(1);
+        if spins < 64 {
+            std::hint::spin_loop();
+        } else if start.elapsed() < SPIN {
+            // Gives the core away if anything else wants it (a busy machine), so waiting
+            // does not take CPU time from the thread being waited for.
+            thread::yield_now();
+        } else {
+            // Spurious returns are fine: the loop checks again.
+            thread::park();
+        }
+    }
+}
+
+/// The caller and `threads - 1` workers, running the `items` items of `work` together.
+pub struct Crew {
+    shared: Arc<Shared>,
+    workers: Vec<JoinHandle<()>>,
+}
+
+impl Crew {
+    /// A crew of `threads` (at least 1) for jobs of `items` items of `work`; the
+    /// `threads - 1` workers are started now.
+    pub fn new(threads: usize, items: usize, work: Work) -> Crew {
+        let shared = Arc::new(Shared {
+            items,
+            work,
+            epoch: AtomicU64::new(0),
+            // Nothing to take before the first job.
+            next: AtomicUsize::new(items),
+            finished: AtomicUsize::new(items),
+            stop: AtomicBool::new(false),
+            caller: Mutex::new(thread::current()),
+            panic: Mutex::new(None),
+        });
+        let workers = (1..threads.max(1))
+            .map(|k| {
+                let shared = shared.clone();
+                thread::Builder::new()
+                    .name(format!("proxemic-env-{k}"))
+                    .spawn(move || work_loop(&shared))
+                    .expect("a worker thread for the vector env")
+            })
+            .collect();
+        Crew { shared, workers }
+    }
+
+    /// Threads in the crew, the caller included.
+    pub fn threads(&self) -> usize {
+        self.workers.len() + 1
+    }
+
+    /// Runs every item once, on this thread and the workers, and returns when all are
+    /// finished. A panic in an item is raised here, after all have finished.
+    pub fn run(&self) {
+        let s = &*self.shared;
+        *lock(&s.caller) = thread::current();
+        // The last job is over (all finished), so no thread touches the counters now but
+        // a worker that woke late, which finds nothing left to take.
+        s.finished.store(0, Ordering::Relaxed);
+        s.next.store(0, Ordering::Release);
+        if !self.workers.is_empty() {
+            s.epoch.fetch_add(1, Ordering::Release);
+            for w in &self.workers {
+                // No system call when the worker is spinning.
+                w.thread().unpark();
+            }
+        }
+        s.take_items();
+        wait(|| s.finished.load(Ordering::Acquire) == s.items);
+        if let Some(p) = lock(&s.panic).take() {
+            resume_unwind(p);
+        }
+    }
+}
+
+/// A worker: takes items whenever a job starts, until the crew is dropped.
+fn work_loop(s: &Shared) {
+    let mut seen = 0u64;
+    loop {
+        wait(|| s.epoch.load(Ordering::Acquire) != seen);
+        seen = s.epoch.load(Ordering::Acquire);
+        if s.stop.load(Ordering::Acquire) {
+            return;
+        }
+        s.take_items();
+    }
+}
+
+impl Drop for Crew {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::Release);
+        self.shared.epoch.fetch_add(1, Ordering::Release);
+        for w in &self.workers {
+            w.thread().unpark();
+        }
+        for w in self.workers.drain(..) {
+            let _ = w.join();
+        }
+    }
+}
