@@ -8,7 +8,9 @@ Needs jupedsim (`pip install jupedsim==1.4.2`) and a built proxemic binary:
 
     python scripts/jupedsim_replay_check.py --proxemic target/debug/proxemic
 
-Exits 0 when every sample matches; written so the Python test suite can call `main()`.
+Exits 0 when every sample matches. `replay_check` is the check itself, with the run handed
+in: the Python test suite (crates/proxemic-py/tests/test_jupedsim.py) runs the world with
+`proxemic.run` instead of the binary.
 """
 
 import argparse
@@ -50,10 +52,17 @@ w_radps = 0.0
 """
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--proxemic", default="target/debug/proxemic")
-    a = p.parse_args(argv)
+#: The trace's positions have 6 decimals: a replayed sample is off by at most half of 1e-6.
+TOLERANCE_M = 1e-6
+
+
+def replay_check(run_world, tolerance_m=TOLERANCE_M):
+    """Makes a JuPedSim corridor file, runs the world that replays it with
+    `run_world(world_path, out_dir)` (which writes out_dir/trace.csv), and compares.
+
+    Returns `(checked, total, mismatches)`: the JuPedSim samples compared (those at a
+    trace row's time), the samples in the file, and `(frame, agent, jupedsim_xy,
+    replayed_xy)` for each one off by more than `tolerance_m`."""
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         db = tmp / "corridor.sqlite"
@@ -63,14 +72,14 @@ def main(argv=None):
         con = sqlite3.connect(db)
         fps = float(con.execute("SELECT value FROM metadata WHERE key = 'fps'").fetchone()[0])
         rows = con.execute("SELECT frame, id, pos_x, pos_y FROM trajectory_data").fetchall()
+        con.close()
         first = min(r[0] for r in rows)
         last = max(r[0] for r in rows)
         duration_s = (last - first) / fps
         world = tmp / "world.toml"
         world.write_text(WORLD.format(duration_s=duration_s))
-        subprocess.run([a.proxemic, "check", str(world)], check=True)
         out = tmp / "out"
-        subprocess.run([a.proxemic, "run", str(world), "--out", str(out)], check=True)
+        run_world(world, out)
         with open(out / "trace.csv") as f:
             # The rows at JuPedSim's frame times (ticks fall on every frame: 50 Hz, 10 fps).
             trace = {}
@@ -78,18 +87,34 @@ def main(argv=None):
                 k = float(r["time_s"]) * fps
                 if abs(k - round(k)) < 1e-6:
                     trace[round(k)] = r
-        checked = 0
+        checked, mismatches = 0, []
         for frame, agent, x, y in rows:
             row = trace.get(frame - first)
             if row is None:
                 continue
             got = (float(row[f"jps_{agent}_x_m"]), float(row[f"jps_{agent}_y_m"]))
-            if abs(got[0] - x) > 1e-6 or abs(got[1] - y) > 1e-6:
-                print(f"frame {frame}, agent {agent}: JuPedSim ({x}, {y}), replayed {got}")
-                return 1
+            if abs(got[0] - x) > tolerance_m or abs(got[1] - y) > tolerance_m:
+                mismatches.append((frame, agent, (x, y), got))
             checked += 1
-        print(f"{checked} JuPedSim samples replayed in place ({len(rows)} in the file)")
-        return 0 if checked > 0 else 1
+        return checked, len(rows), mismatches
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--proxemic", default="target/debug/proxemic")
+    a = p.parse_args(argv)
+
+    def run_binary(world, out):
+        subprocess.run([a.proxemic, "check", str(world)], check=True)
+        subprocess.run([a.proxemic, "run", str(world), "--out", str(out)], check=True)
+
+    checked, total, mismatches = replay_check(run_binary)
+    for frame, agent, want, got in mismatches:
+        print(f"frame {frame}, agent {agent}: JuPedSim {want}, replayed {got}")
+    if mismatches:
+        return 1
+    print(f"{checked} JuPedSim samples replayed in place ({total} in the file)")
+    return 0 if checked > 0 else 1
 
 
 if __name__ == "__main__":
