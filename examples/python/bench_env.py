@@ -2,6 +2,10 @@
 CartPole-v1 as the Python floor, measured in the same run with random actions, medians of 3;
 and the cost of one control tick of a headless Rust run of the same world.
 
+The random actions are drawn ahead, 100 at a time, so the rates are the environments' own:
+what a policy costs is the agent's. `action_space.sample()` is timed on its own line (a
+Gymnasium Box's costs about a quarter of a FollowEnv step).
+
     pip install ./crates/proxemic-py gymnasium   # a release build (pip builds one)
     python examples/python/bench_env.py [--seconds 3] [--world crowd_follow]
 """
@@ -11,6 +15,7 @@ import statistics
 import time
 
 import gymnasium
+import numpy as np
 
 import proxemic
 from proxemic.gym import FollowEnv, FollowVecEnv
@@ -19,11 +24,16 @@ from proxemic.gym import FollowEnv, FollowVecEnv
 def rate_single(env, seconds: float) -> float:
     """Env steps per second of a single env with random actions (resets included)."""
     env.reset(seed=0)
-    env.action_space.seed(0)
+    rng = np.random.default_rng(0)
+    space = env.action_space
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        for _ in range(100):
-            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if isinstance(space, gymnasium.spaces.Discrete):
+            actions = rng.integers(0, space.n, 100).tolist()
+        else:
+            actions = rng.uniform(space.low, space.high, (100, *space.shape)).astype(space.dtype)
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
             steps += 1
             if terminated or truncated:
                 env.reset()
@@ -33,13 +43,23 @@ def rate_single(env, seconds: float) -> float:
 def rate_vector(env, seconds: float) -> float:
     """Env steps per second (all envs counted) of a vector env with random actions."""
     env.reset(seed=0)
-    env.action_space.seed(0)
+    rng = np.random.default_rng(0)
+    space = env.action_space
     steps, start = 0, time.perf_counter()
     while time.perf_counter() - start < seconds:
-        for _ in range(100):
-            env.step(env.action_space.sample())
+        for actions in rng.uniform(space.low, space.high, (100, *space.shape)):
+            env.step(actions)
             steps += env.num_envs
     return steps / (time.perf_counter() - start)
+
+
+def sample_cost_s(space, n: int = 20000) -> float:
+    """Seconds per `space.sample()`."""
+    space.seed(0)
+    start = time.perf_counter()
+    for _ in range(n):
+        space.sample()
+    return (time.perf_counter() - start) / n
 
 
 def median3(f) -> float:
@@ -61,6 +81,7 @@ def main() -> None:
     vector = median3(lambda: rate_vector(vec, args.seconds))
     floor = median3(lambda: rate_single(cartpole, args.seconds))
     tick_s = statistics.median(proxemic.control_tick_cost_s(world) for _ in range(3))
+    sample_s = sample_cost_s(follow.action_space)
     step_s = 1.0 / single
     print(f"world {args.world}: {people} people, physics {1 / spec['run']['dt_s']:.0f} Hz, "
           f"control {spec['run']['control_hz']:.0f} Hz")
@@ -69,6 +90,8 @@ def main() -> None:
     print(f"{'CartPole-v1':<28}{floor:>12.0f} steps/s")
     print(f"{'Rust headless control tick':<28}{1 / tick_s:>12.0f} ticks/s  "
           f"({tick_s * 1e6:.1f} us; one env step costs {step_s / tick_s:.2f}x)")
+    print(f"{'FollowEnv action_space.sample()':<28}{sample_s * 1e6:>12.1f} us  "
+          f"(with it, FollowEnv {1 / (step_s + sample_s):.0f} steps/s)")
 
 
 if __name__ == "__main__":
