@@ -1,6 +1,6 @@
 """Environment steps per second: FollowEnv (one env), FollowVecEnv (2 envs) and Gymnasium's
-CartPole-v1 as the Python floor, measured in the same run with random actions, medians of 3;
-and the cost of one control tick of a headless Rust run of the same world.
+CartPole-v1 as the Python floor, measured in the same run with random actions, medians of 3
+interleaved rounds; and the cost of one control tick of a headless Rust run of the same world.
 
 The random actions are drawn ahead, 100 at a time, so the rates are the environments' own:
 what a policy costs is the agent's. `action_space.sample()` is timed on its own line (a
@@ -62,10 +62,6 @@ def sample_cost_s(space, n: int = 20000) -> float:
     return (time.perf_counter() - start) / n
 
 
-def median3(f) -> float:
-    return statistics.median(f() for _ in range(3))
-
-
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=3.0)
@@ -77,9 +73,13 @@ def main() -> None:
     follow = FollowEnv(world)
     vec = FollowVecEnv(2, world)
     cartpole = gymnasium.make("CartPole-v1")
-    single = median3(lambda: rate_single(follow, args.seconds))
-    vector = median3(lambda: rate_vector(vec, args.seconds))
-    floor = median3(lambda: rate_single(cartpole, args.seconds))
+    # Interleaved rounds, so a change of the machine's load falls on all three alike.
+    rounds = [
+        (rate_single(follow, args.seconds), rate_vector(vec, args.seconds),
+         rate_single(cartpole, args.seconds))
+        for _ in range(3)
+    ]
+    single, vector, floor = (statistics.median(r[k] for r in rounds) for k in range(3))
     tick_s = statistics.median(proxemic.control_tick_cost_s(world) for _ in range(3))
     sample_s = sample_cost_s(follow.action_space)
     step_s = 1.0 / single
