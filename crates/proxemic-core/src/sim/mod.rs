@@ -58,6 +58,8 @@ pub struct Sim {
     next_scan_s: f64,
     /// The static colliders the lidars cast against, gathered from the scene once.
     statics: lidar::StaticIndex,
+    /// The lidar's beam offsets, turned by each scan's bearing.
+    beam_table: lidar::BeamTable,
 }
 
 /// Controllers the program supplies, by robot id (`"robot"` for `[robot]`), for the robots
@@ -136,6 +138,7 @@ impl Sim {
     fn build(world: World, controllers: Vec<Box<dyn Controller>>) -> Sim {
         let scene = scene::build(&world);
         let statics = lidar::StaticIndex::of(&scene.physics);
+        let beam_table = lidar::BeamTable::of(&world.spec.sensing.lidar);
         let spec = &world.spec;
         let drive = DriveParams::from(&spec.robot);
         let robots = (0..spec.robot_count())
@@ -263,6 +266,7 @@ impl Sim {
             tracker,
             next_scan_s: 0.0,
             statics,
+            beam_table,
         };
         sim.hand_off_crowd();
         sim
