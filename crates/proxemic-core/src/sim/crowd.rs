@@ -19,7 +19,7 @@ use crate::world::{ArenaSpec, Region, SocialForceSpec};
 /// Euclidean length without libm's overflow-safe `hypot`, which costs several times more and
 /// guards against magnitudes (1e150) no scene has.
 #[inline]
-fn len(x: f64, y: f64) -> f64 {
+pub(crate) fn len(x: f64, y: f64) -> f64 {
     (x * x + y * y).sqrt()
 }
 
@@ -484,31 +484,51 @@ impl Source {
     /// The repulsion of [`person_repulsion`] on someone at `a_pos`, and `r = a_pos - pos`
     /// with its length (for the field-of-view weight); `None` beyond its reach.
     #[inline]
-    fn push_on(
-        &self,
-        a_pos: [f64; 2],
-        strength_m2ps2: f64,
-        range_m: f64,
-    ) -> Option<([f64; 2], [f64; 2], f64)> {
+    fn push_on(&self, a_pos: [f64; 2], k: &PairConstants) -> Option<([f64; 2], [f64; 2], f64)> {
         let r = [a_pos[0] - self.pos[0], a_pos[1] - self.pos[1]];
         let rs = [r[0] - self.s[0], r[1] - self.s[1]];
         let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), self.sn);
         if rn < 1e-9 {
             return None;
         }
-        let inner = ((rn + rsn).powi(2) - sn * sn).max(0.0);
-        let bb = (0.5 * inner.sqrt()).max(1e-6);
-        let x = bb / range_m;
-        if x >= CUTOFF_RANGES {
+        let sum = rn + rsn;
+        // `(2b)^2`: beyond the cut-off the square roots, the exponential and the divisions
+        // below are not needed.
+        let inner = (sum * sum - sn * sn).max(0.0);
+        if inner >= k.cutoff_inner_m2 {
             return None;
         }
-        let k = strength_m2ps2 / range_m * (-x).exp() * taper(x) * (rn + rsn) / (4.0 * bb);
-        let rsn = rsn.max(1e-9);
+        let bb = (0.5 * inner.sqrt()).max(1e-6);
+        let x = bb * k.inv_range_per_m;
+        let mag = k.strength_over_range * (-x).exp() * taper(x) * sum / (4.0 * bb);
+        let (inv_rn, inv_rsn) = (1.0 / rn, 1.0 / rsn.max(1e-9));
         Some((
-            [k * (r[0] / rn + rs[0] / rsn), k * (r[1] / rn + rs[1] / rsn)],
+            [
+                mag * (r[0] * inv_rn + rs[0] * inv_rsn),
+                mag * (r[1] * inv_rn + rs[1] * inv_rsn),
+            ],
             r,
             rn,
         ))
+    }
+}
+
+/// What every pair's repulsion shares, computed once: `V0 / sigma`, `1 / sigma` and the
+/// square of `2b` at the cut-off (`2 x 8 sigma`).
+#[derive(Debug, Clone, Copy)]
+struct PairConstants {
+    strength_over_range: f64,
+    inv_range_per_m: f64,
+    cutoff_inner_m2: f64,
+}
+
+impl PairConstants {
+    fn new(strength_m2ps2: f64, range_m: f64) -> PairConstants {
+        PairConstants {
+            strength_over_range: strength_m2ps2 / range_m,
+            inv_range_per_m: 1.0 / range_m,
+            cutoff_inner_m2: (2.0 * CUTOFF_RANGES * range_m).powi(2),
+        }
     }
 }
 
@@ -524,7 +544,7 @@ pub fn person_repulsion(
     step_s: f64,
 ) -> [f64; 2] {
     Source::of(b, step_s)
-        .push_on(a.pos, strength_m2ps2, range_m)
+        .push_on(a.pos, &PairConstants::new(strength_m2ps2, range_m))
         .map_or([0.0, 0.0], |(f, _, _)| f)
 }
 
@@ -553,6 +573,8 @@ pub fn accelerations(
     let cos_fov = params.fov_half_angle_rad.cos();
     let step_s = params.step_time_s;
     let robot_sources: Vec<Source> = robots.iter().map(|b| Source::of(b, step_s)).collect();
+    let person_k = PairConstants::new(params.person_strength_m2ps2, params.person_range_m);
+    let robot_k = PairConstants::new(params.robot_strength_m2ps2, params.person_range_m);
     members
         .iter()
         .zip(desired_vel)
@@ -560,9 +582,8 @@ pub fn accelerations(
             let a = &agents[i];
             // The repulsion from `b` (a person or a robot), weighted down when `a` does not
             // see it: in view when `b` lies within the half-angle round a's heading.
-            let social = |b: &Source, strength_m2ps2: f64| {
-                let Some((f, r, rn)) = b.push_on(a.pos, strength_m2ps2, params.person_range_m)
-                else {
+            let social = |b: &Source, k: &PairConstants| {
+                let Some((f, r, rn)) = b.push_on(a.pos, k) else {
                     return [0.0, 0.0];
                 };
                 if f == [0.0, 0.0] {
@@ -585,12 +606,12 @@ pub fn accelerations(
                 if j == i {
                     return;
                 }
-                let f = social(b, params.person_strength_m2ps2);
+                let f = social(b, &person_k);
                 acc[0] += f[0];
                 acc[1] += f[1];
             });
             for robot in &robot_sources {
-                let f = social(robot, params.robot_strength_m2ps2);
+                let f = social(robot, &robot_k);
                 acc[0] += f[0];
                 acc[1] += f[1];
             }

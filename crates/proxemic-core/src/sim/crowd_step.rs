@@ -98,7 +98,7 @@ impl Sim {
             // Walkers do not exceed their top speed, however hard they are pushed socially;
             // contacts may still shove them faster.
             let next = [v[0] + a[0] * dt, v[1] + a[1] * dt];
-            let speed = next[0].hypot(next[1]);
+            let speed = crowd::len(next[0], next[1]);
             if speed > cap {
                 let k = cap / speed;
                 a = [(next[0] * k - v[0]) / dt, (next[1] * k - v[1]) / dt];
@@ -232,7 +232,7 @@ impl Sim {
                 }
                 None => free_next[i - crowd_start],
             };
-            let speed = vel[0].hypot(vel[1]);
+            let speed = crowd::len(vel[0], vel[1]);
             let old = p.motion.pose.theta_rad;
             // Face the way one walks; a standing person keeps their heading.
             let theta = if speed > 0.1 {
@@ -246,7 +246,7 @@ impl Sim {
                 w_radps: wrap_angle(theta - old) / dt,
                 speed_mps: speed,
             };
-            let reached = |g: [f64; 2]| (g[0] - pos[0]).hypot(g[1] - pos[1]) < tolerance;
+            let reached = |g: [f64; 2]| crowd::len(g[0] - pos[0], g[1] - pos[1]) < tolerance;
             if let Some(&v) = w.via.first() {
                 if reached(v) {
                     w.via.remove(0);
