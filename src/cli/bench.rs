@@ -295,10 +295,18 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
             })?;
             let f = median(&mut frame_ms);
             println!(
-                "  {n:>5} people, {what:<10}: {:>5} discs, {:>6} lines: median {f:.2} ms per \
-                 frame (min {:.2}, max {:.2}; building the Frame takes {build_ms:.2} of it)",
+                "  {n:>5} people, {what:<10}: {:>5} discs, {:>5} polylines ({:>5} points), {:>5} \
+                 lines, {:>4} labels: median {f:.2} ms per frame (min {:.2}, max {:.2}; building \
+                 the Frame takes {build_ms:.2} of it)",
                 frame.discs.len(),
+                frame.polylines.len(),
+                frame
+                    .polylines
+                    .iter()
+                    .map(|p| p.points_in_world_m.len())
+                    .sum::<usize>(),
                 frame.lines.len(),
+                frame.labels.len(),
                 frame_ms[0],
                 frame_ms[frame_ms.len() - 1]
             );

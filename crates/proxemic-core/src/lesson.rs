@@ -9,13 +9,13 @@ use crate::experiment::metric_columns;
 use crate::proxemics;
 use crate::record::{RecordError, RunOptions, Summary, run_metrics};
 use crate::sim::Sim;
-use crate::view::{Traces, build_frame, force_arrow_tip};
+use crate::view::{Traces, build_frame, force_arrow_tip, person_label};
 use crate::world::lesson::{
     AnswerSpec, CaptionSpec, Comparison, Highlight, LessonSpec, PauseSpec, QuestionSpec,
     variant_text,
 };
 use crate::world::{World, WorldError};
-use proxemic_frame::{Disc, Frame, Layers, Line, Rgba, palette};
+use proxemic_frame::{Disc, Frame, Layers, Polyline, Rgba, palette};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -322,6 +322,16 @@ impl Lesson {
             frame.caption = Some(caption.text.clone());
             if let Some(h) = &caption.highlight {
                 push_highlight(&mut frame, sim, traces, h);
+                // A highlighted person is named even in a crowd too large for every label.
+                let highlighted = h
+                    .person
+                    .as_deref()
+                    .and_then(|id| sim.people().iter().find(|p| p.id == id));
+                if let (Some(p), true, true) = (highlighted, layers.labels, layers.people)
+                    && !frame.labels.iter().any(|l| l.text == p.id)
+                {
+                    frame.labels.insert(0, person_label(p));
+                }
             }
         }
         frame
@@ -368,18 +378,12 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
             "robot" => Some(&traces.robot),
             id => person(id).and_then(|i| traces.people.get(i)),
         };
-        for pair in trace
-            .into_iter()
-            .flat_map(|t| t.iter().zip(t.iter().skip(1)))
-        {
-            let ((_, a), (_, b)) = pair;
-            frame.lines.push(Line {
-                from_in_world_m: *a,
-                to_in_world_m: *b,
-                width: 5.0,
-                width_in_m: false,
+        if let Some(t) = trace.filter(|t| t.len() >= 2) {
+            frame.polylines.push(Polyline {
+                points_in_world_m: t.iter().map(|(_, p)| *p).collect(),
+                alphas: vec![1.0; t.len()],
                 color: HIGHLIGHT.with_alpha(0.7),
-                round: true,
+                width_px: 5.0,
             });
         }
     }

@@ -4,9 +4,10 @@
 
 use crate::proxemics;
 use crate::sim::Sim;
+use crate::sim::people::Person;
 use crate::world::{Footprint, RobotSpec, Role};
 use proxemic_frame::{
-    Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Rgba, Swatch, palette,
+    Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Polyline, Rgba, Swatch, palette,
 };
 use std::collections::VecDeque;
 
@@ -344,8 +345,26 @@ fn body_anchors(center: [f64; 2], radius_m: f64) -> Vec<[f64; 2]> {
     anchors
 }
 
+/// The most named people (`[[people]]`) a frame labels each with its id. A world with more
+/// (a crowd written out person by person) labels only its target, and a lesson also the
+/// person its caption highlights: a label per person of a thousand would bury the scene,
+/// and placing them cost more than drawing the frame. Crowd groups are never labelled;
+/// robots always are.
+pub const LABELLED_PEOPLE_MAX: usize = 12;
+
+/// The id label of `person`, beside its body.
+pub fn person_label(person: &Person) -> Label {
+    Label {
+        text: person.id.clone(),
+        color: palette::BLACK,
+        anchors_in_world_m: body_anchors(person.motion.pose.position(), person.radius_m),
+        clearance_m: 0.0,
+    }
+}
+
 /// The labels layer, most important first (the renderer drops from the end of the list
-/// when space runs out): robot ids, people's ids, force values, the target's threshold and
+/// when space runs out): robot ids, people's ids (all of them, or only the target's beyond
+/// [`LABELLED_PEOPLE_MAX`]), force values, the target's threshold and
 /// intimate zone, the personal and social rings, the obstacles' d_s rings.
 fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     let spec = &sim.world().spec;
@@ -370,13 +389,11 @@ fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         }
     }
     if layers.people {
+        let all = sim.people().len() <= LABELLED_PEOPLE_MAX;
         for p in sim.people() {
-            labels.push(label(
-                p.id.clone(),
-                palette::BLACK,
-                body_anchors(p.motion.pose.position(), p.radius_m),
-                0.0,
-            ));
+            if all || p.role == Role::Target {
+                labels.push(person_label(p));
+            }
         }
     }
     if layers.forces && layers.force_n_per_m > 0.0 {
@@ -654,33 +671,38 @@ struct TraceStyle {
     segment_m: f64,
 }
 
-/// A trace as a run of segments at least `segment_m` long whose alpha falls linearly with age.
+/// A trace as one polyline through samples at least `segment_m` apart (the newest sample
+/// always kept), its alpha falling linearly with each point's age.
 fn push_trace(
     frame: &mut Frame,
     trace: &VecDeque<(f64, [f64; 2])>,
     style: &TraceStyle,
     color: Rgba,
 ) {
-    let Some(&(mut t0, mut a)) = trace.front() else {
+    if trace.len() < 2 {
         return;
+    }
+    let alpha = |t: f64| {
+        let fresh = (1.0 - (style.now_s - t) / style.max_age_s.max(1e-9)).clamp(0.0, 1.0);
+        (0.8 * fresh) as f32
+    };
+    let mut line = Polyline {
+        points_in_world_m: Vec::with_capacity(trace.len()),
+        alphas: Vec::with_capacity(trace.len()),
+        color,
+        width_px: 2.0,
     };
     let last = trace.len() - 1;
-    for (i, &(t, b)) in trace.iter().enumerate().skip(1) {
-        let long_enough = (b[0] - a[0]).hypot(b[1] - a[1]) >= style.segment_m;
-        if !long_enough && i != last {
-            continue;
+    let mut kept = [f64::NAN; 2];
+    for (i, &(t, p)) in trace.iter().enumerate() {
+        let far_enough = (p[0] - kept[0]).hypot(p[1] - kept[1]) >= style.segment_m;
+        if i == 0 || i == last || far_enough {
+            line.points_in_world_m.push(p);
+            line.alphas.push(alpha(t));
+            kept = p;
         }
-        let fresh = (1.0 - (style.now_s - t0) / style.max_age_s.max(1e-9)).clamp(0.0, 1.0);
-        frame.lines.push(Line {
-            from_in_world_m: a,
-            to_in_world_m: b,
-            width: 2.0,
-            width_in_m: false,
-            color: color.with_alpha((0.8 * fresh) as f32),
-            round: true,
-        });
-        (t0, a) = (t, b);
     }
+    frame.polylines.push(line);
 }
 
 /// Robot `index`: footprint, a heading mark, and the two wheels on the axle (d behind the

@@ -90,13 +90,31 @@ pub struct Line {
     pub round: bool,
 }
 
+/// A polyline drawn as one joined strip (a trace): its segments meet in mitred joints
+/// instead of overlapping, so a translucent one has an even tone, and its alpha is given
+/// per point, blending linearly along each segment (a trace fades with age). Its ends are
+/// flat.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Polyline {
+    /// The points in the world frame, metres, in drawing order.
+    pub points_in_world_m: Vec<[f64; 2]>,
+    /// The alpha at each point (0..=1), one per point; it multiplies `color`'s alpha.
+    pub alphas: Vec<f32>,
+    /// Colour.
+    pub color: Rgba,
+    /// Width, pixels.
+    pub width_px: f64,
+}
+
 /// Everything one image shows, in world metres, in drawing order: all discs first, then all
-/// lines (two draws on the GPU, whatever the number of shapes).
+/// polylines, then all lines (three draws on the GPU, whatever the number of shapes).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Frame {
     /// Discs and rings, drawn in order.
     pub discs: Vec<Disc>,
-    /// Lines, drawn in order over the discs.
+    /// Polylines (traces), drawn in order over the discs.
+    pub polylines: Vec<Polyline>,
+    /// Lines, drawn in order over the discs and polylines.
     pub lines: Vec<Line>,
     /// Simulation time shown as a stamp in the top-left corner, seconds.
     pub time_s: Option<f64>,

@@ -1,7 +1,8 @@
 //! The wgpu part: a [`Renderer`] that draws a [`Frame`] into any `&wgpu::TextureView`, so a
 //! window's surface and an offscreen texture share one path. All discs go in one instanced
-//! draw and all lines in another; shapes are signed-distance quads antialiased in the
-//! fragment shader (see `shapes.wgsl`). The overlay ([`crate::overlay`]: backing boxes,
+//! draw, all polylines (traces) in one triangle strip and all lines in an instanced draw;
+//! discs and lines are signed-distance quads and strips carry their distance across, all
+//! antialiased in the fragment shader (see `shapes.wgsl`). The overlay ([`crate::overlay`]: backing boxes,
 //! strokes, text) follows in the same pass: boxes and strokes as lines, then every glyph in a
 //! third instanced draw that reads the glyph atlas ([`crate::text`]).
 
@@ -44,6 +45,20 @@ pub struct LineInstance {
     pub color: [f32; 4],
 }
 
+/// One vertex of the polylines' triangle strip: a corner on one side of a point.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct StripVertex {
+    /// Position in the pixel frame.
+    pub pos_px: [f32; 2],
+    /// Distance from the polyline's middle across it, pixels (signed, at the strip's edge).
+    pub across_px: f32,
+    /// Half the width, pixels.
+    pub half_width_px: f32,
+    /// Colour, straight alpha, in the target's encoding.
+    pub color: [f32; 4],
+}
+
 /// One glyph as the shader reads it: a quad of exactly its atlas entry's size.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
@@ -63,6 +78,9 @@ pub struct GlyphInstance {
 pub struct Instances {
     /// Discs, in drawing order.
     pub discs: Vec<DiscInstance>,
+    /// Every polyline's strip, in drawing order (over the discs), joined into one strip by
+    /// degenerate triangles.
+    pub strip: Vec<StripVertex>,
     /// Lines, in drawing order (over the discs): the scene's, then the overlay's boxes and
     /// strokes.
     pub lines: Vec<LineInstance>,
@@ -88,6 +106,79 @@ fn encode(c: Rgba, linear: bool) -> [f32; 4] {
     }
 }
 
+/// Miter joints longer than this many half widths are cut short (a polyline turning back
+/// on itself would otherwise spike).
+const MITER_LIMIT: f64 = 4.0;
+
+/// Appends the strip of the polyline through `points_px` (with a straight-alpha colour per
+/// point) to `out`: two vertices per point, one each side, mitred at the joints so that no
+/// two segments overlap; joined to the strip already in `out` by repeating its last vertex
+/// and this one's first (triangles of no area, which cover no pixel). Points within 1/100
+/// pixel of the previous one are merged into it.
+pub fn push_strip(
+    out: &mut Vec<StripVertex>,
+    points_px: &[([f64; 2], [f32; 4])],
+    half_width_px: f64,
+) {
+    let mut kept: Vec<([f64; 2], [f32; 4])> = Vec::with_capacity(points_px.len());
+    for &(p, c) in points_px {
+        match kept.last_mut() {
+            Some((q, qc)) if (p[0] - q[0]).hypot(p[1] - q[1]) < 0.01 => (*q, *qc) = (p, c),
+            _ => kept.push((p, c)),
+        }
+    }
+    if kept.len() < 2 {
+        return;
+    }
+    let unit = |a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len = dx.hypot(dy);
+        [dx / len, dy / len]
+    };
+    // The antialiasing ramp reaches a pixel beyond the edge, as in `line_vs`.
+    let ext = half_width_px.max(0.5) + 1.0;
+    let first = out.len();
+    let n = kept.len();
+    for i in 0..n {
+        let (p, color) = kept[i];
+        let d_in = (i > 0).then(|| unit(kept[i - 1].0, p));
+        let d_out = (i + 1 < n).then(|| unit(p, kept[i + 1].0));
+        // The joint's normal bisects the segments' normals; its offset grows as 1/cos of
+        // half the turn so that both segments keep their width.
+        let (normal, scale) = match (d_in, d_out) {
+            (Some(a), Some(b)) => {
+                let (tx, ty) = (a[0] + b[0], a[1] + b[1]);
+                let len = tx.hypot(ty);
+                if len < 1e-6 {
+                    ([-a[1], a[0]], 1.0)
+                } else {
+                    let m = [-ty / len, tx / len];
+                    let cos = m[0] * -a[1] + m[1] * a[0];
+                    (m, (1.0 / cos.max(1.0 / MITER_LIMIT)))
+                }
+            }
+            (Some(d), None) | (None, Some(d)) => ([-d[1], d[0]], 1.0),
+            (None, None) => unreachable!("a strip has at least two points"),
+        };
+        for side in [1.0, -1.0] {
+            let off = side * ext * scale;
+            out.push(StripVertex {
+                pos_px: [
+                    (p[0] + normal[0] * off) as f32,
+                    (p[1] + normal[1] * off) as f32,
+                ],
+                across_px: (side * ext) as f32,
+                half_width_px: half_width_px as f32,
+                color,
+            });
+        }
+    }
+    if first > 0 {
+        let (last_before, first_here) = (out[first - 1], out[first]);
+        out.splice(first..first, [last_before, first_here]);
+    }
+}
+
 /// Maps `frame` through `view` into pixel-space instances, adding the overlay (title,
 /// caption, time stamp, scale bar, legend, labels; see [`overlay::layout`]) in screen space.
 /// `linear` converts colours for an sRGB target.
@@ -103,6 +194,7 @@ fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool
     };
     let mut out = Instances {
         discs: Vec::with_capacity(frame.discs.len()),
+        strip: Vec::new(),
         lines: Vec::with_capacity(frame.lines.len() + o.boxes.len() + o.strokes.len()),
         text: Vec::new(),
     };
@@ -115,6 +207,15 @@ fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool
             stroke: encode(d.stroke, linear),
             dashes: d.dashes as f32,
         });
+    }
+    let mut points: Vec<([f64; 2], [f32; 4])> = Vec::new();
+    for p in &frame.polylines {
+        points.clear();
+        points.extend(p.points_in_world_m.iter().zip(&p.alphas).map(|(&at, &a)| {
+            let c = p.color.with_alpha(p.color.0[3] * a);
+            (view.px_from_world(at), encode(c, linear))
+        }));
+        push_strip(&mut out.strip, &points, p.width_px / 2.0);
     }
     for l in &frame.lines {
         let width_px = if l.width_in_m {
@@ -170,7 +271,7 @@ struct Globals {
     _pad: [f32; 2],
 }
 
-/// A growable per-instance vertex buffer.
+/// A growable vertex buffer (per instance or per vertex).
 struct InstanceBuffer {
     buffer: wgpu::Buffer,
     capacity: usize,
@@ -211,10 +312,11 @@ impl InstanceBuffer {
 /// Side of the glyph atlas, texels: room for a few thousand glyphs of label sizes.
 const ATLAS_SIDE_PX: u32 = 1024;
 
-/// Draws frames with three pipelines (discs, lines, glyphs) into textures of one format.
+/// Draws frames with four pipelines (discs, strips, lines, glyphs) into textures of one format.
 pub struct Renderer {
     format: wgpu::TextureFormat,
     disc_pipeline: wgpu::RenderPipeline,
+    strip_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     glyph_pipeline: wgpu::RenderPipeline,
     globals: wgpu::Buffer,
@@ -223,10 +325,11 @@ pub struct Renderer {
     atlas_texture: wgpu::Texture,
     atlas_bind_group: wgpu::BindGroup,
     discs: InstanceBuffer,
+    strip: InstanceBuffer,
     lines: InstanceBuffer,
     glyphs: InstanceBuffer,
-    /// Discs, lines and glyphs uploaded by the latest [`Renderer::prepare`].
-    counts: [u32; 3],
+    /// Discs, strip vertices, lines and glyphs uploaded by the latest [`Renderer::prepare`].
+    counts: [u32; 4],
 }
 
 impl Renderer {
@@ -312,6 +415,9 @@ impl Renderer {
         let disc_attributes = wgpu::vertex_attr_array![
             0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4, 4 => Float32x4, 5 => Float32
         ];
+        let strip_attributes = wgpu::vertex_attr_array![
+            0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4
+        ];
         let line_attributes = wgpu::vertex_attr_array![
             0 => Float32x2, 1 => Float32x2, 2 => Float32, 3 => Float32, 4 => Float32x4
         ];
@@ -323,6 +429,7 @@ impl Renderer {
                         vs,
                         fs,
                         stride: usize,
+                        step_mode: wgpu::VertexStepMode,
                         attributes: &[wgpu::VertexAttribute]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -333,7 +440,7 @@ impl Renderer {
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: stride as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
+                        step_mode,
                         attributes,
                     })],
                 },
@@ -363,7 +470,17 @@ impl Renderer {
             "disc_vs",
             "disc_fs",
             size_of::<DiscInstance>(),
+            wgpu::VertexStepMode::Instance,
             &disc_attributes,
+        );
+        let strip_pipeline = pipeline(
+            "proxemic strips",
+            &layout,
+            "strip_vs",
+            "strip_fs",
+            size_of::<StripVertex>(),
+            wgpu::VertexStepMode::Vertex,
+            &strip_attributes,
         );
         let line_pipeline = pipeline(
             "proxemic lines",
@@ -371,6 +488,7 @@ impl Renderer {
             "line_vs",
             "line_fs",
             size_of::<LineInstance>(),
+            wgpu::VertexStepMode::Instance,
             &line_attributes,
         );
         let glyph_pipeline = pipeline(
@@ -379,11 +497,13 @@ impl Renderer {
             "glyph_vs",
             "glyph_fs",
             size_of::<GlyphInstance>(),
+            wgpu::VertexStepMode::Instance,
             &glyph_attributes,
         );
         Renderer {
             format,
             disc_pipeline,
+            strip_pipeline,
             line_pipeline,
             glyph_pipeline,
             globals,
@@ -397,6 +517,12 @@ impl Renderer {
                 size_of::<DiscInstance>(),
                 256,
             ),
+            strip: InstanceBuffer::new(
+                device,
+                "proxemic strip vertices",
+                size_of::<StripVertex>(),
+                1024,
+            ),
             lines: InstanceBuffer::new(
                 device,
                 "proxemic line instances",
@@ -409,7 +535,7 @@ impl Renderer {
                 size_of::<GlyphInstance>(),
                 512,
             ),
-            counts: [0; 3],
+            counts: [0; 4],
         }
     }
 
@@ -544,23 +670,35 @@ impl Renderer {
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         self.discs.upload(device, queue, &inst.discs);
+        self.strip.upload(device, queue, &inst.strip);
         self.lines.upload(device, queue, &inst.lines);
         let glyphs = self.glyph_instances(&inst.text);
         self.upload_atlas(queue);
         self.glyphs.upload(device, queue, &glyphs);
-        self.counts = [inst.discs.len(), inst.lines.len(), glyphs.len()].map(|n| n as u32);
+        self.counts = [
+            inst.discs.len(),
+            inst.strip.len(),
+            inst.lines.len(),
+            glyphs.len(),
+        ]
+        .map(|n| n as u32);
     }
 
     /// The second half of [`Renderer::encode`]: draws what [`Renderer::prepare`] uploaded into
     /// `pass` (its target in this renderer's format), over what the pass holds (no clear:
     /// the frame's background is the caller's).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let [discs, lines, glyphs] = self.counts;
+        let [discs, strip, lines, glyphs] = self.counts;
         pass.set_bind_group(0, &self.bind_group, &[]);
         if discs > 0 {
             pass.set_pipeline(&self.disc_pipeline);
             pass.set_vertex_buffer(0, self.discs.buffer.slice(..));
             pass.draw(0..4, 0..discs);
+        }
+        if strip > 0 {
+            pass.set_pipeline(&self.strip_pipeline);
+            pass.set_vertex_buffer(0, self.strip.buffer.slice(..));
+            pass.draw(0..strip, 0..1);
         }
         if lines > 0 {
             pass.set_pipeline(&self.line_pipeline);
@@ -580,6 +718,34 @@ impl Renderer {
 mod tests {
     use super::*;
     use proxemic_frame::{Disc, Line, palette};
+
+    #[test]
+    fn strips_keep_their_width_round_a_corner_and_join_without_area() {
+        let c = [1.0, 0.0, 0.0, 1.0];
+        let mut out = Vec::new();
+        // A right angle: along +x, then +y (pixels), 2 px wide, so the edges are 2 px out.
+        push_strip(
+            &mut out,
+            &[([0.0, 0.0], c), ([10.0, 0.0], c), ([10.0, 10.0], c)],
+            1.0,
+        );
+        assert_eq!(out.len(), 6);
+        assert_eq!([out[0].pos_px, out[1].pos_px], [[0.0, 2.0], [0.0, -2.0]]);
+        // The joint's corners lie on the bisector, at 2 px from both segments' middles.
+        assert_eq!([out[2].pos_px, out[3].pos_px], [[8.0, 2.0], [12.0, -2.0]]);
+        assert_eq!(out[4].pos_px, [8.0, 10.0]);
+        assert!(out.iter().all(|v| v.across_px.abs() == 2.0));
+        // A second polyline is joined by repeating the last vertex and its first: the two
+        // triangles between have no area.
+        push_strip(&mut out, &[([20.0, 0.0], c), ([30.0, 0.0], c)], 1.0);
+        assert_eq!(out.len(), 6 + 2 + 4);
+        assert_eq!(out[6], out[5]);
+        assert_eq!(out[7], out[8]);
+        // A polyline of one distinct point draws nothing.
+        let before = out.len();
+        push_strip(&mut out, &[([0.0, 0.0], c), ([0.001, 0.0], c)], 1.0);
+        assert_eq!(out.len(), before);
+    }
 
     #[test]
     fn instances_map_world_metres_to_pixels_and_add_overlays() {

@@ -15,8 +15,8 @@ pub mod text;
 pub use gpu::Renderer;
 pub use offscreen::{Gpu, Image, Offscreen};
 pub use proxemic_frame::{
-    self as frame, Camera, Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Rgba, Swatch,
-    View, palette,
+    self as frame, Camera, Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Polyline,
+    Rgba, Swatch, View, palette,
 };
 
 use std::path::{Path, PathBuf};

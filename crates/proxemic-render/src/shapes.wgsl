@@ -137,6 +137,43 @@ fn line_fs(in: LineOut) -> @location(0) vec4<f32> {
     return vec4<f32>(in.color.rgb * a, a);
 }
 
+// Polylines: one triangle strip for all of them, two vertices per point (one each side,
+// mitred at joints), each carrying its signed distance across the polyline; polylines are
+// joined by triangles of no area. Coverage falls off across the strip as a line's does.
+struct StripIn {
+    @location(0) pos_px: vec2<f32>,
+    @location(1) across_px: f32,
+    @location(2) half_width_px: f32,
+    @location(3) color: vec4<f32>,
+};
+
+struct StripOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) across_px: f32,
+    @location(1) half_width_px: f32,
+    @location(2) color: vec4<f32>,
+};
+
+@vertex
+fn strip_vs(v: StripIn) -> StripOut {
+    var out: StripOut;
+    out.pos = clip_from_px(v.pos_px);
+    out.across_px = v.across_px;
+    out.half_width_px = v.half_width_px;
+    out.color = v.color;
+    return out;
+}
+
+@fragment
+fn strip_fs(in: StripOut) -> @location(0) vec4<f32> {
+    let half_w = max(in.half_width_px, 0.5);
+    // Thinner than a pixel: one pixel wide and dimmed, as lines are.
+    let dim = min(2.0 * in.half_width_px, 1.0);
+    let cov = clamp(half_w - abs(in.across_px) + 0.5, 0.0, 1.0);
+    let a = in.color.a * cov * dim;
+    return vec4<f32>(in.color.rgb * a, a);
+}
+
 // Glyphs: a quad of exactly the glyph's atlas size at a whole-pixel position. Each pixel
 // reads its own atlas texel (no sampler, no filtering), so text is the same on every
 // rasteriser; the atlas holds coverage, 0..1.

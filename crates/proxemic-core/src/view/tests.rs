@@ -81,7 +81,7 @@ open_loop = {{ v_mps = 0.5 }}
     assert_ne!(palette::robot(0), palette::robot(1));
     // Each robot leaves a trace in its colour.
     assert_eq!(traces.other_robots.len(), 1);
-    let drew = |c: Rgba| frame.lines.iter().any(|l| l.color.with_alpha(1.0) == c);
+    let drew = |c: Rgba| frame.polylines.iter().any(|l| l.color.with_alpha(1.0) == c);
     assert!(drew(palette::robot(0)) && drew(palette::robot(1)));
 }
 
@@ -196,33 +196,65 @@ fn traces_fade_and_forget_old_samples() {
         ..Layers::default()
     };
     let frame = build_frame(&s, &layers, Some(&traces));
-    let alphas: Vec<f32> = frame.lines.iter().map(|l| l.color.0[3]).collect();
+    // One polyline per body: the robot's, then the person's.
+    assert_eq!(frame.polylines.len(), 2);
+    let points: usize = frame
+        .polylines
+        .iter()
+        .map(|p| p.points_in_world_m.len())
+        .sum();
     // The robot (0.5 m/s) and the person (1 m/s) walk 0.5 m and 1 m in the last second:
-    // about 5 and 10 segments of at least 0.1 m.
-    assert!(
-        (13..=17).contains(&alphas.len()),
-        "{} segments",
-        alphas.len()
-    );
-    // Only the segment that joins each trace's newest sample may be shorter.
-    let short = frame
-        .lines
+    // about 5 and 10 segments of at least 0.1 m, one point more than segments each.
+    assert!((15..=19).contains(&points), "{points} points");
+    for (p, trace) in frame
+        .polylines
         .iter()
-        .filter(|l| {
-            let [a, b] = [l.from_in_world_m, l.to_in_world_m];
-            (a[0] - b[0]).hypot(a[1] - b[1]) < 0.1 - 1e-9
-        })
-        .count();
-    assert!(short <= 2, "{short} short segments");
-    // Oldest first within each trace, so the robot trace's alpha rises along it.
-    assert!(alphas[0] < alphas[3]);
-    // The newest sample is always joined, so each trace ends where its owner last was.
-    let robot_end = frame
-        .lines
-        .iter()
-        .map(|l| l.to_in_world_m)
-        .find(|p| *p == traces.robot.back().unwrap().1);
-    assert!(robot_end.is_some());
+        .zip([&traces.robot, &traces.people[0]])
+    {
+        assert_eq!(p.alphas.len(), p.points_in_world_m.len());
+        // Only the segment that joins the trace's newest sample may be shorter.
+        let short = p
+            .points_in_world_m
+            .windows(2)
+            .filter(|w| (w[0][0] - w[1][0]).hypot(w[0][1] - w[1][1]) < 0.1 - 1e-9)
+            .count();
+        assert!(short <= 1, "{short} short segments");
+        // Oldest first, so the alpha rises along it, to 0.8 at the newest sample.
+        assert!(p.alphas.windows(2).all(|w| w[0] <= w[1]), "{:?}", p.alphas);
+        assert!(p.alphas[0] < p.alphas[p.alphas.len() - 1]);
+        // The newest sample is always kept, so each trace ends where its owner last was.
+        assert_eq!(p.points_in_world_m.last(), Some(&trace.back().unwrap().1));
+    }
+}
+
+#[test]
+fn a_crowd_of_named_people_labels_only_its_target() {
+    // One person more than are labelled one by one: only the target keeps its label; at the
+    // limit every person has one.
+    let people = |n: usize| {
+        let mut text = String::new();
+        for i in 0..n {
+            let role = if i == 0 { "target" } else { "bystander" };
+            text += &format!(
+                "[[people]]\nid = \"p{i}\"\nrole = \"{role}\"\nstart = {{ x_m = {}, y_m = 3.0 }}\n",
+                i as f64
+            );
+        }
+        text + "[robot]\nstart = { x_m = 0.0, y_m = 0.0 }\n[controller]\nkind = \"open_loop\"\nopen_loop = { v_mps = 0.0, w_radps = 0.0 }\n"
+    };
+    let ids = |n: usize| -> Vec<String> {
+        let s = Sim::new(World::from_source("crowd.toml", &people(n)).unwrap());
+        let frame = build_frame(&s, &Layers::default(), None);
+        let named: Vec<String> = s.people().iter().map(|p| p.id.clone()).collect();
+        frame
+            .labels
+            .iter()
+            .map(|l| l.text.clone())
+            .filter(|t| named.contains(t))
+            .collect()
+    };
+    assert_eq!(ids(LABELLED_PEOPLE_MAX).len(), LABELLED_PEOPLE_MAX);
+    assert_eq!(ids(LABELLED_PEOPLE_MAX + 1), ["p0"]);
 }
 
 #[test]
