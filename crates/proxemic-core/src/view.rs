@@ -695,7 +695,8 @@ fn push_trace(
     let last = trace.len() - 1;
     let mut kept = [f64::NAN; 2];
     for (i, &(t, p)) in trace.iter().enumerate() {
-        let far_enough = (p[0] - kept[0]).hypot(p[1] - kept[1]) >= style.segment_m;
+        let (dx, dy) = (p[0] - kept[0], p[1] - kept[1]);
+        let far_enough = dx * dx + dy * dy >= style.segment_m * style.segment_m;
         if i == 0 || i == last || far_enough {
             line.points_in_world_m.push(p);
             line.alphas.push(alpha(t));

@@ -1,17 +1,19 @@
 //! The wgpu part: a [`Renderer`] that draws a [`Frame`] into any `&wgpu::TextureView`, so a
-//! window's surface and an offscreen texture share one path. All discs go in one instanced
-//! draw, all polylines (traces) in one triangle strip and all lines in an instanced draw;
-//! discs and lines are signed-distance quads and strips carry their distance across, all
-//! antialiased in the fragment shader (see `shapes.wgsl`). The overlay ([`crate::overlay`]: backing boxes,
+//! window's surface and an offscreen texture share one path. All discs go in one draw, all
+//! polylines (traces) in one triangle strip and all lines in one draw; discs and lines are
+//! signed-distance quads and strips carry their distance across, all antialiased in the
+//! fragment shader (see `shapes.wgsl`). A quad is six vertices of a triangle list, each
+//! carrying its shape's record, not an instance: Mesa's CPU rasterisers run the whole
+//! vertex pipeline once per instance, which cost about 5 us per shape. The overlay ([`crate::overlay`]: backing boxes,
 //! strokes, text) follows in the same pass: boxes and strokes as lines, then every glyph in a
-//! third instanced draw that reads the glyph atlas ([`crate::text`]).
+//! last draw of quads that reads the glyph atlas ([`crate::text`]).
 
 use crate::overlay::{self, TextRun};
 use crate::text::GlyphAtlas;
 use bytemuck::{Pod, Zeroable};
 use proxemic_frame::{Camera, Frame, Rgba, View};
 
-/// One disc or ring as the shader reads it (a per-instance vertex buffer entry).
+/// One disc or ring as the shader reads it (each vertex of its quad carries one).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct DiscInstance {
@@ -106,6 +108,50 @@ fn encode(c: Rgba, linear: bool) -> [f32; 4] {
     }
 }
 
+/// How far a simplified polyline may stray from the points it drops, pixels: a quarter
+/// pixel moves an antialiased edge by less than a quarter of its ramp.
+const SIMPLIFY_PX: f64 = 0.25;
+/// How far the alpha blended between kept points may stray from a dropped point's own.
+const SIMPLIFY_ALPHA: f32 = 1.0 / 64.0;
+/// At most this many points are dropped in a row (bounds the cost of a long straight run).
+const SIMPLIFY_RUN: usize = 64;
+
+/// Drops the points of `points` that the segment between their kept neighbours passes
+/// within [`SIMPLIFY_PX`] of, with an alpha within [`SIMPLIFY_ALPHA`] of theirs (greedy:
+/// each kept point's segment is stretched over as many as stay close). A crowd's traces
+/// sampled every few pixels become a few segments each: on a CPU rasteriser the cost of a
+/// strip is per triangle.
+fn simplify(points: &[([f64; 2], [f32; 4])]) -> Vec<([f64; 2], [f32; 4])> {
+    let n = points.len();
+    if n <= 2 {
+        return points.to_vec();
+    }
+    // Whether every point strictly between `a` and `b` lies close to the segment a-b.
+    let close = |a: usize, b: usize| {
+        let (pa, pb) = (points[a].0, points[b].0);
+        let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
+        let len2 = dx * dx + dy * dy;
+        (a + 1..b).all(|k| {
+            let q = points[k].0;
+            let t = (((q[0] - pa[0]) * dx + (q[1] - pa[1]) * dy) / len2).clamp(0.0, 1.0);
+            let (ex, ey) = (pa[0] + t * dx - q[0], pa[1] + t * dy - q[1]);
+            let alpha = points[a].1[3] + (points[b].1[3] - points[a].1[3]) * t as f32;
+            ex * ex + ey * ey <= SIMPLIFY_PX * SIMPLIFY_PX
+                && (alpha - points[k].1[3]).abs() <= SIMPLIFY_ALPHA
+        })
+    };
+    let mut out = vec![points[0]];
+    let mut anchor = 0;
+    for b in 2..n {
+        if b - anchor > SIMPLIFY_RUN || !close(anchor, b) {
+            anchor = b - 1;
+            out.push(points[anchor]);
+        }
+    }
+    out.push(points[n - 1]);
+    out
+}
+
 /// Miter joints longer than this many half widths are cut short (a polyline turning back
 /// on itself would otherwise spike).
 const MITER_LIMIT: f64 = 4.0;
@@ -114,7 +160,7 @@ const MITER_LIMIT: f64 = 4.0;
 /// point) to `out`: two vertices per point, one each side, mitred at the joints so that no
 /// two segments overlap; joined to the strip already in `out` by repeating its last vertex
 /// and this one's first (triangles of no area, which cover no pixel). Points within 1/100
-/// pixel of the previous one are merged into it.
+/// pixel of the previous one are merged into it, and the rest simplified ([`simplify`]).
 pub fn push_strip(
     out: &mut Vec<StripVertex>,
     points_px: &[([f64; 2], [f32; 4])],
@@ -123,13 +169,16 @@ pub fn push_strip(
     let mut kept: Vec<([f64; 2], [f32; 4])> = Vec::with_capacity(points_px.len());
     for &(p, c) in points_px {
         match kept.last_mut() {
-            Some((q, qc)) if (p[0] - q[0]).hypot(p[1] - q[1]) < 0.01 => (*q, *qc) = (p, c),
+            Some((q, qc)) if (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) < 1e-4 => {
+                (*q, *qc) = (p, c)
+            }
             _ => kept.push((p, c)),
         }
     }
     if kept.len() < 2 {
         return;
     }
+    let kept = simplify(&kept);
     let unit = |a: [f64; 2], b: [f64; 2]| {
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len = dx.hypot(dy);
@@ -293,6 +342,15 @@ impl InstanceBuffer {
         }
     }
 
+    /// Uploads each of `items` [`QUAD_VERTICES`] times, the vertices of its quad.
+    fn upload_quads<T: Pod>(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, items: &[T]) {
+        let vertices: Vec<T> = items
+            .iter()
+            .flat_map(|&item| [item; QUAD_VERTICES as usize])
+            .collect();
+        self.upload(device, queue, &vertices);
+    }
+
     fn upload<T: Pod>(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, items: &[T]) {
         if items.len() > self.capacity {
             // Grow by powers of two so a growing crowd reallocates rarely.
@@ -308,6 +366,9 @@ impl InstanceBuffer {
         }
     }
 }
+
+/// Vertices of a quad: two triangles of a triangle list (`quad_corner` in the shader).
+const QUAD_VERTICES: u32 = 6;
 
 /// Side of the glyph atlas, texels: room for a few thousand glyphs of label sizes.
 const ATLAS_SIDE_PX: u32 = 1024;
@@ -429,7 +490,7 @@ impl Renderer {
                         vs,
                         fs,
                         stride: usize,
-                        step_mode: wgpu::VertexStepMode,
+                        topology: wgpu::PrimitiveTopology,
                         attributes: &[wgpu::VertexAttribute]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -440,12 +501,12 @@ impl Renderer {
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: stride as u64,
-                        step_mode,
+                        step_mode: wgpu::VertexStepMode::Vertex,
                         attributes,
                     })],
                 },
                 primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleStrip,
+                    topology,
                     ..Default::default()
                 },
                 depth_stencil: None,
@@ -470,7 +531,7 @@ impl Renderer {
             "disc_vs",
             "disc_fs",
             size_of::<DiscInstance>(),
-            wgpu::VertexStepMode::Instance,
+            wgpu::PrimitiveTopology::TriangleList,
             &disc_attributes,
         );
         let strip_pipeline = pipeline(
@@ -479,7 +540,7 @@ impl Renderer {
             "strip_vs",
             "strip_fs",
             size_of::<StripVertex>(),
-            wgpu::VertexStepMode::Vertex,
+            wgpu::PrimitiveTopology::TriangleStrip,
             &strip_attributes,
         );
         let line_pipeline = pipeline(
@@ -488,7 +549,7 @@ impl Renderer {
             "line_vs",
             "line_fs",
             size_of::<LineInstance>(),
-            wgpu::VertexStepMode::Instance,
+            wgpu::PrimitiveTopology::TriangleList,
             &line_attributes,
         );
         let glyph_pipeline = pipeline(
@@ -497,7 +558,7 @@ impl Renderer {
             "glyph_vs",
             "glyph_fs",
             size_of::<GlyphInstance>(),
-            wgpu::VertexStepMode::Instance,
+            wgpu::PrimitiveTopology::TriangleList,
             &glyph_attributes,
         );
         Renderer {
@@ -669,12 +730,12 @@ impl Renderer {
             _pad: [0.0; 2],
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        self.discs.upload(device, queue, &inst.discs);
+        self.discs.upload_quads(device, queue, &inst.discs);
         self.strip.upload(device, queue, &inst.strip);
-        self.lines.upload(device, queue, &inst.lines);
+        self.lines.upload_quads(device, queue, &inst.lines);
         let glyphs = self.glyph_instances(&inst.text);
         self.upload_atlas(queue);
-        self.glyphs.upload(device, queue, &glyphs);
+        self.glyphs.upload_quads(device, queue, &glyphs);
         self.counts = [
             inst.discs.len(),
             inst.strip.len(),
@@ -693,7 +754,7 @@ impl Renderer {
         if discs > 0 {
             pass.set_pipeline(&self.disc_pipeline);
             pass.set_vertex_buffer(0, self.discs.buffer.slice(..));
-            pass.draw(0..4, 0..discs);
+            pass.draw(0..discs * QUAD_VERTICES, 0..1);
         }
         if strip > 0 {
             pass.set_pipeline(&self.strip_pipeline);
@@ -703,13 +764,13 @@ impl Renderer {
         if lines > 0 {
             pass.set_pipeline(&self.line_pipeline);
             pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
-            pass.draw(0..4, 0..lines);
+            pass.draw(0..lines * QUAD_VERTICES, 0..1);
         }
         if glyphs > 0 {
             pass.set_pipeline(&self.glyph_pipeline);
             pass.set_bind_group(1, &self.atlas_bind_group, &[]);
             pass.set_vertex_buffer(0, self.glyphs.buffer.slice(..));
-            pass.draw(0..4, 0..glyphs);
+            pass.draw(0..glyphs * QUAD_VERTICES, 0..1);
         }
     }
 }

@@ -1,5 +1,5 @@
-// Instanced signed-distance shapes: one quad (a 4-vertex triangle strip) per instance, the
-// shape's coverage computed per pixel from its distance field, so edges are antialiased
+// Signed-distance shapes: one quad per shape (six vertices of a triangle list, each carrying
+// the shape's record), the shape's coverage computed per pixel from its distance field, so edges are antialiased
 // without MSAA. All positions arrive in pixels (origin top-left, y down); colours are
 // straight alpha and leave the fragment stage premultiplied.
 
@@ -19,8 +19,22 @@ fn clip_from_px(p_px: vec2<f32>) -> vec4<f32> {
     );
 }
 
-// Strip corners (-1,-1), (1,-1), (-1,1), (1,1).
-fn corner(i: u32) -> vec2<f32> {
+// The strip corner (0..3) of vertex `vi` of a quad's two triangles: 0 1 2, then 2 1 3, the
+// triangles a 4-vertex strip makes.
+fn quad_corner(vi: u32) -> u32 {
+    let k = vi % 6u;
+    if (k < 3u) {
+        return k;
+    }
+    if (k == 5u) {
+        return 3u;
+    }
+    return 5u - k;
+}
+
+// Strip corners (-1,-1), (1,-1), (-1,1), (1,1) of the quad's vertex `vi`.
+fn corner(vi: u32) -> vec2<f32> {
+    let i = quad_corner(vi);
     return vec2<f32>(f32(i & 1u) * 2.0 - 1.0, f32(i >> 1u) * 2.0 - 1.0);
 }
 
@@ -35,14 +49,15 @@ struct DiscIn {
     @location(5) dashes: f32,
 };
 
-// Per-instance values are passed interpolated (all four corners carry the same value)
-// rather than `flat`, whose provoking-vertex rules differ between GL and Vulkan.
+// A shape's own values are `flat`: every vertex of its quad carries the same ones, so the
+// provoking vertex (whose rules differ between GL and Vulkan) cannot matter, and a CPU
+// rasteriser sets up no interpolation for them.
 struct DiscOut {
     @builtin(position) pos: vec4<f32>,
     @location(0) local_px: vec2<f32>,
-    @location(1) params: vec3<f32>,
-    @location(2) fill: vec4<f32>,
-    @location(3) stroke: vec4<f32>,
+    @location(1) @interpolate(flat) params: vec3<f32>,
+    @location(2) @interpolate(flat) fill: vec4<f32>,
+    @location(3) @interpolate(flat) stroke: vec4<f32>,
 };
 
 @vertex
@@ -93,8 +108,8 @@ struct LineOut {
     @builtin(position) pos: vec4<f32>,
     // x along the segment from its start, y across it, pixels.
     @location(0) local_px: vec2<f32>,
-    @location(1) params: vec3<f32>,
-    @location(2) color: vec4<f32>,
+    @location(1) @interpolate(flat) params: vec3<f32>,
+    @location(2) @interpolate(flat) color: vec4<f32>,
 };
 
 @vertex
@@ -189,7 +204,7 @@ struct GlyphIn {
 struct GlyphOut {
     @builtin(position) pos: vec4<f32>,
     @location(0) atlas_px: vec2<f32>,
-    @location(1) color: vec4<f32>,
+    @location(1) @interpolate(flat) color: vec4<f32>,
 };
 
 @vertex
