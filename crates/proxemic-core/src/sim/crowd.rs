@@ -286,15 +286,58 @@ pub fn reach(b: &AgentState, range_m: f64, step_s: f64) -> Extent {
     [c[0] - hx, c[1] - hy, c[0] + hx, c[1] + hy]
 }
 
+/// The cells of a uniform grid over a box: their size, the box's lower corner and how many
+/// there are each way. Shared by the crowd's grids.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Cells {
+    cell_m: f64,
+    origin: [f64; 2],
+    /// Cells along x and along y.
+    pub(crate) nx: usize,
+    pub(crate) ny: usize,
+}
+
+impl Cells {
+    /// Cells of `cell_m` from `lo` to `hi` (a box of no size where `lo` is past `hi`). The
+    /// count is capped so a far-flung agent cannot blow up memory; points beyond are clamped
+    /// into the border cells, queries alike, so they are still found.
+    pub(crate) fn covering(mut lo: [f64; 2], mut hi: [f64; 2], cell_m: f64) -> Cells {
+        if lo[0] > hi[0] || lo[1] > hi[1] {
+            lo = [0.0; 2];
+            hi = [0.0; 2];
+        }
+        let span = |k: usize| ((hi[k] - lo[k]) / cell_m).floor().min(4095.0) as usize + 1;
+        Cells {
+            cell_m,
+            origin: lo,
+            nx: span(0),
+            ny: span(1),
+        }
+    }
+
+    /// How many cells there are.
+    pub(crate) fn count(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// The column and row of the cell holding `p` (clamped into the grid).
+    pub(crate) fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
+        let ix = ((p[0] - self.origin[0]) / self.cell_m)
+            .floor()
+            .clamp(0.0, (self.nx - 1) as f64);
+        let iy = ((p[1] - self.origin[1]) / self.cell_m)
+            .floor()
+            .clamp(0.0, (self.ny - 1) as f64);
+        (ix as usize, iy as usize)
+    }
+}
+
 /// A uniform grid of boxes, rebuilt every step: each item is registered in every cell its box
 /// touches, so the one cell holding a point lists every item whose box may contain it.
 /// Neighbour queries visit one cell instead of scanning all N.
 #[derive(Debug, Clone, Default)]
 pub struct Grid {
-    cell_m: f64,
-    origin: [f64; 2],
-    nx: usize,
-    ny: usize,
+    cells: Cells,
     /// Start of each cell's run in `order`; `starts[c + 1]` ends it.
     starts: Vec<u32>,
     order: Vec<u32>,
@@ -308,7 +351,6 @@ pub struct Grid {
 impl Grid {
     /// Rebuilds the grid for `boxes` with cells of `cell_m`.
     pub fn rebuild(&mut self, boxes: &[Extent], cell_m: f64) {
-        self.cell_m = cell_m;
         self.sources.clear();
         let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
         for b in boxes {
@@ -317,28 +359,21 @@ impl Grid {
                 hi[k] = hi[k].max(b[k + 2]);
             }
         }
-        if boxes.is_empty() {
-            lo = [0.0; 2];
-            hi = [0.0; 2];
-        }
-        self.origin = lo;
-        // Cap the cell count so a far-flung agent cannot blow up memory; a clamped box still
-        // covers its clamped cells, so queries (clamped alike) find it.
-        let span = |k: usize| ((hi[k] - lo[k]) / cell_m).floor().min(4095.0) as usize + 1;
-        self.nx = span(0);
-        self.ny = span(1);
-        let cells = self.nx * self.ny;
+        // A clamped box still covers its clamped cells, so queries (clamped alike) find it.
+        self.cells = Cells::covering(lo, hi, cell_m);
+        let cells = self.cells.count();
+        let nx = self.cells.nx;
         self.starts.clear();
         self.starts.resize(cells + 1, 0);
         self.spans.clear();
         for b in boxes {
-            let (x0, y0) = self.cell_xy([b[0], b[1]]);
-            let (x1, y1) = self.cell_xy([b[2], b[3]]);
+            let (x0, y0) = self.cells.cell_xy([b[0], b[1]]);
+            let (x1, y1) = self.cells.cell_xy([b[2], b[3]]);
             self.spans
                 .push([x0 as u32, y0 as u32, x1 as u32, y1 as u32]);
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    self.starts[y * self.nx + x + 1] += 1;
+                    self.starts[y * nx + x + 1] += 1;
                 }
             }
         }
@@ -351,7 +386,7 @@ impl Grid {
         for (i, sp) in self.spans.iter().enumerate() {
             for y in sp[1] as usize..=sp[3] as usize {
                 for x in sp[0] as usize..=sp[2] as usize {
-                    let c = y * self.nx + x;
+                    let c = y * nx + x;
                     self.order[fill[c] as usize] = i as u32;
                     fill[c] += 1;
                 }
@@ -400,24 +435,14 @@ impl Grid {
         0.5 * CUTOFF_RANGES * params.person_range_m
     }
 
-    fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
-        let ix = ((p[0] - self.origin[0]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64);
-        let iy = ((p[1] - self.origin[1]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64);
-        (ix as usize, iy as usize)
-    }
-
     /// Calls `f(j)` for every item registered in the cell holding `p` (a superset of those
     /// whose box contains `p`), in a fixed order.
     pub fn for_each_at(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
         if self.order.is_empty() {
             return;
         }
-        let (ix, iy) = self.cell_xy(p);
-        let c = iy * self.nx + ix;
+        let (ix, iy) = self.cells.cell_xy(p);
+        let c = iy * self.cells.nx + ix;
         for &j in &self.order[self.starts[c] as usize..self.starts[c + 1] as usize] {
             f(j as usize);
         }

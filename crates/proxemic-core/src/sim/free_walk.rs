@@ -10,7 +10,7 @@
 //! frictionless: the walkers' colliders have no friction either). Walls, boxes and obstacles
 //! come last, so that nobody ends a step inside one.
 
-use super::crowd::Surfaces;
+use super::crowd::{Cells, Surfaces};
 
 /// A disc the free walkers are pushed out of but that does not yield to them: a person with a
 /// Rapier body (a crowd member near a robot, a scripted, replayed or keyboard-driven person).
@@ -39,10 +39,7 @@ pub struct FreeBody {
 /// between steps to keep its buffers.
 #[derive(Debug, Clone, Default)]
 pub struct PointGrid {
-    cell_m: f64,
-    origin: [f64; 2],
-    nx: usize,
-    ny: usize,
+    cells: Cells,
     starts: Vec<u32>,
     order: Vec<u32>,
     fill: Vec<u32>,
@@ -59,17 +56,9 @@ impl PointGrid {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        if lo[0] > hi[0] {
-            lo = [0.0; 2];
-            hi = [0.0; 2];
-        }
-        self.cell_m = cell_m;
-        self.origin = lo;
         // Capped as the crowd's reach grid is, so a far-flung walker cannot blow up memory.
-        let span = |k: usize| ((hi[k] - lo[k]) / cell_m).floor().min(4095.0) as usize + 1;
-        self.nx = span(0);
-        self.ny = span(1);
-        let cells = self.nx * self.ny;
+        self.cells = Cells::covering(lo, hi, cell_m);
+        let cells = self.cells.count();
         self.starts.clear();
         self.starts.resize(cells + 1, 0);
         let mut count = 0;
@@ -92,19 +81,9 @@ impl PointGrid {
         }
     }
 
-    fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
-        let ix = ((p[0] - self.origin[0]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64);
-        let iy = ((p[1] - self.origin[1]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64);
-        (ix as usize, iy as usize)
-    }
-
     fn cell(&self, p: [f64; 2]) -> usize {
-        let (x, y) = self.cell_xy(p);
-        y * self.nx + x
+        let (x, y) = self.cells.cell_xy(p);
+        y * self.cells.nx + x
     }
 
     /// Calls `f(j)` for every point in the 3 x 3 cells round the one holding `p`, cell by
@@ -114,10 +93,11 @@ impl PointGrid {
         if self.order.is_empty() {
             return;
         }
-        let (ix, iy) = self.cell_xy(p);
-        for y in iy.saturating_sub(1)..=(iy + 1).min(self.ny - 1) {
-            let row = y * self.nx;
-            let (x0, x1) = (ix.saturating_sub(1), (ix + 1).min(self.nx - 1));
+        let (ix, iy) = self.cells.cell_xy(p);
+        let (nx, ny) = (self.cells.nx, self.cells.ny);
+        for y in iy.saturating_sub(1)..=(iy + 1).min(ny - 1) {
+            let row = y * nx;
+            let (x0, x1) = (ix.saturating_sub(1), (ix + 1).min(nx - 1));
             let (a, b) = (self.starts[row + x0], self.starts[row + x1 + 1]);
             for &j in &self.order[a as usize..b as usize] {
                 f(j as usize);
