@@ -1,4 +1,4 @@
-//! Benchmarks behind `proxemic bench`: measurements of a running [`Sim`] that are no part of
-//! simulating it.
+//! Benchmarks behind `proxemic bench`: measurements of a running
+//! [`Sim`](crate::sim::Sim) that are no part of simulating it.
 
 pub mod soak;

@@ -160,7 +160,7 @@ const MITER_LIMIT: f64 = 4.0;
 /// point) to `out`: two vertices per point, one each side, mitred at the joints so that no
 /// two segments overlap; joined to the strip already in `out` by repeating its last vertex
 /// and this one's first (triangles of no area, which cover no pixel). Points within 1/100
-/// pixel of the previous one are merged into it, and the rest simplified ([`simplify`]).
+/// pixel of the previous one are merged into it, and the rest simplified (`simplify`).
 pub fn push_strip(
     out: &mut Vec<StripVertex>,
     points_px: &[([f64; 2], [f32; 4])],

@@ -3,9 +3,9 @@
 //! Relaxation towards a desired velocity, repulsion from other people (the elliptical potential,
 //! weighted down outside a field of view), from walls and obstacles (nearest point) and from the
 //! robot. Near a robot the forces act on Rapier bodies, so contacts there stay physical;
-//! farther away [`super::free_walk`] integrates them and resolves contacts by projection;
-//! nobody passes through a wall either way. README.md ("The crowd") lists each form choice
-//! and its source.
+//! farther away the crowd's own step (`sim::free_walk`) integrates them and resolves
+//! contacts by projection; nobody passes through a wall either way. README.md ("The crowd")
+//! lists each form choice and its source.
 //!
 //! No interaction the model defines is cut off: each potential is followed out to
 //! [`CUTOFF_RANGES`] of its range (`b = 8 sigma` for people, `d = 8 R` for walls), where the

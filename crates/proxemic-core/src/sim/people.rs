@@ -22,7 +22,7 @@ pub enum Driver {
     /// Integrates the latest keyboard input; stands still with none.
     Keyboard(KeyboardInput),
     /// Pushed by the social force model; Rapier integrates the motion (a group or flow
-    /// walker's only near a robot, the crowd's own step [`super::free_walk`] elsewhere).
+    /// walker's only near a robot, the crowd's own step elsewhere).
     Crowd(Walker),
     /// Along a recorded track, reacting to no one (a kinematic body, like a scripted one).
     Replay(Track),
