@@ -285,14 +285,13 @@ impl FollowCore {
         };
         match scan {
             Some(scan) if n > 0 => {
-                let [ox, oy] = scan.origin_in_world_m;
                 let beams = &scan.beams;
                 for k in 0..n {
                     let lo = k * beams.len() / n;
                     let hi = ((k + 1) * beams.len() / n).max(lo + 1).min(beams.len());
                     // A beam without a hit reads infinity, so the sector reads the range.
                     let nearest = beams[lo..hi].iter().fold(range_m, |m, &(_, hit)| {
-                        m.min(hit.map_or(f64::INFINITY, |[x, y]| (x - ox).hypot(y - oy)))
+                        m.min(crate::sim::beam_range(scan, hit))
                     });
                     put(nearest);
                 }

@@ -91,14 +91,16 @@ impl PyObservation {
 
 /// Each beam's range from the sensor, m (`inf` for no hit), and its bearing.
 pub fn ranges(scan: &LidarScan) -> (Vec<f64>, Vec<f64>) {
-    let [ox, oy] = scan.origin_in_world_m;
     scan.beams
         .iter()
-        .map(|&(bearing, hit)| {
-            let range = hit.map_or(f64::INFINITY, |[x, y]| (x - ox).hypot(y - oy));
-            (range, bearing)
-        })
+        .map(|&(bearing, hit)| (beam_range(scan, hit), bearing))
         .unzip()
+}
+
+/// The range of a beam of `scan` that hit `hit` (world frame), m; infinity for no hit.
+pub fn beam_range(scan: &LidarScan, hit: Option<[f64; 2]>) -> f64 {
+    let [ox, oy] = scan.origin_in_world_m;
+    hit.map_or(f64::INFINITY, |[x, y]| (x - ox).hypot(y - oy))
 }
 
 /// `obs` as a Python object, with the lidar scan's ranges when one is given.

@@ -197,8 +197,6 @@ impl Sim {
         let crowd = &mut sim.crowd;
         crowd.members = saved.crowd_members;
         crowd.bodies = saved.crowd_bodies;
-        // Scratch of the step, filled before it is read: only its length matters.
-        crowd.free_next = vec![([0.0; 2], [0.0; 2]); crowd.members.len()];
         crowd.serials = saved.crowd_serials;
         crowd.flow_of = saved.crowd_flow_of;
         crowd.next_serial = saved.crowd_next_serial;

@@ -408,7 +408,7 @@ impl Grid {
         self.sources.extend(
             agents
                 .iter()
-                .map(|a| Source::with_reach(a, params.step_time_s, minor)),
+                .map(|a| Source::of(a, params.step_time_s, minor)),
         );
     }
 
@@ -487,25 +487,17 @@ struct Source {
 }
 
 impl Source {
+    /// `b` as a source, with the disc of a reach out to `minor_m` (`8 sigma`).
     #[inline]
-    fn of(b: &AgentState, step_s: f64) -> Source {
+    fn of(b: &AgentState, step_s: f64, minor_m: f64) -> Source {
         let s = [b.vel[0] * step_s, b.vel[1] * step_s];
         Source {
             pos: b.pos,
             s,
             sn: len(s[0], s[1]),
             centre: [b.pos[0] + 0.5 * s[0], b.pos[1] + 0.5 * s[1]],
-            reach2: 0.0,
+            reach2: minor_m * minor_m + 0.25 * (s[0] * s[0] + s[1] * s[1]),
         }
-    }
-
-    /// [`Source::of`] with the disc of the reach out to `minor_m` (`8 sigma`).
-    #[inline]
-    fn with_reach(b: &AgentState, step_s: f64, minor_m: f64) -> Source {
-        let mut src = Source::of(b, step_s);
-        let s = src.s;
-        src.reach2 = minor_m * minor_m + 0.25 * (s[0] * s[0] + s[1] * s[1]);
-        src
     }
 
     /// The repulsion of [`person_repulsion`] on someone at `a_pos`, and `r = a_pos - pos`
@@ -570,7 +562,7 @@ pub fn person_repulsion(
     range_m: f64,
     step_s: f64,
 ) -> [f64; 2] {
-    Source::of(b, step_s)
+    Source::of(b, step_s, CUTOFF_RANGES * range_m)
         .push_on(a.pos, &PairConstants::new(strength_m2ps2, range_m))
         .map_or([0.0, 0.0], |(f, _, _)| f)
 }
@@ -599,7 +591,11 @@ pub fn accelerations(
 ) -> Vec<[f64; 2]> {
     let cos_fov = params.fov_half_angle_rad.cos();
     let step_s = params.step_time_s;
-    let robot_sources: Vec<Source> = robots.iter().map(|b| Source::of(b, step_s)).collect();
+    let minor = CUTOFF_RANGES * params.person_range_m;
+    let robot_sources: Vec<Source> = robots
+        .iter()
+        .map(|b| Source::of(b, step_s, minor))
+        .collect();
     let person_k = PairConstants::new(params.person_strength_m2ps2, params.person_range_m);
     let robot_k = PairConstants::new(params.robot_strength_m2ps2, params.person_range_m);
     members

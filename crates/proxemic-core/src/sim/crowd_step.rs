@@ -12,6 +12,18 @@ use crate::scene::{self, Partner};
 use crate::world::PersonMotion;
 use rapier2d::prelude::*;
 
+/// The Rapier body of everyone the crowd model sees, named people (who always have one) then
+/// crowd members (near a robot only), in the order of `Sim::people` chained with the crowd.
+fn bodies_of<'a>(
+    named: &'a [RigidBodyHandle],
+    members: &'a [Option<RigidBodyHandle>],
+) -> impl Iterator<Item = Option<RigidBodyHandle>> + 'a {
+    named
+        .iter()
+        .map(|&b| Some(b))
+        .chain(members.iter().copied())
+}
+
 impl Sim {
     /// Social forces on every crowd-driven person for the coming step.
     pub(super) fn push_crowd(&mut self, now_s: f64) {
@@ -54,16 +66,9 @@ impl Sim {
         let mut bodies = Vec::with_capacity(members.capacity());
         let mut desired = Vec::with_capacity(members.capacity());
         let mut caps = Vec::with_capacity(members.capacity());
-        let named = self
-            .people
-            .iter()
-            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)));
-        let joined = self
-            .crowd
-            .members
-            .iter()
-            .zip(self.crowd.bodies.iter().copied());
-        for (i, (p, body)) in named.chain(joined).enumerate() {
+        let everyone = self.people.iter().chain(&self.crowd.members);
+        let with_bodies = everyone.zip(bodies_of(&self.scene.person_bodies, &self.crowd.bodies));
+        for (i, (p, body)) in with_bodies.enumerate() {
             let Driver::Crowd(w) = &p.driver else {
                 continue;
             };
@@ -119,6 +124,7 @@ impl Sim {
     /// stepped: pushed out of everyone who has one (as they are after the step), of each
     /// other and of the walls; the result waits in `free_next` for [`Sim::sync_crowd`].
     pub(super) fn step_free_walkers(&mut self) {
+        self.crowd.free_next.clear();
         if self.crowd.free_acc.is_empty() {
             return;
         }
@@ -135,12 +141,9 @@ impl Sim {
             });
             acc.push(a);
         }
-        let with_body = self
-            .people
-            .iter()
-            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)))
-            .chain(crowd.members.iter().zip(crowd.bodies.iter().copied()));
-        let fixed: Vec<FixedDisc> = with_body
+        let everyone = self.people.iter().chain(&crowd.members);
+        let with_bodies = everyone.zip(bodies_of(&self.scene.person_bodies, &crowd.bodies));
+        let fixed: Vec<FixedDisc> = with_bodies
             .filter_map(|(p, body)| {
                 let b = &physics.bodies[body?];
                 let (t, v) = (b.translation(), b.linvel());
@@ -160,9 +163,9 @@ impl Sim {
             dt,
             &mut crowd.free_grid,
         );
-        for (&(k, _), b) in crowd.free_acc.iter().zip(&free) {
-            crowd.free_next[k] = (b.pos, b.vel_mps);
-        }
+        crowd
+            .free_next
+            .extend(free.iter().map(|b| (b.pos, b.vel_mps)));
     }
 
     /// Gives a Rapier body to every crowd member who came within `near_m` of a robot, and
@@ -209,18 +212,12 @@ impl Sim {
         let tolerance = self.crowd.params.goal_tolerance_m;
         let physics = &self.scene.physics;
         let crowd_start = self.people.len();
-        let named = self
-            .people
-            .iter_mut()
-            .zip(self.scene.person_bodies.iter().map(|&b| Some(b)));
-        let joined = self
-            .crowd
-            .members
-            .iter_mut()
-            .zip(self.crowd.bodies.iter().copied());
-        let free_next = &self.crowd.free_next;
+        let everyone = self.people.iter_mut().chain(&mut self.crowd.members);
+        let with_bodies = everyone.zip(bodies_of(&self.scene.person_bodies, &self.crowd.bodies));
+        // The free members come in member order, as `step_free_walkers` stepped them.
+        let mut free_next = self.crowd.free_next.iter();
         let mut leaving = Vec::new();
-        for (i, (p, body)) in named.chain(joined).enumerate() {
+        for (i, (p, body)) in with_bodies.enumerate() {
             let Driver::Crowd(w) = &mut p.driver else {
                 continue;
             };
@@ -230,7 +227,9 @@ impl Sim {
                     let (t, v) = (b.translation(), b.linvel());
                     ([t.x as f64, t.y as f64], [v.x as f64, v.y as f64])
                 }
-                None => free_next[i - crowd_start],
+                None => *free_next
+                    .next()
+                    .expect("every member without a body was stepped by step_free_walkers"),
             };
             let speed = crowd::len(vel[0], vel[1]);
             let old = p.motion.pose.theta_rad;

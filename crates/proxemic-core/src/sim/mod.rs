@@ -199,6 +199,7 @@ impl Sim {
                 }
             })
             .collect();
+        let near_m = spawn::hand_off_near_m(spec);
         let mut crowd = CrowdState {
             members: Vec::new(),
             bodies: Vec::new(),
@@ -210,8 +211,8 @@ impl Sim {
             grid: Grid::default(),
             surfaces: Surfaces::from_arena(&spec.arena),
             params,
-            near_m: spawn::hand_off_near_m(spec),
-            far_m: spawn::hand_off_near_m(spec) + spawn::HAND_OFF_HYSTERESIS_M,
+            near_m,
+            far_m: near_m + spawn::HAND_OFF_HYSTERESIS_M,
             free_grid: Default::default(),
             free_next: Vec::new(),
             free_acc: Vec::new(),

@@ -39,11 +39,11 @@ pub(super) struct CrowdState {
     pub(super) far_m: f64,
     /// Scratch for the free walkers' step.
     pub(super) free_grid: PointGrid,
-    /// Where each free member is after the step being taken, with its velocity, indexed
-    /// like `members` (unused for those with a body).
-    pub(super) free_next: Vec<([f64; 2], [f64; 2])>,
-    /// The free members stepped this step (index into `members`) with their accelerations.
+    /// Scratch of a step: the members without a body (index into `members`, in member
+    /// order) with their accelerations, ...
     pub(super) free_acc: Vec<(usize, [f64; 2])>,
+    /// ... and where each of them is after the step, with its velocity, in the same order.
+    pub(super) free_next: Vec<([f64; 2], [f64; 2])>,
 }
 
 /// Where every crowd group's walkers start, the first goal each walks to and their preferred
@@ -332,7 +332,6 @@ impl CrowdState {
             },
         });
         self.bodies.push(None);
-        self.free_next.push((pos, [0.0, 0.0]));
         self.serials.push(serial);
         self.flow_of.push(flow);
     }
@@ -347,7 +346,6 @@ impl CrowdState {
         }
         self.members.remove(k);
         self.bodies.remove(k);
-        self.free_next.remove(k);
         self.serials.remove(k);
         self.flow_of.remove(k);
     }
