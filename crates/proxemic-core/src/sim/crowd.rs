@@ -290,7 +290,7 @@ pub fn reach(b: &AgentState, range_m: f64, step_s: f64) -> Extent {
 /// there are each way. Shared by the crowd's grids.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Cells {
-    cell_m: f64,
+    inv_cell_per_m: f64,
     origin: [f64; 2],
     /// Cells along x and along y.
     pub(crate) nx: usize,
@@ -308,7 +308,7 @@ impl Cells {
         }
         let span = |k: usize| ((hi[k] - lo[k]) / cell_m).floor().min(4095.0) as usize + 1;
         Cells {
-            cell_m,
+            inv_cell_per_m: 1.0 / cell_m,
             origin: lo,
             nx: span(0),
             ny: span(1),
@@ -321,14 +321,20 @@ impl Cells {
     }
 
     /// The column and row of the cell holding `p` (clamped into the grid).
+    #[inline]
     pub(crate) fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
-        let ix = ((p[0] - self.origin[0]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.nx - 1) as f64);
-        let iy = ((p[1] - self.origin[1]) / self.cell_m)
-            .floor()
-            .clamp(0.0, (self.ny - 1) as f64);
-        (ix as usize, iy as usize)
+        // A multiply and a saturating cast (negatives and NaN to 0) instead of a division and
+        // libm's `floor`: the map is monotonic, so a box's cells still hold every point in it.
+        let ix = (((p[0] - self.origin[0]) * self.inv_cell_per_m) as usize).min(self.nx - 1);
+        let iy = (((p[1] - self.origin[1]) * self.inv_cell_per_m) as usize).min(self.ny - 1);
+        (ix, iy)
+    }
+
+    /// The index of the cell holding `p`, row by row.
+    #[inline]
+    pub(crate) fn cell_of(&self, p: [f64; 2]) -> usize {
+        let (ix, iy) = self.cell_xy(p);
+        iy * self.nx + ix
     }
 }
 
@@ -430,6 +436,28 @@ impl Grid {
         });
     }
 
+    /// The indices of `points` sorted by the cell holding each (a counting sort, stable), so
+    /// that queries made in this order read each cell's list while it is in cache.
+    fn cell_order(&self, points: impl ExactSizeIterator<Item = [f64; 2]>) -> Vec<usize> {
+        if self.cells.count() == 0 {
+            return (0..points.len()).collect();
+        }
+        let cells: Vec<u32> = points.map(|p| self.cells.cell_of(p) as u32).collect();
+        let mut starts = vec![0u32; self.cells.count() + 1];
+        for &c in &cells {
+            starts[c as usize + 1] += 1;
+        }
+        for c in 1..starts.len() {
+            starts[c] += starts[c - 1];
+        }
+        let mut order = vec![0; cells.len()];
+        for (k, &c) in cells.iter().enumerate() {
+            order[starts[c as usize] as usize] = k;
+            starts[c as usize] += 1;
+        }
+        order
+    }
+
     /// The cell size [`Grid::rebuild_reach`] uses.
     pub fn reach_cell_m(params: &SocialForceSpec) -> f64 {
         0.5 * CUTOFF_RANGES * params.person_range_m
@@ -441,8 +469,7 @@ impl Grid {
         if self.order.is_empty() {
             return;
         }
-        let (ix, iy) = self.cells.cell_xy(p);
-        let c = iy * self.cells.nx + ix;
+        let c = self.cells.cell_of(p);
         for &j in &self.order[self.starts[c] as usize..self.starts[c + 1] as usize] {
             f(j as usize);
         }
@@ -598,55 +625,57 @@ pub fn accelerations(
         .collect();
     let person_k = PairConstants::new(params.person_strength_m2ps2, params.person_range_m);
     let robot_k = PairConstants::new(params.robot_strength_m2ps2, params.person_range_m);
-    members
-        .iter()
-        .zip(desired_vel)
-        .map(|(&i, v0)| {
-            let a = &agents[i];
-            // The repulsion from `b` (a person or a robot), weighted down when `a` does not
-            // see it: in view when `b` lies within the half-angle round a's heading.
-            let social = |b: &Source, k: &PairConstants| {
-                let Some((f, r, rn)) = b.push_on(a.pos, k) else {
-                    return [0.0, 0.0];
-                };
-                if f == [0.0, 0.0] {
-                    return f;
-                }
-                // `-r` points from a to b and has length `rn` (negation is exact).
-                let toward = [-r[0], -r[1]];
-                let w = if a.heading[0] * toward[0] + a.heading[1] * toward[1] >= rn * cos_fov {
-                    1.0
-                } else {
-                    params.out_of_view_weight
-                };
-                [w * f[0], w * f[1]]
+    let accel_of = |k: usize| {
+        let (i, v0) = (members[k], &desired_vel[k]);
+        let a = &agents[i];
+        // The repulsion from `b` (a person or a robot), weighted down when `a` does not
+        // see it: in view when `b` lies within the half-angle round a's heading.
+        let social = |b: &Source, k: &PairConstants| {
+            let Some((f, r, rn)) = b.push_on(a.pos, k) else {
+                return [0.0, 0.0];
             };
-            let mut acc = [
-                (v0[0] - a.vel[0]) / params.relaxation_time_s,
-                (v0[1] - a.vel[1]) / params.relaxation_time_s,
-            ];
-            grid.for_each_source_reaching(a.pos, |j, b| {
-                if j == i {
-                    return;
-                }
-                let f = social(b, &person_k);
-                acc[0] += f[0];
-                acc[1] += f[1];
-            });
-            for robot in &robot_sources {
-                let f = social(robot, &robot_k);
-                acc[0] += f[0];
-                acc[1] += f[1];
+            if f == [0.0, 0.0] {
+                return f;
             }
-            let range = CUTOFF_RANGES * params.wall_range_m;
-            surfaces.for_each_near(a.pos, range, |d, n| {
-                let mag = wall_repulsion(d, params.wall_strength_m2ps2, params.wall_range_m);
-                acc[0] += mag * n[0];
-                acc[1] += mag * n[1];
-            });
-            acc
-        })
-        .collect()
+            // `-r` points from a to b and has length `rn` (negation is exact).
+            let toward = [-r[0], -r[1]];
+            let w = if a.heading[0] * toward[0] + a.heading[1] * toward[1] >= rn * cos_fov {
+                1.0
+            } else {
+                params.out_of_view_weight
+            };
+            [w * f[0], w * f[1]]
+        };
+        let mut acc = [
+            (v0[0] - a.vel[0]) / params.relaxation_time_s,
+            (v0[1] - a.vel[1]) / params.relaxation_time_s,
+        ];
+        grid.for_each_source_reaching(a.pos, |j, b| {
+            if j == i {
+                return;
+            }
+            let f = social(b, &person_k);
+            acc[0] += f[0];
+            acc[1] += f[1];
+        });
+        for robot in &robot_sources {
+            let f = social(robot, &robot_k);
+            acc[0] += f[0];
+            acc[1] += f[1];
+        }
+        let range = CUTOFF_RANGES * params.wall_range_m;
+        surfaces.for_each_near(a.pos, range, |d, n| {
+            let mag = wall_repulsion(d, params.wall_strength_m2ps2, params.wall_range_m);
+            acc[0] += mag * n[0];
+            acc[1] += mag * n[1];
+        });
+        acc
+    };
+    let mut out = vec![[0.0; 2]; members.len()];
+    for k in grid.cell_order(members.iter().map(|&i| agents[i].pos)) {
+        out[k] = accel_of(k);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -63,7 +63,7 @@ impl PointGrid {
         self.starts.resize(cells + 1, 0);
         let mut count = 0;
         for p in points.clone() {
-            let c = self.cell(p);
+            let c = self.cells.cell_of(p);
             self.starts[c + 1] += 1;
             count += 1;
         }
@@ -75,15 +75,10 @@ impl PointGrid {
         self.fill.clear();
         self.fill.extend_from_slice(&self.starts[..cells]);
         for (i, p) in points.enumerate() {
-            let c = self.cell(p);
+            let c = self.cells.cell_of(p);
             self.order[self.fill[c] as usize] = i as u32;
             self.fill[c] += 1;
         }
-    }
-
-    fn cell(&self, p: [f64; 2]) -> usize {
-        let (x, y) = self.cells.cell_xy(p);
-        y * self.cells.nx + x
     }
 
     /// Calls `f(j)` for every point in the 3 x 3 cells round the one holding `p`, cell by
