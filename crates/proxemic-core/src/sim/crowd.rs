@@ -13,8 +13,9 @@
 //! range so the force has no jump. Neighbours come from a uniform grid rebuilt every step
 //! (O(N)) in which each person is registered in every cell that the region of their potential
 //! (an ellipse stretched along their velocity) covers, so one cell holds everyone who can push
-//! a person standing in it; iteration is in agent order, so results do not depend on any hash
-//! order.
+//! a person standing in it; iteration is in a fixed order (people ranked by the cell they
+//! stand in, ties in agent order), so results do not depend on any hash order. The pair loop
+//! runs in vector lanes with its own `exp` ([`exp_neg`]), bit for bit the scalar arithmetic.
 
 use crate::world::{ArenaSpec, Region, SocialForceSpec};
 
@@ -350,14 +351,27 @@ pub struct Grid {
     /// Each item's cell range `[x0, y0, x1, y1]` (inclusive), kept between the two passes.
     spans: Vec<[u32; 4]>,
     /// After [`Grid::rebuild_reach`], what each person's push needs, with the disc of their
-    /// reach.
+    /// reach, in rank order: people sorted by the cell they stand in, so that the sources a
+    /// cell lists lie close together in memory.
     sources: Vec<Source>,
+    /// After [`Grid::rebuild_reach`], the person of each rank (the grid's items are ranks).
+    ids: Vec<u32>,
+    /// After [`Grid::rebuild_reach`], each person's rank.
+    ranks: Vec<u32>,
 }
 
 impl Grid {
     /// Rebuilds the grid for `boxes` with cells of `cell_m`.
     pub fn rebuild(&mut self, boxes: &[Extent], cell_m: f64) {
         self.sources.clear();
+        self.ids.clear();
+        self.ranks.clear();
+        self.frame(boxes, cell_m);
+        self.register(boxes);
+    }
+
+    /// Lays the cells over everything in `boxes`.
+    fn frame(&mut self, boxes: &[Extent], cell_m: f64) {
         let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
         for b in boxes {
             for k in 0..2 {
@@ -367,6 +381,10 @@ impl Grid {
         }
         // A clamped box still covers its clamped cells, so queries (clamped alike) find it.
         self.cells = Cells::covering(lo, hi, cell_m);
+    }
+
+    /// Registers each of `boxes` (items `0..`) in every cell it touches.
+    fn register(&mut self, boxes: &[Extent]) {
         let cells = self.cells.count();
         let nx = self.cells.nx;
         self.starts.clear();
@@ -403,37 +421,42 @@ impl Grid {
     /// Rebuilds the grid for everyone in `agents`, each registered where their elliptical
     /// potential reaches ([`reach`]), with cells of 4 sigma: a still person covers 5 x 5
     /// cells, and a query's candidates are those whose box comes within a cell of it.
+    /// People are ranked by the cell they stand in (ties in agent order), and the grid holds
+    /// ranks: a cell's list, in rank order, then reads memory close together.
     pub fn rebuild_reach(&mut self, agents: &[AgentState], params: &SocialForceSpec) {
         let boxes: Vec<Extent> = agents
             .iter()
             .map(|a| reach(a, params.person_range_m, params.step_time_s))
             .collect();
-        self.rebuild(&boxes, Self::reach_cell_m(params));
+        self.frame(&boxes, Self::reach_cell_m(params));
+        let ids = self.cell_order(agents.iter().map(|a| a.pos));
+        let ranked: Vec<Extent> = ids.iter().map(|&i| boxes[i]).collect();
+        self.register(&ranked);
         let minor = CUTOFF_RANGES * params.person_range_m;
         self.sources.clear();
         self.sources.extend(
-            agents
-                .iter()
-                .map(|a| Source::of(a, params.step_time_s, minor)),
+            ids.iter()
+                .map(|&i| Source::of(&agents[i], params.step_time_s, minor)),
         );
+        self.ranks.clear();
+        self.ranks.resize(agents.len(), 0);
+        for (rank, &i) in ids.iter().enumerate() {
+            self.ranks[i] = rank as u32;
+        }
+        self.ids.clear();
+        self.ids.extend(ids.iter().map(|&i| i as u32));
     }
 
-    /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person whose potential may reach
-    /// `p` (a superset of those with `b <= 8 sigma` there), in a fixed order.
+    /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person `j` whose potential may
+    /// reach `p` (a superset of those with `b <= 8 sigma` there), in a fixed order (by rank).
     pub fn for_each_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
-        self.for_each_source_reaching(p, |j, _| f(j));
-    }
-
-    /// [`Grid::for_each_reaching`], with what each one's push needs.
-    #[inline]
-    fn for_each_source_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize, &Source)) {
-        self.for_each_at(p, |j| {
-            let d = &self.sources[j];
+        for &rank in self.cell_list(p) {
+            let d = &self.sources[rank as usize];
             let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
             if dx * dx + dy * dy <= d.reach2 {
-                f(j, d);
+                f(self.ids[rank as usize] as usize);
             }
-        });
+        }
     }
 
     /// The indices of `points` sorted by the cell holding each (a counting sort, stable), so
@@ -466,13 +489,19 @@ impl Grid {
     /// Calls `f(j)` for every item registered in the cell holding `p` (a superset of those
     /// whose box contains `p`), in a fixed order.
     pub fn for_each_at(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
-        if self.order.is_empty() {
-            return;
-        }
-        let c = self.cells.cell_of(p);
-        for &j in &self.order[self.starts[c] as usize..self.starts[c + 1] as usize] {
+        for &j in self.cell_list(p) {
             f(j as usize);
         }
+    }
+
+    /// The items registered in the cell holding `p`, in item order.
+    #[inline]
+    fn cell_list(&self, p: [f64; 2]) -> &[u32] {
+        if self.order.is_empty() {
+            return &[];
+        }
+        let c = self.cells.cell_of(p);
+        &self.order[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
 }
 
@@ -528,35 +557,67 @@ impl Source {
     }
 
     /// The repulsion of [`person_repulsion`] on someone at `a_pos`, and `r = a_pos - pos`
-    /// with its length (for the field-of-view weight); `None` beyond its reach.
-    #[inline]
-    fn push_on(&self, a_pos: [f64; 2], k: &PairConstants) -> Option<([f64; 2], [f64; 2], f64)> {
+    /// with its length (for the field-of-view weight); exactly zero beyond its reach or where
+    /// `a` stands on `pos`. Written without branches (each test a select), so that a loop of it
+    /// over a cell's candidates vectorises and gives, lane by lane, the scalar's bits.
+    #[inline(always)]
+    fn push_on(&self, a_pos: [f64; 2], k: &PairConstants) -> ([f64; 2], [f64; 2], f64) {
         let r = [a_pos[0] - self.pos[0], a_pos[1] - self.pos[1]];
         let rs = [r[0] - self.s[0], r[1] - self.s[1]];
         let (rn, rsn, sn) = (len(r[0], r[1]), len(rs[0], rs[1]), self.sn);
-        if rn < 1e-9 {
-            return None;
-        }
         let sum = rn + rsn;
-        // `(2b)^2`: beyond the cut-off the square roots, the exponential and the divisions
-        // below are not needed.
+        // `(2b)^2`, tested against the cut-off's before the square root.
         let inner = (sum * sum - sn * sn).max(0.0);
-        if inner >= k.cutoff_inner_m2 {
-            return None;
-        }
+        let live = rn >= 1e-9 && inner < k.cutoff_inner_m2;
         let bb = (0.5 * inner.sqrt()).max(1e-6);
         let x = bb * k.inv_range_per_m;
-        let mag = k.strength_over_range * (-x).exp() * taper(x) * sum / (4.0 * bb);
-        let (inv_rn, inv_rsn) = (1.0 / rn, 1.0 / rsn.max(1e-9));
-        Some((
-            [
-                mag * (r[0] * inv_rn + rs[0] * inv_rsn),
-                mag * (r[1] * inv_rn + rs[1] * inv_rsn),
-            ],
-            r,
-            rn,
-        ))
+        let mag = k.strength_over_range * exp_neg(x) * taper(x) * sum / (4.0 * bb);
+        let (inv_rn, inv_rsn) = (1.0 / rn.max(1e-9), 1.0 / rsn.max(1e-9));
+        let f = [
+            mag * (r[0] * inv_rn + rs[0] * inv_rsn),
+            mag * (r[1] * inv_rn + rs[1] * inv_rsn),
+        ];
+        (if live { f } else { [0.0, 0.0] }, r, rn)
     }
+}
+
+/// `e^-x` for `x >= 0` (clamped to 700, where it is below 1e-304), within 1 ulp of libm's
+/// `exp`. It uses only IEEE adds and multiplies and integer bit operations (no table, no
+/// call): a loop of it vectorises, and every lane rounds exactly as the scalar does, so
+/// results do not depend on the vector width. Cody and Waite's reduction `x = k ln 2 + r`,
+/// `|r| <= ln 2 / 2`, then Taylor's series to degree 13 (truncation below 5e-18).
+#[inline(always)]
+pub fn exp_neg(x: f64) -> f64 {
+    // fdlibm's split of ln 2: `k * LN2_HI` is exact for |k| < 2^11.
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // 1.5 * 2^52: adding it rounds to an integer held in the low bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let y = -x.clamp(0.0, 700.0);
+    let t = y * std::f64::consts::LOG2_E + ROUND;
+    let k = t - ROUND;
+    let r = (y - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 6_227_020_800.0;
+    for inv_fact in [
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + inv_fact;
+    }
+    // `k` in two's complement, from the low bits of `t`; `2^k` built from its exponent.
+    let k_bits = t.to_bits().wrapping_sub(ROUND.to_bits());
+    p * f64::from_bits(k_bits.wrapping_add(1023) << 52)
 }
 
 /// What every pair's repulsion shares, computed once: `V0 / sigma`, `1 / sigma` and the
@@ -591,7 +652,7 @@ pub fn person_repulsion(
 ) -> [f64; 2] {
     Source::of(b, step_s, CUTOFF_RANGES * range_m)
         .push_on(a.pos, &PairConstants::new(strength_m2ps2, range_m))
-        .map_or([0.0, 0.0], |(f, _, _)| f)
+        .0
 }
 
 /// The repulsive acceleration `U0/R exp(-d/R)` of a wall or obstacle at distance `d`, tapered
@@ -600,6 +661,139 @@ pub fn person_repulsion(
 pub fn wall_repulsion(d_m: f64, strength_m2ps2: f64, range_m: f64) -> f64 {
     let x = d_m / range_m;
     strength_m2ps2 / range_m * (-x).exp() * taper(x)
+}
+
+/// The weight of a push from `b` on `a`, `r = x_a - x_b` and `rn = |r|`: 1 where `b` lies
+/// within the field of view's half-angle round a's heading, `out_of_view` elsewhere.
+#[inline(always)]
+fn view_weight(heading: [f64; 2], r: [f64; 2], rn: f64, cos_fov: f64, out_of_view: f64) -> f64 {
+    // `-r` points from a to b and has length `rn` (negation is exact).
+    if heading[0] * -r[0] + heading[1] * -r[1] >= rn * cos_fov {
+        1.0
+    } else {
+        out_of_view
+    }
+}
+
+/// One query's candidates as a structure of arrays, so that the pair loop over them
+/// vectorises; reused from query to query.
+#[derive(Debug, Default)]
+struct Candidates {
+    pos_x: Vec<f64>,
+    pos_y: Vec<f64>,
+    s_x: Vec<f64>,
+    s_y: Vec<f64>,
+    sn: Vec<f64>,
+    f_x: Vec<f64>,
+    f_y: Vec<f64>,
+}
+
+impl Candidates {
+    /// Copies in the sources whose reach disc holds `p` from the cell holding it, in rank
+    /// order, leaving out person `skip` (the one asking); returns how many. Branch-free: every
+    /// candidate is written and the count moves on only for those kept, as about half of a
+    /// cell's list is rejected in no order a predictor could learn.
+    #[inline]
+    fn gather(&mut self, grid: &Grid, p: [f64; 2], skip: usize) -> usize {
+        let list = grid.cell_list(p);
+        let skip = grid.ranks[skip];
+        if self.pos_x.len() < list.len() {
+            for v in [
+                &mut self.pos_x,
+                &mut self.pos_y,
+                &mut self.s_x,
+                &mut self.s_y,
+                &mut self.sn,
+                &mut self.f_x,
+                &mut self.f_y,
+            ] {
+                v.resize(list.len(), 0.0);
+            }
+        }
+        let mut n = 0;
+        for &j in list {
+            let d = &grid.sources[j as usize];
+            let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
+            let keep = (dx * dx + dy * dy <= d.reach2) & (j != skip);
+            // `n` never passes the candidates seen so far, so it stays within the list.
+            self.pos_x[n] = d.pos[0];
+            self.pos_y[n] = d.pos[1];
+            self.s_x[n] = d.s[0];
+            self.s_y[n] = d.s[1];
+            self.sn[n] = d.sn;
+            n += keep as usize;
+        }
+        n
+    }
+
+    /// The pushes of the first `n` candidates on `a`, each weighted by [`view_weight`], into
+    /// `f_x` and `f_y`. Four lanes at a time where the CPU has AVX2, two (SSE2) elsewhere:
+    /// each lane does the same IEEE operations in the same order (Rust never fuses a multiply
+    /// and an add on its own), so the bits do not depend on which.
+    #[inline]
+    fn weighted_pushes(
+        &mut self,
+        n: usize,
+        a: &AgentState,
+        k: &PairConstants,
+        cos_fov: f64,
+        out_of_view: f64,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked on the line above.
+            unsafe { self.weighted_pushes_avx2(n, a, k, cos_fov, out_of_view) };
+            return;
+        }
+        self.weighted_pushes_lanes(n, a, k, cos_fov, out_of_view);
+    }
+
+    /// [`Candidates::weighted_pushes`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn weighted_pushes_avx2(
+        &mut self,
+        n: usize,
+        a: &AgentState,
+        k: &PairConstants,
+        cos_fov: f64,
+        out_of_view: f64,
+    ) {
+        self.weighted_pushes_lanes(n, a, k, cos_fov, out_of_view);
+    }
+
+    /// The loop of [`Candidates::weighted_pushes`], inlined into each caller so that it is
+    /// compiled for the caller's instruction set.
+    #[inline(always)]
+    fn weighted_pushes_lanes(
+        &mut self,
+        n: usize,
+        a: &AgentState,
+        k: &PairConstants,
+        cos_fov: f64,
+        out_of_view: f64,
+    ) {
+        let (px, py, sx, sy, sn) = (
+            &self.pos_x[..n],
+            &self.pos_y[..n],
+            &self.s_x[..n],
+            &self.s_y[..n],
+            &self.sn[..n],
+        );
+        let (fx, fy) = (&mut self.f_x[..n], &mut self.f_y[..n]);
+        for l in 0..n {
+            let b = Source {
+                pos: [px[l], py[l]],
+                s: [sx[l], sy[l]],
+                sn: sn[l],
+                ..Source::default()
+            };
+            let (f, r, rn) = b.push_on(a.pos, k);
+            let w = view_weight(a.heading, r, rn, cos_fov, out_of_view);
+            fx[l] = w * f[0];
+            fy[l] = w * f[1];
+        }
+    }
 }
 
 /// Accelerations of the crowd members `members` (indices into `agents`) for one step.
@@ -625,43 +819,25 @@ pub fn accelerations(
         .collect();
     let person_k = PairConstants::new(params.person_strength_m2ps2, params.person_range_m);
     let robot_k = PairConstants::new(params.robot_strength_m2ps2, params.person_range_m);
-    let accel_of = |k: usize| {
+    let mut candidates = Candidates::default();
+    let mut accel_of = |k: usize| {
         let (i, v0) = (members[k], &desired_vel[k]);
         let a = &agents[i];
-        // The repulsion from `b` (a person or a robot), weighted down when `a` does not
-        // see it: in view when `b` lies within the half-angle round a's heading.
-        let social = |b: &Source, k: &PairConstants| {
-            let Some((f, r, rn)) = b.push_on(a.pos, k) else {
-                return [0.0, 0.0];
-            };
-            if f == [0.0, 0.0] {
-                return f;
-            }
-            // `-r` points from a to b and has length `rn` (negation is exact).
-            let toward = [-r[0], -r[1]];
-            let w = if a.heading[0] * toward[0] + a.heading[1] * toward[1] >= rn * cos_fov {
-                1.0
-            } else {
-                params.out_of_view_weight
-            };
-            [w * f[0], w * f[1]]
-        };
         let mut acc = [
             (v0[0] - a.vel[0]) / params.relaxation_time_s,
             (v0[1] - a.vel[1]) / params.relaxation_time_s,
         ];
-        grid.for_each_source_reaching(a.pos, |j, b| {
-            if j == i {
-                return;
-            }
-            let f = social(b, &person_k);
-            acc[0] += f[0];
-            acc[1] += f[1];
-        });
+        let n = candidates.gather(grid, a.pos, i);
+        candidates.weighted_pushes(n, a, &person_k, cos_fov, params.out_of_view_weight);
+        for (fx, fy) in candidates.f_x[..n].iter().zip(&candidates.f_y[..n]) {
+            acc[0] += fx;
+            acc[1] += fy;
+        }
         for robot in &robot_sources {
-            let f = social(robot, &robot_k);
-            acc[0] += f[0];
-            acc[1] += f[1];
+            let (f, r, rn) = robot.push_on(a.pos, &robot_k);
+            let w = view_weight(a.heading, r, rn, cos_fov, params.out_of_view_weight);
+            acc[0] += w * f[0];
+            acc[1] += w * f[1];
         }
         let range = CUTOFF_RANGES * params.wall_range_m;
         surfaces.for_each_near(a.pos, range, |d, n| {
@@ -681,6 +857,86 @@ pub fn accelerations(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn exp_neg_is_within_an_ulp_of_libm() {
+        // Dense over the pair loop's range (b up to 8 sigma), then out to the clamp.
+        let xs = (0..=80_000)
+            .map(|i| i as f64 * 1e-4)
+            .chain((0..=7_000).map(|i| i as f64 * 0.1));
+        for x in xs {
+            let (ours, libm) = (exp_neg(x), (-x).exp());
+            let ulp = libm * f64::EPSILON;
+            assert!((ours - libm).abs() <= ulp, "x = {x}: {ours:e} vs {libm:e}");
+        }
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert!(exp_neg(1e9) > 0.0 && exp_neg(1e9) < 1e-300);
+    }
+
+    /// Candidates round a person at the origin: near and far, moving and still, one on top.
+    fn some_candidates(n: usize) -> Candidates {
+        let mut c = Candidates::default();
+        for v in [
+            &mut c.pos_x,
+            &mut c.pos_y,
+            &mut c.s_x,
+            &mut c.s_y,
+            &mut c.sn,
+            &mut c.f_x,
+            &mut c.f_y,
+        ] {
+            v.resize(n, 0.0);
+        }
+        for l in 0..n {
+            let t = l as f64 * 0.7;
+            c.pos_x[l] = 3.0 * (t * 1.3).sin() * (l % 5) as f64 / 4.0;
+            c.pos_y[l] = 2.5 * (t * 0.9).cos();
+            c.s_x[l] = 2.7 * (t * 2.1).sin();
+            c.s_y[l] = 1.1 * (t * 0.4).cos();
+            c.sn[l] = len(c.s_x[l], c.s_y[l]);
+        }
+        c.pos_x[3] = 0.0;
+        c.pos_y[3] = 0.0;
+        c
+    }
+
+    #[test]
+    fn the_pair_loop_gives_the_same_bits_in_every_width_and_as_one_pair() {
+        let a = AgentState {
+            pos: [0.0, 0.0],
+            vel: [1.0, 0.2],
+            heading: [0.98, 0.2],
+        };
+        let k = PairConstants::new(2.1, 0.3);
+        let n = 37; // not a multiple of any vector width
+        let mut narrow = some_candidates(n);
+        narrow.weighted_pushes_lanes(n, &a, &k, 0.2, 0.5);
+        let mut dispatched = some_candidates(n);
+        dispatched.weighted_pushes(n, &a, &k, 0.2, 0.5);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&narrow.f_x), bits(&dispatched.f_x));
+        assert_eq!(bits(&narrow.f_y), bits(&dispatched.f_y));
+        // And each lane is the one-pair function's answer.
+        let c = some_candidates(n);
+        for l in 0..n {
+            let b = Source {
+                pos: [c.pos_x[l], c.pos_y[l]],
+                s: [c.s_x[l], c.s_y[l]],
+                sn: c.sn[l],
+                ..Source::default()
+            };
+            let (f, r, rn) = b.push_on(a.pos, &k);
+            let w = view_weight(a.heading, r, rn, 0.2, 0.5);
+            assert_eq!((w * f[0]).to_bits(), narrow.f_x[l].to_bits(), "lane {l}");
+            assert_eq!((w * f[1]).to_bits(), narrow.f_y[l].to_bits(), "lane {l}");
+        }
+        assert_eq!(
+            [narrow.f_x[3], narrow.f_y[3]],
+            [0.0, 0.0],
+            "no push from on top"
+        );
+        assert!(narrow.f_x.iter().any(|&f| f != 0.0));
+    }
 
     #[test]
     fn repulsion_points_away_and_decays_with_distance() {
