@@ -588,9 +588,9 @@ impl Source {
 /// `|r| <= ln 2 / 2`, then Taylor's series to degree 13 (truncation below 5e-18).
 #[inline(always)]
 pub fn exp_neg(x: f64) -> f64 {
-    // fdlibm's split of ln 2: `k * LN2_HI` is exact for |k| < 2^11.
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+    // fdlibm's split of ln 2 (by its bits): `k * LN2_HI` is exact for |k| < 2^11.
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     // 1.5 * 2^52: adding it rounds to an integer held in the low bits.
     const ROUND: f64 = 6_755_399_441_055_744.0;
     let y = -x.clamp(0.0, 700.0);
