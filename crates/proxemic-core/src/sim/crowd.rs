@@ -710,17 +710,26 @@ impl Candidates {
                 v.resize(list.len(), 0.0);
             }
         }
+        let len = list.len();
+        let (px, py, sx, sy, sn) = (
+            &mut self.pos_x[..len],
+            &mut self.pos_y[..len],
+            &mut self.s_x[..len],
+            &mut self.s_y[..len],
+            &mut self.sn[..len],
+        );
+        let sources = &grid.sources[..];
         let mut n = 0;
         for &j in list {
-            let d = &grid.sources[j as usize];
+            let d = &sources[j as usize];
             let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
             let keep = (dx * dx + dy * dy <= d.reach2) & (j != skip);
             // `n` never passes the candidates seen so far, so it stays within the list.
-            self.pos_x[n] = d.pos[0];
-            self.pos_y[n] = d.pos[1];
-            self.s_x[n] = d.s[0];
-            self.s_y[n] = d.s[1];
-            self.sn[n] = d.sn;
+            px[n] = d.pos[0];
+            py[n] = d.pos[1];
+            sx[n] = d.s[0];
+            sy[n] = d.s[1];
+            sn[n] = d.sn;
             n += keep as usize;
         }
         n
