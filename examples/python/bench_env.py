@@ -1,4 +1,4 @@
-"""Environment steps per second: FollowEnv (one env), FollowVecEnv (2 envs) and Gymnasium's
+"""Environment steps per second: FollowEnv (one env), FollowVecEnv (2 and 8 envs) and Gymnasium's
 CartPole-v1 as the Python floor, measured in the same run with random actions, medians of 3
 interleaved rounds; and the cost of one control tick of a headless Rust run of the same world.
 
@@ -7,7 +7,11 @@ what a policy costs is the agent's. `action_space.sample()` is timed on its own 
 Gymnasium Box's costs about a quarter of a FollowEnv step).
 
     pip install ./crates/proxemic-py gymnasium   # a release build (pip builds one)
-    python examples/python/bench_env.py [--seconds 3] [--world crowd_follow]
+    python examples/python/bench_env.py [--seconds 3] [--world crowd_follow] [--envs 2,8]
+
+A vector env steps its environments on min(N, cores) threads and waits for the slowest at
+every step; with more environments than cores each thread steps several, so the wait for the
+slowest and the per-call Python work are shared by more steps.
 """
 
 import argparse
@@ -66,27 +70,34 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=3.0)
     parser.add_argument("--world", default="crowd_follow")
+    parser.add_argument("--envs", default="2,8", help="vector env sizes, comma-separated")
     args = parser.parse_args()
+    sizes = [int(n) for n in args.envs.split(",")]
     world = proxemic.shipped_world(args.world)
     spec = world.spec
     people = len(spec["people"]) + sum(g["count"] for g in spec["crowd"]["groups"])
     follow = FollowEnv(world)
-    vec = FollowVecEnv(2, world)
+    vecs = [FollowVecEnv(n, world) for n in sizes]
     cartpole = gymnasium.make("CartPole-v1")
-    # Interleaved rounds, so a change of the machine's load falls on all three alike.
+    # Interleaved rounds, so a change of the machine's load falls on all alike.
     rounds = [
-        (rate_single(follow, args.seconds), rate_vector(vec, args.seconds),
-         rate_single(cartpole, args.seconds))
+        [rate_single(follow, args.seconds)]
+        + [rate_vector(vec, args.seconds) for vec in vecs]
+        + [rate_single(cartpole, args.seconds)]
         for _ in range(3)
     ]
-    single, vector, floor = (statistics.median(r[k] for r in rounds) for k in range(3))
+    medians = [statistics.median(r[k] for r in rounds) for k in range(len(rounds[0]))]
+    single, vectors, floor = medians[0], medians[1:-1], medians[-1]
     tick_s = statistics.median(proxemic.control_tick_cost_s(world) for _ in range(3))
     sample_s = sample_cost_s(follow.action_space)
     step_s = 1.0 / single
     print(f"world {args.world}: {people} people, physics {1 / spec['run']['dt_s']:.0f} Hz, "
           f"control {spec['run']['control_hz']:.0f} Hz")
     print(f"{'FollowEnv (1 env)':<28}{single:>12.0f} steps/s")
-    print(f"{'FollowVecEnv (2 envs)':<28}{vector:>12.0f} steps/s  ({vector / single:.2f}x one env)")
+    for n, vec, vector in zip(sizes, vecs, vectors):
+        label = f"FollowVecEnv ({n} envs)"
+        print(f"{label:<28}{vector:>12.0f} steps/s  ({vector / single:.2f}x one env, "
+              f"{vec.threads} threads)")
     print(f"{'CartPole-v1':<28}{floor:>12.0f} steps/s")
     print(f"{'Rust headless control tick':<28}{1 / tick_s:>12.0f} ticks/s  "
           f"({tick_s * 1e6:.1f} us; one env step costs {step_s / tick_s:.2f}x)")

@@ -358,6 +358,11 @@ pub struct Grid {
     ids: Vec<u32>,
     /// After [`Grid::rebuild_reach`], each person's rank.
     ranks: Vec<u32>,
+    /// Buffers reused from step to step: a query's candidates and the sorts' keys.
+    candidates: Candidates,
+    sort_keys: Vec<u64>,
+    sort_counts: Vec<u32>,
+    visit: Vec<usize>,
 }
 
 impl Grid {
@@ -429,7 +434,8 @@ impl Grid {
             .map(|a| reach(a, params.person_range_m, params.step_time_s))
             .collect();
         self.frame(&boxes, Self::reach_cell_m(params));
-        let ids = self.cell_order(agents.iter().map(|a| a.pos));
+        let mut ids = std::mem::take(&mut self.visit);
+        self.cell_order(agents.iter().map(|a| a.pos), &mut ids);
         let ranked: Vec<Extent> = ids.iter().map(|&i| boxes[i]).collect();
         self.register(&ranked);
         let minor = CUTOFF_RANGES * params.person_range_m;
@@ -445,6 +451,7 @@ impl Grid {
         }
         self.ids.clear();
         self.ids.extend(ids.iter().map(|&i| i as u32));
+        self.visit = ids;
     }
 
     /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person `j` whose potential may
@@ -459,26 +466,49 @@ impl Grid {
         }
     }
 
-    /// The indices of `points` sorted by the cell holding each (a counting sort, stable), so
-    /// that queries made in this order read each cell's list while it is in cache.
-    fn cell_order(&self, points: impl ExactSizeIterator<Item = [f64; 2]>) -> Vec<usize> {
-        if self.cells.count() == 0 {
-            return (0..points.len()).collect();
+    /// The indices of `points` sorted by the cell holding each, ties in index order, so that
+    /// queries made in this order read each cell's list while it is in cache. A counting sort
+    /// where there are enough points for the cells, else a sort of (cell, index) keys: the
+    /// same order either way, so the choice changes no result.
+    fn cell_order(
+        &mut self,
+        points: impl ExactSizeIterator<Item = [f64; 2]>,
+        order: &mut Vec<usize>,
+    ) {
+        let n = points.len();
+        let count = self.cells.count();
+        order.clear();
+        if count == 0 {
+            order.extend(0..n);
+            return;
         }
-        let cells: Vec<u32> = points.map(|p| self.cells.cell_of(p) as u32).collect();
-        let mut starts = vec![0u32; self.cells.count() + 1];
-        for &c in &cells {
+        let keys = &mut self.sort_keys;
+        keys.clear();
+        if n * 8 < count {
+            keys.extend(
+                points
+                    .enumerate()
+                    .map(|(k, p)| ((self.cells.cell_of(p) as u64) << 32) | k as u64),
+            );
+            keys.sort_unstable();
+            order.extend(keys.iter().map(|&key| (key & 0xffff_ffff) as usize));
+            return;
+        }
+        keys.extend(points.map(|p| self.cells.cell_of(p) as u64));
+        let starts = &mut self.sort_counts;
+        starts.clear();
+        starts.resize(count + 1, 0);
+        for &c in keys.iter() {
             starts[c as usize + 1] += 1;
         }
         for c in 1..starts.len() {
             starts[c] += starts[c - 1];
         }
-        let mut order = vec![0; cells.len()];
-        for (k, &c) in cells.iter().enumerate() {
+        order.resize(n, 0);
+        for (k, &c) in keys.iter().enumerate() {
             order[starts[c as usize] as usize] = k;
             starts[c as usize] += 1;
         }
-        order
     }
 
     /// The cell size [`Grid::rebuild_reach`] uses.
@@ -677,7 +707,7 @@ fn view_weight(heading: [f64; 2], r: [f64; 2], rn: f64, cos_fov: f64, out_of_vie
 
 /// One query's candidates as a structure of arrays, so that the pair loop over them
 /// vectorises; reused from query to query.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 struct Candidates {
     pos_x: Vec<f64>,
     pos_y: Vec<f64>,
@@ -808,14 +838,14 @@ impl Candidates {
 /// Accelerations of the crowd members `members` (indices into `agents`) for one step.
 /// `agents` holds everyone (scripted people too, as obstacles that move); `robots` are the
 /// robots as agents (each checked, however far). `grid` must be built over `agents` with
-/// [`Grid::rebuild_reach`].
+/// [`Grid::rebuild_reach`]; its buffers are reused.
 #[allow(clippy::too_many_arguments)]
 pub fn accelerations(
     params: &SocialForceSpec,
     agents: &[AgentState],
     desired_vel: &[[f64; 2]],
     members: &[usize],
-    grid: &Grid,
+    grid: &mut Grid,
     surfaces: &Surfaces,
     robots: &[AgentState],
 ) -> Vec<[f64; 2]> {
@@ -828,8 +858,13 @@ pub fn accelerations(
         .collect();
     let person_k = PairConstants::new(params.person_strength_m2ps2, params.person_range_m);
     let robot_k = PairConstants::new(params.robot_strength_m2ps2, params.person_range_m);
-    let mut candidates = Candidates::default();
+    let mut visit = std::mem::take(&mut grid.visit);
+    grid.cell_order(members.iter().map(|&i| agents[i].pos), &mut visit);
+    let mut candidates = std::mem::take(&mut grid.candidates);
+    let mut out = vec![[0.0; 2]; members.len()];
+    let shared = &*grid;
     let mut accel_of = |k: usize| {
+        let grid = shared;
         let (i, v0) = (members[k], &desired_vel[k]);
         let a = &agents[i];
         let mut acc = [
@@ -856,10 +891,11 @@ pub fn accelerations(
         });
         acc
     };
-    let mut out = vec![[0.0; 2]; members.len()];
-    for k in grid.cell_order(members.iter().map(|&i| agents[i].pos)) {
+    for &k in &visit {
         out[k] = accel_of(k);
     }
+    grid.candidates = candidates;
+    grid.visit = visit;
     out
 }
 
@@ -984,13 +1020,13 @@ mod tests {
         };
         let mut grid = Grid::default();
         grid.rebuild_reach(&[walker], &params);
-        let acc = |robots: &[AgentState]| {
+        let mut acc = |robots: &[AgentState]| {
             accelerations(
                 &params,
                 &[walker],
                 &[[0.0, 0.0]],
                 &[0],
-                &grid,
+                &mut grid,
                 &Surfaces::default(),
                 robots,
             )[0]
@@ -1071,7 +1107,7 @@ mod tests {
             &agents,
             &[a.vel],
             &[0],
-            &grid,
+            &mut grid,
             &Surfaces::default(),
             &robots,
         )[0]
@@ -1222,7 +1258,8 @@ mod tests {
                 };
                 let mut grid = Grid::default();
                 grid.rebuild_reach(&[a], &params);
-                let acc = accelerations(&params, &[a], &[[0.0; 2]], &[0], &grid, &surfaces, &[]);
+                let acc =
+                    accelerations(&params, &[a], &[[0.0; 2]], &[0], &mut grid, &surfaces, &[]);
                 let (expect, _) = model(d);
                 assert!(
                     (acc[0][1] - expect).abs() <= 1e-9 * (1.0 + expect),

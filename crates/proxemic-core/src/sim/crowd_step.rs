@@ -92,7 +92,7 @@ impl Sim {
             &agents,
             &desired,
             &members,
-            &self.crowd.grid,
+            &mut self.crowd.grid,
             &self.crowd.surfaces,
             &robots,
         );

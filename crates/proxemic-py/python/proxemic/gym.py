@@ -146,6 +146,12 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
             w_intimate, w_entry, w_collision, list(low), list(high),
         )
 
+    @property
+    def threads(self) -> int:
+        """Threads that step the environments, the calling one included: the smaller of
+        ``num_envs`` and the number of cores."""
+        return self._core.threads
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         if seed is None:
             seed = int(np.random.default_rng().integers(0, 2**62))
