@@ -132,6 +132,7 @@ fn a_thousand_people_are_drawn_in_one_frame() {
             stroke: palette::BLACK,
             stroke_px: 0.0,
             dashes: 0,
+            mark: None,
         });
     }
     let camera = Camera::Fixed {

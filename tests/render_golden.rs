@@ -167,6 +167,7 @@ fn the_comparison_catches_a_moved_shape() {
             stroke: palette::BLACK,
             stroke_px: 1.0,
             dashes: 0,
+            mark: None,
         }],
         background: palette::BACKGROUND,
         ..Frame::default()

@@ -349,6 +349,7 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
             stroke: HIGHLIGHT,
             stroke_px: 3.0,
             dashes: 32,
+            mark: None,
         });
     };
     let person = |id: &str| sim.people().iter().position(|p| p.id == id);

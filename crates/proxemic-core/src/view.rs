@@ -7,7 +7,8 @@ use crate::sim::Sim;
 use crate::sim::people::Person;
 use crate::world::{Footprint, RobotSpec, Role};
 use proxemic_frame::{
-    Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Polyline, Rgba, Swatch, palette,
+    Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Polyline, Rgba, RimMark, Swatch,
+    palette,
 };
 use std::collections::VecDeque;
 
@@ -162,6 +163,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                     stroke: palette::BLUE.with_alpha(0.6),
                     stroke_px: 1.5,
                     dashes: 0,
+                    mark: None,
                 });
             }
         }
@@ -177,6 +179,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                     stroke: palette::SKY_BLUE,
                     stroke_px: 1.5,
                     dashes: 0,
+                    mark: None,
                 });
             }
             frame.discs.push(Disc {
@@ -186,6 +189,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                 stroke: palette::VERMILLION,
                 stroke_px: 1.5,
                 dashes: 0,
+                mark: None,
             });
         }
     }
@@ -205,6 +209,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                         stroke: palette::WALL.with_alpha(0.8),
                         stroke_px: 1.5,
                         dashes: 24,
+                        mark: None,
                     });
                 }
             }
@@ -215,6 +220,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                 stroke: palette::WALL,
                 stroke_px: 1.0,
                 dashes: 0,
+                mark: None,
             });
         }
     }
@@ -250,6 +256,7 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
             } else {
                 palette::REDDISH_PURPLE
             };
+            // The heading mark goes with the disc: one shape per person to draw.
             frame.discs.push(Disc {
                 center_in_world_m: pose.position(),
                 radius_m: person.radius_m,
@@ -257,18 +264,11 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
                 stroke: palette::BLACK,
                 stroke_px: 1.0,
                 dashes: 0,
-            });
-            let [hx, hy] = pose.heading_in_world();
-            frame.lines.push(Line {
-                from_in_world_m: pose.position(),
-                to_in_world_m: [
-                    pose.x_m + hx * person.radius_m,
-                    pose.y_m + hy * person.radius_m,
-                ],
-                width: 2.0,
-                width_in_m: false,
-                color: palette::YELLOW,
-                round: true,
+                mark: Some(RimMark {
+                    direction_in_world: pose.heading_in_world(),
+                    width_px: 2.0,
+                    color: palette::YELLOW,
+                }),
             });
         }
     }
@@ -742,6 +742,7 @@ pub fn push_robot_at(frame: &mut Frame, spec: &RobotSpec, pose: crate::math::Pos
                 stroke: palette::BLACK,
                 stroke_px: 1.5,
                 dashes: 0,
+                mark: None,
             });
             radius_m
         }

@@ -71,6 +71,20 @@ pub struct Disc {
     pub stroke_px: f32,
     /// Number of dashes round the outline; 0 draws it solid.
     pub dashes: u32,
+    /// A stroke from the centre to the rim, drawn over the disc (a body's heading).
+    pub mark: Option<RimMark>,
+}
+
+/// A round-capped stroke from a disc's centre to its outline's middle, drawn with the disc
+/// (so a person costs the renderer one shape, not a disc and a line).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RimMark {
+    /// Direction from the centre, a unit vector in the world frame.
+    pub direction_in_world: [f64; 2],
+    /// Width, pixels.
+    pub width_px: f32,
+    /// Colour.
+    pub color: Rgba,
 }
 
 /// A straight stroke between two points.

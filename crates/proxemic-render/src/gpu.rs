@@ -29,6 +29,12 @@ pub struct DiscInstance {
     pub stroke: [f32; 4],
     /// Number of dashes (0 = solid).
     pub dashes: f32,
+    /// The end of the rim mark relative to the centre, pixels (the mark starts at the centre).
+    pub mark_px: [f32; 2],
+    /// Half the rim mark's width, pixels (0 = no mark).
+    pub mark_half_width_px: f32,
+    /// The rim mark's colour, straight alpha, in the target's encoding.
+    pub mark: [f32; 4],
 }
 
 /// One line as the shader reads it.
@@ -184,8 +190,8 @@ pub fn push_strip(
         let len = dx.hypot(dy);
         [dx / len, dy / len]
     };
-    // The antialiasing ramp reaches a pixel beyond the edge, as in `line_vs`.
-    let ext = half_width_px.max(0.5) + 1.0;
+    // The antialiasing ramp reaches half a pixel beyond the edge, as in `line_vs`.
+    let ext = half_width_px.max(0.5) + 0.5;
     let first = out.len();
     let n = kept.len();
     for i in 0..n {
@@ -248,13 +254,30 @@ fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool
         text: Vec::new(),
     };
     for d in &frame.discs {
+        let center_px = px(d.center_in_world_m);
+        let (mark_px, mark_half_width_px, mark) = match &d.mark {
+            Some(m) => {
+                let [dx, dy] = m.direction_in_world;
+                let c = d.center_in_world_m;
+                let end = px([c[0] + dx * d.radius_m, c[1] + dy * d.radius_m]);
+                (
+                    [end[0] - center_px[0], end[1] - center_px[1]],
+                    m.width_px / 2.0,
+                    encode(m.color, linear),
+                )
+            }
+            None => ([0.0; 2], 0.0, [0.0; 4]),
+        };
         out.discs.push(DiscInstance {
-            center_px: px(d.center_in_world_m),
+            center_px,
             radius_px: (d.radius_m * view.px_per_m) as f32,
             stroke_px: d.stroke_px,
             fill: encode(d.fill, linear),
             stroke: encode(d.stroke, linear),
             dashes: d.dashes as f32,
+            mark_px,
+            mark_half_width_px,
+            mark,
         });
     }
     let mut points: Vec<([f64; 2], [f32; 4])> = Vec::new();
@@ -373,10 +396,12 @@ const QUAD_VERTICES: u32 = 6;
 /// Side of the glyph atlas, texels: room for a few thousand glyphs of label sizes.
 const ATLAS_SIDE_PX: u32 = 1024;
 
-/// Draws frames with four pipelines (discs, strips, lines, glyphs) into textures of one format.
+/// Draws frames with five pipelines (solid and dashed discs, strips, lines, glyphs) into
+/// textures of one format.
 pub struct Renderer {
     format: wgpu::TextureFormat,
     disc_pipeline: wgpu::RenderPipeline,
+    dashed_disc_pipeline: wgpu::RenderPipeline,
     strip_pipeline: wgpu::RenderPipeline,
     line_pipeline: wgpu::RenderPipeline,
     glyph_pipeline: wgpu::RenderPipeline,
@@ -391,6 +416,22 @@ pub struct Renderer {
     glyphs: InstanceBuffer,
     /// Discs, strip vertices, lines and glyphs uploaded by the latest [`Renderer::prepare`].
     counts: [u32; 4],
+    /// The uploaded discs as runs of solid or dashed ones, in drawing order: `(first, end,
+    /// dashed)`, disc indices.
+    disc_runs: Vec<(u32, u32, bool)>,
+}
+
+/// The discs of `discs` as runs of consecutive solid or dashed ones, `(first, end, dashed)`:
+/// each run is one draw with its pipeline, so drawing order stays the list's.
+fn disc_runs(discs: &[DiscInstance], runs: &mut Vec<(u32, u32, bool)>) {
+    runs.clear();
+    for (i, d) in discs.iter().enumerate() {
+        let (i, dashed) = (i as u32, d.dashes > 0.0);
+        match runs.last_mut() {
+            Some((_, end, run_dashed)) if *run_dashed == dashed => *end = i + 1,
+            _ => runs.push((i, i + 1, dashed)),
+        }
+    }
 }
 
 impl Renderer {
@@ -474,7 +515,8 @@ impl Renderer {
             }],
         });
         let disc_attributes = wgpu::vertex_attr_array![
-            0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4, 4 => Float32x4, 5 => Float32
+            0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4, 4 => Float32x4, 5 => Float32,
+            6 => Float32x2, 7 => Float32, 8 => Float32x4
         ];
         let strip_attributes = wgpu::vertex_attr_array![
             0 => Float32x2, 1 => Float32, 2 => Float32, 3 => Float32x4
@@ -534,6 +576,15 @@ impl Renderer {
             wgpu::PrimitiveTopology::TriangleList,
             &disc_attributes,
         );
+        let dashed_disc_pipeline = pipeline(
+            "proxemic dashed discs",
+            &layout,
+            "disc_vs",
+            "dashed_disc_fs",
+            size_of::<DiscInstance>(),
+            wgpu::PrimitiveTopology::TriangleList,
+            &disc_attributes,
+        );
         let strip_pipeline = pipeline(
             "proxemic strips",
             &layout,
@@ -564,6 +615,7 @@ impl Renderer {
         Renderer {
             format,
             disc_pipeline,
+            dashed_disc_pipeline,
             strip_pipeline,
             line_pipeline,
             glyph_pipeline,
@@ -597,6 +649,7 @@ impl Renderer {
                 512,
             ),
             counts: [0; 4],
+            disc_runs: Vec::new(),
         }
     }
 
@@ -731,6 +784,7 @@ impl Renderer {
         };
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
         self.discs.upload_quads(device, queue, &inst.discs);
+        disc_runs(&inst.discs, &mut self.disc_runs);
         self.strip.upload(device, queue, &inst.strip);
         self.lines.upload_quads(device, queue, &inst.lines);
         let glyphs = self.glyph_instances(&inst.text);
@@ -752,9 +806,15 @@ impl Renderer {
         let [discs, strip, lines, glyphs] = self.counts;
         pass.set_bind_group(0, &self.bind_group, &[]);
         if discs > 0 {
-            pass.set_pipeline(&self.disc_pipeline);
             pass.set_vertex_buffer(0, self.discs.buffer.slice(..));
-            pass.draw(0..discs * QUAD_VERTICES, 0..1);
+            for &(first, end, dashed) in &self.disc_runs {
+                pass.set_pipeline(if dashed {
+                    &self.dashed_disc_pipeline
+                } else {
+                    &self.disc_pipeline
+                });
+                pass.draw(first * QUAD_VERTICES..end * QUAD_VERTICES, 0..1);
+            }
         }
         if strip > 0 {
             pass.set_pipeline(&self.strip_pipeline);
@@ -784,18 +844,19 @@ mod tests {
     fn strips_keep_their_width_round_a_corner_and_join_without_area() {
         let c = [1.0, 0.0, 0.0, 1.0];
         let mut out = Vec::new();
-        // A right angle: along +x, then +y (pixels), 2 px wide, so the edges are 2 px out.
+        // A right angle: along +x, then +y (pixels), 2 px wide, so the strip's edges are 1.5 px
+        // out (the coverage ramp ends half a pixel beyond the line's edge).
         push_strip(
             &mut out,
             &[([0.0, 0.0], c), ([10.0, 0.0], c), ([10.0, 10.0], c)],
             1.0,
         );
         assert_eq!(out.len(), 6);
-        assert_eq!([out[0].pos_px, out[1].pos_px], [[0.0, 2.0], [0.0, -2.0]]);
-        // The joint's corners lie on the bisector, at 2 px from both segments' middles.
-        assert_eq!([out[2].pos_px, out[3].pos_px], [[8.0, 2.0], [12.0, -2.0]]);
-        assert_eq!(out[4].pos_px, [8.0, 10.0]);
-        assert!(out.iter().all(|v| v.across_px.abs() == 2.0));
+        assert_eq!([out[0].pos_px, out[1].pos_px], [[0.0, 1.5], [0.0, -1.5]]);
+        // The joint's corners lie on the bisector, at 1.5 px from both segments' middles.
+        assert_eq!([out[2].pos_px, out[3].pos_px], [[8.5, 1.5], [11.5, -1.5]]);
+        assert_eq!(out[4].pos_px, [8.5, 10.0]);
+        assert!(out.iter().all(|v| v.across_px.abs() == 1.5));
         // A second polyline is joined by repeating the last vertex and its first: the two
         // triangles between have no area.
         push_strip(&mut out, &[([20.0, 0.0], c), ([30.0, 0.0], c)], 1.0);
@@ -818,6 +879,7 @@ mod tests {
                 stroke: palette::BLACK,
                 stroke_px: 1.0,
                 dashes: 0,
+                mark: None,
             }],
             lines: vec![Line {
                 from_in_world_m: [0.0, 0.0],

@@ -16,7 +16,7 @@ pub use gpu::Renderer;
 pub use offscreen::{Gpu, Image, Offscreen};
 pub use proxemic_frame::{
     self as frame, Camera, Disc, Frame, KeepClear, Label, Layers, LegendEntry, Line, Polyline,
-    Rgba, Swatch, View, palette,
+    Rgba, RimMark, Swatch, View, palette,
 };
 
 use std::path::{Path, PathBuf};

@@ -47,6 +47,9 @@ struct DiscIn {
     @location(3) fill: vec4<f32>,
     @location(4) stroke: vec4<f32>,
     @location(5) dashes: f32,
+    @location(6) mark_px: vec2<f32>,
+    @location(7) mark_half_width_px: f32,
+    @location(8) mark: vec4<f32>,
 };
 
 // A shape's own values are `flat`: every vertex of its quad carries the same ones, so the
@@ -58,12 +61,20 @@ struct DiscOut {
     @location(1) @interpolate(flat) params: vec3<f32>,
     @location(2) @interpolate(flat) fill: vec4<f32>,
     @location(3) @interpolate(flat) stroke: vec4<f32>,
+    // The rim mark's end (relative to the centre) and half width, pixels.
+    @location(4) @interpolate(flat) mark_params: vec3<f32>,
+    @location(5) @interpolate(flat) mark: vec4<f32>,
 };
 
 @vertex
 fn disc_vs(@builtin(vertex_index) vi: u32, d: DiscIn) -> DiscOut {
-    // One pixel beyond the outline leaves room for the antialiasing ramp.
-    let extent = d.radius_px + 0.5 * max(d.stroke_px, 1.0) + 1.0;
+    // Coverage ramps reach half a pixel beyond the outline (see `disc_rgba`): pixels whose
+    // centres lie further out would be shaded for nothing.
+    var extent = d.radius_px + max(0.5 * d.stroke_px, 0.5) + 0.5;
+    if (d.mark_half_width_px > 0.0) {
+        // The mark's round cap may reach past the outline.
+        extent = max(extent, length(d.mark_px) + max(d.mark_half_width_px, 0.5) + 0.5);
+    }
     let local = corner(vi) * extent;
     var out: DiscOut;
     out.pos = clip_from_px(d.center_px + local);
@@ -71,11 +82,15 @@ fn disc_vs(@builtin(vertex_index) vi: u32, d: DiscIn) -> DiscOut {
     out.params = vec3<f32>(d.radius_px, d.stroke_px, d.dashes);
     out.fill = d.fill;
     out.stroke = d.stroke;
+    out.mark_params = vec3<f32>(d.mark_px, d.mark_half_width_px);
+    out.mark = d.mark;
     return out;
 }
 
-@fragment
-fn disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
+// The colour of a disc at `in`, premultiplied; `dashed` breaks the outline into
+// `params.z` dashes. Solid discs (nearly all) have their own entry point, without the
+// dashes' arctangent: Mesa's CPU rasterisers run both sides of a branch on every pixel.
+fn disc_rgba(in: DiscOut, dashed: bool) -> vec4<f32> {
     let dist = length(in.local_px);
     let radius = in.params.x;
     let stroke_px = in.params.y;
@@ -84,7 +99,7 @@ fn disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
     // Strokes thinner than a pixel are drawn one pixel wide and dimmed instead.
     let half_w = max(0.5 * stroke_px, 0.5);
     var stroke_cov = clamp(half_w - abs(dist - radius) + 0.5, 0.0, 1.0) * min(stroke_px, 1.0);
-    if (dashes > 0.5) {
+    if (dashed) {
         let period_px = TAU * radius / dashes;
         let turns = atan2(in.local_px.y, in.local_px.x) / TAU + 0.5;
         let t = fract(turns * dashes) * period_px;
@@ -93,7 +108,26 @@ fn disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
     let sa = in.stroke.a * stroke_cov;
     let fa = in.fill.a * fill_cov;
     let rgb = in.stroke.rgb * sa + in.fill.rgb * fa * (1.0 - sa);
-    return vec4<f32>(rgb, sa + fa * (1.0 - sa));
+    let disc = vec4<f32>(rgb, sa + fa * (1.0 - sa));
+    // The rim mark over it: a round-capped segment from the centre, as `line_fs` draws one
+    // (no mark: half width 0 dims it to nothing).
+    let end = in.mark_params.xy;
+    let mark_hw = in.mark_params.z;
+    let t = clamp(dot(in.local_px, end) / max(dot(end, end), 1e-6), 0.0, 1.0);
+    let mark_dist = length(in.local_px - end * t);
+    let mark_cov = clamp(max(mark_hw, 0.5) - mark_dist + 0.5, 0.0, 1.0) * min(2.0 * mark_hw, 1.0);
+    let ma = in.mark.a * mark_cov;
+    return vec4<f32>(in.mark.rgb * ma, ma) + disc * (1.0 - ma);
+}
+
+@fragment
+fn disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
+    return disc_rgba(in, false);
+}
+
+@fragment
+fn dashed_disc_fs(in: DiscOut) -> @location(0) vec4<f32> {
+    return disc_rgba(in, true);
 }
 
 struct LineIn {
@@ -121,7 +155,8 @@ fn line_vs(@builtin(vertex_index) vi: u32, l: LineIn) -> LineOut {
         u = dir / len;
     }
     let n = vec2<f32>(-u.y, u.x);
-    let ext = max(l.half_width_px, 0.5) + 1.0;
+    // The coverage ramp reaches half a pixel beyond the edge and the ends.
+    let ext = max(l.half_width_px, 0.5) + 0.5;
     let c = corner(vi);
     let along = select(-ext, len + ext, c.x > 0.0);
     let across = c.y * ext;

@@ -595,6 +595,7 @@ impl Session {
                 stroke: palette::BLUISH_GREEN,
                 stroke_px: 2.0,
                 dashes: 0,
+                mark: None,
             });
             let a = 0.08;
             for (dx, dy) in [(a, 0.0), (0.0, a)] {
@@ -633,6 +634,7 @@ fn point(center: [f64; 2], radius_m: f64, color: Rgba) -> Disc {
         stroke: color,
         stroke_px: 0.0,
         dashes: 0,
+        mark: None,
     }
 }
 
