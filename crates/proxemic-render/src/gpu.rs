@@ -1,6 +1,6 @@
 //! The wgpu part: a [`Renderer`] that draws a [`Frame`] into any `&wgpu::TextureView`, so a
 //! window's surface and an offscreen texture share one path. All discs go in one draw, all
-//! polylines (traces) in one triangle strip and all lines in one draw; discs and lines are
+//! polylines (traces) in one indexed triangle list and all lines in one draw; discs and lines are
 //! signed-distance quads and strips carry their distance across, all antialiased in the
 //! fragment shader (see `shapes.wgsl`). A quad is six vertices of a triangle list, each
 //! carrying its shape's record, not an instance: Mesa's CPU rasterisers run the whole
@@ -53,7 +53,7 @@ pub struct LineInstance {
     pub color: [f32; 4],
 }
 
-/// One vertex of the polylines' triangle strip: a corner on one side of a point.
+/// One vertex of a polyline's strip: a corner on one side of a point.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct StripVertex {
@@ -86,9 +86,10 @@ pub struct GlyphInstance {
 pub struct Instances {
     /// Discs, in drawing order.
     pub discs: Vec<DiscInstance>,
-    /// Every polyline's strip, in drawing order (over the discs), joined into one strip by
-    /// degenerate triangles.
+    /// Every polyline's strip, in drawing order (over the discs): the vertices...
     pub strip: Vec<StripVertex>,
+    /// ...and three indices into them per triangle (one triangle list for all polylines).
+    pub strip_indices: Vec<u32>,
     /// Lines, in drawing order (over the discs): the scene's, then the overlay's boxes and
     /// strokes.
     pub lines: Vec<LineInstance>,
@@ -164,11 +165,13 @@ const MITER_LIMIT: f64 = 4.0;
 
 /// Appends the strip of the polyline through `points_px` (with a straight-alpha colour per
 /// point) to `out`: two vertices per point, one each side, mitred at the joints so that no
-/// two segments overlap; joined to the strip already in `out` by repeating its last vertex
-/// and this one's first (triangles of no area, which cover no pixel). Points within 1/100
-/// pixel of the previous one are merged into it, and the rest simplified (`simplify`).
+/// two segments overlap; and two triangles per segment to `indices`. Polylines share one
+/// triangle list without joining triangles (in a triangle strip they would be triangles of
+/// no area, which a CPU rasteriser still sets up: two thirds of a crowd's). Points within
+/// 1/100 pixel of the previous one are merged into it, and the rest simplified (`simplify`).
 pub fn push_strip(
     out: &mut Vec<StripVertex>,
+    indices: &mut Vec<u32>,
     points_px: &[([f64; 2], [f32; 4])],
     half_width_px: f64,
 ) {
@@ -228,9 +231,9 @@ pub fn push_strip(
             });
         }
     }
-    if first > 0 {
-        let (last_before, first_here) = (out[first - 1], out[first]);
-        out.splice(first..first, [last_before, first_here]);
+    for i in 0..n - 1 {
+        let k = (first + 2 * i) as u32;
+        indices.extend_from_slice(&[k, k + 1, k + 2, k + 2, k + 1, k + 3]);
     }
 }
 
@@ -250,6 +253,7 @@ fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool
     let mut out = Instances {
         discs: Vec::with_capacity(frame.discs.len()),
         strip: Vec::new(),
+        strip_indices: Vec::new(),
         lines: Vec::with_capacity(frame.lines.len() + o.boxes.len() + o.strokes.len()),
         text: Vec::new(),
     };
@@ -287,7 +291,12 @@ fn instances_with(frame: &Frame, view: &View, o: &overlay::Overlay, linear: bool
             let c = p.color.with_alpha(p.color.0[3] * a);
             (view.px_from_world(at), encode(c, linear))
         }));
-        push_strip(&mut out.strip, &points, p.width_px / 2.0);
+        push_strip(
+            &mut out.strip,
+            &mut out.strip_indices,
+            &points,
+            p.width_px / 2.0,
+        );
     }
     for l in &frame.lines {
         let width_px = if l.width_in_m {
@@ -343,25 +352,37 @@ struct Globals {
     _pad: [f32; 2],
 }
 
-/// A growable vertex buffer (per instance or per vertex).
+/// A growable vertex (or index) buffer.
 struct InstanceBuffer {
     buffer: wgpu::Buffer,
     capacity: usize,
     label: &'static str,
+    usage: wgpu::BufferUsages,
 }
 
 impl InstanceBuffer {
     fn new(device: &wgpu::Device, label: &'static str, stride: usize, capacity: usize) -> Self {
+        Self::with_usage(device, label, stride, capacity, wgpu::BufferUsages::VERTEX)
+    }
+
+    fn with_usage(
+        device: &wgpu::Device,
+        label: &'static str,
+        stride: usize,
+        capacity: usize,
+        usage: wgpu::BufferUsages,
+    ) -> Self {
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: (stride * capacity) as u64,
-            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         Self {
             buffer,
             capacity,
             label,
+            usage,
         }
     }
 
@@ -377,11 +398,12 @@ impl InstanceBuffer {
     fn upload<T: Pod>(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, items: &[T]) {
         if items.len() > self.capacity {
             // Grow by powers of two so a growing crowd reallocates rarely.
-            *self = Self::new(
+            *self = Self::with_usage(
                 device,
                 self.label,
                 size_of::<T>(),
                 items.len().next_power_of_two(),
+                self.usage,
             );
         }
         if !items.is_empty() {
@@ -412,9 +434,10 @@ pub struct Renderer {
     atlas_bind_group: wgpu::BindGroup,
     discs: InstanceBuffer,
     strip: InstanceBuffer,
+    strip_indices: InstanceBuffer,
     lines: InstanceBuffer,
     glyphs: InstanceBuffer,
-    /// Discs, strip vertices, lines and glyphs uploaded by the latest [`Renderer::prepare`].
+    /// Discs, strip indices, lines and glyphs uploaded by the latest [`Renderer::prepare`].
     counts: [u32; 4],
     /// The uploaded discs as runs of solid or dashed ones, in drawing order: `(first, end,
     /// dashed)`, disc indices.
@@ -591,7 +614,7 @@ impl Renderer {
             "strip_vs",
             "strip_fs",
             size_of::<StripVertex>(),
-            wgpu::PrimitiveTopology::TriangleStrip,
+            wgpu::PrimitiveTopology::TriangleList,
             &strip_attributes,
         );
         let line_pipeline = pipeline(
@@ -635,6 +658,13 @@ impl Renderer {
                 "proxemic strip vertices",
                 size_of::<StripVertex>(),
                 1024,
+            ),
+            strip_indices: InstanceBuffer::with_usage(
+                device,
+                "proxemic strip indices",
+                size_of::<u32>(),
+                1024,
+                wgpu::BufferUsages::INDEX,
             ),
             lines: InstanceBuffer::new(
                 device,
@@ -786,13 +816,15 @@ impl Renderer {
         self.discs.upload_quads(device, queue, &inst.discs);
         disc_runs(&inst.discs, &mut self.disc_runs);
         self.strip.upload(device, queue, &inst.strip);
+        self.strip_indices
+            .upload(device, queue, &inst.strip_indices);
         self.lines.upload_quads(device, queue, &inst.lines);
         let glyphs = self.glyph_instances(&inst.text);
         self.upload_atlas(queue);
         self.glyphs.upload_quads(device, queue, &glyphs);
         self.counts = [
             inst.discs.len(),
-            inst.strip.len(),
+            inst.strip_indices.len(),
             inst.lines.len(),
             glyphs.len(),
         ]
@@ -819,7 +851,11 @@ impl Renderer {
         if strip > 0 {
             pass.set_pipeline(&self.strip_pipeline);
             pass.set_vertex_buffer(0, self.strip.buffer.slice(..));
-            pass.draw(0..strip, 0..1);
+            pass.set_index_buffer(
+                self.strip_indices.buffer.slice(..),
+                wgpu::IndexFormat::Uint32,
+            );
+            pass.draw_indexed(0..strip, 0, 0..1);
         }
         if lines > 0 {
             pass.set_pipeline(&self.line_pipeline);
@@ -841,13 +877,14 @@ mod tests {
     use proxemic_frame::{Disc, Line, palette};
 
     #[test]
-    fn strips_keep_their_width_round_a_corner_and_join_without_area() {
+    fn strips_keep_their_width_round_a_corner_and_share_one_triangle_list() {
         let c = [1.0, 0.0, 0.0, 1.0];
-        let mut out = Vec::new();
+        let (mut out, mut indices) = (Vec::new(), Vec::new());
         // A right angle: along +x, then +y (pixels), 2 px wide, so the strip's edges are 1.5 px
         // out (the coverage ramp ends half a pixel beyond the line's edge).
         push_strip(
             &mut out,
+            &mut indices,
             &[([0.0, 0.0], c), ([10.0, 0.0], c), ([10.0, 10.0], c)],
             1.0,
         );
@@ -857,16 +894,26 @@ mod tests {
         assert_eq!([out[2].pos_px, out[3].pos_px], [[8.5, 1.5], [11.5, -1.5]]);
         assert_eq!(out[4].pos_px, [8.5, 10.0]);
         assert!(out.iter().all(|v| v.across_px.abs() == 1.5));
-        // A second polyline is joined by repeating the last vertex and its first: the two
-        // triangles between have no area.
-        push_strip(&mut out, &[([20.0, 0.0], c), ([30.0, 0.0], c)], 1.0);
-        assert_eq!(out.len(), 6 + 2 + 4);
-        assert_eq!(out[6], out[5]);
-        assert_eq!(out[7], out[8]);
+        // Two triangles per segment, each side's corners paired along it.
+        assert_eq!(indices, [0, 1, 2, 2, 1, 3, 2, 3, 4, 4, 3, 5]);
+        // A second polyline adds its own triangles, none joining it to the first.
+        push_strip(
+            &mut out,
+            &mut indices,
+            &[([20.0, 0.0], c), ([30.0, 0.0], c)],
+            1.0,
+        );
+        assert_eq!(out.len(), 6 + 4);
+        assert_eq!(indices[12..], [6, 7, 8, 8, 7, 9]);
         // A polyline of one distinct point draws nothing.
-        let before = out.len();
-        push_strip(&mut out, &[([0.0, 0.0], c), ([0.001, 0.0], c)], 1.0);
-        assert_eq!(out.len(), before);
+        let before = (out.len(), indices.len());
+        push_strip(
+            &mut out,
+            &mut indices,
+            &[([0.0, 0.0], c), ([0.001, 0.0], c)],
+            1.0,
+        );
+        assert_eq!((out.len(), indices.len()), before);
     }
 
     #[test]

@@ -187,9 +187,8 @@ fn line_fs(in: LineOut) -> @location(0) vec4<f32> {
     return vec4<f32>(in.color.rgb * a, a);
 }
 
-// Polylines: one triangle strip for all of them, two vertices per point (one each side,
-// mitred at joints), each carrying its signed distance across the polyline; polylines are
-// joined by triangles of no area. Coverage falls off across the strip as a line's does.
+// Polylines: one indexed triangle list for all of them, two vertices per point (one each
+// side, mitred at joints), each carrying its signed distance across the polyline. Coverage falls off across the strip as a line's does.
 struct StripIn {
     @location(0) pos_px: vec2<f32>,
     @location(1) across_px: f32,
