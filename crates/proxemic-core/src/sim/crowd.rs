@@ -705,6 +705,17 @@ fn view_weight(heading: [f64; 2], r: [f64; 2], rn: f64, cos_fov: f64, out_of_vie
     }
 }
 
+/// The person a query asks for: where they stand and look, the pair constants of the pushes
+/// on them, and the field of view's weights.
+#[derive(Debug, Clone, Copy)]
+struct Asker<'a> {
+    pos: [f64; 2],
+    heading: [f64; 2],
+    k: &'a PairConstants,
+    cos_fov: f64,
+    out_of_view: f64,
+}
+
 /// One query's candidates as a structure of arrays, so that the pair loop over them
 /// vectorises; reused from query to query.
 #[derive(Debug, Clone, Default)]
@@ -765,53 +776,32 @@ impl Candidates {
         n
     }
 
-    /// The pushes of the first `n` candidates on `a`, each weighted by [`view_weight`], into
+    /// The pushes of the first `n` candidates on `q`, each weighted by [`view_weight`], into
     /// `f_x` and `f_y`. Four lanes at a time where the CPU has AVX2, two (SSE2) elsewhere:
     /// each lane does the same IEEE operations in the same order (Rust never fuses a multiply
     /// and an add on its own), so the bits do not depend on which.
     #[inline]
-    fn weighted_pushes(
-        &mut self,
-        n: usize,
-        a: &AgentState,
-        k: &PairConstants,
-        cos_fov: f64,
-        out_of_view: f64,
-    ) {
+    fn weighted_pushes(&mut self, n: usize, q: &Asker) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked on the line above.
-            unsafe { self.weighted_pushes_avx2(n, a, k, cos_fov, out_of_view) };
+            unsafe { self.weighted_pushes_avx2(n, q) };
             return;
         }
-        self.weighted_pushes_lanes(n, a, k, cos_fov, out_of_view);
+        self.weighted_pushes_lanes(n, q);
     }
 
     /// [`Candidates::weighted_pushes`] compiled for AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn weighted_pushes_avx2(
-        &mut self,
-        n: usize,
-        a: &AgentState,
-        k: &PairConstants,
-        cos_fov: f64,
-        out_of_view: f64,
-    ) {
-        self.weighted_pushes_lanes(n, a, k, cos_fov, out_of_view);
+    fn weighted_pushes_avx2(&mut self, n: usize, q: &Asker) {
+        self.weighted_pushes_lanes(n, q);
     }
 
     /// The loop of [`Candidates::weighted_pushes`], inlined into each caller so that it is
     /// compiled for the caller's instruction set.
     #[inline(always)]
-    fn weighted_pushes_lanes(
-        &mut self,
-        n: usize,
-        a: &AgentState,
-        k: &PairConstants,
-        cos_fov: f64,
-        out_of_view: f64,
-    ) {
+    fn weighted_pushes_lanes(&mut self, n: usize, q: &Asker) {
         let (px, py, sx, sy, sn) = (
             &self.pos_x[..n],
             &self.pos_y[..n],
@@ -827,8 +817,8 @@ impl Candidates {
                 sn: sn[l],
                 ..Source::default()
             };
-            let (f, r, rn) = b.push_on(a.pos, k);
-            let w = view_weight(a.heading, r, rn, cos_fov, out_of_view);
+            let (f, r, rn) = b.push_on(q.pos, q.k);
+            let w = view_weight(q.heading, r, rn, q.cos_fov, q.out_of_view);
             fx[l] = w * f[0];
             fy[l] = w * f[1];
         }
@@ -872,7 +862,14 @@ pub fn accelerations(
             (v0[1] - a.vel[1]) / params.relaxation_time_s,
         ];
         let n = candidates.gather(grid, a.pos, i);
-        candidates.weighted_pushes(n, a, &person_k, cos_fov, params.out_of_view_weight);
+        let asker = Asker {
+            pos: a.pos,
+            heading: a.heading,
+            k: &person_k,
+            cos_fov,
+            out_of_view: params.out_of_view_weight,
+        };
+        candidates.weighted_pushes(n, &asker);
         for (fx, fy) in candidates.f_x[..n].iter().zip(&candidates.f_y[..n]) {
             acc[0] += fx;
             acc[1] += fy;
@@ -954,10 +951,17 @@ mod tests {
         };
         let k = PairConstants::new(2.1, 0.3);
         let n = 37; // not a multiple of any vector width
+        let q = Asker {
+            pos: a.pos,
+            heading: a.heading,
+            k: &k,
+            cos_fov: 0.2,
+            out_of_view: 0.5,
+        };
         let mut narrow = some_candidates(n);
-        narrow.weighted_pushes_lanes(n, &a, &k, 0.2, 0.5);
+        narrow.weighted_pushes_lanes(n, &q);
         let mut dispatched = some_candidates(n);
-        dispatched.weighted_pushes(n, &a, &k, 0.2, 0.5);
+        dispatched.weighted_pushes(n, &q);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&narrow.f_x), bits(&dispatched.f_x));
         assert_eq!(bits(&narrow.f_y), bits(&dispatched.f_y));
