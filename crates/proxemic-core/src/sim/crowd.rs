@@ -362,7 +362,7 @@ pub struct Grid {
     candidates: Candidates,
     sort_keys: Vec<u64>,
     sort_counts: Vec<u32>,
-    visit: Vec<usize>,
+    visit: Vec<u32>,
 }
 
 impl Grid {
@@ -434,33 +434,29 @@ impl Grid {
             .map(|a| reach(a, params.person_range_m, params.step_time_s))
             .collect();
         self.frame(&boxes, Self::reach_cell_m(params));
-        let mut ids = std::mem::take(&mut self.visit);
+        let mut ids = std::mem::take(&mut self.ids);
         self.cell_order(agents.iter().map(|a| a.pos), &mut ids);
-        let ranked: Vec<Extent> = ids.iter().map(|&i| boxes[i]).collect();
+        let ranked: Vec<Extent> = ids.iter().map(|&i| boxes[i as usize]).collect();
         self.register(&ranked);
         let minor = CUTOFF_RANGES * params.person_range_m;
         self.sources.clear();
         self.sources.extend(
             ids.iter()
-                .map(|&i| Source::of(&agents[i], params.step_time_s, minor)),
+                .map(|&i| Source::of(&agents[i as usize], params.step_time_s, minor)),
         );
         self.ranks.clear();
         self.ranks.resize(agents.len(), 0);
         for (rank, &i) in ids.iter().enumerate() {
-            self.ranks[i] = rank as u32;
+            self.ranks[i as usize] = rank as u32;
         }
-        self.ids.clear();
-        self.ids.extend(ids.iter().map(|&i| i as u32));
-        self.visit = ids;
+        self.ids = ids;
     }
 
     /// After [`Grid::rebuild_reach`]: calls `f(j)` for every person `j` whose potential may
     /// reach `p` (a superset of those with `b <= 8 sigma` there), in a fixed order (by rank).
     pub fn for_each_reaching(&self, p: [f64; 2], mut f: impl FnMut(usize)) {
         for &rank in self.cell_list(p) {
-            let d = &self.sources[rank as usize];
-            let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
-            if dx * dx + dy * dy <= d.reach2 {
+            if self.sources[rank as usize].reaches(p) {
                 f(self.ids[rank as usize] as usize);
             }
         }
@@ -473,13 +469,13 @@ impl Grid {
     fn cell_order(
         &mut self,
         points: impl ExactSizeIterator<Item = [f64; 2]>,
-        order: &mut Vec<usize>,
+        order: &mut Vec<u32>,
     ) {
         let n = points.len();
         let count = self.cells.count();
         order.clear();
         if count == 0 {
-            order.extend(0..n);
+            order.extend(0..n as u32);
             return;
         }
         let keys = &mut self.sort_keys;
@@ -491,7 +487,7 @@ impl Grid {
                     .map(|(k, p)| ((self.cells.cell_of(p) as u64) << 32) | k as u64),
             );
             keys.sort_unstable();
-            order.extend(keys.iter().map(|&key| (key & 0xffff_ffff) as usize));
+            order.extend(keys.iter().map(|&key| key as u32));
             return;
         }
         keys.extend(points.map(|p| self.cells.cell_of(p) as u64));
@@ -506,7 +502,7 @@ impl Grid {
         }
         order.resize(n, 0);
         for (k, &c) in keys.iter().enumerate() {
-            order[starts[c as usize] as usize] = k;
+            order[starts[c as usize] as usize] = k as u32;
             starts[c as usize] += 1;
         }
     }
@@ -584,6 +580,13 @@ impl Source {
             centre: [b.pos[0] + 0.5 * s[0], b.pos[1] + 0.5 * s[1]],
             reach2: minor_m * minor_m + 0.25 * (s[0] * s[0] + s[1] * s[1]),
         }
+    }
+
+    /// Whether `p` lies in the disc round this source's reach (a superset of its ellipse).
+    #[inline]
+    fn reaches(&self, p: [f64; 2]) -> bool {
+        let (dx, dy) = (p[0] - self.centre[0], p[1] - self.centre[1]);
+        dx * dx + dy * dy <= self.reach2
     }
 
     /// The repulsion of [`person_repulsion`] on someone at `a_pos`, and `r = a_pos - pos`
@@ -693,18 +696,6 @@ pub fn wall_repulsion(d_m: f64, strength_m2ps2: f64, range_m: f64) -> f64 {
     strength_m2ps2 / range_m * (-x).exp() * taper(x)
 }
 
-/// The weight of a push from `b` on `a`, `r = x_a - x_b` and `rn = |r|`: 1 where `b` lies
-/// within the field of view's half-angle round a's heading, `out_of_view` elsewhere.
-#[inline(always)]
-fn view_weight(heading: [f64; 2], r: [f64; 2], rn: f64, cos_fov: f64, out_of_view: f64) -> f64 {
-    // `-r` points from a to b and has length `rn` (negation is exact).
-    if heading[0] * -r[0] + heading[1] * -r[1] >= rn * cos_fov {
-        1.0
-    } else {
-        out_of_view
-    }
-}
-
 /// The person a query asks for: where they stand and look, the pair constants of the pushes
 /// on them, and the field of view's weights.
 #[derive(Debug, Clone, Copy)]
@@ -714,6 +705,19 @@ struct Asker<'a> {
     k: &'a PairConstants,
     cos_fov: f64,
     out_of_view: f64,
+}
+
+impl Asker<'_> {
+    /// The push of `b` on the asker, weighted by the field of view: in full where `b` lies
+    /// within the half-angle round the asker's heading, by `out_of_view` elsewhere.
+    #[inline(always)]
+    fn push_from(&self, b: &Source) -> [f64; 2] {
+        let (f, r, rn) = b.push_on(self.pos, self.k);
+        // `-r` points from the asker to b and has length `rn` (negation is exact).
+        let in_view = self.heading[0] * -r[0] + self.heading[1] * -r[1] >= rn * self.cos_fov;
+        let w = if in_view { 1.0 } else { self.out_of_view };
+        [w * f[0], w * f[1]]
+    }
 }
 
 /// One query's candidates as a structure of arrays, so that the pair loop over them
@@ -763,8 +767,7 @@ impl Candidates {
         let mut n = 0;
         for &j in list {
             let d = &sources[j as usize];
-            let (dx, dy) = (p[0] - d.centre[0], p[1] - d.centre[1]);
-            let keep = (dx * dx + dy * dy <= d.reach2) & (j != skip);
+            let keep = d.reaches(p) & (j != skip);
             // `n` never passes the candidates seen so far, so it stays within the list.
             px[n] = d.pos[0];
             py[n] = d.pos[1];
@@ -776,7 +779,7 @@ impl Candidates {
         n
     }
 
-    /// The pushes of the first `n` candidates on `q`, each weighted by [`view_weight`], into
+    /// The pushes of the first `n` candidates on `q` ([`Asker::push_from`]), into
     /// `f_x` and `f_y`. Four lanes at a time where the CPU has AVX2, two (SSE2) elsewhere:
     /// each lane does the same IEEE operations in the same order (Rust never fuses a multiply
     /// and an add on its own), so the bits do not depend on which.
@@ -817,10 +820,7 @@ impl Candidates {
                 sn: sn[l],
                 ..Source::default()
             };
-            let (f, r, rn) = b.push_on(q.pos, q.k);
-            let w = view_weight(q.heading, r, rn, q.cos_fov, q.out_of_view);
-            fx[l] = w * f[0];
-            fy[l] = w * f[1];
+            [fx[l], fy[l]] = q.push_from(&b);
         }
     }
 }
@@ -852,33 +852,31 @@ pub fn accelerations(
     grid.cell_order(members.iter().map(|&i| agents[i].pos), &mut visit);
     let mut candidates = std::mem::take(&mut grid.candidates);
     let mut out = vec![[0.0; 2]; members.len()];
-    let shared = &*grid;
-    let mut accel_of = |k: usize| {
-        let grid = shared;
-        let (i, v0) = (members[k], &desired_vel[k]);
+    for &k in &visit {
+        let (k, i, v0) = (k as usize, members[k as usize], &desired_vel[k as usize]);
         let a = &agents[i];
         let mut acc = [
             (v0[0] - a.vel[0]) / params.relaxation_time_s,
             (v0[1] - a.vel[1]) / params.relaxation_time_s,
         ];
-        let n = candidates.gather(grid, a.pos, i);
-        let asker = Asker {
+        let asker = |k| Asker {
             pos: a.pos,
             heading: a.heading,
-            k: &person_k,
+            k,
             cos_fov,
             out_of_view: params.out_of_view_weight,
         };
-        candidates.weighted_pushes(n, &asker);
+        let n = candidates.gather(grid, a.pos, i);
+        candidates.weighted_pushes(n, &asker(&person_k));
         for (fx, fy) in candidates.f_x[..n].iter().zip(&candidates.f_y[..n]) {
             acc[0] += fx;
             acc[1] += fy;
         }
+        let by_robot = asker(&robot_k);
         for robot in &robot_sources {
-            let (f, r, rn) = robot.push_on(a.pos, &robot_k);
-            let w = view_weight(a.heading, r, rn, cos_fov, params.out_of_view_weight);
-            acc[0] += w * f[0];
-            acc[1] += w * f[1];
+            let f = by_robot.push_from(robot);
+            acc[0] += f[0];
+            acc[1] += f[1];
         }
         let range = CUTOFF_RANGES * params.wall_range_m;
         surfaces.for_each_near(a.pos, range, |d, n| {
@@ -886,10 +884,7 @@ pub fn accelerations(
             acc[0] += mag * n[0];
             acc[1] += mag * n[1];
         });
-        acc
-    };
-    for &k in &visit {
-        out[k] = accel_of(k);
+        out[k] = acc;
     }
     grid.candidates = candidates;
     grid.visit = visit;
@@ -974,10 +969,9 @@ mod tests {
                 sn: c.sn[l],
                 ..Source::default()
             };
-            let (f, r, rn) = b.push_on(a.pos, &k);
-            let w = view_weight(a.heading, r, rn, 0.2, 0.5);
-            assert_eq!((w * f[0]).to_bits(), narrow.f_x[l].to_bits(), "lane {l}");
-            assert_eq!((w * f[1]).to_bits(), narrow.f_y[l].to_bits(), "lane {l}");
+            let f = q.push_from(&b);
+            assert_eq!(f[0].to_bits(), narrow.f_x[l].to_bits(), "lane {l}");
+            assert_eq!(f[1].to_bits(), narrow.f_y[l].to_bits(), "lane {l}");
         }
         assert_eq!(
             [narrow.f_x[3], narrow.f_y[3]],
