@@ -2,8 +2,9 @@
 //! `proxemic sweep --set`, and `proxemic.WorldError`, whose message is the command line's
 //! file:line:column report.
 
-use crate::shipped::SHIPPED;
+use crate::shipped::{SHIPPED, WALKS};
 use proxemic_core::experiment::{set_path, with_controller};
+use proxemic_core::world::trajectory::{EmbeddedFiles, FileSource};
 use proxemic_core::world::{self, ControllerKind, World};
 use pyo3::exceptions::{PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -30,12 +31,20 @@ pub struct PyWorld {
     pub world: World,
     /// The text it was validated from (edits rewrite it), for further edits.
     text: String,
+    /// The files a shipped world's replays read, carried in the package (none for a world
+    /// from a file or a string, whose replays read the disk).
+    embedded: Option<EmbeddedFiles>,
 }
 
 impl PyWorld {
-    fn parse(file: &str, text: String) -> PyResult<PyWorld> {
-        let world = World::from_source(file, &text).map_err(world_error)?;
-        Ok(PyWorld { world, text })
+    fn parse(file: &str, text: String, embedded: Option<EmbeddedFiles>) -> PyResult<PyWorld> {
+        let files = FileSource::beside(std::path::Path::new(file), embedded);
+        let world = World::from_source_with(file, &text, &files).map_err(world_error)?;
+        Ok(PyWorld {
+            world,
+            text,
+            embedded,
+        })
     }
 }
 
@@ -69,7 +78,7 @@ impl PyWorld {
     #[staticmethod]
     #[pyo3(signature = (text, name = "<string>"))]
     fn from_toml(text: String, name: &str) -> PyResult<PyWorld> {
-        PyWorld::parse(name, text)
+        PyWorld::parse(name, text, None)
     }
 
     /// Sets the value at a dotted path (`"controller.impedance.stiffness_npm"`,
@@ -84,7 +93,7 @@ impl PyWorld {
             .map_err(|e| PyKeyError::new_err(e.to_string()))?;
         let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let file = format!("{} [set {path}]", self.world.file.display());
-        let mut edited = PyWorld::parse(&file, text)?;
+        let mut edited = PyWorld::parse(&file, text, self.embedded)?;
         // Keep the file's own name (not the edit's label) for summaries.
         edited
             .world
@@ -105,7 +114,11 @@ impl PyWorld {
         let world = with_controller(&self.world, kind);
         let text =
             toml::to_string(&world.spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(PyWorld { world, text })
+        Ok(PyWorld {
+            world,
+            text,
+            embedded: self.embedded,
+        })
     }
 
     /// The world's name (`name` in the file, else the file stem).
@@ -160,7 +173,7 @@ pub fn load_world(path: std::path::PathBuf) -> PyResult<PyWorld> {
             source,
         })
     })?;
-    PyWorld::parse(&path.display().to_string(), text)
+    PyWorld::parse(&path.display().to_string(), text, None)
 }
 
 /// The shipped world `name` (one of `worlds()`), as `worlds/<name>.toml` in the repository.
@@ -173,7 +186,12 @@ pub fn shipped_world(name: &str) -> PyResult<PyWorld> {
             names.join(", ")
         ))
     })?;
-    PyWorld::parse(&format!("worlds/{name}.toml"), text.to_string())
+    // Its replays read the walks the package carries, wherever Python runs.
+    PyWorld::parse(
+        &format!("worlds/{name}.toml"),
+        text.to_string(),
+        Some(WALKS),
+    )
 }
 
 /// The names of the shipped worlds, sorted.

@@ -9,11 +9,24 @@ import proxemic
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 
 
-def test_every_shipped_world_is_carried_and_loads():
+def test_every_shipped_world_is_carried_and_loads(tmp_path, monkeypatch):
     files = sorted(p.stem for p in (ROOT / "worlds").glob("*.toml"))
     assert proxemic.worlds() == files
+    # Far from the repository, as an installed package runs: the walks that replays read
+    # are carried too.
+    monkeypatch.chdir(tmp_path)
     for name in files:
         assert proxemic.shipped_world(name).name
+    carried = proxemic.shipped_world("replay_corridor")
+    carried.set("run.duration_s", 3.0)
+    disk = proxemic.load_world(ROOT / "worlds" / "replay_corridor.toml")
+    disk.set("run.duration_s", 3.0)
+    states = []
+    for world in (carried, disk):
+        sim = proxemic.Sim(world, seed=1)
+        sim.run_until(2.0)
+        states.append(sim.state()["people"])
+    assert (states[0] == states[1]).all()
 
 
 def test_load_world_reads_a_file():

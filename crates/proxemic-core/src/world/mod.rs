@@ -175,8 +175,20 @@ impl World {
         World::from_source(path, &text)
     }
 
-    /// Parses and validates world text; `file` names it in errors.
+    /// Parses and validates world text; `file` names it in errors, and its folder is where
+    /// relative trajectory files are read from.
     pub fn from_source(file: impl AsRef<Path>, text: &str) -> Result<World, WorldError> {
+        let files = trajectory::FileSource::beside(file.as_ref(), None);
+        World::from_source_with(file, text, &files)
+    }
+
+    /// Parses and validates world text whose trajectory files are read from `files` (the
+    /// files a package carries for its shipped worlds, say); `file` names it in errors.
+    pub fn from_source_with(
+        file: impl AsRef<Path>,
+        text: &str,
+        files: &trajectory::FileSource,
+    ) -> Result<World, WorldError> {
         let file = file.as_ref().to_path_buf();
         let doc = SpannedDoc::parse(text);
         let invalid = |problems: Vec<Problem>| WorldError::Invalid {
@@ -190,8 +202,7 @@ impl World {
             let help = help_for_serde_message(&message);
             invalid(vec![doc.problem(doc.path_at(&span), span, message, help)])
         })?;
-        let base_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
-        let (people, problems) = validate::validate(&spec, &doc, &base_dir);
+        let (people, problems) = validate::validate(&spec, &doc, files);
         if !problems.is_empty() {
             return Err(invalid(problems));
         }
@@ -222,8 +233,8 @@ impl World {
     ) -> Result<World, WorldError> {
         let file = file.as_ref().to_path_buf();
         let doc = SpannedDoc::parse("");
-        let base_dir = file.parent().unwrap_or(Path::new("")).to_path_buf();
-        let (people, problems) = validate::validate(&spec, &doc, &base_dir);
+        let files = trajectory::FileSource::beside(&file, None);
+        let (people, problems) = validate::validate(&spec, &doc, &files);
         if !problems.is_empty() {
             return Err(WorldError::Invalid {
                 file,

@@ -3,11 +3,10 @@
 
 use super::limits::{BODY_WHY, DURATION_WHY, MAX_BODY_RADIUS_M, MAX_DURATION_S};
 use super::route::Route;
-use super::trajectory::{ReplaySpec, Track, TrajectoryFile, TrajectoryFormat};
+use super::trajectory::{FileSource, ReplaySpec, Track, TrajectoryFile, TrajectoryFormat};
 use super::validate::{Checker, usable_id};
 use crate::math::Pose2;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// One person in the world.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -159,8 +158,8 @@ pub fn replay_person_id(entry: &str, track: &str) -> String {
 }
 
 /// Checks `[[people]]`, compiles each person's route and reads each replayed person's
-/// trajectory file (relative paths from `base_dir`); expands whole-file replays.
-pub(super) fn check(c: &mut Checker, people: &[PersonSpec], base_dir: &Path) -> People {
+/// trajectory file (from `files`); expands whole-file replays.
+pub(super) fn check(c: &mut Checker, people: &[PersonSpec], files: &FileSource) -> People {
     let mut out = People {
         specs: Vec::with_capacity(people.len()),
         routes: Vec::with_capacity(people.len()),
@@ -170,7 +169,7 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec], base_dir: &Path) -> 
     // Where each id came from, for the duplicate check: (id, entry index).
     let mut ids: Vec<(String, usize)> = Vec::new();
     // Each file read once per validation, however many people it makes.
-    let mut files: FileCache = Vec::new();
+    let mut read: FileCache = Vec::new();
     for (i, person) in people.iter().enumerate() {
         let p = format!("people[{i}]");
         if !usable_id(&person.id) {
@@ -245,7 +244,7 @@ pub(super) fn check(c: &mut Checker, people: &[PersonSpec], base_dir: &Path) -> 
                     c.positive(&format!("{p}.desired_speed_mps"), v, "the preferred speed");
                 }
             }
-            MotionKind::Replay => made = check_replay(c, &p, person, base_dir, &mut files),
+            MotionKind::Replay => made = check_replay(c, &p, person, files, &mut read),
         }
         if person.motion != MotionKind::Replay && person.replay.is_some() {
             c.fail(
@@ -329,7 +328,7 @@ fn check_replay(
     c: &mut Checker,
     p: &str,
     person: &PersonSpec,
-    base_dir: &Path,
+    source: &FileSource,
     files: &mut FileCache,
 ) -> Vec<(PersonSpec, Option<Track>)> {
     let Some(replay) = &person.replay else {
@@ -381,7 +380,7 @@ fn check_replay(
     let k = match files.iter().position(|(s, _)| *s == key) {
         Some(k) => k,
         None => {
-            let read = TrajectoryFile::load(&key, base_dir).map_err(|e| e.to_string());
+            let read = TrajectoryFile::load_from(&key, source).map_err(|e| e.to_string());
             files.push((key, read));
             files.len() - 1
         }

@@ -247,14 +247,91 @@ struct Raw {
     at: String,
 }
 
+/// Files carried in memory, `(name relative to the world file's folder, contents)`: the
+/// Python package's shipped walks, which its shipped worlds name.
+pub type EmbeddedFiles = &'static [(&'static str, &'static str)];
+
+/// Where a world's relative file names (its replays' trajectory files) are read from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileSource {
+    /// The world file's folder, which relative names are joined to.
+    pub dir: PathBuf,
+    /// When set, relative names are read from these files (an installed package, far from
+    /// the repository the world came from) and never from the disk; absolute names always
+    /// come from the disk.
+    pub embedded: Option<EmbeddedFiles>,
+}
+
+impl FileSource {
+    /// Relative names from `dir` on the disk.
+    pub fn dir(dir: impl Into<PathBuf>) -> FileSource {
+        FileSource {
+            dir: dir.into(),
+            embedded: None,
+        }
+    }
+
+    /// The folder of the world file `file`, with `embedded` standing for its files if given.
+    pub fn beside(file: &Path, embedded: Option<EmbeddedFiles>) -> FileSource {
+        FileSource {
+            dir: file.parent().unwrap_or(Path::new("")).to_path_buf(),
+            embedded,
+        }
+    }
+
+    /// The embedded text named `name`, when `name` is relative and files are embedded:
+    /// `Some(Err(..))` when it is not among them.
+    fn embedded_text(&self, name: &Path) -> Option<Result<&'static str, String>> {
+        let files = self.embedded.filter(|_| name.is_relative())?;
+        // "./walks/a.csv" names "walks/a.csv".
+        let key = |p: &Path| -> PathBuf {
+            p.components()
+                .filter(|c| *c != std::path::Component::CurDir)
+                .collect()
+        };
+        let want = key(name);
+        Some(
+            files
+                .iter()
+                .find(|(n, _)| key(Path::new(n)) == want)
+                .map(|(_, text)| *text)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
+                    format!(
+                        "not among the files carried with this world ({})",
+                        names.join(", ")
+                    )
+                }),
+        )
+    }
+}
+
 impl TrajectoryFile {
     /// Reads and checks the file `spec` names, resolved against `base_dir` (the world file's
     /// folder) when relative.
     pub fn load(spec: &ReplaySpec, base_dir: &Path) -> Result<TrajectoryFile, TrajectoryError> {
+        TrajectoryFile::load_from(spec, &FileSource::dir(base_dir))
+    }
+
+    /// Reads and checks the file `spec` names from `files`.
+    pub fn load_from(
+        spec: &ReplaySpec,
+        files: &FileSource,
+    ) -> Result<TrajectoryFile, TrajectoryError> {
         let path = if spec.file.is_absolute() {
             spec.file.clone()
         } else {
-            base_dir.join(&spec.file)
+            files.dir.join(&spec.file)
+        };
+        let embedded = files.embedded_text(&spec.file);
+        let read_text = |path: &Path| match &embedded {
+            Some(Ok(text)) => Ok(text.to_string()),
+            Some(Err(message)) => Err(TrajectoryError {
+                file: path.to_path_buf(),
+                at: String::new(),
+                message: message.clone(),
+            }),
+            None => read_text(path),
         };
         let whole = |message: String| TrajectoryError {
             file: path.clone(),
@@ -282,7 +359,17 @@ impl TrajectoryFile {
                 })?;
                 read_text(&path).and_then(|t| parse_eth_ucy(&path, &t, rate))?
             }
-            TrajectoryFormat::Jupedsim => read_jupedsim(&path)?,
+            TrajectoryFormat::Jupedsim => match &embedded {
+                None => read_jupedsim(&path)?,
+                // SQLite reads a file, and carried files are text.
+                Some(_) => {
+                    return Err(whole(
+                        "a JuPedSim SQLite file cannot be carried with a world; load the \
+                         world from its file instead"
+                            .into(),
+                    ));
+                }
+            },
         };
         build(&path, raw, spec)
     }
@@ -670,5 +757,33 @@ mod tests {
         assert_eq!(t.points_m[0], [2.0 * 3.59 + 1.0, 2.0 * 8.46 - 1.0]);
         let e = parse_eth_ucy(p, "1 2 3\n", 25.0).err().unwrap();
         assert_eq!(e.at, "1:1");
+    }
+
+    #[test]
+    fn carried_files_stand_for_the_disk_and_say_which_they_hold() {
+        const FILES: EmbeddedFiles = &[("walks/a.csv", "time_s,id,x_m,y_m\n0,7,0,0\n1,7,1,0\n")];
+        // A folder that does not exist: nothing may come from the disk.
+        let source = FileSource::beside(Path::new("/nowhere/w.toml"), Some(FILES));
+        let spec = |file: &str| ReplaySpec {
+            file: file.into(),
+            format: None,
+            track: None,
+            frame_rate_hz: None,
+            offset_m: [0.0, 0.0],
+            scale: 1.0,
+            swap_xy: false,
+        };
+        for name in ["walks/a.csv", "./walks/a.csv"] {
+            let f = TrajectoryFile::load_from(&spec(name), &source).unwrap();
+            assert_eq!(f.track("7").unwrap().points_m, [[0.0, 0.0], [1.0, 0.0]]);
+        }
+        let e = TrajectoryFile::load_from(&spec("walks/b.csv"), &source).unwrap_err();
+        assert_eq!(e.file, Path::new("/nowhere/walks/b.csv"));
+        assert!(e.message.contains("walks/a.csv"), "{}", e.message);
+        let e = TrajectoryFile::load_from(&spec("walks/a.sqlite"), &source).unwrap_err();
+        assert!(e.message.contains("cannot be carried"), "{}", e.message);
+        // An absolute name is the disk's, carried files or not.
+        let e = TrajectoryFile::load_from(&spec("/nowhere/walks/a.csv"), &source).unwrap_err();
+        assert!(e.message.contains("cannot read"), "{}", e.message);
     }
 }

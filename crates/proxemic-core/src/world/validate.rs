@@ -3,8 +3,8 @@
 
 use super::error::{Problem, SpannedDoc};
 use super::people::People;
+use super::trajectory::FileSource;
 use super::{WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing};
-use std::path::Path;
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
@@ -119,13 +119,13 @@ impl Checker<'_, '_> {
     }
 }
 
-/// Checks every table of `spec` (trajectory files relative to `base_dir`); returns the people
+/// Checks every table of `spec` (trajectory files read from `files`); returns the people
 /// (whole-file replays expanded) with their routes and tracks, and every problem, in the order
 /// of their place in the file.
 pub(super) fn validate(
     spec: &WorldSpec,
     doc: &SpannedDoc<'_>,
-    base_dir: &Path,
+    files: &FileSource,
 ) -> (People, Vec<Problem>) {
     let mut c = Checker {
         doc,
@@ -133,7 +133,7 @@ pub(super) fn validate(
     };
     run::check(&mut c, &spec.run);
     arena::check(&mut c, &spec.arena);
-    let people = people::check(&mut c, &spec.people, base_dir);
+    let people = people::check(&mut c, &spec.people, files);
     let target = people.target;
     let starts: Vec<([f64; 2], f64)> = people
         .specs
