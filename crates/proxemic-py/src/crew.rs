@@ -172,3 +172,56 @@ impl Drop for Crew {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A crew whose items count their runs.
+    fn counting(threads: usize, items: usize) -> (Crew, Arc<Vec<AtomicUsize>>) {
+        let counts: Arc<Vec<AtomicUsize>> =
+            Arc::new((0..items).map(|_| AtomicUsize::new(0)).collect());
+        let c = counts.clone();
+        let work: Work = Arc::new(move |i| {
+            c[i].fetch_add(1, Ordering::Relaxed);
+        });
+        (Crew::new(threads, items, work), counts)
+    }
+
+    #[test]
+    fn every_item_runs_once_per_job_whatever_the_threads() {
+        for threads in 1..=4 {
+            for items in [1, 2, 3, 8, 13] {
+                let (crew, counts) = counting(threads, items);
+                assert_eq!(crew.threads(), threads);
+                for job in 1..=200 {
+                    crew.run();
+                    // run() returns only when every item is done, and none runs again late.
+                    for (i, n) in counts.iter().enumerate() {
+                        assert_eq!(
+                            n.load(Ordering::Relaxed),
+                            job,
+                            "item {i}, {threads} threads"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_panic_is_raised_after_the_job_and_the_crew_goes_on() {
+        let counts: Arc<Vec<AtomicUsize>> = Arc::new((0..4).map(|_| AtomicUsize::new(0)).collect());
+        let c = counts.clone();
+        let work: Work = Arc::new(move |i| {
+            if c[i].fetch_add(1, Ordering::Relaxed) == 0 && i == 3 {
+                panic!("item 3 fails once");
+            }
+        });
+        let crew = Crew::new(2, 4, work);
+        assert!(catch_unwind(AssertUnwindSafe(|| crew.run())).is_err());
+        assert!(counts.iter().all(|n| n.load(Ordering::Relaxed) == 1));
+        crew.run();
+        assert!(counts.iter().all(|n| n.load(Ordering::Relaxed) == 2));
+    }
+}
