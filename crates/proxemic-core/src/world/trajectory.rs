@@ -647,6 +647,19 @@ fn build(path: &Path, raw: Vec<Raw>, spec: &ReplaySpec) -> Result<TrajectoryFile
 mod tests {
     use super::*;
 
+    /// A replay of `file` with every option at its default.
+    fn plain(file: &Path) -> ReplaySpec {
+        ReplaySpec {
+            file: file.into(),
+            format: None,
+            track: None,
+            frame_rate_hz: None,
+            offset_m: [0.0, 0.0],
+            scale: 1.0,
+            swap_xy: false,
+        }
+    }
+
     fn track(times: &[f64], points: &[[f64; 2]]) -> Track {
         Track::new("a".into(), times.to_vec(), points.to_vec())
     }
@@ -716,15 +729,7 @@ mod tests {
             .unwrap();
         assert_eq!(e.to_string(), "w.csv:3:7: x_m is NaN, not a finite number");
         let raw = parse_csv(p, "time_s,id,x_m,y_m\n1,a,0,0\n0.5,a,1,0\n").unwrap();
-        let spec = ReplaySpec {
-            file: p.into(),
-            format: None,
-            track: None,
-            frame_rate_hz: None,
-            offset_m: [0.0, 0.0],
-            scale: 1.0,
-            swap_xy: false,
-        };
+        let spec = plain(p);
         let e = build(p, raw, &spec).err().unwrap();
         assert_eq!(e.at, "3:1");
         assert!(
@@ -764,15 +769,7 @@ mod tests {
         const FILES: EmbeddedFiles = &[("walks/a.csv", "time_s,id,x_m,y_m\n0,7,0,0\n1,7,1,0\n")];
         // A folder that does not exist: nothing may come from the disk.
         let source = FileSource::beside(Path::new("/nowhere/w.toml"), Some(FILES));
-        let spec = |file: &str| ReplaySpec {
-            file: file.into(),
-            format: None,
-            track: None,
-            frame_rate_hz: None,
-            offset_m: [0.0, 0.0],
-            scale: 1.0,
-            swap_xy: false,
-        };
+        let spec = |file: &str| plain(Path::new(file));
         for name in ["walks/a.csv", "./walks/a.csv"] {
             let f = TrajectoryFile::load_from(&spec(name), &source).unwrap();
             assert_eq!(f.track("7").unwrap().points_m, [[0.0, 0.0], [1.0, 0.0]]);
