@@ -1,15 +1,21 @@
 //! Long-lived worker threads for the vector environment: the calling thread and the workers
-//! take the items of a job (one environment's step each) from a shared counter.
+//! share the items of a job (one environment's step each).
 //!
 //! A vector step is ~100 us of work per environment. Rayon's per-call hand-off (inject the
 //! job, wake a sleeping worker, block the caller until it is done) cost more than that on a
 //! 2-core machine, so two environments ran slower than one. Here a worker spins briefly on
 //! an epoch counter (yielding the core to anything else that wants it), so a step that
 //! follows within the spin window starts at once, and parks after it, so an idle vector env
-//! costs no CPU. The caller works too and takes every item
-//! no worker has taken, so a worker that is slow to wake (a busy machine) costs no waiting.
+//! costs no CPU.
+//!
+//! Each thread owns a block of items and steps them first, every job, so an environment
+//! stays in one core's cache from step to step (taken from one shared counter, environments
+//! wandered between the cores, and 8 of them on 2 cores ran ~10% slower). A thread done with
+//! its own takes what is left of the others' (from the ends of their blocks), so a worker
+//! that is slow to wake (a busy machine) costs no waiting: the caller steps its items too.
 
 use std::any::Any;
+use std::ops::Range;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -24,15 +30,23 @@ const SPIN: Duration = Duration::from_micros(200);
 /// One item of work, by index; the same function for every step.
 pub type Work = Arc<dyn Fn(usize) + Send + Sync>;
 
+/// An item's claim: the last epoch whose job took it. On a cache line of its own, since
+/// threads on other cores claim its neighbours.
+#[repr(align(64))]
+struct Claim(AtomicU64);
+
 /// State shared by the caller and the workers.
 struct Shared {
     /// Items per job.
     items: usize,
+    /// Threads, the caller (thread 0) included.
+    threads: usize,
     work: Work,
-    /// Bumped by the caller when a job starts: wakes the workers.
+    /// Bumped by the caller when a job starts (the first job is epoch 1): wakes the
+    /// workers.
     epoch: AtomicU64,
-    /// The next item to take; at or past `items` when all are taken.
-    next: AtomicUsize,
+    /// Per item: the epoch of the last job that took it.
+    claims: Vec<Claim>,
     /// Items finished in this job.
     finished: AtomicUsize,
     /// Set, with an epoch bump, when the crew is dropped.
@@ -44,18 +58,40 @@ struct Shared {
 }
 
 impl Shared {
-    /// Takes and runs items until none is left.
-    fn take_items(&self) {
-        loop {
-            let i = self.next.fetch_add(1, Ordering::AcqRel);
-            if i >= self.items {
-                return;
+    /// The items thread `k` owns: the k-th of `threads` contiguous blocks.
+    fn block(&self, k: usize) -> Range<usize> {
+        k * self.items / self.threads..(k + 1) * self.items / self.threads
+    }
+
+    /// Takes item `i` for the job of `epoch` if no thread has; a thread that saw an older
+    /// epoch (woken late) takes nothing, since every item then holds a newer one.
+    fn claim(&self, i: usize, epoch: u64) -> bool {
+        self.claims[i].0.fetch_max(epoch, Ordering::AcqRel) < epoch
+    }
+
+    /// Runs item `i`, and wakes the caller if it was the job's last.
+    fn run_item(&self, i: usize) {
+        if let Err(p) = catch_unwind(AssertUnwindSafe(|| (self.work)(i))) {
+            lock(&self.panic).get_or_insert(p);
+        }
+        if self.finished.fetch_add(1, Ordering::AcqRel) + 1 == self.items {
+            lock(&self.caller).unpark();
+        }
+    }
+
+    /// As thread `k` in the job of `epoch`: runs its own items, then takes the others'
+    /// from the ends of their blocks (where their owners get last) until none is left.
+    fn take_items(&self, k: usize, epoch: u64) {
+        for i in self.block(k) {
+            if self.claim(i, epoch) {
+                self.run_item(i);
             }
-            if let Err(p) = catch_unwind(AssertUnwindSafe(|| (self.work)(i))) {
-                lock(&self.panic).get_or_insert(p);
-            }
-            if self.finished.fetch_add(1, Ordering::AcqRel) + 1 == self.items {
-                lock(&self.caller).unpark();
+        }
+        for other in (1..self.threads).map(|d| (k + d) % self.threads) {
+            for i in self.block(other).rev() {
+                if self.claim(i, epoch) {
+                    self.run_item(i);
+                }
             }
         }
     }
@@ -92,26 +128,27 @@ pub struct Crew {
 }
 
 impl Crew {
-    /// A crew of `threads` (at least 1) for jobs of `items` items of `work`; the
-    /// `threads - 1` workers are started now.
+    /// A crew of `threads` (at least 1, at most `items` when there are items) for jobs of
+    /// `items` items of `work`; the `threads - 1` workers are started now.
     pub fn new(threads: usize, items: usize, work: Work) -> Crew {
+        let threads = threads.clamp(1, items.max(1));
         let shared = Arc::new(Shared {
             items,
+            threads,
             work,
             epoch: AtomicU64::new(0),
-            // Nothing to take before the first job.
-            next: AtomicUsize::new(items),
+            claims: (0..items).map(|_| Claim(AtomicU64::new(0))).collect(),
             finished: AtomicUsize::new(items),
             stop: AtomicBool::new(false),
             caller: Mutex::new(thread::current()),
             panic: Mutex::new(None),
         });
-        let workers = (1..threads.max(1))
+        let workers = (1..threads)
             .map(|k| {
                 let shared = shared.clone();
                 thread::Builder::new()
                     .name(format!("proxemic-env-{k}"))
-                    .spawn(move || work_loop(&shared))
+                    .spawn(move || work_loop(&shared, k))
                     .expect("a worker thread for the vector env")
             })
             .collect();
@@ -128,18 +165,15 @@ impl Crew {
     pub fn run(&self) {
         let s = &*self.shared;
         *lock(&s.caller) = thread::current();
-        // The last job is over (all finished), so no thread touches the counters now but
-        // a worker that woke late, which finds nothing left to take.
+        // The last job is over (all finished): a worker that woke late claims nothing of
+        // this one until it has seen its epoch.
         s.finished.store(0, Ordering::Relaxed);
-        s.next.store(0, Ordering::Release);
-        if !self.workers.is_empty() {
-            s.epoch.fetch_add(1, Ordering::Release);
-            for w in &self.workers {
-                // No system call when the worker is spinning.
-                w.thread().unpark();
-            }
+        let epoch = s.epoch.fetch_add(1, Ordering::AcqRel) + 1;
+        for w in &self.workers {
+            // No system call when the worker is spinning.
+            w.thread().unpark();
         }
-        s.take_items();
+        s.take_items(0, epoch);
         wait(|| s.finished.load(Ordering::Acquire) == s.items);
         if let Some(p) = lock(&s.panic).take() {
             resume_unwind(p);
@@ -147,8 +181,8 @@ impl Crew {
     }
 }
 
-/// A worker: takes items whenever a job starts, until the crew is dropped.
-fn work_loop(s: &Shared) {
+/// Worker `k`: takes items whenever a job starts, until the crew is dropped.
+fn work_loop(s: &Shared, k: usize) {
     let mut seen = 0u64;
     loop {
         wait(|| s.epoch.load(Ordering::Acquire) != seen);
@@ -156,7 +190,7 @@ fn work_loop(s: &Shared) {
         if s.stop.load(Ordering::Acquire) {
             return;
         }
-        s.take_items();
+        s.take_items(k, seen);
     }
 }
 
@@ -193,7 +227,7 @@ mod tests {
         for threads in 1..=4 {
             for items in [1, 2, 3, 8, 13] {
                 let (crew, counts) = counting(threads, items);
-                assert_eq!(crew.threads(), threads);
+                assert_eq!(crew.threads(), threads.min(items));
                 for job in 1..=200 {
                     crew.run();
                     // run() returns only when every item is done, and none runs again late.
@@ -206,6 +240,16 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_blocks_cover_every_item_once() {
+        for (threads, items) in [(1, 5), (2, 2), (2, 8), (3, 8), (4, 13)] {
+            let (crew, _) = counting(threads, items);
+            let s = &crew.shared;
+            let all: Vec<usize> = (0..s.threads).flat_map(|k| s.block(k)).collect();
+            assert_eq!(all, (0..items).collect::<Vec<_>>());
         }
     }
 

@@ -467,6 +467,8 @@ impl PyFollowCore {
 }
 
 /// One environment of the vector env, with what its next step needs and what it returns.
+/// Aligned to a cache line, so threads stepping neighbouring slots share no line.
+#[repr(align(64))]
 struct Slot {
     core: FollowCore,
     /// Whether the episode ended at the last step.
