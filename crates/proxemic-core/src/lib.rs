@@ -12,6 +12,7 @@
 
 pub mod bench;
 pub mod control;
+pub mod crew;
 pub mod experiment;
 pub mod files;
 pub mod lesson;

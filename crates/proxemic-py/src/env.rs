@@ -6,10 +6,10 @@
 //! observation: the same sequence of states as a headless run of the world with the agent as
 //! its `kind = "external"` controller ([`Runner::control_period`]).
 
-use crate::crew::Crew;
 use crate::world::PyWorld;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use proxemic_core::control::{Command, Controller, Observation, Output};
+use proxemic_core::crew::Crew;
 use proxemic_core::experiment::with_controller;
 use proxemic_core::proxemics::INTIMATE_M;
 use proxemic_core::runner::{Observer, ObserverError, Runner};

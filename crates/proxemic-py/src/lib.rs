@@ -5,7 +5,6 @@
 //! Python half (`python/proxemic/`) wraps these in Python habits: result objects, numpy
 //! structured traces, the Gymnasium classes. `docs/python.md` documents the API.
 
-mod crew;
 mod env;
 mod run;
 mod sim;

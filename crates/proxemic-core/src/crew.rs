@@ -1,5 +1,7 @@
-//! Long-lived worker threads for the vector environment: the calling thread and the workers
-//! share the items of a job (one environment's step each).
+//! Long-lived worker threads that run many short jobs of a few items each, in lockstep: the
+//! calling thread and the workers share each job's items. The Python package's vector
+//! environment steps its worlds with it (an item is one world's control period), and a Rust
+//! program stepping many [`Runner`](crate::runner::Runner)s together can do the same.
 //!
 //! A vector step is ~100 us of work per environment. Rayon's per-call hand-off (inject the
 //! job, wake a sleeping worker, block the caller until it is done) cost more than that on a
