@@ -734,15 +734,9 @@ struct Candidates {
 }
 
 impl Candidates {
-    /// Copies in the sources whose reach disc holds `p` from the cell holding it, in rank
-    /// order, leaving out person `skip` (the one asking); returns how many. Branch-free: every
-    /// candidate is written and the count moves on only for those kept, as about half of a
-    /// cell's list is rejected in no order a predictor could learn.
-    #[inline]
-    fn gather(&mut self, grid: &Grid, p: [f64; 2], skip: usize) -> usize {
-        let list = grid.cell_list(p);
-        let skip = grid.ranks[skip];
-        if self.pos_x.len() < list.len() {
+    /// Grows every array to hold at least `len` candidates.
+    fn fit(&mut self, len: usize) {
+        if self.pos_x.len() < len {
             for v in [
                 &mut self.pos_x,
                 &mut self.pos_y,
@@ -752,9 +746,20 @@ impl Candidates {
                 &mut self.f_x,
                 &mut self.f_y,
             ] {
-                v.resize(list.len(), 0.0);
+                v.resize(len, 0.0);
             }
         }
+    }
+
+    /// Copies in the sources whose reach disc holds `p` from the cell holding it, in rank
+    /// order, leaving out person `skip` (the one asking); returns how many. Branch-free: every
+    /// candidate is written and the count moves on only for those kept, as about half of a
+    /// cell's list is rejected in no order a predictor could learn.
+    #[inline]
+    fn gather(&mut self, grid: &Grid, p: [f64; 2], skip: usize) -> usize {
+        let list = grid.cell_list(p);
+        let skip = grid.ranks[skip];
+        self.fit(list.len());
         let len = list.len();
         let (px, py, sx, sy, sn) = (
             &mut self.pos_x[..len],
@@ -913,17 +918,7 @@ mod tests {
     /// Candidates round a person at the origin: near and far, moving and still, one on top.
     fn some_candidates(n: usize) -> Candidates {
         let mut c = Candidates::default();
-        for v in [
-            &mut c.pos_x,
-            &mut c.pos_y,
-            &mut c.s_x,
-            &mut c.s_y,
-            &mut c.sn,
-            &mut c.f_x,
-            &mut c.f_y,
-        ] {
-            v.resize(n, 0.0);
-        }
+        c.fit(n);
         for l in 0..n {
             let t = l as f64 * 0.7;
             c.pos_x[l] = 3.0 * (t * 1.3).sin() * (l % 5) as f64 / 4.0;
