@@ -2,7 +2,7 @@
 //! controller. Distances are centre to centre: robot centroid to person centre.
 
 use crate::math::wrap_angle;
-use crate::sim::crowd::Surfaces;
+use crate::sim::surfaces::Surfaces;
 use crate::sim::{Sim, relative_state};
 use serde::Serialize;
 

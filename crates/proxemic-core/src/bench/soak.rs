@@ -10,7 +10,7 @@
 
 use crate::runner::{Observer, ObserverError, RunEnd, Runner};
 use crate::sim::Sim;
-use crate::sim::crowd::Surfaces;
+use crate::sim::surfaces::Surfaces;
 use crate::world::{Region, World, WorldError};
 use std::collections::BTreeMap;
 use std::fmt::{self, Write as _};

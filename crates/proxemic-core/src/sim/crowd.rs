@@ -17,7 +17,8 @@
 //! stand in, ties in agent order), so results do not depend on any hash order. The pair loop
 //! runs in vector lanes with its own `exp` ([`exp_neg`]), bit for bit the scalar arithmetic.
 
-use crate::world::{ArenaSpec, Region, SocialForceSpec};
+use super::surfaces::Surfaces;
+use crate::world::{Region, SocialForceSpec};
 
 /// Euclidean length without libm's overflow-safe `hypot`, which costs several times more and
 /// guards against magnitudes (1e150) no scene has.
@@ -146,100 +147,6 @@ pub fn desired_velocity(here: [f64; 2], target: &Target, speed_mps: f64, tau_s: 
         speed_mps
     };
     [speed * dx / dist, speed * dy / dist]
-}
-
-/// Static surfaces people keep away from: segments and circles.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Surfaces {
-    segments: Vec<([f64; 2], [f64; 2])>,
-    circles: Vec<([f64; 2], f64)>,
-}
-
-impl Surfaces {
-    /// The walls (thick ones as their outline), boxes and obstacles of an arena.
-    pub fn from_arena(arena: &ArenaSpec) -> Surfaces {
-        let mut segments = Vec::new();
-        let outline = |center: [f64; 2], half: [f64; 2], angle: f64| {
-            let (sn, cs) = angle.sin_cos();
-            let corner = |sx: f64, sy: f64| {
-                let (x, y) = (sx * half[0], sy * half[1]);
-                [center[0] + x * cs - y * sn, center[1] + x * sn + y * cs]
-            };
-            let c = [
-                corner(-1., -1.),
-                corner(1., -1.),
-                corner(1., 1.),
-                corner(-1., 1.),
-            ];
-            (0..4)
-                .map(move |k| (c[k], c[(k + 1) % 4]))
-                .collect::<Vec<_>>()
-        };
-        for w in &arena.walls {
-            if w.thickness_m > 0.0 {
-                let (dx, dy) = (w.to[0] - w.from[0], w.to[1] - w.from[1]);
-                let mid = [(w.from[0] + w.to[0]) / 2.0, (w.from[1] + w.to[1]) / 2.0];
-                segments.extend(outline(
-                    mid,
-                    [dx.hypot(dy) / 2.0, w.thickness_m / 2.0],
-                    dy.atan2(dx),
-                ));
-            } else {
-                segments.push((w.from, w.to));
-            }
-        }
-        for b in &arena.boxes {
-            segments.extend(outline(b.center, b.half_extents_m, b.angle_rad));
-        }
-        let mut s = Surfaces {
-            segments,
-            circles: Vec::new(),
-        };
-        s.circles = arena
-            .obstacles
-            .iter()
-            .map(|o| (o.center, o.radius_m))
-            .collect();
-        s
-    }
-
-    /// Distance from `p` to the nearest surface and the unit vector from it to `p`, for every
-    /// surface within `range_m` (called once per surface).
-    pub fn for_each_near(&self, p: [f64; 2], range_m: f64, mut f: impl FnMut(f64, [f64; 2])) {
-        for &(a, b) in &self.segments {
-            let ab = [b[0] - a[0], b[1] - a[1]];
-            let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-            let t = (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0);
-            let q = [a[0] + t * ab[0], a[1] + t * ab[1]];
-            let r = [p[0] - q[0], p[1] - q[1]];
-            let d = len(r[0], r[1]);
-            if d < range_m && d > 1e-9 {
-                f(d, [r[0] / d, r[1] / d]);
-            }
-        }
-        for &(c, radius) in &self.circles {
-            let r = [p[0] - c[0], p[1] - c[1]];
-            let dc = len(r[0], r[1]);
-            let d = (dc - radius).max(1e-6);
-            if d < range_m && dc > 1e-9 {
-                f(d, [r[0] / dc, r[1] / dc]);
-            }
-        }
-    }
-
-    /// Distance from `p` to the nearest surface (infinite when there is none).
-    pub fn nearest_distance(&self, p: [f64; 2]) -> f64 {
-        let mut best = f64::INFINITY;
-        self.for_each_near(p, f64::INFINITY, |d, _| best = best.min(d));
-        best
-    }
-
-    /// Whether a disc of `radius_m` at `p` clears every surface by `margin_m`.
-    pub fn clear(&self, p: [f64; 2], radius_m: f64, margin_m: f64) -> bool {
-        let mut clear = true;
-        self.for_each_near(p, radius_m + margin_m, |_, _| clear = false);
-        clear
-    }
 }
 
 /// How far each potential is followed, in units of its range (sigma for people, R for walls):
@@ -885,7 +792,9 @@ pub fn accelerations(
         }
         let range = CUTOFF_RANGES * params.wall_range_m;
         surfaces.for_each_near(a.pos, range, |d, n| {
-            let mag = wall_repulsion(d, params.wall_strength_m2ps2, params.wall_range_m);
+            // Inside a solid (pressed in by contacts) the push stays at its contact value; the
+            // contacts put the walker back out.
+            let mag = wall_repulsion(d.max(0.0), params.wall_strength_m2ps2, params.wall_range_m);
             acc[0] += mag * n[0];
             acc[1] += mag * n[1];
         });
@@ -899,6 +808,7 @@ pub fn accelerations(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::ArenaSpec;
 
     #[test]
     fn exp_neg_is_within_an_ulp_of_libm() {

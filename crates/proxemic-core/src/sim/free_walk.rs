@@ -8,9 +8,11 @@
 //! centres by its overlap (half each between two free walkers, all of it against a disc that
 //! does not yield), and the velocity of approach along that line taken away (inelastic,
 //! frictionless: the walkers' colliders have no friction either). Walls, boxes and obstacles
-//! come last, so that nobody ends a step inside one.
+//! come last ([`Surfaces::push_out`]), each solid in turn and round again until none is
+//! overlapped, so that nobody ends a step inside one, whatever the crowd pressed them into.
 
-use super::crowd::{Cells, Surfaces};
+use super::crowd::Cells;
+use super::surfaces::Surfaces;
 
 /// A disc the free walkers are pushed out of but that does not yield to them: a person with a
 /// Rapier body (a crowd member near a robot, a scripted, replayed or keyboard-driven person).
@@ -111,6 +113,9 @@ pub fn step(
     dt_s: f64,
     grid: &mut PointGrid,
 ) {
+    // Where each walker starts the step, clear of every solid: a thin wall is left on this
+    // side, and a walker wedged with no clear place nearby stays here.
+    let from: Vec<[f64; 2]> = bodies.iter().map(|b| b.pos).collect();
     for (b, a) in bodies.iter_mut().zip(acc_mps2) {
         b.vel_mps[0] += a[0] * dt_s;
         b.vel_mps[1] += a[1] * dt_s;
@@ -174,21 +179,11 @@ pub fn step(
             }
         });
     }
-    for b in bodies.iter_mut() {
-        let (p, radius) = (b.pos, b.radius_m);
-        let mut push = [0.0, 0.0];
-        surfaces.for_each_near(p, radius, |d, normal| {
-            let depth = radius - d;
-            push[0] += depth * normal[0];
-            push[1] += depth * normal[1];
-            let into = b.vel_mps[0] * normal[0] + b.vel_mps[1] * normal[1];
-            if into < 0.0 {
-                b.vel_mps[0] -= into * normal[0];
-                b.vel_mps[1] -= into * normal[1];
-            }
-        });
-        b.pos[0] += push[0];
-        b.pos[1] += push[1];
+    for (b, from) in bodies.iter_mut().zip(from) {
+        let (mut pos, mut vel) = (b.pos, b.vel_mps);
+        surfaces.push_out(from, &mut pos, &mut vel, b.radius_m);
+        b.pos = pos;
+        b.vel_mps = vel;
     }
 }
 

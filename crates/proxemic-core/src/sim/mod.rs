@@ -19,6 +19,7 @@ mod rig;
 pub mod robot;
 pub mod sensing;
 pub(crate) mod spawn;
+pub mod surfaces;
 
 pub use checkpoint::StateSaveError;
 pub use contacts::{CONTACT_TOLERANCE_M, ContactLog};
@@ -28,13 +29,14 @@ use crate::math::{Pose2, wrap_angle};
 use crate::plant::ModelPlant;
 use crate::scene::{self, Scene};
 use crate::world::{MotionKind, PlantKind, World};
-use crowd::{Goal, Grid, Surfaces, Walker};
+use crowd::{Goal, Grid, Walker};
 use people::{Driver, KeyboardInput, Person};
 use rapier2d::prelude::*;
 use rig::{Plant, Rig};
 use robot::{BodyVelocity, DriveParams, WheelForces};
 use spawn::{CrowdState, NewMember, crowd_rng, crowd_waypoints, group_spots};
 use std::collections::BTreeMap;
+use surfaces::Surfaces;
 
 /// A running simulation of one world.
 ///

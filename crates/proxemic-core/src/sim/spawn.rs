@@ -2,9 +2,10 @@
 //! as the run goes, and the seeded draws (speeds, spots, goals) that place them.
 
 use super::Sim;
-use super::crowd::{Goal, Grid, Surfaces, Walker};
+use super::crowd::{Goal, Grid, Walker};
 use super::free_walk::PointGrid;
 use super::people::{Driver, Person};
+use super::surfaces::Surfaces;
 use crate::math::Pose2;
 use crate::scene::Scene;
 use crate::world::{

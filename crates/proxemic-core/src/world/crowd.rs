@@ -4,8 +4,8 @@ use super::WorldSpec;
 use super::limits::{BODY_WHY, CROWD_WHY, MAX_BODY_RADIUS_M, MAX_CROWD, MAX_FLOW_RATE_X_DT};
 use super::people::default_person_radius_m;
 use super::validate::{Checker, usable_id};
-use crate::sim::crowd::Surfaces;
 use crate::sim::spawn::{lattice_capacity, min_lattice_spacing_m};
+use crate::sim::surfaces::Surfaces;
 use serde::{Deserialize, Serialize};
 
 /// Bystanders moved by the social force model: parameters, groups and flows.
