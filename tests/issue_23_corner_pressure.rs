@@ -12,7 +12,7 @@ use proxemic::world::World;
 
 /// Rapier's allowed linear error at the scene's length unit (1 m): the slack its solver
 /// leaves in a resting contact on purpose, m.
-const ALLOWED_LINEAR_ERROR_M: f64 = 0.005;
+const ALLOWED_LINEAR_ERROR_M: f64 = proxemic::bench::soak::PENETRATION_TOLERANCE_M;
 
 fn corner_world(bodies: &str) -> World {
     let text = format!(

@@ -23,13 +23,11 @@ pub const ROOM_DEPTH_M: f64 = 30.0;
 
 /// How far a body may overlap a wall or an obstacle before it counts as inside it, m.
 ///
-/// Rapier 0.36 resolves contacts softly: its solver leaves up to `allowed_linear_error`
-/// (5 mm at length unit 1 m, the defaults the scene keeps) on purpose, and a soft contact
-/// with a fixed body (natural frequency 60 Hz) yields further under a sustained load, such
-/// as a crowd pressing a walker into a wall. A few millimetres is contact; 2 cm (four times
-/// the solver's own slack, under a tenth of a 0.25 m walker's radius) is a body that has
-/// started to pass through.
-pub const PENETRATION_TOLERANCE_M: f64 = 0.02;
+/// Rapier's `allowed_linear_error` at the scene's length unit of 1 m: the overlap its solver
+/// leaves in a resting contact on purpose. The crowd's own step leaves none (its projection
+/// ends every walker clear of every solid), so anything deeper is a body passing through,
+/// whoever stepped it.
+pub const PENETRATION_TOLERANCE_M: f64 = 0.005;
 
 /// How much the peak resident memory may grow between the two samples before it counts as a
 /// leak (10%).
@@ -374,7 +372,8 @@ impl SoakChecks {
                 });
                 continue;
             }
-            // Surfaces within a metre of the body's edge, for the clearance too.
+            // Solids within a metre of the body's edge, for the clearance too; the distance is
+            // signed, so a body whose centre is inside a solid counts all of its depth.
             let mut nearest_m = f64::INFINITY;
             self.surfaces
                 .for_each_near(p, r + 1.0, |d, _| nearest_m = nearest_m.min(d));
@@ -717,6 +716,14 @@ pub fn run_soak(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_tolerance_is_the_allowed_linear_error_of_the_scene() {
+        let world = soak_world(&SoakSpec::new(1.0, 10, 1)).unwrap();
+        let sim = Sim::new(world);
+        let allowed = sim.physics_allowed_linear_error_m();
+        assert!((PENETRATION_TOLERANCE_M - allowed).abs() < 1e-9, "{allowed}");
+    }
 
     fn sample(at_s: f64, peak_rss_mib: f64) -> MemorySample {
         MemorySample {

@@ -311,6 +311,13 @@ impl Sim {
         self.world.spec.run.dt_s
     }
 
+    /// The overlap Rapier's solver leaves in a resting contact on purpose, m: its
+    /// `allowed_linear_error` at the scene's length unit. The invariant of the walls is
+    /// that nobody ends a step deeper than this inside one.
+    pub fn physics_allowed_linear_error_m(&self) -> f64 {
+        self.scene.physics.integration_parameters.allowed_linear_error() as f64
+    }
+
     /// Simulation time, s.
     pub fn time_s(&self) -> f64 {
         self.step_index as f64 * self.dt_s()
