@@ -140,6 +140,19 @@ fn main() -> Result<ExitCode> {
                 size,
                 repeats,
             } => cli::bench::render(&people, size, repeats.max(1)),
+            Bench::CrowdValidation {
+                out,
+                densities,
+                widths,
+                seed,
+                python,
+            } => cli::crowd_validation::run(&cli::crowd_validation::Options {
+                out,
+                densities,
+                widths,
+                seed,
+                python,
+            }),
             Bench::Soak {
                 duration,
                 crowd,

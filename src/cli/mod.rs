@@ -10,6 +10,7 @@ use std::path::PathBuf;
 pub mod bench;
 pub mod check;
 pub mod compare;
+pub mod crowd_validation;
 pub mod lesson;
 pub mod run;
 pub mod shared;
@@ -230,7 +231,8 @@ pub struct Overrides {
     pub plant: Option<PlantArg>,
 }
 
-// `bench run`, `bench crowd`, `bench render` and `bench soak`, in `bench.rs`.
+// `bench run`, `bench crowd`, `bench render` and `bench soak`, in `bench.rs`;
+// `bench crowd-validation` in `crowd_validation.rs`.
 #[derive(Subcommand)]
 pub enum Bench {
     /// Time headless runs of a world (trace written) and report the median real-time factor.
@@ -273,6 +275,29 @@ pub enum Bench {
         /// Timed frames per crowd size.
         #[arg(long, default_value_t = 30)]
         repeats: usize,
+    },
+    /// Check the crowd models against pedestrian data: a 4 m corridor at densities from 0.5 to
+    /// 4 /m^2 (the fundamental diagram, count density) and 150 walkers leaving a 10 m room
+    /// through exits of 0.8 to 1.6 m in 0.2 m walls (the specific flow), with both models;
+    /// JuPedSim's runs of the same scenarios where --python imports jupedsim. Writes
+    /// proxemic.csv, jupedsim.csv and crowd_validation.png (Weidmann's curve, the empirical
+    /// flow range) into --out. docs/crowd.md describes the method.
+    CrowdValidation {
+        /// The folder to write into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Corridor densities, /m^2, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3,3.5,4")]
+        densities: Vec<f64>,
+        /// Exit widths, m, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0.8,1.0,1.2,1.4,1.6")]
+        widths: Vec<f64>,
+        /// The runs' seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// A Python interpreter with jupedsim (pip install jupedsim==1.4.2).
+        #[arg(long, default_value = "python3")]
+        python: PathBuf,
     },
     /// Soak a closed room with a crowd (two groups, two flows), a target on laps and two
     /// followers with lidars: every simulated second nobody may be inside a wall or obstacle

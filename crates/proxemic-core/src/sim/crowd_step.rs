@@ -3,13 +3,14 @@
 //! back, their goals updated and walkers that reached the way out let go.
 
 use super::Sim;
+use super::cfsm;
 use super::crowd::{self, AgentState, Goal};
 use super::free_walk::{self, FixedDisc, FreeBody};
 use super::people::Driver;
 use super::spawn::random_point;
 use crate::math::{Pose2, wrap_angle};
 use crate::scene::{self, Partner};
-use crate::world::PersonMotion;
+use crate::world::{CrowdModelKind, PersonMotion};
 use rapier2d::prelude::*;
 
 /// The Rapier body of everyone the crowd model sees, named people (who always have one) then
@@ -86,17 +87,63 @@ impl Sim {
             desired.push(v0);
             caps.push(params.max_speed_factor * speed);
         }
-        self.crowd.grid.rebuild_reach(&agents, &params);
-        let acc = crowd::accelerations(
-            &params,
-            &agents,
-            &desired,
-            &members,
-            &mut self.crowd.grid,
-            &self.crowd.surfaces,
-            &robots,
-        );
         let dt = self.dt_s();
+        let acc = match params.kind {
+            CrowdModelKind::SocialForce => {
+                self.crowd.grid.rebuild_reach(&agents, &params);
+                crowd::accelerations(
+                    &params,
+                    &agents,
+                    &desired,
+                    &members,
+                    &mut self.crowd.grid,
+                    &self.crowd.surfaces,
+                    &robots,
+                )
+            }
+            CrowdModelKind::CollisionFreeSpeed => {
+                let people = self.people.iter().chain(&self.crowd.members);
+                let discs: Vec<cfsm::Body> = agents
+                    .iter()
+                    .zip(people)
+                    .map(|(a, p)| cfsm::Body {
+                        pos: a.pos,
+                        heading: a.heading,
+                        radius_m: p.radius_m,
+                    })
+                    .collect();
+                let robot_radius_m = self.world.spec.robot.footprint.bounding_radius_m();
+                let robot_discs: Vec<cfsm::Body> = robots
+                    .iter()
+                    .map(|r| cfsm::Body {
+                        pos: r.pos,
+                        heading: r.heading,
+                        radius_m: robot_radius_m,
+                    })
+                    .collect();
+                let v = cfsm::velocities(
+                    &params,
+                    &discs,
+                    &desired,
+                    &members,
+                    &robot_discs,
+                    &self.crowd.surfaces,
+                    &self.crowd.sight,
+                    &mut self.crowd.speed_grid,
+                );
+                // A first-order model in a second-order pipeline: the acceleration that takes
+                // each walker from its velocity now to the model's within this one step, so
+                // the bodies (Rapier's and the free walkers') move at the model's velocity
+                // unless a contact stops them (docs/crowd.md, "Collision-free speed model").
+                v.iter()
+                    .zip(&members)
+                    .map(|(v, &i)| {
+                        let now = agents[i].vel;
+                        [(v[0] - now[0]) / dt, (v[1] - now[1]) / dt]
+                    })
+                    .collect()
+            }
+        };
         self.crowd.free_acc.clear();
         for (((&i, &body), mut a), cap) in members.iter().zip(&bodies).zip(acc).zip(caps) {
             let v = agents[i].vel;

@@ -7,6 +7,7 @@
 //! (`spawn`) and its forces each step (`crowd_step`, with the model in [`crowd`]) and contacts
 //! (`contacts`).
 
+mod cfsm;
 mod checkpoint;
 mod contacts;
 pub mod crowd;
@@ -19,6 +20,8 @@ mod rig;
 pub mod robot;
 pub mod sensing;
 pub(crate) mod spawn;
+#[cfg(test)]
+mod weaving;
 
 pub use checkpoint::StateSaveError;
 pub use contacts::{CONTACT_TOLERANCE_M, ContactLog};
@@ -210,10 +213,12 @@ impl Sim {
             rng,
             grid: Grid::default(),
             surfaces: Surfaces::from_arena(&spec.arena),
+            sight: cfsm::Sight::from_arena(&spec.arena),
             params,
             near_m,
             far_m: near_m + spawn::HAND_OFF_HYSTERESIS_M,
             free_grid: Default::default(),
+            speed_grid: Default::default(),
             free_next: Vec::new(),
             free_acc: Vec::new(),
         };

@@ -30,6 +30,8 @@ pub(super) struct CrowdState {
     pub(super) rng: ChaCha8Rng,
     pub(super) grid: Grid,
     pub(super) surfaces: Surfaces,
+    /// What hides people from each other in the collision-free speed model.
+    pub(super) sight: super::cfsm::Sight,
     pub(super) params: SocialForceSpec,
     /// A member comes nearer than this to a robot and gets a Rapier body, m: beyond the
     /// lidar's range and the robot's reach, so whatever a robot senses or touches is Rapier's.
@@ -39,6 +41,8 @@ pub(super) struct CrowdState {
     pub(super) far_m: f64,
     /// Scratch for the free walkers' step.
     pub(super) free_grid: PointGrid,
+    /// Scratch for the collision-free speed model's neighbours.
+    pub(super) speed_grid: PointGrid,
     /// Scratch of a step: the members without a body (index into `members`, in member
     /// order) with their accelerations, ...
     pub(super) free_acc: Vec<(usize, [f64; 2])>,

@@ -1,4 +1,5 @@
-//! `[crowd]`: bystanders moved by the social force model (its parameters, groups and flows).
+//! `[crowd]`: bystanders moved by a crowd model (the social force model by default, or the
+//! collision-free speed model), its parameters, groups and flows.
 
 use super::WorldSpec;
 use super::limits::{BODY_WHY, CROWD_WHY, MAX_BODY_RADIUS_M, MAX_CROWD, MAX_FLOW_RATE_X_DT};
@@ -8,11 +9,12 @@ use crate::sim::crowd::Surfaces;
 use crate::sim::spawn::{lattice_capacity, min_lattice_spacing_m};
 use serde::{Deserialize, Serialize};
 
-/// Bystanders moved by the social force model: parameters, groups and flows.
+/// Bystanders moved by a crowd model: parameters, groups and flows.
 #[derive(Debug, Clone, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CrowdSpec {
-    /// Parameters of the social force model.
+    /// Which crowd model moves the walkers, with its parameters (the social force model
+    /// unless `kind` names another).
     #[serde(default)]
     pub model: SocialForceSpec,
     /// Groups of walkers placed at random in a region at t = 0.
@@ -116,16 +118,59 @@ fn default_flow_max_alive() -> u32 {
     50
 }
 
-/// Parameters of the social force model: Helbing and Molnar (1995), "Social force model for
+/// Which model moves the crowd (`[crowd] model = { kind = "..." }`); a model table without
+/// `kind` is the social force model, so worlds written before there was a choice read as
+/// they did.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CrowdModelKind {
+    /// Helbing and Molnar (1995), the social force model in its elliptical specification: a
+    /// second-order model (forces relax each walker's velocity towards the desired one).
+    #[default]
+    SocialForce,
+    /// Tordeux, Chraibi and Seyfried (2016), "Collision-free speed model for pedestrian
+    /// dynamics" (JuPedSim's default model): a first-order model (each walker's velocity is
+    /// an optimal speed set by the headway, times a direction turned by repulsion).
+    CollisionFreeSpeed,
+}
+
+impl CrowdModelKind {
+    /// Whether this is the default, the social force model (left out when written).
+    pub fn is_social_force(&self) -> bool {
+        *self == CrowdModelKind::SocialForce
+    }
+
+    /// The name a world file gives it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            CrowdModelKind::SocialForce => "social_force",
+            CrowdModelKind::CollisionFreeSpeed => "collision_free_speed",
+        }
+    }
+}
+
+/// Parameters of the crowd model. `kind` picks the model; the preferred speeds, the speed cap,
+/// the arrival slowdown (`relaxation_time_s`), the goal tolerance and the body mass are
+/// shared, the other fields belong to one model each.
+///
+/// The social force model (the default): Helbing and Molnar (1995), "Social force model for
 /// pedestrian dynamics", in its elliptical specification (not the extended form PySocialForce
 /// and PedSim use by default): the elliptical potential between people with the step from the
 /// other's velocity, the field-of-view weight round one's heading, and exponential repulsion
 /// from the nearest point of walls and obstacles, all with the paper's values. README.md ("The
 /// crowd") lists each form choice, its source and what this implementation adds (the reach of
 /// each potential and its taper, the arrival slowdown, the robot).
+///
+/// The collision-free speed model (`kind = "collision_free_speed"`): Tordeux, Chraibi and
+/// Seyfried (2016), with JuPedSim's defaults (its `CollisionFreeSpeedModel`); the fields
+/// `time_gap_s`, `neighbour_*` and `geometry_*` are its own. docs/crowd.md describes how its
+/// first-order velocity enters the second-order pipeline.
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SocialForceSpec {
+    /// Which model: `"social_force"` (the default) or `"collision_free_speed"`.
+    #[serde(default, skip_serializing_if = "CrowdModelKind::is_social_force")]
+    pub kind: CrowdModelKind,
     /// Mean preferred speed, m/s (1.34 m/s: Helbing and Molnar 1995).
     #[serde(default = "sf_speed_mean")]
     pub desired_speed_mps: f64,
@@ -171,6 +216,73 @@ pub struct SocialForceSpec {
     /// Body mass of a person, kg (80 kg, as in Helbing, Farkas and Vicsek 2000).
     #[serde(default = "sf_mass")]
     pub mass_kg: f64,
+    /// Collision-free speed model: the time gap T, s (1 s: Tordeux et al. 2016, JuPedSim's
+    /// default): a walker's speed is `min(v0, s / T)` for a headway `s` (the gap to the
+    /// nearest person ahead in its path).
+    #[serde(default = "cfs_time_gap", skip_serializing_if = "is_cfs_time_gap")]
+    pub time_gap_s: f64,
+    /// Collision-free speed model: the strength `a` of the repulsion between people, which
+    /// turns one's direction (dimensionless: it adds `a exp((l - d) / D)` to a unit vector;
+    /// 8: JuPedSim's `strength_neighbor_repulsion`).
+    #[serde(
+        default = "cfs_neighbour_strength",
+        skip_serializing_if = "is_cfs_neighbour_strength"
+    )]
+    pub neighbour_strength: f64,
+    /// Collision-free speed model: the range D of the repulsion between people, m (0.1 m:
+    /// JuPedSim's `range_neighbor_repulsion`).
+    #[serde(
+        default = "cfs_neighbour_range",
+        skip_serializing_if = "is_cfs_neighbour_range"
+    )]
+    pub neighbour_range_m: f64,
+    /// Collision-free speed model: the strength of the repulsion from walls, boxes and
+    /// obstacles (dimensionless, 5: JuPedSim's `strength_geometry_repulsion`).
+    #[serde(
+        default = "cfs_geometry_strength",
+        skip_serializing_if = "is_cfs_geometry_strength"
+    )]
+    pub geometry_strength: f64,
+    /// Collision-free speed model: the range of the repulsion from walls, boxes and obstacles,
+    /// m (0.02 m: JuPedSim's `range_geometry_repulsion`).
+    #[serde(
+        default = "cfs_geometry_range",
+        skip_serializing_if = "is_cfs_geometry_range"
+    )]
+    pub geometry_range_m: f64,
+}
+
+fn cfs_time_gap() -> f64 {
+    1.0
+}
+fn cfs_neighbour_strength() -> f64 {
+    8.0
+}
+fn cfs_neighbour_range() -> f64 {
+    0.1
+}
+fn cfs_geometry_strength() -> f64 {
+    5.0
+}
+fn cfs_geometry_range() -> f64 {
+    0.02
+}
+// Left out when written at their defaults, so a world that does not use the model writes its
+// `[crowd.model]` as it did before the model existed.
+fn is_cfs_time_gap(v: &f64) -> bool {
+    *v == cfs_time_gap()
+}
+fn is_cfs_neighbour_strength(v: &f64) -> bool {
+    *v == cfs_neighbour_strength()
+}
+fn is_cfs_neighbour_range(v: &f64) -> bool {
+    *v == cfs_neighbour_range()
+}
+fn is_cfs_geometry_strength(v: &f64) -> bool {
+    *v == cfs_geometry_strength()
+}
+fn is_cfs_geometry_range(v: &f64) -> bool {
+    *v == cfs_geometry_range()
 }
 
 fn sf_speed_mean() -> f64 {
@@ -216,6 +328,7 @@ fn sf_mass() -> f64 {
 impl Default for SocialForceSpec {
     fn default() -> Self {
         Self {
+            kind: CrowdModelKind::SocialForce,
             desired_speed_mps: sf_speed_mean(),
             desired_speed_sd_mps: sf_speed_sd(),
             max_speed_factor: sf_max_speed_factor(),
@@ -230,6 +343,11 @@ impl Default for SocialForceSpec {
             out_of_view_weight: sf_out_of_view(),
             goal_tolerance_m: sf_goal(),
             mass_kg: sf_mass(),
+            time_gap_s: cfs_time_gap(),
+            neighbour_strength: cfs_neighbour_strength(),
+            neighbour_range_m: cfs_neighbour_range(),
+            geometry_strength: cfs_geometry_strength(),
+            geometry_range_m: cfs_geometry_range(),
         }
     }
 }
@@ -269,6 +387,7 @@ pub(super) fn check(c: &mut Checker, spec: &WorldSpec, people: Vec<([f64; 2], f6
             );
         }
     }
+    check_model_fields(c, m);
     // Whether the region is usable (finite, within the extent, not empty).
     let region = |c: &mut Checker, path: &str, r: &Region| -> bool {
         let before = c.problem_count();
@@ -446,5 +565,96 @@ pub(super) fn check(c: &mut Checker, spec: &WorldSpec, people: Vec<([f64; 2], f6
             CROWD_WHY,
         );
         body(c, &format!("{p}.radius_m"), f.radius_m);
+    }
+}
+
+/// Checks the parameters of the model `m.kind` names, and that no field of the other model is
+/// set: a value the chosen model never reads would change nothing, silently.
+fn check_model_fields(c: &mut Checker, m: &SocialForceSpec) {
+    let d = SocialForceSpec::default();
+    let cfs = [
+        ("time_gap_s", m.time_gap_s, d.time_gap_s),
+        (
+            "neighbour_strength",
+            m.neighbour_strength,
+            d.neighbour_strength,
+        ),
+        (
+            "neighbour_range_m",
+            m.neighbour_range_m,
+            d.neighbour_range_m,
+        ),
+        (
+            "geometry_strength",
+            m.geometry_strength,
+            d.geometry_strength,
+        ),
+        ("geometry_range_m", m.geometry_range_m, d.geometry_range_m),
+    ];
+    let social = [
+        (
+            "person_strength_m2ps2",
+            m.person_strength_m2ps2,
+            d.person_strength_m2ps2,
+        ),
+        ("person_range_m", m.person_range_m, d.person_range_m),
+        ("step_time_s", m.step_time_s, d.step_time_s),
+        (
+            "wall_strength_m2ps2",
+            m.wall_strength_m2ps2,
+            d.wall_strength_m2ps2,
+        ),
+        ("wall_range_m", m.wall_range_m, d.wall_range_m),
+        (
+            "robot_strength_m2ps2",
+            m.robot_strength_m2ps2,
+            d.robot_strength_m2ps2,
+        ),
+        (
+            "fov_half_angle_rad",
+            m.fov_half_angle_rad,
+            d.fov_half_angle_rad,
+        ),
+        (
+            "out_of_view_weight",
+            m.out_of_view_weight,
+            d.out_of_view_weight,
+        ),
+    ];
+    let (foreign, owner) = match m.kind {
+        CrowdModelKind::SocialForce => (&cfs[..], CrowdModelKind::CollisionFreeSpeed),
+        CrowdModelKind::CollisionFreeSpeed => (&social[..], CrowdModelKind::SocialForce),
+    };
+    for &(name, v, default) in foreign {
+        // Bit equality: a field left out holds exactly its default.
+        if v.to_bits() != default.to_bits() {
+            c.fail(
+                &format!("crowd.model.{name}"),
+                format!(
+                    "{name} belongs to kind = \"{}\", and this crowd's model is kind = \"{}\"",
+                    owner.as_str(),
+                    m.kind.as_str()
+                ),
+                format!(
+                    "remove {name}, or write kind = \"{}\" to use that model",
+                    owner.as_str()
+                ),
+            );
+        }
+    }
+    if m.kind == CrowdModelKind::CollisionFreeSpeed {
+        for (name, v) in [
+            ("time_gap_s", m.time_gap_s),
+            ("neighbour_range_m", m.neighbour_range_m),
+            ("geometry_range_m", m.geometry_range_m),
+        ] {
+            c.positive(&format!("crowd.model.{name}"), v, name);
+        }
+        for (name, v) in [
+            ("neighbour_strength", m.neighbour_strength),
+            ("geometry_strength", m.geometry_strength),
+        ] {
+            c.non_negative(&format!("crowd.model.{name}"), v, name);
+        }
     }
 }

@@ -31,7 +31,9 @@ pub use controller::{
     ControllerKind, ControllerSpec, ExternalSpec, ImpedancePlusSpec, ImpedanceSpec, OpenLoopSpec,
     PidSpec, PotentialFieldSpec, Setpoint,
 };
-pub use crowd::{CrowdBodies, CrowdSpec, FlowSpec, GroupSpec, Region, SocialForceSpec};
+pub use crowd::{
+    CrowdBodies, CrowdModelKind, CrowdSpec, FlowSpec, GroupSpec, Region, SocialForceSpec,
+};
 pub use error::{Problem, WorldError, line_column, render_report};
 pub use people::{Leg, MotionKind, PersonSpec, Role, replay_person_id};
 pub use robot::{ExtraRobotSpec, Footprint, ModelSpec, PRIMARY_ROBOT_ID, RobotSpec};

@@ -1,0 +1,515 @@
+//! `proxemic bench crowd-validation`: the crowd models against the fundamental diagram and
+//! bottleneck flows ([`proxemic::bench::crowd_validation`] has the scenarios), written as CSV
+//! and drawn as a PNG with Weidmann's curve, the empirical flow range and, where jupedsim is
+//! installed, JuPedSim's runs of the same scenarios (`scripts/jupedsim_validation.py`).
+
+use miette::{IntoDiagnostic, Result, WrapErr};
+use proxemic::bench::crowd_validation::{
+    self as cv, BottleneckResult, CorridorResult, EMPIRICAL_SPECIFIC_FLOW_PER_MS,
+};
+use proxemic::world::CrowdModelKind;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// One row of the CSV: a run of one scenario by one model.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct Row {
+    /// `proxemic` or `jupedsim <version>`.
+    pub source: String,
+    /// The model's name (`social_force`, `collision_free_speed`; JuPedSim's `cfsm`, `sfm`).
+    pub model: String,
+    /// `corridor` or `bottleneck`.
+    pub scenario: String,
+    /// The corridor's density asked for, /m^2, or the exit's width, m.
+    pub parameter: f64,
+    /// Corridor: measured count density, /m^2.
+    pub density_per_m2: Option<f64>,
+    /// Corridor: space-mean speed along it, m/s.
+    pub speed_mps: Option<f64>,
+    /// Corridor: its standard error (walkers as the samples), m/s.
+    pub speed_se_mps: Option<f64>,
+    /// Specific flow, /(m s).
+    pub specific_flow_per_ms: Option<f64>,
+    /// Corridor: standard deviation of the sideways velocity, m/s.
+    pub lateral_sd_mps: Option<f64>,
+    /// Corridor: sign changes of the sideways velocity per walker and second.
+    pub lateral_sign_changes_per_s: Option<f64>,
+    /// Corridor: share of speeds above 2 m/s.
+    pub share_over_2_mps: Option<f64>,
+    /// Corridor: the largest speed, m/s.
+    pub max_speed_mps: Option<f64>,
+    /// Bottleneck: walkers that left the room.
+    pub passed: Option<u32>,
+    /// Bottleneck: walkers in the room at the start.
+    pub walkers: Option<u32>,
+    /// Bottleneck: when the last one left (or the run ended), s.
+    pub last_s: Option<f64>,
+    /// Bottleneck: flow, /s.
+    pub flow_per_s: Option<f64>,
+}
+
+impl Row {
+    fn corridor(model: CrowdModelKind, density: f64, r: &CorridorResult) -> Row {
+        Row {
+            source: "proxemic".into(),
+            model: model.as_str().into(),
+            scenario: "corridor".into(),
+            parameter: density,
+            density_per_m2: Some(r.density_per_m2),
+            speed_mps: Some(r.speed_mps),
+            speed_se_mps: Some(r.speed_se_mps),
+            specific_flow_per_ms: Some(r.specific_flow_per_ms),
+            lateral_sd_mps: Some(r.lateral_sd_mps),
+            lateral_sign_changes_per_s: Some(r.lateral_sign_changes_per_s),
+            share_over_2_mps: Some(r.share_over_2_mps),
+            max_speed_mps: Some(r.max_speed_mps),
+            ..Row::default()
+        }
+    }
+
+    fn bottleneck(model: CrowdModelKind, r: &BottleneckResult) -> Row {
+        Row {
+            source: "proxemic".into(),
+            model: model.as_str().into(),
+            scenario: "bottleneck".into(),
+            parameter: r.width_m,
+            specific_flow_per_ms: Some(r.specific_flow_per_ms),
+            passed: Some(r.passed),
+            walkers: Some(r.walkers),
+            last_s: Some(r.last_s),
+            flow_per_s: Some(r.flow_per_s),
+            ..Row::default()
+        }
+    }
+}
+
+/// The options of `bench crowd-validation`.
+pub struct Options {
+    /// Where the CSVs and the plot go.
+    pub out: PathBuf,
+    /// Corridor densities, /m^2.
+    pub densities: Vec<f64>,
+    /// Exit widths, m.
+    pub widths: Vec<f64>,
+    /// The runs' seed.
+    pub seed: u64,
+    /// The Python that may have jupedsim.
+    pub python: PathBuf,
+}
+
+/// Runs every scenario with both models, then JuPedSim's where it is installed; writes
+/// `proxemic.csv`, `jupedsim.csv` (if run) and `crowd_validation.png` into `out`.
+pub fn run(o: &Options) -> Result<()> {
+    std::fs::create_dir_all(&o.out).into_diagnostic()?;
+    let models = [
+        CrowdModelKind::SocialForce,
+        CrowdModelKind::CollisionFreeSpeed,
+    ];
+    println!(
+        "bench crowd-validation: corridor {} m wide at {:?} /m^2 (count density in x in {:?} m, \
+         t in {:?} s), bottleneck of {} walkers through {:?} m exits in {} m walls, seed {}",
+        cv::CORRIDOR_WIDTH_M,
+        o.densities,
+        cv::Corridor::VALIDATION.measure_x_m,
+        cv::Corridor::VALIDATION.measure_t_s,
+        cv::ROOM_WALKERS,
+        o.widths,
+        cv::EXIT_WALL_M,
+        o.seed
+    );
+    // Every run on its own (each deterministic), in parallel, written in a fixed order.
+    let mut cases: Vec<(CrowdModelKind, bool, f64)> = Vec::new();
+    for &m in &models {
+        cases.extend(o.densities.iter().map(|&d| (m, true, d)));
+        cases.extend(o.widths.iter().map(|&w| (m, false, w)));
+    }
+    let rows: Vec<Row> = cases
+        .par_iter()
+        .map(|&(model, corridor, p)| -> Result<Row> {
+            let row = if corridor {
+                let c = &cv::Corridor::VALIDATION;
+                Row::corridor(
+                    model,
+                    p,
+                    &cv::run_corridor(c, model, p, o.seed).into_diagnostic()?,
+                )
+            } else {
+                let r = cv::run_bottleneck(model, p, cv::EXIT_WALL_M, o.seed).into_diagnostic()?;
+                Row::bottleneck(model, &r)
+            };
+            println!("  {}", describe(&row));
+            Ok(row)
+        })
+        .collect::<Result<_>>()?;
+    write_csv(&o.out.join("proxemic.csv"), &rows)?;
+    let jupedsim = run_jupedsim(o)?;
+    let mut all = rows;
+    all.extend(jupedsim.iter().cloned());
+    let png = o.out.join("crowd_validation.png");
+    plot::draw(&all, &png)?;
+    println!(
+        "wrote {}, {}{}",
+        o.out.join("proxemic.csv").display(),
+        if jupedsim.is_empty() {
+            String::new()
+        } else {
+            format!("{}, ", o.out.join("jupedsim.csv").display())
+        },
+        png.display()
+    );
+    Ok(())
+}
+
+/// One line on a run.
+fn describe(r: &Row) -> String {
+    let f = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.3}"));
+    if r.scenario == "corridor" {
+        format!(
+            "{} {} corridor at {} /m^2: rho {} /m^2, v {} m/s (Weidmann {:.3}), J_s {} /(m s), \
+             sideways sd {} m/s, {} sign changes/s, max speed {} m/s",
+            r.source,
+            r.model,
+            r.parameter,
+            f(r.density_per_m2),
+            f(r.speed_mps),
+            cv::weidmann_speed_mps(r.density_per_m2.unwrap_or(0.0)),
+            f(r.specific_flow_per_ms),
+            f(r.lateral_sd_mps),
+            f(r.lateral_sign_changes_per_s),
+            f(r.max_speed_mps),
+        )
+    } else {
+        format!(
+            "{} {} bottleneck {} m: {}/{} passed (last at {} s), J_s {} /(m s) (empirical {:?})",
+            r.source,
+            r.model,
+            r.parameter,
+            r.passed.unwrap_or(0),
+            r.walkers.unwrap_or(0),
+            f(r.last_s),
+            f(r.specific_flow_per_ms),
+            EMPIRICAL_SPECIFIC_FLOW_PER_MS,
+        )
+    }
+}
+
+fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).into_diagnostic()?;
+    for r in rows {
+        w.serialize(r).into_diagnostic()?;
+    }
+    w.flush().into_diagnostic()
+}
+
+/// JuPedSim's runs of the same scenarios, where `o.python` imports jupedsim; none (and a
+/// note saying so) where it does not.
+fn run_jupedsim(o: &Options) -> Result<Vec<Row>> {
+    let has = std::process::Command::new(&o.python)
+        .args(["-c", "import jupedsim"])
+        .output()
+        .is_ok_and(|out| out.status.success());
+    if !has {
+        println!(
+            "jupedsim is not installed for {} (pip install jupedsim==1.4.2, then --python \
+             that interpreter): JuPedSim's runs are left out",
+            o.python.display()
+        );
+        return Ok(Vec::new());
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/jupedsim_validation.py");
+    let csv_path = o.out.join("jupedsim.csv");
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    println!("running JuPedSim ({})", script.display());
+    let status = std::process::Command::new(&o.python)
+        .arg(&script)
+        .arg("--out")
+        .arg(&csv_path)
+        .args(["--densities", &list(&o.densities)])
+        .args(["--widths", &list(&o.widths)])
+        .args(["--seed", &o.seed.to_string()])
+        .status()
+        .into_diagnostic()?;
+    if !status.success() {
+        return Err(miette::miette!("{} failed: {status}", script.display()));
+    }
+    let mut rows = Vec::new();
+    let mut r = csv::Reader::from_path(&csv_path)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("reading {}", csv_path.display()))?;
+    for row in r.deserialize() {
+        let row: Row = row.into_diagnostic()?;
+        println!("  {}", describe(&row));
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The plot, drawn pixel by pixel: three panels (speed against density, specific flow
+/// against density, specific flow against exit width), each with its reference.
+mod plot {
+    use super::Row;
+    use miette::{IntoDiagnostic, Result};
+    use proxemic::bench::crowd_validation::{EMPIRICAL_SPECIFIC_FLOW_PER_MS, weidmann_speed_mps};
+    use std::path::Path;
+
+    const PANEL_W: usize = 520;
+    const H: usize = 460;
+    const MARGIN: [usize; 4] = [60, 20, 20, 50]; // left, right, top, bottom
+
+    /// An RGB image.
+    struct Canvas {
+        w: usize,
+        h: usize,
+        px: Vec<[u8; 3]>,
+    }
+
+    impl Canvas {
+        fn new(w: usize, h: usize) -> Canvas {
+            Canvas {
+                w,
+                h,
+                px: vec![[255; 3]; w * h],
+            }
+        }
+
+        fn blend(&mut self, x: i64, y: i64, c: [u8; 3], alpha: f64) {
+            if x < 0 || y < 0 || x as usize >= self.w || y as usize >= self.h {
+                return;
+            }
+            let p = &mut self.px[y as usize * self.w + x as usize];
+            for k in 0..3 {
+                p[k] = (p[k] as f64 * (1.0 - alpha) + c[k] as f64 * alpha).round() as u8;
+            }
+        }
+
+        fn dot(&mut self, x: f64, y: f64, radius: f64, c: [u8; 3]) {
+            let r = radius.ceil() as i64 + 1;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    // Coverage by distance from the centre, one pixel of antialiasing.
+                    let d = ((dx as f64).powi(2) + (dy as f64).powi(2)).sqrt();
+                    let a = (radius + 0.5 - d).clamp(0.0, 1.0);
+                    if a > 0.0 {
+                        self.blend(x.round() as i64 + dx, y.round() as i64 + dy, c, a);
+                    }
+                }
+            }
+        }
+
+        fn ring(&mut self, x: f64, y: f64, radius: f64, c: [u8; 3]) {
+            let r = radius.ceil() as i64 + 1;
+            for dy in -r..=r {
+                for dx in -r..=r {
+                    let d = ((dx as f64).powi(2) + (dy as f64).powi(2)).sqrt();
+                    let a = (1.0 - (d - radius).abs()).clamp(0.0, 1.0);
+                    if a > 0.0 {
+                        self.blend(x.round() as i64 + dx, y.round() as i64 + dy, c, a);
+                    }
+                }
+            }
+        }
+
+        fn line(&mut self, a: [f64; 2], b: [f64; 2], width: f64, c: [u8; 3]) {
+            let n = ((b[0] - a[0]).hypot(b[1] - a[1]) * 2.0).ceil().max(1.0) as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                self.dot(
+                    a[0] + t * (b[0] - a[0]),
+                    a[1] + t * (b[1] - a[1]),
+                    width / 2.0,
+                    c,
+                );
+            }
+        }
+
+        fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: [u8; 3], alpha: f64) {
+            for y in y0.min(y1).round() as i64..=y0.max(y1).round() as i64 {
+                for x in x0.min(x1).round() as i64..=x0.max(x1).round() as i64 {
+                    self.blend(x, y, c, alpha);
+                }
+            }
+        }
+
+        /// Digits, '.', '-' and '/' of a 3 x 5 font, scaled by `s`.
+        fn text(&mut self, x: f64, y: f64, s: &str, scale: i64, c: [u8; 3]) {
+            const GLYPHS: [(char, [u8; 5]); 13] = [
+                ('0', [7, 5, 5, 5, 7]),
+                ('1', [2, 6, 2, 2, 7]),
+                ('2', [7, 1, 7, 4, 7]),
+                ('3', [7, 1, 7, 1, 7]),
+                ('4', [5, 5, 7, 1, 1]),
+                ('5', [7, 4, 7, 1, 7]),
+                ('6', [7, 4, 7, 5, 7]),
+                ('7', [7, 1, 1, 1, 1]),
+                ('8', [7, 5, 7, 5, 7]),
+                ('9', [7, 5, 7, 1, 7]),
+                ('.', [0, 0, 0, 0, 2]),
+                ('-', [0, 0, 7, 0, 0]),
+                ('/', [1, 1, 2, 4, 4]),
+            ];
+            let mut cx = x.round() as i64;
+            for ch in s.chars() {
+                if let Some((_, rows)) = GLYPHS.iter().find(|(g, _)| *g == ch) {
+                    for (ry, bits) in rows.iter().enumerate() {
+                        for rx in 0..3 {
+                            if bits >> (2 - rx) & 1 == 1 {
+                                for sy in 0..scale {
+                                    for sx in 0..scale {
+                                        self.blend(
+                                            cx + rx * scale + sx,
+                                            y.round() as i64 + ry as i64 * scale + sy,
+                                            c,
+                                            1.0,
+                                        );
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                cx += 4 * scale;
+            }
+        }
+
+        fn png(&self, path: &Path) -> Result<()> {
+            let file = std::fs::File::create(path).into_diagnostic()?;
+            let mut enc =
+                png::Encoder::new(std::io::BufWriter::new(file), self.w as u32, self.h as u32);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().into_diagnostic()?;
+            let data: Vec<u8> = self.px.iter().flatten().copied().collect();
+            w.write_image_data(&data).into_diagnostic()?;
+            w.finish().into_diagnostic()
+        }
+    }
+
+    /// A panel: its pixel box and the data ranges it maps.
+    struct Panel {
+        x0: f64,
+        x_range: [f64; 2],
+        y_range: [f64; 2],
+    }
+
+    impl Panel {
+        fn at(&self, x: f64, y: f64) -> [f64; 2] {
+            let pw = (PANEL_W - MARGIN[0] - MARGIN[1]) as f64;
+            let ph = (H - MARGIN[2] - MARGIN[3]) as f64;
+            [
+                self.x0
+                    + MARGIN[0] as f64
+                    + (x - self.x_range[0]) / (self.x_range[1] - self.x_range[0]) * pw,
+                (H - MARGIN[3]) as f64
+                    - (y - self.y_range[0]) / (self.y_range[1] - self.y_range[0]) * ph,
+            ]
+        }
+
+        fn axes(&self, c: &mut Canvas, x_step: f64, y_step: f64) {
+            let grey = [200, 200, 200];
+            let black = [0, 0, 0];
+            let ticks = |lo: f64, hi: f64, step: f64| {
+                let n = ((hi - lo) / step).round() as usize;
+                (0..=n).map(move |k| lo + k as f64 * step)
+            };
+            for x in ticks(self.x_range[0], self.x_range[1], x_step) {
+                let (a, b) = (self.at(x, self.y_range[0]), self.at(x, self.y_range[1]));
+                c.line(a, b, 1.0, grey);
+                c.text(a[0] - 8.0, a[1] + 8.0, &format!("{x:.1}"), 2, black);
+            }
+            for y in ticks(self.y_range[0], self.y_range[1], y_step) {
+                let (a, b) = (self.at(self.x_range[0], y), self.at(self.x_range[1], y));
+                c.line(a, b, 1.0, grey);
+                c.text(a[0] - 45.0, a[1] - 5.0, &format!("{y:.1}"), 2, black);
+            }
+            let corners = [
+                self.at(self.x_range[0], self.y_range[0]),
+                self.at(self.x_range[1], self.y_range[0]),
+                self.at(self.x_range[1], self.y_range[1]),
+                self.at(self.x_range[0], self.y_range[1]),
+            ];
+            for k in 0..4 {
+                c.line(corners[k], corners[(k + 1) % 4], 1.5, black);
+            }
+        }
+    }
+
+    /// The colour and marker of a source's model: filled discs for proxemic, rings for
+    /// JuPedSim; red for the social force models, blue for the collision-free speed model.
+    fn style(r: &Row) -> ([u8; 3], bool) {
+        let jupedsim = r.source.starts_with("jupedsim");
+        let social = r.model == "social_force" || r.model == "sfm";
+        let colour = match (social, jupedsim) {
+            (true, false) => [200, 30, 30],
+            (true, true) => [240, 140, 20],
+            (false, false) => [30, 60, 200],
+            (false, true) => [20, 170, 200],
+        };
+        (colour, jupedsim)
+    }
+
+    /// Draws `rows` into a PNG at `path`.
+    pub fn draw(rows: &[Row], path: &Path) -> Result<()> {
+        let mut c = Canvas::new(3 * PANEL_W, H);
+        let speed = Panel {
+            x0: 0.0,
+            x_range: [0.0, 5.0],
+            y_range: [0.0, 2.0],
+        };
+        let flow = Panel {
+            x0: PANEL_W as f64,
+            x_range: [0.0, 5.0],
+            y_range: [0.0, 3.0],
+        };
+        let exits = Panel {
+            x0: 2.0 * PANEL_W as f64,
+            x_range: [0.6, 1.8],
+            y_range: [0.0, 3.0],
+        };
+        // The empirical range of the specific flow, shaded, under everything.
+        let [lo, hi] = EMPIRICAL_SPECIFIC_FLOW_PER_MS;
+        let (a, b) = (
+            exits.at(exits.x_range[0], lo),
+            exits.at(exits.x_range[1], hi),
+        );
+        c.rect(a[0], a[1], b[0], b[1], [120, 200, 120], 0.35);
+        speed.axes(&mut c, 1.0, 0.5);
+        flow.axes(&mut c, 1.0, 0.5);
+        exits.axes(&mut c, 0.2, 0.5);
+        // Weidmann's curve, speed and flow, from 0.3 /m^2 to its jam density.
+        let curve: Vec<(f64, f64)> = (6..=108)
+            .map(|k| {
+                let rho = k as f64 * 0.05;
+                (rho, weidmann_speed_mps(rho))
+            })
+            .collect();
+        for w in curve.windows(2) {
+            let ((r0, v0), (r1, v1)) = (w[0], w[1]);
+            c.line(speed.at(r0, v0), speed.at(r1, v1), 2.5, [0, 0, 0]);
+            c.line(flow.at(r0, r0 * v0), flow.at(r1, r1 * v1), 2.5, [0, 0, 0]);
+        }
+        for r in rows {
+            let (colour, hollow) = style(r);
+            let mut mark = |p: [f64; 2]| {
+                if hollow {
+                    c.ring(p[0], p[1], 6.0, colour);
+                } else {
+                    c.dot(p[0], p[1], 4.5, colour);
+                }
+            };
+            if r.scenario == "corridor" {
+                if let (Some(rho), Some(v)) = (r.density_per_m2, r.speed_mps) {
+                    mark(speed.at(rho, v));
+                    mark(flow.at(rho, rho * v));
+                }
+            } else if let Some(js) = r.specific_flow_per_ms {
+                mark(exits.at(r.parameter, js));
+            }
+        }
+        c.png(path)
+    }
+}
