@@ -1,6 +1,7 @@
 //! The `proxemic` command line: thin, it parses arguments and calls the library. The
 //! arguments and one function per subcommand are in `cli/`.
 
+#[macro_use]
 mod cli;
 
 use clap::Parser;
@@ -10,9 +11,26 @@ use miette::Result;
 use std::process::ExitCode;
 
 /// Exit codes: 0 a completed (or Ctrl-C interrupted) run, 1 an error, 2 a usage error (clap),
-/// 3 a run whose state diverged ([`cli::run::EXIT_DIVERGED`]).
-fn main() -> Result<ExitCode> {
-    let _runtime_dir = ensure_runtime_dir();
+/// 3 a run whose state diverged ([`cli::run::EXIT_DIVERGED`]), 141 output cut short by a closed
+/// pipe ([`cli::out::EXIT_BROKEN_PIPE`]).
+fn main() -> ExitCode {
+    if let Some(dir) = ensure_runtime_dir() {
+        cli::out::keep_until_exit(dir);
+    }
+    let code = match dispatch(Cli::parse()) {
+        Ok(code) => code,
+        Err(report) => {
+            // What `main` returning the error would print, through the pipe-safe writer.
+            errln!("Error: {report:?}");
+            ExitCode::FAILURE
+        }
+    };
+    cli::out::release();
+    code
+}
+
+/// Sets up logging and runs the subcommand `cli` names.
+fn dispatch(cli: Cli) -> Result<ExitCode> {
     // Without RUST_LOG: errors only, less wgpu's report of the GL backend it probes and does
     // not use on a machine without a GPU driver (the Vulkan one renders).
     let filter = match std::env::var_os("RUST_LOG") {
@@ -23,7 +41,7 @@ fn main() -> Result<ExitCode> {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .init();
-    let result = match Cli::parse().command {
+    let result = match cli.command {
         Command::Check { worlds } => cli::check::check(&worlds),
         Command::Run {
             world,
@@ -153,7 +171,7 @@ fn main() -> Result<ExitCode> {
 
 /// Mesa's software drivers print "error: XDG_RUNTIME_DIR is invalid or not set" twice on a
 /// headless server without one. Where it is missing or not a folder, this process gets a
-/// private one (mode 0700, removed when the returned guard drops at exit).
+/// private one (mode 0700, removed by [`cli::out::release`] at exit).
 fn ensure_runtime_dir() -> Option<tempfile::TempDir> {
     if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir()) {
         return None;

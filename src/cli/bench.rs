@@ -31,7 +31,7 @@ pub fn run(path: &Path, repeats: usize, overrides: &Overrides) -> Result<()> {
     factors.sort_by(f64::total_cmp);
     let median = factors[factors.len() / 2];
     let sim_s = world.spec.run.duration_s;
-    println!(
+    outln!(
         "bench run {}: plant {}, dt {:.6} s, {} steps, {repeats} runs: median {:.0}x real time \
          ({:.0} steps/s; min {:.0}x, max {:.0}x), trace written",
         path.display(),
@@ -130,7 +130,7 @@ fn peak_rss_mib() -> Option<f64> {
 /// (after 50 untimed ones) in a `room_m` room, as agent-steps per CPU second (and per wall
 /// second), with the peak memory.
 pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<()> {
-    println!(
+    outln!(
         "bench crowd: {room_m} m x {room_m} m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
     );
     for &n in sizes {
@@ -159,7 +159,7 @@ pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<(
         wall.sort_by(f64::total_cmp);
         let (cpu_s, wall_s) = (cpu[cpu.len() / 2], wall[wall.len() / 2]);
         let agents = placed as f64;
-        println!(
+        outln!(
             "  N = {placed:>5}: {:>9.0} agent-steps per CPU-s ({:.0} per wall-s), {:>6.1}x real \
              time, {:.3} ms/step; peak RSS {}",
             agents * steps as f64 / cpu_s,
@@ -244,7 +244,7 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
     use std::time::Instant;
     let started = Instant::now();
     let mut offscreen = Offscreen::new(size).into_diagnostic()?;
-    println!(
+    outln!(
         "bench render: {}x{} offscreen on {}, readback included, {repeats} frames per size \
          (GPU opened in {:.0} ms)",
         size[0],
@@ -260,7 +260,7 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
     let mut empty_ms = time_frames(&mut offscreen, repeats, &Camera::default(), || {
         empty.clone()
     })?;
-    println!(
+    outln!(
         "  empty frame (clear + readback): median {:.2} ms",
         median(&mut empty_ms)
     );
@@ -285,7 +285,7 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
                 view::build_frame(&sim, &layers, Some(&traces))
             })?;
             let f = median(&mut frame_ms);
-            println!(
+            outln!(
                 "  {n:>5} people, {what:<10}: {:>5} discs, {:>5} polylines ({:>5} points), {:>5} \
                  lines, {:>4} labels: median {f:.2} ms per frame (min {:.2}, max {:.2}; building \
                  the Frame takes {build_ms:.2} of it)",
@@ -311,19 +311,19 @@ pub fn render(people: &[usize], size: [u32; 2], repeats: usize) -> Result<()> {
 pub fn soak(duration_s: f64, crowd: u32, seed: u64, progress_every_s: f64) -> Result<()> {
     use proxemic::bench::soak::{SoakSpec, run_soak};
     let spec = SoakSpec::new(duration_s, crowd, seed);
-    println!(
+    outln!(
         "bench soak: {duration_s:.0} s simulated, crowd {crowd} (seed {seed}), two robots with \
          lidars, dt 0.01 s, one thread"
     );
     let report = run_soak(&spec, progress_every_s, |t_s, wall_s| {
         let rss = peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.1} MiB"));
-        println!("  t = {t_s:>6.0} s after {wall_s:>7.1} s wall, peak RSS {rss}");
+        outln!("  t = {t_s:>6.0} s after {wall_s:>7.1} s wall, peak RSS {rss}");
     })
     .map_err(|e| match e {
         proxemic::bench::soak::SoakError::World(w) => world_report(w),
         other => miette::miette!("{other}"),
     })?;
-    println!("{report}");
+    outln!("{report}");
     if report.passed() {
         Ok(())
     } else {

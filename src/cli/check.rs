@@ -12,14 +12,14 @@ pub fn check(worlds: &[PathBuf]) -> Result<()> {
     for path in worlds {
         match World::load(path) {
             Ok(world) => {
-                println!("{}", proxemic::world::summary::describe(&world));
+                outln!("{}", proxemic::world::summary::describe(&world));
                 for c in proxemic::world::crossings::route_crossings(&world) {
-                    println!("  warning: {c}");
+                    outln!("  warning: {c}");
                 }
             }
             Err(e) => {
                 failed += 1;
-                eprintln!("{:?}", world_report(e));
+                errln!("{:?}", world_report(e));
             }
         }
     }

@@ -83,33 +83,33 @@ pub fn compare(
             format!("{:.1}", m.motion.peak_jerk_mps3)
         }),
     ];
-    print!("{:<34}", world.name());
+    out!("{:<34}", world.name());
     for r in &runs {
-        print!("{:>16}", r.kind.as_str());
+        out!("{:>16}", r.kind.as_str());
     }
-    println!();
+    outln!();
     // A diverged run's metrics cover only the time before it: say so above them.
-    print!("{:<34}", "outcome");
+    out!("{:<34}", "outcome");
     for r in &runs {
         let outcome = match r.summary.diverged_at_s {
             Some(t) => format!("diverged at {t:.2}"),
             None => r.summary.outcome.as_str().to_string(),
         };
-        print!("{outcome:>16}");
+        out!("{outcome:>16}");
     }
-    println!();
+    outln!();
     for (label, value) in rows {
-        print!("{label:<34}");
+        out!("{label:<34}");
         for r in &runs {
-            print!("{:>16}", value(&r.summary.metrics));
+            out!("{:>16}", value(&r.summary.metrics));
         }
-        println!();
+        outln!();
     }
-    println!("wrote {}", out.join("compare.csv").display());
+    outln!("wrote {}", out.join("compare.csv").display());
     // `{e}`: the error's own message, without the causes a report would list below it.
     match compare_image(&world, &runs, &out.join("compare.png")) {
-        Ok(()) => println!("wrote {}", out.join("compare.png").display()),
-        Err(e) => eprintln!("no compare.png: {e}"),
+        Ok(()) => outln!("wrote {}", out.join("compare.png").display()),
+        Err(e) => errln!("no compare.png: {e}"),
     }
     Ok(())
 }
@@ -165,6 +165,6 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
         .zip(PATH_COLORS.iter().cycle())
         .map(|(r, (_, name))| format!("{} = {name}", r.kind.as_str()))
         .collect();
-    println!("compare.png paths: {}", legend.join(", "));
+    outln!("compare.png paths: {}", legend.join(", "));
     Ok(())
 }

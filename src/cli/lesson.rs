@@ -36,7 +36,7 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
         fps,
         format,
     };
-    println!(
+    outln!(
         "{}: {} s simulated, {} question(s); animation as {}{}",
         lesson.title(),
         lesson.world().spec.run.duration_s,
@@ -70,14 +70,14 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
         .map_err(lesson_report)?;
     print_run(&report);
     let bytes = std::fs::metadata(&animation).map_or(0, |m| m.len());
-    println!(
+    outln!(
         "  wrote {} ({frames} frames, {:.1} MB, rendered in {:.1} s wall for {:.1} s simulated)",
         animation.display(),
         bytes as f64 / 1e6,
         render_time.as_secs_f64(),
         report.summary.duration_s
     );
-    println!(
+    outln!(
         "  wrote {} key frame(s) into {}",
         key_frames.len(),
         out.join("keyframes").display()
@@ -87,10 +87,10 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
     std::fs::write(&handout_path, text)
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot write {}", handout_path.display()))?;
-    println!("  wrote {}", handout_path.display());
+    outln!("  wrote {}", handout_path.display());
     let mut wrong = Vec::new();
     for (q, a) in lesson.spec().questions.iter().zip(&answers) {
-        println!(
+        outln!(
             "  question {}: {} -> measured {} ({}), answer {} (stated {})",
             a.question + 1,
             q.check_text(),
@@ -107,7 +107,7 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
             wrong.push(a.question + 1);
         }
     }
-    println!("  done in {:.1} s wall", started.elapsed().as_secs_f64());
+    outln!("  done in {:.1} s wall", started.elapsed().as_secs_f64());
     if !wrong.is_empty() {
         miette::bail!(
             help =

@@ -1,356 +1,40 @@
-//! The command line's arguments (clap) and one module per subcommand, each with one function
-//! that does the subcommand's work; `main.rs` parses and dispatches.
-//!
-//! The clap types carry no doc comments of their own beyond the help texts: clap prints
-//! every `///` on them in `--help`.
+//! One module per subcommand, each with one function that does the subcommand's work;
+//! `main.rs` parses the arguments (the clap types are the library's `proxemic::args`, so that
+//! the tests parse with the same parser) and dispatches.
 
-use clap::{Parser, Subcommand, ValueEnum};
-use std::path::PathBuf;
+pub use proxemic::args::*;
+
+/// `println!` that ends the process quietly when stdout is a closed pipe ([`out`]).
+macro_rules! outln {
+    () => {
+        $crate::cli::out::stdout(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::out::stdout(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` that ends the process quietly when stdout is a closed pipe ([`out`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::out::stdout(format_args!($($arg)*))
+    };
+}
+
+/// `eprintln!` that ends the process quietly when stderr is a closed pipe ([`out`]).
+macro_rules! errln {
+    ($($arg:tt)*) => {
+        $crate::cli::out::stderr(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
 
 pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod lesson;
+pub mod out;
 pub mod run;
 pub mod shared;
 pub mod sweep;
 pub mod view;
 
-// The whole command line.
-#[derive(Parser)]
-#[command(
-    name = "proxemic",
-    version,
-    about = "A 2D sandbox for human-following robots that respect proxemics"
-)]
-pub struct Cli {
-    // No doc comment: clap would print it in the help.
-    #[command(subcommand)]
-    pub command: Command,
-}
-
-// The subcommands, each run by a function of the module of the same name.
-#[derive(Subcommand)]
-pub enum Command {
-    /// Validate world files and print a one-screen summary of each.
-    Check {
-        /// World files (TOML).
-        #[arg(required = true)]
-        worlds: Vec<PathBuf>,
-    },
-    /// Run a world headless to its end, writing trace.csv and summary.json.
-    Run {
-        /// The world file.
-        world: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Render a PNG every EVERY control ticks into OUT/frames/ (needs a GPU adapter; Mesa's
-        /// software ones do).
-        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
-        frames: Option<u64>,
-        /// Write OUT/animation.gif of the run, one frame every --frames ticks (5 without it).
-        #[arg(long)]
-        animation: bool,
-        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
-        /// arena.
-        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
-        follow: Option<f64>,
-        /// Write OUT/checkpoint.bin every S simulated seconds (and when stopped with Ctrl-C):
-        /// the whole simulation state, from which `proxemic resume` continues the run.
-        #[arg(long, value_name = "S", value_parser = positive_seconds)]
-        checkpoint_every: Option<f64>,
-        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
-        #[arg(long)]
-        no_labels: bool,
-        /// Also write OUT/run.mcap for Foxglove: the scene, transforms and trace rows at every
-        /// control tick (`proxemic resume` does not continue it).
-        #[arg(long)]
-        mcap: bool,
-        #[command(flatten)]
-        overrides: Overrides,
-    },
-    /// Continue a run from its checkpoint (written by `run --checkpoint-every`): trace.csv,
-    /// crowd.csv and the metrics come out byte-identical to a run that was never stopped.
-    Resume {
-        /// The checkpoint file (OUT/checkpoint.bin of the run).
-        checkpoint: PathBuf,
-        /// Output folder: the run's own (its files are cut back to the checkpoint and go on)
-        /// or another (the rows up to the checkpoint are copied there first).
-        #[arg(long)]
-        out: PathBuf,
-        /// Checkpoint every S simulated seconds from here on (default: the run's interval).
-        #[arg(long, value_name = "S", value_parser = positive_seconds)]
-        checkpoint_every: Option<f64>,
-    },
-    /// Render a lesson headless for a class: OUT/animation.mp4 (through ffmpeg on PATH, else
-    /// OUT/animation.gif) with the captions, OUT/keyframes/*.png and OUT/handout.md with the
-    /// questions and their measured answers.
-    Lesson {
-        /// The lesson file (a world with a [lesson] table; see docs/teaching.md).
-        lesson: PathBuf,
-        /// Output folder (created if missing).
-        #[arg(long)]
-        out: PathBuf,
-        /// Image size of the animation and key frames, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "960x540", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Animation frames per simulated second.
-        #[arg(long, default_value_t = 10.0, value_parser = positive_fps)]
-        fps: f64,
-    },
-    /// Render one moment of a world to a PNG.
-    Snapshot {
-        /// The world file.
-        world: PathBuf,
-        /// Simulation time to show, seconds (the run is simulated up to it).
-        #[arg(long, default_value_t = 0.0)]
-        at: f64,
-        /// The PNG file to write.
-        #[arg(long)]
-        out: PathBuf,
-        /// Image size, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Centre on the robot at this zoom (pixels per metre) instead of fitting the arena.
-        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
-        follow: Option<f64>,
-        /// Seconds of path history drawn behind everyone (traces fade with age).
-        #[arg(long, default_value_t = 10.0, value_parser = positive_seconds)]
-        trace_s: f64,
-        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
-        #[arg(long)]
-        no_labels: bool,
-        #[command(flatten)]
-        overrides: Overrides,
-    },
-    /// Run one world with several controllers and compare their metrics side by side.
-    Compare {
-        /// The world file.
-        world: PathBuf,
-        /// Controllers, comma-separated (open_loop, impedance, pid, potential_field, ...).
-        #[arg(long, value_delimiter = ',', required = true)]
-        controllers: Vec<String>,
-        /// Output folder: one sub-folder per controller, compare.csv and compare.png.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        #[command(flatten)]
-        overrides: Overrides,
-    },
-    /// Run a grid of world edits in parallel, one CSV row of metrics per run.
-    #[command(args_conflicts_with_subcommands = true)]
-    Sweep {
-        #[command(subcommand)]
-        merge: Option<SweepCommand>,
-        /// The world file.
-        world: Option<PathBuf>,
-        /// PATH=VALUES, e.g. controller.impedance.stiffness_npm=0.1:0.5:5, seed=1..20 or
-        /// plant=physics,model; several give the grid (the last varies fastest).
-        #[arg(long = "set", value_name = "PATH=VALUES")]
-        set: Vec<String>,
-        /// Run only every N-th job starting at I (I/N), e.g. one task of a Slurm job array.
-        #[arg(long, default_value = "0/1")]
-        shard: String,
-        /// The CSV to write.
-        #[arg(long, default_value = "sweep.csv")]
-        out: PathBuf,
-        /// Keep each run's trace.csv and summary.json under this folder.
-        #[arg(long)]
-        keep_runs: Option<PathBuf>,
-        /// Worker threads (default: one per core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Continue a sweep that was stopped: skip the jobs its journal (OUT.jobs) lists as
-        /// finished and run the rest; OUT comes out as an uninterrupted sweep's.
-        #[arg(long)]
-        resume: bool,
-    },
-    /// Open the interactive viewer on a world (default worlds/s_curve.toml).
-    View {
-        /// The world file.
-        #[arg(default_value = "worlds/s_curve.toml")]
-        world: PathBuf,
-        /// Write a PNG of the window (read back from its surface texture) after N frames.
-        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
-        screenshot_after: Option<u64>,
-        /// The screenshot file, for --screenshot-after and the panel's button.
-        #[arg(long, value_name = "FILE", default_value = "screenshot.png")]
-        screenshot: PathBuf,
-        /// Close the window once the --screenshot-after PNG is written.
-        #[arg(long, requires = "screenshot_after")]
-        exit: bool,
-        /// Window size, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x800", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Folder whose world files the picker lists (default: the world's own folder).
-        #[arg(long)]
-        worlds_dir: Option<PathBuf>,
-        /// Start with the side and bottom panels hidden, the scene filling the window (the
-        /// H key shows and hides them).
-        #[arg(long)]
-        hide_panels: bool,
-        #[command(flatten)]
-        overrides: Overrides,
-    },
-    /// Benchmarks.
-    Bench {
-        #[command(subcommand)]
-        what: Bench,
-    },
-}
-
-// `sweep merge`.
-#[derive(Subcommand)]
-pub enum SweepCommand {
-    /// Join the CSVs of a sweep's shards into one, sorted by job.
-    Merge {
-        /// The CSV to write.
-        #[arg(long)]
-        out: PathBuf,
-        /// The shards' CSVs.
-        #[arg(required = true)]
-        inputs: Vec<PathBuf>,
-    },
-}
-
-// World settings that most subcommands let the command line override.
-#[derive(clap::Args, Clone)]
-pub struct Overrides {
-    /// Override the world's seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override the world's duration, seconds.
-    #[arg(long, value_parser = positive_seconds)]
-    pub duration: Option<f64>,
-    /// Override the world's plant.
-    #[arg(long, value_enum)]
-    pub plant: Option<PlantArg>,
-}
-
-// `bench run`, `bench crowd`, `bench render` and `bench soak`, in `bench.rs`.
-#[derive(Subcommand)]
-pub enum Bench {
-    /// Time headless runs of a world (trace written) and report the median real-time factor.
-    Run {
-        /// The world file.
-        #[arg(default_value = "worlds/straight.toml")]
-        world: PathBuf,
-        /// How many timed runs.
-        #[arg(long, default_value_t = 5)]
-        repeats: usize,
-        #[command(flatten)]
-        overrides: Overrides,
-    },
-    /// Time the crowd in a walled square room, 40 m by default (dt 0.01 s, random goals, the
-    /// robot in the middle following a target through the crowd with the paper's follower and
-    /// its lidar): agent-steps per CPU second, real-time factor and peak memory, on one core.
-    Crowd {
-        /// Crowd sizes to measure, in order.
-        #[arg(long, value_delimiter = ',', default_values_t = [100, 1000, 5000])]
-        sizes: Vec<u32>,
-        /// The room's side, metres (126.5 holds 10 000 at the density of 1000 in 40 m).
-        #[arg(long, default_value_t = 40.0, value_parser = room_side_m)]
-        room_m: f64,
-        /// Physics steps per timed run.
-        #[arg(long, default_value_t = 300)]
-        steps: u64,
-        /// Timed runs per size.
-        #[arg(long, default_value_t = 3)]
-        repeats: usize,
-    },
-    /// Time offscreen frames (build, draw, readback) of crowds of several sizes and report the
-    /// median frame time of each.
-    Render {
-        /// Crowd sizes to time, comma-separated.
-        #[arg(long, value_delimiter = ',', default_value = "10,100,1000")]
-        people: Vec<usize>,
-        /// Image size, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Timed frames per crowd size.
-        #[arg(long, default_value_t = 30)]
-        repeats: usize,
-    },
-    /// Soak a closed room with a crowd (two groups, two flows), a target on laps and two
-    /// followers with lidars: every simulated second nobody may be inside a wall or obstacle
-    /// or outside the room, and the groups keep their head count; the state must stay finite
-    /// and the peak memory flat (within 10% from 10 minutes to the end). Exits 1 on failure.
-    Soak {
-        /// Simulated duration, seconds.
-        #[arg(long, default_value_t = 3600.0, value_parser = positive_seconds)]
-        duration: f64,
-        /// Crowd size: four fifths in two groups, one fifth as the cap of two flows.
-        #[arg(long, default_value_t = 500)]
-        crowd: u32,
-        /// The world's seed.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Print a progress line every this many simulated seconds.
-        #[arg(long, default_value_t = 300.0, value_parser = positive_seconds)]
-        progress_every: f64,
-    },
-}
-
-// The value parsers return `String` errors: clap shows them after "invalid value ... for ...".
-
-/// A zoom, pixels per metre: finite and positive.
-fn positive_px_per_m(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!(
-            "expected a positive zoom in pixels per metre, got {s:?}"
-        )),
-    }
-}
-
-/// `WIDTHxHEIGHT` pixels, each from 1 to 8192.
-fn parse_size(s: &str) -> std::result::Result<[u32; 2], String> {
-    let parsed = s
-        .split_once(['x', 'X'])
-        .and_then(|(w, h)| Some([w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?]));
-    match parsed {
-        Some([w, h]) if (1..=8192).contains(&w) && (1..=8192).contains(&h) => Ok([w, h]),
-        _ => Err(format!(
-            "expected WIDTHxHEIGHT with each between 1 and 8192, got {s:?}"
-        )),
-    }
-}
-
-// `--plant`: the world's `plant` (no doc comments: clap would list them as value help).
-#[derive(Clone, Copy, ValueEnum)]
-pub enum PlantArg {
-    Physics,
-    Model,
-}
-
-/// A duration, seconds: finite and positive.
-fn positive_seconds(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("expected a positive number of seconds, got {s:?}")),
-    }
-}
-
-/// A room side of at least 4 m and at most the arena's extent bound.
-fn room_side_m(text: &str) -> Result<f64, String> {
-    let v: f64 = text.parse().map_err(|e| format!("{e}"))?;
-    if (4.0..=1000.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("{v} m: give a side between 4 and 1000 m"))
-    }
-}
-
-/// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
-/// 60 nothing plays them faster.
-fn positive_fps(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),
-        _ => Err(format!(
-            "expected frames per second from 1 to 60, got {s:?}"
-        )),
-    }
-}

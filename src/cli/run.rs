@@ -75,7 +75,7 @@ pub fn run(
             "--checkpoint-every resumes traces and metrics, not rendered frames: drop --frames/--animation or --checkpoint-every"
         ));
     }
-    println!(
+    outln!(
         "{}: {} s simulated; traces of about {} into {}",
         world.name(),
         world.spec.run.duration_s,
@@ -111,13 +111,13 @@ pub fn run(
     let written = recorder.finish().into_diagnostic()?;
     print_run(&report);
     if frames.every_ticks.is_some() {
-        println!(
+        outln!(
             "  wrote {written} frame(s) into {}",
             out.join("frames").display()
         );
     }
     if frames.animation {
-        println!("  wrote {}", out.join("animation.gif").display());
+        outln!("  wrote {}", out.join("animation.gif").display());
     }
     Ok(exit_code(report.summary.outcome))
 }
@@ -170,7 +170,7 @@ pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overri
     let mut offscreen = Offscreen::new(shot.size_px).into_diagnostic()?;
     let image = offscreen.render(&frame, &camera).into_diagnostic()?;
     image.save_png(out).into_diagnostic()?;
-    println!(
+    outln!(
         "wrote {} ({}x{}, t = {:.3} s, {})",
         out.display(),
         shot.size_px[0],

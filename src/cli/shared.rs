@@ -52,7 +52,7 @@ pub fn camera_for(follow: Option<f64>) -> Camera {
 /// and the hint instead of the metrics, which would read as if the run were fine.
 pub fn print_run(report: &RunReport) {
     let s = &report.summary;
-    println!(
+    outln!(
         "{}{}: {:.2} s simulated in {:.3} s wall ({:.0}x real time), {} physics steps, {} trace rows",
         s.world.name,
         match s.outcome {
@@ -67,32 +67,32 @@ pub fn print_run(report: &RunReport) {
         s.physics_steps,
         s.trace_rows
     );
-    println!(
+    outln!(
         "  plant {}, controller {}, seed {}",
         s.plant, s.controller, s.seed
     );
     if let Some(r) = &s.resumed_from {
-        println!("  resumed at t = {:.3} s from {}", r.at_s, r.checkpoint);
+        outln!("  resumed at t = {:.3} s from {}", r.at_s, r.checkpoint);
     }
     if let Some(m) = &report.mcap {
-        println!("  wrote {} (open it in Foxglove)", m.display());
+        outln!("  wrote {} (open it in Foxglove)", m.display());
     }
     if let Some(c) = &s.checkpoint {
         if s.outcome == Outcome::Interrupted {
-            println!(
+            outln!(
                 "  checkpoint written at the stop: `proxemic resume {c} --out DIR` continues the run"
             );
         } else {
-            println!("  latest checkpoint: {c}");
+            outln!("  latest checkpoint: {c}");
         }
     }
     if let Some(d) = &s.divergence {
         print_divergence(d);
-        println!(
+        outln!(
             "  the trace stops at the last finite tick; summary.json's metrics cover 0 to {:.3} s",
             d.at_s
         );
-        println!(
+        outln!(
             "  wrote {} and {}",
             report.trace.display(),
             report.summary_path.display()
@@ -100,22 +100,22 @@ pub fn print_run(report: &RunReport) {
         return;
     }
     for m in &s.metrics.min_distance {
-        println!(
+        outln!(
             "  closest to {:<12} {:.3} m at t = {:.2} s",
             m.id, m.min_distance_m, m.at_s
         );
     }
     let z = &s.metrics.target_zone_time;
     if s.metrics.min_distance.iter().any(|_| true) {
-        println!(
+        outln!(
             "  time in the target's zones: intimate {:.2} s, personal {:.2} s, social {:.2} s, public {:.2} s",
             z.intimate_s, z.personal_s, z.social_s, z.public_s
         );
     }
-    println!("  collisions: {}", collisions_line(&s.metrics));
+    outln!("  collisions: {}", collisions_line(&s.metrics));
     for r in &s.robots {
         let f = r.metrics.following.as_ref();
-        println!(
+        outln!(
             "  robot {}{} ({}): min rho {}, intimate-zone entries {}, collisions: {}; in {}",
             r.id,
             if r.ghost { " (ghost)" } else { "" },
@@ -126,7 +126,7 @@ pub fn print_run(report: &RunReport) {
             r.trace
         );
     }
-    println!(
+    outln!(
         "  wrote {} and {}",
         report.trace.display(),
         report.summary_path.display()
@@ -139,7 +139,7 @@ pub fn print_divergence(d: &Divergence) {
         AgentKind::Robot => "robot",
         AgentKind::Person => "person",
     };
-    println!(
+    outln!(
         "  DIVERGED at t = {:.3} s (step {}): {who} {:?} {} = {}{}",
         d.at_s,
         d.step,
@@ -149,7 +149,7 @@ pub fn print_divergence(d: &Divergence) {
         d.bound
             .map_or(String::new(), |b| format!(", beyond the bound {b:.2}"))
     );
-    println!("  hint: {}", d.hint);
+    outln!("  hint: {}", d.hint);
 }
 
 /// `"none"`, or each kind of partner touched with its count and time.

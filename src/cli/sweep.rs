@@ -13,7 +13,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<()> {
     // An output that cannot be written fails before the shards are read.
     ensure_writable_file(out).into_diagnostic()?;
     let n = merge_csv(inputs, out).into_diagnostic()?;
-    println!(
+    outln!(
         "merged {n} rows from {} file(s) into {}",
         inputs.len(),
         out.display()
@@ -106,7 +106,7 @@ pub fn sweep(
         .unwrap_or_else(|e| e.into_inner())
     {
         // The rows are all here: write them, but say the journal could not keep up.
-        eprintln!("warning: {e} (the sweep could not have been resumed from it)");
+        errln!("warning: {e} (the sweep could not have been resumed from it)");
     }
     records.extend(rows.iter().map(|r| sweep.record(r)));
     sweep.write_records(out, &records).into_diagnostic()?;
@@ -128,7 +128,7 @@ fn report(
 ) {
     let failed = records.iter().filter(|r| r.status() == "failed").count();
     let diverged = records.iter().filter(|r| r.status() == "diverged").count();
-    println!(
+    outln!(
         "sweep {}: {} of {} jobs (shard {}/{}), {failed} failed, {diverged} diverged; wrote {}",
         path.display(),
         records.len(),
@@ -138,7 +138,7 @@ fn report(
         out.display()
     );
     if resumed > 0 {
-        println!(
+        outln!(
             "  {resumed} job(s) were finished before and taken from {}",
             journal.display()
         );
@@ -146,7 +146,7 @@ fn report(
     let mut sorted: Vec<&JobRecord> = records.iter().collect();
     sorted.sort_by_key(|r| r.job);
     for r in sorted.iter().filter(|r| r.status() == "failed").take(5) {
-        println!(
+        outln!(
             "  job {} failed: {}",
             r.job,
             r.error().lines().next().unwrap_or("")
@@ -154,6 +154,6 @@ fn report(
     }
     for r in sorted.iter().filter(|r| r.status() == "diverged").take(5) {
         // `error` reads "diverged at t = ...".
-        println!("  job {} {}", r.job, r.error());
+        outln!("  job {} {}", r.job, r.error());
     }
 }
