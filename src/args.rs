@@ -73,6 +73,7 @@ pub enum Command {
         /// control tick (`proxemic resume` does not continue it).
         #[arg(long)]
         mcap: bool,
+        /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -127,6 +128,7 @@ pub enum Command {
         /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
         #[arg(long)]
         no_labels: bool,
+        /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -140,12 +142,14 @@ pub enum Command {
         /// Output folder: one sub-folder per controller, compare.csv and compare.png.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
     },
     /// Run a grid of world edits in parallel, one CSV row of metrics per run.
     #[command(args_conflicts_with_subcommands = true)]
     Sweep {
+        /// `sweep merge`, in place of a sweep.
         #[command(subcommand)]
         merge: Option<SweepCommand>,
         /// The world file.
@@ -195,11 +199,13 @@ pub enum Command {
         /// H key shows and hides them).
         #[arg(long)]
         hide_panels: bool,
+        /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
     },
     /// Benchmarks.
     Bench {
+        /// Which benchmark.
         #[command(subcommand)]
         what: Bench,
     },
@@ -244,6 +250,7 @@ pub enum Bench {
         /// How many timed runs.
         #[arg(long, default_value_t = 5)]
         repeats: usize,
+        /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
     },
@@ -334,6 +341,7 @@ pub enum PlantArg {
 
 /// `--plant`'s values, listed in the help as `[possible values: physics, model]`.
 fn plant_arg() -> impl clap::builder::TypedValueParser<Value = PlantArg> {
+    use clap::builder::TypedValueParser;
     clap::builder::PossibleValuesParser::new(["physics", "model"]).map(|s| match s.as_str() {
         "physics" => PlantArg::Physics,
         _ => PlantArg::Model,

@@ -44,8 +44,14 @@ fn docs() -> Vec<(PathBuf, String)> {
 const WRITTEN_BY_RUNS: &[(&str, &str)] = &[
     ("fuzz/artifacts", "cargo fuzz writes its crashes there"),
     ("fuzz/corpus", "scripts/fuzz seeds it"),
-    ("tests/snapshots/*-actual.png", "render_golden writes it on a mismatch"),
-    ("tests/snapshots/*-diff.png", "render_golden writes it on a mismatch"),
+    (
+        "tests/snapshots/*-actual.png",
+        "render_golden writes it on a mismatch",
+    ),
+    (
+        "tests/snapshots/*-diff.png",
+        "render_golden writes it on a mismatch",
+    ),
 ];
 
 /// The top-level folders of the repository that a path in the docs may start with.
@@ -163,12 +169,7 @@ fn path_words(text: &str) -> Vec<String> {
 }
 
 /// The problems with the repository paths `text` (the doc `doc`) names.
-fn path_problems(
-    doc: &Path,
-    text: &str,
-    tops: &BTreeSet<String>,
-    files: &[String],
-) -> Vec<String> {
+fn path_problems(doc: &Path, text: &str, tops: &BTreeSet<String>, files: &[String]) -> Vec<String> {
     let mut problems = Vec::new();
     for word in path_words(text) {
         let first = word.split('/').next().unwrap_or("");
@@ -233,10 +234,29 @@ fn anchors(text: &str) -> BTreeSet<String> {
     seen
 }
 
-/// The targets of the Markdown links `[text](target)` in `text`.
+/// `text` without its code blocks and code spans (where `[a](b)` is code, not a link).
+fn prose(text: &str) -> String {
+    let mut out = String::new();
+    let mut in_code = false;
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if !in_code {
+            let spans: Vec<&str> = line.split('`').collect();
+            out.extend(spans.iter().step_by(2).copied());
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The targets of the Markdown links `[text](target)` in `text`, outside code.
 fn link_targets(text: &str) -> Vec<String> {
     let mut targets = Vec::new();
-    let mut rest = text;
+    let text = prose(text);
+    let mut rest = text.as_str();
     while let Some(i) = rest.find("](") {
         rest = &rest[i + 2..];
         if let Some(end) = rest.find(')') {
@@ -286,75 +306,92 @@ fn link_problems(doc: &Path, text: &str) -> Vec<String> {
     problems
 }
 
+/// Whether a code block with this language tag holds shell lines (an untagged block does).
+fn shell_block(tag: &str) -> bool {
+    matches!(tag, "" | "sh" | "bash" | "shell" | "console")
+}
+
 /// The command lines of a doc: (line number, text after `proxemic`, whether it comes from a
 /// code span in prose rather than a code block).
 fn commands(text: &str) -> Vec<(usize, String, bool)> {
     let mut found = Vec::new();
-    let mut in_code = false;
+    // Some(whether it is shell) inside a code block.
+    let mut block: Option<bool> = None;
     let mut pending: Option<(usize, String)> = None;
+    // The prose, line by line (code blocks as empty lines), for its code spans.
+    let mut prose: Vec<(usize, &str)> = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let n = n + 1;
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
+        if let Some(tag) = line.trim_start().strip_prefix("```") {
+            block = match block {
+                None => Some(shell_block(tag.trim())),
+                Some(_) => None,
+            };
+            prose.push((n, ""));
             continue;
         }
-        if in_code {
-            if let Some((start, mut cmd)) = pending.take() {
-                cmd.push(' ');
-                cmd.push_str(line.trim());
-                match cmd.strip_suffix('\\') {
-                    Some(c) => pending = Some((start, c.to_string())),
-                    None => found.push((start, cut(&cmd), false)),
-                }
-                continue;
-            }
-            if let Some(cmd) = command_in(line) {
-                match cmd.strip_suffix('\\') {
-                    Some(c) => pending = Some((n, c.to_string())),
-                    None => found.push((n, cut(&cmd), false)),
-                }
-            }
-        } else {
-            // Code spans of prose: `proxemic ...`.
-            for (i, span) in line.split('`').enumerate() {
-                if i % 2 == 1
-                    && let Some(cmd) = command_in(span)
-                {
-                    found.push((n, cut(&cmd), true));
+        match block {
+            None => prose.push((n, line)),
+            Some(false) => {}
+            Some(true) => {
+                let cmd = match pending.take() {
+                    Some((start, mut cmd)) => {
+                        cmd.truncate(cmd.trim_end().len());
+                        cmd.push(' ');
+                        cmd.push_str(line.trim());
+                        Some((start, cmd))
+                    }
+                    None => command_in(line).map(|c| (n, c)),
+                };
+                if let Some((start, cmd)) = cmd {
+                    match cmd.strip_suffix('\\') {
+                        Some(c) => pending = Some((start, c.to_string())),
+                        None => found.push((start, cut(&cmd), false)),
+                    }
                 }
             }
         }
     }
+    // Code spans of prose (`proxemic ...`), which may run over a line break.
+    let mut span: Option<(usize, String)> = None;
+    for (n, line) in prose {
+        if line.is_empty() {
+            // A blank line ends a paragraph, and a span with it.
+            span = None;
+            continue;
+        }
+        for (i, part) in line.split('`').enumerate() {
+            if i > 0 {
+                span = match span.take() {
+                    Some((start, text)) => {
+                        if let Some(cmd) = command_in(&text) {
+                            found.push((start, cut(&cmd), true));
+                        }
+                        None
+                    }
+                    None => Some((n, String::new())),
+                };
+            }
+            if let Some((_, text)) = span.as_mut() {
+                if !text.is_empty() || i == 0 {
+                    text.push(' ');
+                }
+                text.push_str(part);
+            }
+        }
+    }
+    found.sort();
     found
 }
 
-/// The part of `line` from the word `proxemic ` on (the program name alone, or after a path
-/// such as `target/release/`), if the line runs the program; `#` comment lines do not.
+/// The command after `proxemic ` (or `target/release/proxemic `, or a prompt's `$ `) at the
+/// start of `line`, if the line runs the program.
 fn command_in(line: &str) -> Option<String> {
-    let trimmed = line.trim_start();
-    if trimmed.starts_with('#') {
-        return None;
-    }
-    let mut from = 0;
-    while let Some(i) = line[from..].find("proxemic ") {
-        let at = from + i;
-        let before = line[..at].chars().last();
-        let starts_word = match before {
-            None => true,
-            Some(c) => c == ' ' || c == '/' || c == '\t',
-        };
-        // `target/release/proxemic` yes; `crates/proxemic-py`, `proxemic.run` no (the space
-        // after the name already rules them out).
-        let path_before = line[..at]
-            .rsplit(' ')
-            .next()
-            .is_some_and(|w| w.is_empty() || w.ends_with("target/release/"));
-        if starts_word && path_before {
-            return Some(line[at + "proxemic ".len()..].trim().to_string());
-        }
-        from = at + 1;
-    }
-    None
+    let line = line.trim();
+    let line = line.strip_prefix("$ ").unwrap_or(line);
+    let line = line.strip_prefix("target/release/").unwrap_or(line);
+    line.strip_prefix("proxemic ")
+        .map(|rest| rest.trim().to_string())
 }
 
 /// `command` up to the first unquoted `;`, or `|`, `&`, `>` or `#` after a space (a shell's
@@ -391,6 +428,10 @@ fn placeholder(name: &str) -> Option<&'static str> {
         "PATH" => "seed",
         "VALUES" => "1..2",
         "COMMAND" => "check",
+        // `bench crowd --room-m L`: a side, metres.
+        "L" => "40",
+        // teaching.md's "with X": one change of the world.
+        "X" => "seed=2",
         _ => return None,
     })
 }
@@ -493,21 +534,29 @@ fn replace_placeholders(word: &str) -> Result<String, String> {
     Ok(out)
 }
 
-/// Whether `words` (after `proxemic`) name a subcommand and nothing else: a code span such as
-/// `proxemic run` or `proxemic sweep merge` that speaks of the command, not a command line.
+/// Whether `words` (after `proxemic`) name a subcommand and perhaps some of its options, and
+/// nothing else: a code span such as `proxemic run`, `proxemic sweep merge` or
+/// `proxemic sweep --set` that speaks of the command, not a command line.
 fn names_subcommand(words: &[String]) -> bool {
     use clap::CommandFactory;
     let mut cmd = proxemic::args::Cli::command();
-    if words.is_empty() {
-        return false;
-    }
+    let mut named = 0;
     for w in words {
+        if let Some(long) = w.strip_prefix("--") {
+            if named == 0 || !cmd.get_arguments().any(|a| a.get_long() == Some(long)) {
+                return false;
+            }
+            continue;
+        }
         match cmd.find_subcommand(w) {
-            Some(sub) => cmd = sub.clone(),
+            Some(sub) => {
+                cmd = sub.clone();
+                named += 1;
+            }
             None => return false,
         }
     }
-    true
+    named > 0
 }
 
 /// Why `command` (the words after `proxemic`) does not parse, if it does not.
@@ -565,7 +614,10 @@ fn every_command_line_in_the_docs_parses() {
             }
         }
     }
-    assert!(checked > 30, "only {checked} command lines found: is the scan broken?");
+    assert!(
+        checked > 30,
+        "only {checked} command lines found: is the scan broken?"
+    );
     assert!(
         problems.is_empty(),
         "{} of {checked} command line(s) do not parse:\n{}",
@@ -586,8 +638,14 @@ fn the_checks_catch_what_they_are_for() {
     );
     assert!(path_problems(doc, "(`worlds/*.toml`, ./check)", &tops, &files).is_empty());
     assert!(path_problems(doc, "`sim/drive.rs`", &tops, &files).is_empty());
-    assert_eq!(path_problems(doc, "`sim/nothing.rs`", &tops, &files).len(), 1);
-    assert_eq!(path_problems(doc, "`worlds/*.nothing`", &tops, &files).len(), 1);
+    assert_eq!(
+        path_problems(doc, "`sim/nothing.rs`", &tops, &files).len(),
+        1
+    );
+    assert_eq!(
+        path_problems(doc, "`worlds/*.nothing`", &tops, &files).len(),
+        1
+    );
     // URLs and identifiers are not paths.
     assert!(path_problems(doc, "https://x.org/docs/none.md", &tops, &files).is_empty());
     // Links and anchors.
@@ -597,18 +655,30 @@ fn the_checks_catch_what_they_are_for() {
     assert_eq!(slug("Outputs of `proxemic run`"), "outputs-of-proxemic-run");
     // Command lines: the README's old animation line lacked --out.
     assert!(command_problem("run worlds/stop_and_step_back.toml --animation", false).is_some());
-    assert!(command_problem("run WORLD --out DIR [--seed N] [--plant physics|model]", false).is_none());
+    assert!(
+        command_problem(
+            "run WORLD --out DIR [--seed N] [--plant physics|model]",
+            false
+        )
+        .is_none()
+    );
     assert!(command_problem("run", true).is_none());
     assert!(command_problem("run", false).is_some());
     assert!(command_problem("sweep WORLD --set PATH=VALUES ... [--shard I/N]", false).is_none());
     assert!(command_problem("frobnicate", true).is_some());
+    assert!(command_problem("sweep --set", true).is_none());
+    assert!(command_problem("sweep --nothing", true).is_some());
     assert!(command_problem("run WORLD --out DIR --speed NEVER", false).is_some());
-    let found = commands("```sh\nproxemic sweep W \\\n  --set seed=1..2 | head # x\n```\n`proxemic check a.toml` and `proxemic.run()`\n");
+    let found = commands(
+        "```sh\nproxemic sweep W \\\n  --set seed=1..2 | head # x\n```\n`proxemic check a.toml` and \
+         `proxemic.run()`, `proxemic run a.toml\n--out b`\n```text\nproxemic (root) --> x\n```\n",
+    );
     assert_eq!(
         found,
         vec![
             (2, "sweep W --set seed=1..2".to_string(), false),
-            (4, "check a.toml".to_string(), true)
+            (5, "check a.toml".to_string(), true),
+            (5, "run a.toml --out b".to_string(), true)
         ]
     );
 }

@@ -59,12 +59,18 @@ fn assert_quiet(args: &[&str], closed: Closed) {
 
 /// The shipped world files, as arguments.
 fn shipped_worlds() -> Vec<String> {
-    let mut worlds: Vec<String> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds"))
-        .expect("worlds/")
-        .map(|e| e.expect("an entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .map(|p| format!("worlds/{}", p.file_name().expect("a name").to_string_lossy()))
-        .collect();
+    let mut worlds: Vec<String> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds"))
+            .expect("worlds/")
+            .map(|e| e.expect("an entry").path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .map(|p| {
+                format!(
+                    "worlds/{}",
+                    p.file_name().expect("a name").to_string_lossy()
+                )
+            })
+            .collect();
     worlds.sort();
     worlds
 }
@@ -80,11 +86,12 @@ fn check_ends_quietly_when_stdout_is_closed() {
 #[test]
 fn check_of_a_broken_world_ends_quietly_when_stderr_is_closed() {
     // The diagnostic goes to stderr; the failure at the end too.
-    let broken = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken_worlds"))
-        .expect("tests/broken_worlds/")
-        .map(|e| e.expect("an entry").path())
-        .find(|p| p.extension().is_some_and(|x| x == "toml"))
-        .expect("a broken world");
+    let broken =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/broken_worlds"))
+            .expect("tests/broken_worlds/")
+            .map(|e| e.expect("an entry").path())
+            .find(|p| p.extension().is_some_and(|x| x == "toml"))
+            .expect("a broken world");
     let broken = broken.to_string_lossy().into_owned();
     assert_quiet(&["check", &broken], Closed::Stderr);
 }
@@ -95,7 +102,10 @@ fn run_and_resume_end_quietly_when_stdout_is_closed() {
     let out = dir.path().join("run");
     let out = out.to_string_lossy().into_owned();
     let world = "worlds/straight.toml";
-    assert_quiet(&["run", world, "--out", &out, "--duration", "0.2"], Closed::Stdout);
+    assert_quiet(
+        &["run", world, "--out", &out, "--duration", "0.2"],
+        Closed::Stdout,
+    );
     // A checkpoint to resume from, written with stdout read as usual.
     let status = Command::new(env!("CARGO_BIN_EXE_proxemic"))
         .args(["run", world, "--out", &out, "--duration", "0.4"])
@@ -117,12 +127,26 @@ fn compare_sweep_and_bench_end_quietly_when_stdout_is_closed() {
     let (cmp, csv, merged) = (path("cmp"), path("sweep.csv"), path("merged.csv"));
     assert_quiet(
         &[
-            "compare", world, "--controllers", "pid,open_loop", "--duration", "0.2", "--out", &cmp,
+            "compare",
+            world,
+            "--controllers",
+            "pid,open_loop",
+            "--duration",
+            "0.2",
+            "--out",
+            &cmp,
         ],
         Closed::Stdout,
     );
     let sweep = [
-        "sweep", world, "--set", "seed=1..2", "--set", "run.duration_s=0.2", "--out", &csv,
+        "sweep",
+        world,
+        "--set",
+        "seed=1..2",
+        "--set",
+        "run.duration_s=0.2",
+        "--out",
+        &csv,
     ];
     assert_quiet(&sweep, Closed::Stdout);
     // A sweep prints once its CSV is written, so the CSV is there to merge.
@@ -168,7 +192,8 @@ fn the_command_line_prints_only_through_the_pipe_safe_writer() {
                     .iter()
                     .any(|m| {
                         code.match_indices(m).any(|(i, _)| {
-                            i == 0 || !code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_')
+                            i == 0
+                                || !code[..i].ends_with(|c: char| c.is_alphanumeric() || c == '_')
                         })
                     });
                 if bare {

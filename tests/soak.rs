@@ -1,5 +1,5 @@
-//! The soak's code path on a short run (the hour itself is `proxemic bench soak`, see the
-//! README's Performance section), and that its checks catch what they are meant to.
+//! The soak's code path on a short run (the hour itself is `proxemic bench soak`, see
+//! docs/reliability.md, "The one-hour soak"), and that its checks catch what they are meant to.
 
 use proxemic::bench::soak::{SoakChecks, SoakSpec, ViolationKind, run_soak, soak_world};
 use proxemic::runner::Runner;

@@ -1,5 +1,5 @@
 //! Whatever a user types, loading a world never panics, every problem points inside the file,
-//! and a world that loads simulates without panics or NaN. `fuzz/` (README.md, "Fuzzing")
+//! and a world that loads simulates without panics or NaN. `fuzz/` (docs/reliability.md, "Fuzzing")
 //! runs the same checks under libFuzzer for millions of inputs; this is its stable-Rust share.
 
 use proptest::prelude::*;

@@ -37,4 +37,3 @@ pub mod run;
 pub mod shared;
 pub mod sweep;
 pub mod view;
-

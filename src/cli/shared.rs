@@ -69,7 +69,9 @@ pub fn print_run(report: &RunReport) {
     );
     outln!(
         "  plant {}, controller {}, seed {}",
-        s.plant, s.controller, s.seed
+        s.plant,
+        s.controller,
+        s.seed
     );
     if let Some(r) = &s.resumed_from {
         outln!("  resumed at t = {:.3} s from {}", r.at_s, r.checkpoint);
@@ -102,14 +104,19 @@ pub fn print_run(report: &RunReport) {
     for m in &s.metrics.min_distance {
         outln!(
             "  closest to {:<12} {:.3} m at t = {:.2} s",
-            m.id, m.min_distance_m, m.at_s
+            m.id,
+            m.min_distance_m,
+            m.at_s
         );
     }
     let z = &s.metrics.target_zone_time;
     if s.metrics.min_distance.iter().any(|_| true) {
         outln!(
             "  time in the target's zones: intimate {:.2} s, personal {:.2} s, social {:.2} s, public {:.2} s",
-            z.intimate_s, z.personal_s, z.social_s, z.public_s
+            z.intimate_s,
+            z.personal_s,
+            z.social_s,
+            z.public_s
         );
     }
     outln!("  collisions: {}", collisions_line(&s.metrics));

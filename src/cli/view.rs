@@ -24,7 +24,10 @@ pub fn view(path: &Path, mut options: ViewOptions, overrides: &Overrides) -> Res
     let report = proxemic::app::run(world, options).into_diagnostic()?;
     outln!(
         "view: {} frames at {:.1} fps mean on {}, t = {:.2} s simulated",
-        report.frames, report.mean_fps, report.adapter, report.sim_time_s
+        report.frames,
+        report.mean_fps,
+        report.adapter,
+        report.sim_time_s
     );
     if let Some(p) = report.screenshot {
         outln!("  wrote {}", p.display());

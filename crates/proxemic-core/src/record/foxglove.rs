@@ -479,7 +479,7 @@ fn trace_schema(columns: &[String]) -> String {
         .collect();
     json!({
         "title": "proxemic.TraceRow",
-        "description": "One row of the robot's trace.csv (see the README's trace columns)",
+        "description": "One row of the robot's trace.csv (see the trace columns in docs/outputs.md)",
         "type": "object",
         "properties": properties,
     })

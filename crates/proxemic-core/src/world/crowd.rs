@@ -120,9 +120,9 @@ fn default_flow_max_alive() -> u32 {
 /// pedestrian dynamics", in its elliptical specification (not the extended form PySocialForce
 /// and PedSim use by default): the elliptical potential between people with the step from the
 /// other's velocity, the field-of-view weight round one's heading, and exponential repulsion
-/// from the nearest point of walls and obstacles, all with the paper's values. README.md ("The
-/// crowd") lists each form choice, its source and what this implementation adds (the reach of
-/// each potential and its taper, the arrival slowdown, the robot).
+/// from the nearest point of walls and obstacles, all with the paper's values. docs/worlds.md
+/// ("The crowd") lists each form choice, its source and what this implementation adds (the
+/// reach of each potential and its taper, the arrival slowdown, the robot).
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SocialForceSpec {

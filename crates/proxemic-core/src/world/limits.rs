@@ -1,7 +1,7 @@
 //! Bounds on the counts, sizes, rates and durations a world file may ask for: each one is
 //! what this program can do on one machine, so that a hostile or mistyped value is a
 //! validation problem at its line and column, never an allocation failure, a silent change
-//! or a run that fills the disk. README.md ("Bounds") lists them with their reasons.
+//! or a run that fills the disk. docs/worlds.md ("Bounds") lists them with their reasons.
 
 /// Every coordinate (people, robot starts, route points, walls, boxes, obstacles, crowd
 /// regions and via points) lies within `|x|, |y| <= EXTENT_M`, metres.
@@ -19,7 +19,7 @@ pub const BODY_WHY: &str = "a person or a robot, not a building; model big thing
 pub const MAX_CROWD: u64 = 100_000;
 /// Why [`MAX_CROWD`].
 pub const CROWD_WHY: &str = "the crowd model runs about 130 000 walker-steps per second \
-                             (README, Performance), so 100 000 walkers take about 3 minutes \
+                             (docs/performance.md), so 100 000 walkers take about 3 minutes \
                              of wall time per simulated second";
 
 /// Lidar beams, at most.

@@ -1,6 +1,6 @@
 //! World files: the serde schema, its defaults, validation, and errors that point at the text.
 //!
-//! A world file is TOML in SI units (see README.md for the format); units are in the field
+//! A world file is TOML in SI units (see docs/worlds.md for the format); units are in the field
 //! names (metres, seconds, radians, kilograms, newtons). Loading parses with serde
 //! (`deny_unknown_fields` everywhere), then checks that the values make sense; every problem
 //! names the file, line, column and field path, and says what would be valid.
@@ -256,9 +256,9 @@ impl World {
 
 fn help_for_serde_message(message: &str) -> Option<String> {
     if message.contains("unknown field") || message.contains("unknown variant") {
-        Some("check the spelling against the world format in README.md".into())
+        Some("check the spelling against the world format in docs/worlds.md".into())
     } else if message.contains("missing field") {
-        Some("add the field; README.md lists what each table needs".into())
+        Some("add the field; docs/worlds.md lists what each table needs".into())
     } else if message.contains("invalid type") {
         Some("numbers need no quotes; points are written [x, y]".into())
     } else {
