@@ -682,3 +682,63 @@ fn the_checks_catch_what_they_are_for() {
         ]
     );
 }
+
+/// Every subcommand path (`["run"]`, `["bench", "crowd"]`, ...) that takes no further
+/// subcommand, with its long options (not `--help` or `--version`).
+fn leaf_commands() -> Vec<(Vec<String>, Vec<String>)> {
+    use clap::CommandFactory;
+    fn walk(cmd: &clap::Command, path: Vec<String>, out: &mut Vec<(Vec<String>, Vec<String>)>) {
+        let longs: Vec<String> = cmd
+            .get_arguments()
+            .filter_map(|a| a.get_long())
+            .filter(|l| !matches!(*l, "help" | "version"))
+            .map(str::to_string)
+            .collect();
+        if !path.is_empty() && (cmd.get_subcommands().next().is_none() || !longs.is_empty()) {
+            out.push((path.clone(), longs));
+        }
+        for sub in cmd.get_subcommands().filter(|s| s.get_name() != "help") {
+            let mut p = path.clone();
+            p.push(sub.get_name().to_string());
+            walk(sub, p, out);
+        }
+    }
+    let mut out = Vec::new();
+    walk(&proxemic::args::Cli::command(), Vec::new(), &mut out);
+    out
+}
+
+#[test]
+fn the_cli_reference_lists_every_subcommand_and_option() {
+    let text = std::fs::read_to_string(root().join("docs/cli.md")).expect("docs/cli.md");
+    let lines: Vec<Vec<String>> = commands(&text)
+        .into_iter()
+        .filter(|(_, _, in_prose)| !in_prose)
+        .map(|(_, c, _)| shell_words(&c))
+        .collect();
+    let mut missing = Vec::new();
+    for (path, longs) in leaf_commands() {
+        let mine: Vec<&Vec<String>> = lines
+            .iter()
+            .filter(|w| w.len() >= path.len() && w[..path.len()] == path[..])
+            .collect();
+        if mine.is_empty() {
+            missing.push(format!("`proxemic {}` has no line", path.join(" ")));
+            continue;
+        }
+        for long in longs {
+            let flag = format!("--{long}");
+            let listed = mine
+                .iter()
+                .any(|w| w.iter().any(|x| x.trim_matches(['[', ']']) == flag));
+            if !listed {
+                missing.push(format!("`proxemic {}` lacks {flag}", path.join(" ")));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "docs/cli.md's synopsis is out of date:\n{}",
+        missing.join("\n")
+    );
+}
