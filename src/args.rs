@@ -94,6 +94,9 @@ pub enum Command {
     /// OUT/animation.gif) with the captions, OUT/keyframes/*.png and OUT/handout.md with the
     /// questions and their measured answers.
     Lesson {
+        // clap prints this line in `--help` as written: "[lesson]" is the TOML table, not a
+        // link, and a `\[` would show.
+        #[allow(rustdoc::broken_intra_doc_links)]
         /// The lesson file (a world with a [lesson] table; see docs/teaching.md).
         lesson: PathBuf,
         /// Output folder (created if missing).

@@ -120,7 +120,7 @@ fn run_and_resume_end_quietly_when_stdout_is_closed() {
 }
 
 #[test]
-fn compare_sweep_and_bench_end_quietly_when_stdout_is_closed() {
+fn compare_sweep_and_the_benchmarks_end_quietly_when_stdout_is_closed() {
     let dir = tempfile::tempdir().expect("a temp dir");
     let path = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
     let world = "worlds/straight.toml";
@@ -154,6 +154,23 @@ fn compare_sweep_and_bench_end_quietly_when_stdout_is_closed() {
     assert_quiet(&["sweep", "merge", "--out", &merged, &csv], Closed::Stdout);
     assert_quiet(
         &["bench", "run", world, "--repeats", "1", "--duration", "0.2"],
+        Closed::Stdout,
+    );
+    assert_quiet(
+        &[
+            "bench",
+            "crowd",
+            "--sizes",
+            "10",
+            "--steps",
+            "5",
+            "--repeats",
+            "1",
+        ],
+        Closed::Stdout,
+    );
+    assert_quiet(
+        &["bench", "soak", "--duration", "1", "--crowd", "10"],
         Closed::Stdout,
     );
 }
