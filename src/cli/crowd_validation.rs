@@ -105,7 +105,7 @@ pub fn run(o: &Options) -> Result<()> {
         CrowdModelKind::SocialForce,
         CrowdModelKind::CollisionFreeSpeed,
     ];
-    println!(
+    outln!(
         "bench crowd-validation: corridor {} m wide at {:?} /m^2 (count density in x in {:?} m, \
          t in {:?} s), bottleneck of {} walkers through {:?} m exits in {} m walls, seed {}",
         cv::CORRIDOR_WIDTH_M,
@@ -137,7 +137,7 @@ pub fn run(o: &Options) -> Result<()> {
                 let r = cv::run_bottleneck(model, p, cv::EXIT_WALL_M, o.seed).into_diagnostic()?;
                 Row::bottleneck(model, &r)
             };
-            println!("  {}", describe(&row));
+            outln!("  {}", describe(&row));
             Ok(row)
         })
         .collect::<Result<_>>()?;
@@ -147,7 +147,7 @@ pub fn run(o: &Options) -> Result<()> {
     all.extend(jupedsim.iter().cloned());
     let png = o.out.join("crowd_validation.png");
     plot::draw(&all, &png)?;
-    println!(
+    outln!(
         "wrote {}, {}{}",
         o.out.join("proxemic.csv").display(),
         if jupedsim.is_empty() {
@@ -209,7 +209,7 @@ fn run_jupedsim(o: &Options) -> Result<Vec<Row>> {
         .output()
         .is_ok_and(|out| out.status.success());
     if !has {
-        println!(
+        outln!(
             "jupedsim is not installed for {} (pip install jupedsim==1.4.2, then --python \
              that interpreter): JuPedSim's runs are left out",
             o.python.display()
@@ -224,7 +224,7 @@ fn run_jupedsim(o: &Options) -> Result<Vec<Row>> {
             .collect::<Vec<_>>()
             .join(",")
     };
-    println!("running JuPedSim ({})", script.display());
+    outln!("running JuPedSim ({})", script.display());
     let status = std::process::Command::new(&o.python)
         .arg(&script)
         .arg("--out")
@@ -243,7 +243,7 @@ fn run_jupedsim(o: &Options) -> Result<Vec<Row>> {
         .wrap_err_with(|| format!("reading {}", csv_path.display()))?;
     for row in r.deserialize() {
         let row: Row = row.into_diagnostic()?;
-        println!("  {}", describe(&row));
+        outln!("  {}", describe(&row));
         rows.push(row);
     }
     Ok(rows)

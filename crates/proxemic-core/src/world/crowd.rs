@@ -157,9 +157,9 @@ impl CrowdModelKind {
 /// pedestrian dynamics", in its elliptical specification (not the extended form PySocialForce
 /// and PedSim use by default): the elliptical potential between people with the step from the
 /// other's velocity, the field-of-view weight round one's heading, and exponential repulsion
-/// from the nearest point of walls and obstacles, all with the paper's values. README.md ("The
-/// crowd") lists each form choice, its source and what this implementation adds (the reach of
-/// each potential and its taper, the arrival slowdown, the robot).
+/// from the nearest point of walls and obstacles, all with the paper's values. docs/worlds.md
+/// ("The crowd") lists each form choice, its source and what this implementation adds (the
+/// reach of each potential and its taper, the arrival slowdown, the robot).
 ///
 /// The collision-free speed model (`kind = "collision_free_speed"`): Tordeux, Chraibi and
 /// Seyfried (2016), with JuPedSim's defaults (its `CollisionFreeSpeedModel`); the fields
