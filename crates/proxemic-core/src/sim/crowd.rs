@@ -4,7 +4,7 @@
 //! weighted down outside a field of view), from walls and obstacles (nearest point) and from the
 //! robot. Near a robot the forces act on Rapier bodies, so contacts there stay physical;
 //! farther away the crowd's own step (`sim::free_walk`) integrates them and resolves
-//! contacts by projection; nobody passes through a wall either way. README.md ("The crowd")
+//! contacts by projection; nobody passes through a wall either way. docs/worlds.md ("The crowd")
 //! lists each form choice and its source.
 //!
 //! No interaction the model defines is cut off: each potential is followed out to

@@ -135,7 +135,7 @@ pub enum CrowdModelKind {
 }
 
 impl CrowdModelKind {
-    /// Whether this is the default, the social force model (left out when written).
+    /// Whether this is the default, the social force model.
     pub fn is_social_force(&self) -> bool {
         *self == CrowdModelKind::SocialForce
     }
@@ -169,7 +169,7 @@ impl CrowdModelKind {
 #[serde(deny_unknown_fields)]
 pub struct SocialForceSpec {
     /// Which model: `"social_force"` (the default) or `"collision_free_speed"`.
-    #[serde(default, skip_serializing_if = "CrowdModelKind::is_social_force")]
+    #[serde(default)]
     pub kind: CrowdModelKind,
     /// Mean preferred speed, m/s (1.34 m/s: Helbing and Molnar 1995).
     #[serde(default = "sf_speed_mean")]
@@ -219,36 +219,24 @@ pub struct SocialForceSpec {
     /// Collision-free speed model: the time gap T, s (1 s: Tordeux et al. 2016, JuPedSim's
     /// default): a walker's speed is `min(v0, s / T)` for a headway `s` (the gap to the
     /// nearest person ahead in its path).
-    #[serde(default = "cfs_time_gap", skip_serializing_if = "is_cfs_time_gap")]
+    #[serde(default = "cfs_time_gap")]
     pub time_gap_s: f64,
     /// Collision-free speed model: the strength `a` of the repulsion between people, which
     /// turns one's direction (dimensionless: it adds `a exp((l - d) / D)` to a unit vector;
     /// 8: JuPedSim's `strength_neighbor_repulsion`).
-    #[serde(
-        default = "cfs_neighbour_strength",
-        skip_serializing_if = "is_cfs_neighbour_strength"
-    )]
+    #[serde(default = "cfs_neighbour_strength")]
     pub neighbour_strength: f64,
     /// Collision-free speed model: the range D of the repulsion between people, m (0.1 m:
     /// JuPedSim's `range_neighbor_repulsion`).
-    #[serde(
-        default = "cfs_neighbour_range",
-        skip_serializing_if = "is_cfs_neighbour_range"
-    )]
+    #[serde(default = "cfs_neighbour_range")]
     pub neighbour_range_m: f64,
     /// Collision-free speed model: the strength of the repulsion from walls, boxes and
     /// obstacles (dimensionless, 5: JuPedSim's `strength_geometry_repulsion`).
-    #[serde(
-        default = "cfs_geometry_strength",
-        skip_serializing_if = "is_cfs_geometry_strength"
-    )]
+    #[serde(default = "cfs_geometry_strength")]
     pub geometry_strength: f64,
     /// Collision-free speed model: the range of the repulsion from walls, boxes and obstacles,
     /// m (0.02 m: JuPedSim's `range_geometry_repulsion`).
-    #[serde(
-        default = "cfs_geometry_range",
-        skip_serializing_if = "is_cfs_geometry_range"
-    )]
+    #[serde(default = "cfs_geometry_range")]
     pub geometry_range_m: f64,
 }
 
@@ -267,24 +255,6 @@ fn cfs_geometry_strength() -> f64 {
 fn cfs_geometry_range() -> f64 {
     0.02
 }
-// Left out when written at their defaults, so a world that does not use the model writes its
-// `[crowd.model]` as it did before the model existed.
-fn is_cfs_time_gap(v: &f64) -> bool {
-    *v == cfs_time_gap()
-}
-fn is_cfs_neighbour_strength(v: &f64) -> bool {
-    *v == cfs_neighbour_strength()
-}
-fn is_cfs_neighbour_range(v: &f64) -> bool {
-    *v == cfs_neighbour_range()
-}
-fn is_cfs_geometry_strength(v: &f64) -> bool {
-    *v == cfs_geometry_strength()
-}
-fn is_cfs_geometry_range(v: &f64) -> bool {
-    *v == cfs_geometry_range()
-}
-
 fn sf_speed_mean() -> f64 {
     1.34
 }
