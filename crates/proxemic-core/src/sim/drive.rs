@@ -30,7 +30,7 @@ impl Sim {
                     let t = body.translation();
                     let d = drive.centroid_offset_m;
                     let half = drive.track_width_m / 2.0;
-                    // Traction acts at the wheels, the lateral tyre force at the axle centre.
+                    // Traction acts at the wheels, on the axle d behind the centroid.
                     let axle = [t.x as f64 - d * c, t.y as f64 - d * s];
                     let at = |side: f64| {
                         Vector::new(
@@ -44,14 +44,18 @@ impl Sim {
                     body.reset_torques(true);
                     body.add_force_at_point(along(forces.left_n), at(1.0), true);
                     body.add_force_at_point(along(forces.right_n), at(-1.0), true);
-                    body.add_force_at_point(
+                    // The tyre pushes along the axle's mid-step left axis, at the axle: as a
+                    // force through the centroid and its torque about it, -d f (the torque of
+                    // the force at the mid-step axle point), which the tyre's impulse assumed.
+                    let (sm, cm) = (theta + forces.lateral_turn_rad).sin_cos();
+                    body.add_force(
                         Vector::new(
-                            (forces.lateral_n * left[0]) as f32,
-                            (forces.lateral_n * left[1]) as f32,
+                            (-forces.lateral_n * sm) as f32,
+                            (forces.lateral_n * cm) as f32,
                         ),
-                        at(0.0),
                         true,
                     );
+                    body.add_torque((-d * forces.lateral_n) as f32, true);
                     *last = forces;
                 }
                 Plant::Model(model) => {

@@ -440,6 +440,13 @@ impl Sim {
         Ok(())
     }
 
+    /// Robot `index`'s Rapier body velocity in its own frame, the centroid's sideways slip
+    /// included: what the drive measures at the start of each step (on the model plant, the
+    /// velocity Rapier infers for the kinematic body).
+    pub fn robot_body_velocity_of(&self, index: usize) -> BodyVelocity {
+        self.body_velocity(index)
+    }
+
     /// Robot `index`'s Rapier body velocity in its own frame.
     fn body_velocity(&self, index: usize) -> BodyVelocity {
         let body = &self.scene.physics.bodies[self.scene.robot_bodies[index]];
