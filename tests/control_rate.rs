@@ -30,7 +30,8 @@ enum Outcome {
     /// Settled for good, at this time.
     Settled(f64),
     /// The run diverged: the runner stopped it when the state left any physical range (a
-    /// speed or turn rate beyond 10x what the wheels can do, or a non-finite value).
+    /// speed or turn rate beyond 10x what the wheels can do on the model plant, or a non-finite
+    /// value).
     BlewUp,
     /// Neither.
     Other,
@@ -56,8 +57,8 @@ fn run_on(plant: PlantKind, start: Pose2, control_hz: f64, limits: bool) -> Outc
         imp.max_turn_rate_radps = Some(5.0);
     }
     let (samples, end) = run_world_to_end(world_from_spec(&spec));
-    // The bound (21.6 m/s, 82 rad/s) is far beyond anything the law asks for when it works
-    // (about 6 m/s here).
+    // On the model plant the bound (21.6 m/s, 82 rad/s) is far beyond anything the law asks for
+    // when it works (about 6 m/s and 31 rad/s here).
     if let RunEnd::Diverged(d) = end {
         assert!(d.at_s < 12.0 && d.id == "robot", "{d}");
         return Outcome::BlewUp;

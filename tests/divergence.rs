@@ -1,5 +1,5 @@
 //! Divergence is an outcome: a run whose state leaves physics (a non-finite pose, velocity or
-//! command, or a robot beyond 10x what its wheels can do) stops there, says when, who and what,
+//! command, or a robot faster than its hardware could go, see `runner::divergence::speed_bounds`) stops there, says when, who and what,
 //! keeps its trace up to the last finite tick, and `proxemic run` exits with 3. Sweeps record
 //! the row as `diverged` and go on; the viewer pauses and shows the message.
 
@@ -90,7 +90,11 @@ fn the_unlimited_law_at_20_hz_diverges_and_run_exits_3_with_the_robot_and_time()
 
     // Beyond the bound, or not finite: what blew up is a robot speed or turn rate here.
     let world = World::load(DIVERGING).unwrap();
-    let (v_max, w_max) = speed_bounds(&(&world.spec.robot).into());
+    let (v_max, w_max) = speed_bounds(
+        &(&world.spec.robot).into(),
+        world.spec.plant,
+        world.spec.run.dt_s,
+    );
     let value = d["value"].as_f64();
     match d["quantity"].as_str().unwrap() {
         "v_mps" => assert!(value.is_none_or(|v| v.abs() > v_max), "{d}"),

@@ -279,7 +279,7 @@ kind = "external"
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Any references, any robot within the ranges above, free or with a wall 0.5-3 m ahead:
     /// speed and turn rate stay within the wheels' limits and the stated overshoot.

@@ -8,8 +8,8 @@
 //! state before it, the step itself, and the control tick if one is due at the new time.
 //!
 //! After every step and every tick the runner checks the state ([`divergence`]): the first
-//! non-finite pose, velocity or command, or a robot faster than 10x its wheels allow, stops the
-//! run before any observer sees that state, and the run ends as [`RunEnd::Diverged`]. So no
+//! non-finite pose, velocity or command, or a robot faster than its hardware could go
+//! ([`divergence::speed_bounds`]), stops the run before any observer sees that state, and the run ends as [`RunEnd::Diverged`]. So no
 //! caller of the loop can run on into NaN, and metrics and traces cover only the finite part.
 
 pub mod divergence;

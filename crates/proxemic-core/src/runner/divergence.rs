@@ -6,14 +6,26 @@
 use crate::control::{Command, RobotState};
 use crate::sim::Sim;
 use crate::sim::robot::DriveParams;
-use crate::world::PersonMotion;
+use crate::world::{PersonMotion, PlantKind};
 use serde::{Serialize, Serializer};
 use std::fmt;
 
-/// How far past its hardware's top speed a robot may go before the run counts as diverged.
-/// Collisions can fling a robot faster than its motors drive it, so not 1x; nothing physical
-/// reaches 10x.
-pub const SPEED_BOUND_FACTOR: f64 = 10.0;
+/// The fastest a contact may shove a robot on the physics plant, m/s: a sprinter's peak speed
+/// (about 12.4 m/s), rounded up. Walls, boxes and obstacles are fixed and inelastic, so they
+/// only take speed away; what moves in a world (people, crowd walkers, other robots) pushes a
+/// robot inelastically, so it gives at most its own speed, and no person runs faster. A robot
+/// of the same hardware is no faster than [`DriveParams::top_speed_mps`] plus its overshoot,
+/// which [`speed_bounds`] takes where that is faster still.
+pub const FASTEST_SHOVE_MPS: f64 = 12.5;
+
+/// On the model plant, how far past its hardware's top speed and top turn rate a robot may go
+/// before the run counts as diverged. Model (2) has no wheel limits (it is the paper's ideal
+/// plant, and shows what the law asks for), so no hardware bound exists there: the law as
+/// written asks for up to 2.8x the top speed and 3.8x the top turn rate in runs that then
+/// settle (the Fig. 6 starts at 50-200 Hz, `tests/control_rate.rs`), while a diverging loop
+/// grows by a factor every tick and passes any fixed multiple within a few ticks. Ten times
+/// clears the settling transients by more than 2.5x.
+pub const MODEL_PLANT_BOUND_FACTOR: f64 = 10.0;
 
 /// Who blew up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -117,19 +129,44 @@ impl fmt::Display for Divergence {
             self.value
         )?;
         if let Some(b) = self.bound {
-            write!(f, " (beyond the bound {b:.2}, 10x what its wheels can do)")?;
+            write!(
+                f,
+                " (beyond the bound {b:.2} that no robot of its hardware reaches)"
+            )?;
         }
         write!(f, "; {}", self.hint)
     }
 }
 
-/// The largest speed (m/s) and turn rate (rad/s) a robot with `drive` may reach before its
-/// run counts as diverged: [`SPEED_BOUND_FACTOR`] times the wheels' top speed, and times the
-/// turn rate of the wheels at top speed in opposite directions.
-pub fn speed_bounds(drive: &DriveParams) -> (f64, f64) {
-    let top_mps = drive.max_wheel_speed_radps * drive.wheel_radius_m;
-    let top_radps = 2.0 * top_mps / drive.track_width_m;
-    (SPEED_BOUND_FACTOR * top_mps, SPEED_BOUND_FACTOR * top_radps)
+/// The largest speed (m/s) and turn rate (rad/s) a robot with `drive` may reach on `plant`,
+/// stepped with `dt_s`, before its run counts as diverged.
+///
+/// On the physics plant the drive itself holds [`DriveParams::top_speed_mps`] and
+/// [`DriveParams::top_turn_rate_radps`] within [`DriveParams::overshoot_bounds`], under any
+/// references; only a contact can take it further, by at most the speed `u` of what shoves it
+/// ([`FASTEST_SHOVE_MPS`]). An inelastic shove at the contact point removes the closing speed
+/// `u` there: an impulse `P` with lever arm `rho` about the centroid gives `P/m` and
+/// `P rho / I`, with `P (1/m + rho^2/I) = u`, so the speed gains at most `u` and the turn rate
+/// at most `u rho / (k^2 + rho^2) <= u / (2 k)`, `k = sqrt(I/m)` the radius of gyration.
+/// The bounds are the drive's own limits plus one such shove.
+///
+/// On the model plant (no wheel limits) they are [`MODEL_PLANT_BOUND_FACTOR`] times the
+/// wheels' top speed and top turn rate.
+pub fn speed_bounds(drive: &DriveParams, plant: PlantKind, dt_s: f64) -> (f64, f64) {
+    let (top_mps, top_radps) = (drive.top_speed_mps(), drive.top_turn_rate_radps());
+    match plant {
+        PlantKind::Model => (
+            MODEL_PLANT_BOUND_FACTOR * top_mps,
+            MODEL_PLANT_BOUND_FACTOR * top_radps,
+        ),
+        PlantKind::Physics => {
+            let (dv, dw) = drive.overshoot_bounds(dt_s);
+            let own = (top_mps + dv, top_radps + dw);
+            let shove_mps = FASTEST_SHOVE_MPS.max(own.0);
+            let gyration_m = (drive.inertia_kgm2 / drive.mass_kg).sqrt();
+            (own.0 + shove_mps, own.1 + shove_mps / (2.0 * gyration_m))
+        }
+    }
 }
 
 /// What failed in one agent's state, before it is placed in time.
@@ -204,7 +241,7 @@ pub fn check_person(motion: &PersonMotion) -> Option<Failure> {
 
 /// Checks every robot's state and every person's (the world's and the crowd's) in `sim` now.
 pub fn check_state(sim: &Sim) -> Option<Divergence> {
-    let bounds = speed_bounds(sim.drive());
+    let bounds = speed_bounds(sim.drive(), sim.world().spec.plant, sim.dt_s());
     for i in 0..sim.robot_count() {
         if let Some(f) = check_robot(&sim.robot_state_of(i), bounds) {
             return Some(robot_divergence(sim, i, f));
@@ -312,7 +349,33 @@ mod tests {
     }
 
     #[test]
-    fn a_speed_beyond_ten_times_the_wheels_top_speed_fails() {
+    fn the_bounds_are_the_hardware_plus_one_shove_on_the_physics_plant() {
+        // 10 rad/s wheels of 0.1 m radius, 0.5 m apart: 1 m/s and 4 rad/s at the top.
+        let drive = DriveParams {
+            mass_kg: 1.0,
+            inertia_kgm2: 0.04,
+            wheel_radius_m: 0.1,
+            track_width_m: 0.5,
+            centroid_offset_m: 0.0,
+            max_wheel_torque_nm: 1.0,
+            max_wheel_speed_radps: 10.0,
+            lateral_friction_limit_n: 1.0,
+            model: Default::default(),
+        };
+        let dt = 1.0 / 240.0;
+        // d = 0: no overshoot; k = 0.2 m, so a 12.5 m/s shove adds at most 31.25 rad/s.
+        assert_eq!(drive.overshoot_bounds(dt), (0.0, 0.0));
+        let bounds = speed_bounds(&drive, PlantKind::Physics, dt);
+        assert!((bounds.0 - 13.5).abs() < 1e-12 && (bounds.1 - 35.25).abs() < 1e-9);
+        assert_eq!(check_robot(&state(0.0, -13.4, 35.2), bounds), None);
+        let f = check_robot(&state(0.0, -13.6, 0.0), bounds).unwrap();
+        assert_eq!((f.quantity, f.value), (Quantity::VMps, -13.6));
+        let f = check_robot(&state(0.0, 0.0, 35.3), bounds).unwrap();
+        assert_eq!(f.quantity, Quantity::WRadps);
+    }
+
+    #[test]
+    fn on_the_model_plant_a_speed_beyond_ten_times_the_wheels_top_speed_fails() {
         // 10 rad/s wheels of 0.1 m radius, 0.5 m apart: 1 m/s and 4 rad/s at the top.
         let drive = DriveParams {
             mass_kg: 1.0,
@@ -325,7 +388,7 @@ mod tests {
             lateral_friction_limit_n: 1.0,
             model: Default::default(),
         };
-        let bounds = speed_bounds(&drive);
+        let bounds = speed_bounds(&drive, PlantKind::Model, 1.0 / 240.0);
         assert!((bounds.0 - 10.0).abs() < 1e-12 && (bounds.1 - 40.0).abs() < 1e-12);
         assert_eq!(check_robot(&state(0.0, -9.9, 39.9), bounds), None);
         let f = check_robot(&state(0.0, -10.1, 0.0), bounds).unwrap();

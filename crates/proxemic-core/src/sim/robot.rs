@@ -18,7 +18,7 @@ use crate::world::{ModelSpec, RobotSpec};
 /// A motor's stall torque as a multiple of its peak (current-limited) torque: the torque line
 /// `tau_stall (1 - w/w0)` meets the peak at `w0 (1 - 1/20)`, so below 95% of the no-load speed
 /// the motor gives its full peak as before, and the brake that holds the top speed is stiff
-/// (its time constant is about 2.5 steps of 1/240 s on Table I's robot, see
+/// (its time constant is about 2.4 steps of 1/240 s on Table I's robot, see
 /// [`DriveParams::brake_slope_nmsprad`]).
 pub const STALL_TORQUE_PER_PEAK: f64 = 20.0;
 
