@@ -351,9 +351,10 @@ fn with_the_motors_off_a_sliding_spinning_robot_never_gains_energy() {
         sim.contacts().count("wall") == 0,
         "the robot touched something"
     );
-    // Rapier's state is f32: a step's rounding of |V|^2 is a few 1e-7 relative.
+    // Rapier's state is f32 (epsilon 1.2e-7): storing the velocities rounds the energy by a
+    // few epsilons relative, no more.
     assert!(
-        worst_rise < 1e-5,
+        worst_rise < 1e-6,
         "a step raised the energy by {worst_rise} of the start"
     );
     assert!(

@@ -35,10 +35,11 @@ pub struct RobotSpec {
     /// Offset d of the centroid ahead of the axle centre, metres (Table I: 0.04).
     #[serde(default = "default_centroid_offset_m")]
     pub centroid_offset_m: f64,
-    /// Peak torque of each wheel motor, newton metres.
+    /// Peak torque of each wheel motor (its current limit), newton metres.
     #[serde(default = "default_max_wheel_torque_nm")]
     pub max_wheel_torque_nm: f64,
-    /// Speed above which a wheel motor gives no more torque, radians per second.
+    /// No-load speed of each wheel motor, radians per second: its torque falls linearly to
+    /// zero here and brakes beyond (back-EMF), so the body's top speed is `r` times this.
     #[serde(default = "default_max_wheel_speed_radps")]
     pub max_wheel_speed_radps: f64,
     /// Largest sideways force the tyres hold at the axle before they slip, newtons.
