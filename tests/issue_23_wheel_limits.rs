@@ -76,6 +76,21 @@ struct Peaks {
     speed_from_positions_mps: f64,
     /// The turn rate from the heading, rad/s.
     w_from_heading_radps: f64,
+    /// The largest coordinate the robot reached, m.
+    max_coordinate_m: f64,
+}
+
+impl Peaks {
+    /// How far the rates from pose differences may read high from rounding alone: Rapier keeps
+    /// poses in f32, so each of the two poses is off by up to a half ulp of its largest
+    /// coordinate (pi for the heading), and the difference is divided by the step.
+    fn pose_rounding(&self, dt_s: f64) -> (f64, f64) {
+        let eps = f64::from(f32::EPSILON);
+        (
+            2.0 * self.max_coordinate_m * eps / dt_s,
+            2.0 * std::f64::consts::PI * eps / dt_s,
+        )
+    }
 }
 
 /// Steps `sim` for `duration_s`, calling `each` after every step, and returns the peaks.
@@ -94,6 +109,7 @@ fn run(sim: &mut Sim, duration_s: f64, mut each: impl FnMut(&Sim)) -> Peaks {
         let turn = proxemic::math::wrap_angle(p.theta_rad - last.theta_rad).abs() / dt;
         peaks.speed_from_positions_mps = peaks.speed_from_positions_mps.max(speed);
         peaks.w_from_heading_radps = peaks.w_from_heading_radps.max(turn);
+        peaks.max_coordinate_m = peaks.max_coordinate_m.max(p.x_m.abs()).max(p.y_m.abs());
         last = p;
         each(sim);
     }
@@ -144,13 +160,11 @@ fn the_issues_table_stays_within_the_wheel_limits() {
              speed from positions {:.3} m/s; limits {:.3} rad/s, {:.3} m/s",
             p.w_radps, p.w_from_heading_radps, p.v_mps, p.speed_from_positions_mps, lim.1, lim.0
         );
-        // The heading's difference is the turn over the step, which the step's own
-        // acceleration can take past the rate at its end by one step's change at most: the
-        // limits already hold a step's overshoot.
+        let (pos_tol, heading_tol) = p.pose_rounding(sim.dt_s());
         if p.w_radps > lim.1
-            || p.w_from_heading_radps > lim.1
+            || p.w_from_heading_radps > lim.1 + heading_tol
             || p.v_mps > lim.0
-            || p.speed_from_positions_mps > centroid_speed_limit(&drive, lim)
+            || p.speed_from_positions_mps > centroid_speed_limit(&drive, lim) + pos_tol
         {
             broken.push(line.clone());
         }
@@ -294,17 +308,31 @@ proptest! {
         let mut sim = external_sim(robot_world(&r, wall_x, duration_s), refs);
         let drive = *sim.drive();
         let lim = limits(&drive, r.dt_s);
-        let mut first_bad = None;
+        // The turn-rate bound holds always (it needs only |f_lat| <= F_max). The speed bound
+        // holds while the tyre holds: sliding, the body keeps sideways speed that the wheels
+        // never limit (a drift), so v and the path are checked on runs that never slid.
+        let v_lim = centroid_speed_limit(&drive, lim);
+        let (mut first_bad, mut slid) = (None, false);
         let p = run(&mut sim, duration_s, |sim| {
             let s = sim.robot_state();
-            if first_bad.is_none() && (s.v_mps.abs() > lim.0 || s.w_radps.abs() > lim.1) {
+            slid |= sim.wheel_forces().is_some_and(|f| f.slipping);
+            let too_fast = !slid && s.v_mps.abs() > lim.0;
+            if first_bad.is_none() && (too_fast || s.w_radps.abs() > lim.1) {
                 first_bad = Some((sim.time_s(), s.v_mps, s.w_radps));
             }
         });
         prop_assert!(
             first_bad.is_none(),
-            "{first_bad:?} beyond {lim:?} ({:?}, top {} m/s, {} rad/s)",
-            p, drive.top_speed_mps(), drive.top_turn_rate_radps()
+            "{first_bad:?} beyond {lim:?} ({p:?}, top {} m/s, {} rad/s)",
+            drive.top_speed_mps(),
+            drive.top_turn_rate_radps()
+        );
+        // From the poses too: the turn over each step, and the centroid's path.
+        let (pos_tol, heading_tol) = p.pose_rounding(r.dt_s);
+        prop_assert!(p.w_from_heading_radps <= lim.1 + heading_tol, "{p:?} beyond {lim:?}");
+        prop_assert!(
+            slid || p.speed_from_positions_mps <= v_lim + pos_tol,
+            "{p:?} beyond {v_lim}"
         );
     }
 }
@@ -416,7 +444,8 @@ open_loop = {{ v_mps = 0.0 }}
         lim.0
     );
     assert!(
-        p.speed_from_positions_mps <= centroid_speed_limit(&drive, lim),
+        p.speed_from_positions_mps
+            <= centroid_speed_limit(&drive, lim) + p.pose_rounding(sim.dt_s()).0,
         "speed from positions {} m/s",
         p.speed_from_positions_mps
     );

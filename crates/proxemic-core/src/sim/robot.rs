@@ -89,6 +89,9 @@ pub struct WheelForces {
     pub lateral_turn_rad: f64,
     /// Whether a motor or the tyres hit a limit this step.
     pub saturated: bool,
+    /// Whether the tyres were at their grip this step: the axle slides sideways.
+    #[serde(default)]
+    pub slipping: bool,
 }
 
 impl WheelForces {
@@ -164,15 +167,24 @@ impl DriveParams {
     /// The torques `(lowest, highest)` a motor can give at wheel speed `wheel_radps`, N m: a
     /// current-limited DC motor, `max(-tau_peak, -c (w0 + w)) <= tau <= min(tau_peak, c (w0 - w))`
     /// with `c` = [`Self::brake_slope_nmsprad`]. The torque falls linearly to zero at the
-    /// no-load speed `w0` and reverses beyond it (back-EMF); the current limit keeps
-    /// `|tau| <= tau_peak` even there, so far beyond `w0` the motor brakes at its peak.
+    /// no-load speed `w0` and reverses beyond it (back-EMF). The lines are the supply voltage's
+    /// own limits, which no driver can pass; the current limit only caps the torque the driver
+    /// asks for. So past `w0 (1 + tau_peak / tau_stall)`, where the line lies beyond the
+    /// current limit, the motor is a generator whose current flows back through the bridge's
+    /// diodes whatever the driver does, and it brakes harder than its peak, on the line.
     pub fn motor_torque_range_nm(&self, wheel_radps: f64, dt_s: f64) -> (f64, f64) {
         let peak = self.max_wheel_torque_nm;
         let c = self.brake_slope_nmsprad(dt_s);
         let w0 = self.max_wheel_speed_radps;
-        let highest = peak.min(c * (w0 - wheel_radps)).max(-peak);
-        let lowest = (-peak).max(-c * (w0 + wheel_radps)).min(peak);
-        (lowest, highest)
+        let highest = peak.min(c * (w0 - wheel_radps));
+        let lowest = (-peak).max(-c * (w0 + wheel_radps));
+        if highest >= lowest {
+            (lowest, highest)
+        } else if wheel_radps > 0.0 {
+            (highest, highest)
+        } else {
+            (lowest, lowest)
+        }
     }
 
     /// The forces that realise model (2)'s accelerations for one step of `dt_s`, within limits.
@@ -232,6 +244,7 @@ impl DriveParams {
             lateral_n: tyre.force_n,
             lateral_turn_rad: tyre.turn_rad,
             saturated: tyre.slipping || left_sat || right_sat,
+            slipping: tyre.slipping,
         }
     }
 
@@ -358,8 +371,10 @@ mod tests {
         let (lo, hi) = p.motor_torque_range_nm(1.01 * w0, dt);
         assert!(hi < 0.0 && lo == -peak, "({lo}, {hi})");
         assert!((hi + c * 0.01 * w0).abs() < 1e-9);
-        // Far beyond, the current limit holds the brake at the peak.
-        assert_eq!(p.motor_torque_range_nm(3.0 * w0, dt), (-peak, -peak));
+        // Far beyond, the back-EMF line passes the current limit and the brake follows it.
+        let brake = -c * 2.0 * w0;
+        assert_eq!(p.motor_torque_range_nm(3.0 * w0, dt), (brake, brake));
+        assert_eq!(p.motor_torque_range_nm(-3.0 * w0, dt), (-brake, -brake));
         // And the mirror image backwards.
         let (lo, hi) = p.motor_torque_range_nm(-1.01 * w0, dt);
         assert!(lo > 0.0 && hi == peak);
