@@ -281,6 +281,47 @@ mod tests {
     }
 
     #[test]
+    fn a_walker_crushed_against_a_box_by_a_body_that_does_not_yield_stays_out_of_the_box() {
+        // The soak's failure: a person with a Rapier body walks into a free walker resting on
+        // a box's face. The walker yields to it entirely, so the pair pass alone would shove
+        // its centre past the face; the wall pass must still put it back outside, never
+        // further in (as an outline's unsigned distance did), and a check must see the depth.
+        let arena = ArenaSpec {
+            boxes: vec![crate::world::BoxSpec {
+                center: [0.0, 0.0],
+                half_extents_m: [1.0, 0.4],
+                angle_rad: 0.0,
+            }],
+            ..ArenaSpec::default()
+        };
+        let surfaces = Surfaces::from_arena(&arena);
+        let mut bodies = [FreeBody {
+            pos: [0.0, 0.65],
+            vel_mps: [0.0, 0.0],
+            radius_m: 0.25,
+        }];
+        let mut grid = PointGrid::default();
+        for k in 0..60 {
+            // Down through where the walker stands, 1 cm a step.
+            let fixed = [FixedDisc {
+                pos: [0.0, 1.2 - 0.01 * k as f64],
+                vel_mps: [0.0, -1.0],
+                radius_m: 0.25,
+            }];
+            step(
+                &mut bodies,
+                &[[0.0; 2]],
+                &fixed,
+                &surfaces,
+                0.01,
+                &mut grid,
+            );
+            let depth = surfaces.depth(bodies[0].pos, 0.25);
+            assert!(depth <= 1e-6, "step {k}: {:?} is {depth} m in", bodies[0]);
+        }
+    }
+
+    #[test]
     fn a_disc_that_does_not_yield_takes_the_whole_push() {
         let mut bodies = [walker(0.0, 0.0, 1.0)];
         let fixed = [FixedDisc {
