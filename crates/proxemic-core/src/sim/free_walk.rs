@@ -308,14 +308,7 @@ mod tests {
                 vel_mps: [0.0, -1.0],
                 radius_m: 0.25,
             }];
-            step(
-                &mut bodies,
-                &[[0.0; 2]],
-                &fixed,
-                &surfaces,
-                0.01,
-                &mut grid,
-            );
+            step(&mut bodies, &[[0.0; 2]], &fixed, &surfaces, 0.01, &mut grid);
             let depth = surfaces.depth(bodies[0].pos, 0.25);
             assert!(depth <= 1e-6, "step {k}: {:?} is {depth} m in", bodies[0]);
         }

@@ -64,11 +64,7 @@ fn walkers(sim: &Sim) -> Vec<WalkerState> {
 /// the driving term, `-grad V` of `V = V0 exp(-b / sigma)` from each other walker by central
 /// differences (b from their eq. 4, the documented taper from 7 sigma), weighted by the field
 /// of view round `i`'s direction of motion, and the wall along y = 0.
-fn model_acc(
-    p: &SocialForceSpec,
-    state: &[WalkerState],
-    i: usize,
-) -> [f64; 2] {
+fn model_acc(p: &SocialForceSpec, state: &[WalkerState], i: usize) -> [f64; 2] {
     let (x, v, goal, v0) = state[i];
     let to = [goal[0] - x[0], goal[1] - x[1]];
     let d = to[0].hypot(to[1]);
