@@ -88,22 +88,47 @@ impl Solid {
         }
     }
 
-    /// The radius round [`Solid::centre`] that holds the whole solid, m.
-    fn bound_m(&self) -> f64 {
+    /// The axis-aligned box that holds the whole solid, `[x_min, y_min, x_max, y_max]`, m.
+    fn extent(&self) -> [f64; 4] {
         match *self {
-            Solid::Segment { a, b } => 0.5 * len(b[0] - a[0], b[1] - a[1]),
-            Solid::Rect { half_m, .. } => len(half_m[0], half_m[1]),
-            Solid::Circle { radius_m, .. } => radius_m,
+            Solid::Segment { a, b } => [
+                a[0].min(b[0]),
+                a[1].min(b[1]),
+                a[0].max(b[0]),
+                a[1].max(b[1]),
+            ],
+            Solid::Rect {
+                center,
+                half_m,
+                axis,
+            } => {
+                let hx = axis[0].abs() * half_m[0] + axis[1].abs() * half_m[1];
+                let hy = axis[1].abs() * half_m[0] + axis[0].abs() * half_m[1];
+                [
+                    center[0] - hx,
+                    center[1] - hy,
+                    center[0] + hx,
+                    center[1] + hy,
+                ]
+            }
+            Solid::Circle { center, radius_m } => [
+                center[0] - radius_m,
+                center[1] - radius_m,
+                center[0] + radius_m,
+                center[1] + radius_m,
+            ],
         }
     }
+}
 
-    /// The centre of the solid's bounding disc, m.
-    fn centre(&self) -> [f64; 2] {
-        match *self {
-            Solid::Segment { a, b } => [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])],
-            Solid::Rect { center, .. } | Solid::Circle { center, .. } => center,
-        }
-    }
+/// Whether `p` is at least `margin_m` outside the box `e` along x or y: then nothing in the
+/// box is nearer than `margin_m`, with no square root.
+#[inline]
+fn beyond(e: &[f64; 4], p: [f64; 2], margin_m: f64) -> bool {
+    p[0] <= e[0] - margin_m
+        || p[0] >= e[2] + margin_m
+        || p[1] <= e[1] - margin_m
+        || p[1] >= e[3] + margin_m
 }
 
 /// The point of the segment `a`-`b` nearest `p`.
@@ -141,6 +166,9 @@ pub const PUSH_OUT_SLACK_M: f64 = 1e-6;
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Surfaces {
     solids: Vec<Solid>,
+    /// Each solid's [`Solid::extent`], in the same order: most queries are far from most
+    /// solids, and a box test rejects them without a distance.
+    extents: Vec<[f64; 4]>,
 }
 
 impl Surfaces {
@@ -180,7 +208,8 @@ impl Surfaces {
                 radius_m: o.radius_m,
             });
         }
-        Surfaces { solids }
+        let extents = solids.iter().map(Solid::extent).collect();
+        Surfaces { solids, extents }
     }
 
     /// The solids, in the arena's order: walls, boxes, obstacles.
@@ -191,9 +220,8 @@ impl Surfaces {
     /// Signed distance from `p` to each solid's surface (negative inside) and the unit vector
     /// out of it, for every solid nearer than `range_m` (called once per solid, in order).
     pub fn for_each_near(&self, p: [f64; 2], range_m: f64, mut f: impl FnMut(f64, [f64; 2])) {
-        for s in &self.solids {
-            let c = s.centre();
-            if len(p[0] - c[0], p[1] - c[1]) - s.bound_m() >= range_m {
+        for (s, e) in self.solids.iter().zip(&self.extents) {
+            if beyond(e, p, range_m) {
                 continue;
             }
             if let Some((d, n)) = s.distance(p)
@@ -243,9 +271,11 @@ impl Surfaces {
         let mut touched = false;
         for _ in 0..PUSH_OUT_ROUNDS {
             let mut moved = false;
-            for s in &self.solids {
-                let c = s.centre();
-                if len(pos[0] - c[0], pos[1] - c[1]) - s.bound_m() >= radius_m {
+            for (s, e) in self.solids.iter().zip(&self.extents) {
+                // A thin wall crossed on the way from `from` lies within the way's length of
+                // `pos` (as it is now, after the solids before this one).
+                let reach_m = radius_m + len(pos[0] - from[0], pos[1] - from[1]);
+                if beyond(e, *pos, reach_m) {
                     continue;
                 }
                 let hit = match *s {
@@ -466,6 +496,10 @@ mod tests {
         s.push_out([0.0, 0.26], &mut pos, &mut vel, 0.25);
         assert!((pos[1] - 0.25).abs() < 1e-12, "{pos:?}");
         assert_eq!(vel, [0.0, 0.0]);
+        // Shoved farther across than its radius: the wall is still within reach of the way.
+        let (mut pos, mut vel) = ([0.1, -0.4], [0.0, -1.0]);
+        s.push_out([0.0, 0.26], &mut pos, &mut vel, 0.25);
+        assert!((pos[1] - 0.25).abs() < 1e-12, "{pos:?}");
     }
 
     #[test]
