@@ -429,6 +429,15 @@ fn a_bad_collision_free_speed_parameter_or_a_field_of_the_other_model_is_named()
     );
     let e = err("{ kind = \"collision_free\" }");
     assert!(e.contains("unknown variant"), "{e}");
+    // The social force model's wall law and fluctuation are its own, and checked.
+    let e = err("{ kind = \"collision_free_speed\", wall_law = \"body_surface\" }");
+    assert!(e.contains("crowd.model.wall_law"), "{e}");
+    let e = err("{ kind = \"collision_free_speed\", noise_sd_mps = 0.1 }");
+    assert!(e.contains("crowd.model.noise_sd_mps"), "{e}");
+    let e = err("{ noise_sd_mps = -0.1 }");
+    assert!(e.contains("crowd.model.noise_sd_mps"), "{e}");
+    let e = err("{ wall_law = \"body_surface\", body_wall_range_m = 0.0 }");
+    assert!(e.contains("crowd.model.body_wall_range_m"), "{e}");
 }
 
 #[test]

@@ -346,6 +346,12 @@ pub fn bottleneck_world(
     thickness_m: f64,
     seed: u64,
 ) -> String {
+    bottleneck_world_with(&model_table(model), width_m, thickness_m, seed)
+}
+
+/// The bottleneck world of [`bottleneck_world`] with the `[crowd] model` table `model`
+/// written out (for a model's options: `{ wall_law = "body_surface" }`).
+pub fn bottleneck_world_with(model: &str, width_m: f64, thickness_m: f64, seed: u64) -> String {
     let l = ROOM_M;
     let (lo, hi) = (l / 2.0 - width_m / 2.0, l / 2.0 + width_m / 2.0);
     let r = RADIUS_M;
@@ -376,7 +382,6 @@ region = {{ min = [0.5, 0.5], max = [{x1}, {y1}] }}
 via = [ [{l}, {mid}], [{beyond}, {mid}] ]
 goal_region = {{ min = [{g0}, {gy0}], max = [{g1}, {gy1}] }}
 {FAR_ROBOT}"#,
-        model = model_table(model),
         x1 = l - 1.0,
         y1 = l - 0.5,
         mid = l / 2.0,
@@ -428,9 +433,20 @@ pub fn run_bottleneck(
     thickness_m: f64,
     seed: u64,
 ) -> Result<BottleneckResult, ValidationError> {
+    run_bottleneck_with(&model_table(model), width_m, thickness_m, seed)
+}
+
+/// [`run_bottleneck`] with the `[crowd] model` table `model` written out
+/// ([`bottleneck_world_with`]).
+pub fn run_bottleneck_with(
+    model: &str,
+    width_m: f64,
+    thickness_m: f64,
+    seed: u64,
+) -> Result<BottleneckResult, ValidationError> {
     let world = load(
         "validation_bottleneck.toml",
-        &bottleneck_world(model, width_m, thickness_m, seed),
+        &bottleneck_world_with(model, width_m, thickness_m, seed),
     )?;
     let walkers = world.spec.crowd.groups[0].count;
     let mut runner = Runner::new(Sim::new(world));

@@ -722,7 +722,10 @@ mod tests {
         let world = soak_world(&SoakSpec::new(1.0, 10, 1)).unwrap();
         let sim = Sim::new(world);
         let allowed = sim.physics_allowed_linear_error_m();
-        assert!((PENETRATION_TOLERANCE_M - allowed).abs() < 1e-9, "{allowed}");
+        assert!(
+            (PENETRATION_TOLERANCE_M - allowed).abs() < 1e-9,
+            "{allowed}"
+        );
     }
 
     fn sample(at_s: f64, peak_rss_mib: f64) -> MemorySample {

@@ -20,8 +20,8 @@
 //! it within one step.
 
 use super::crowd::len;
-use super::surfaces::Surfaces;
 use super::free_walk::PointGrid;
+use super::surfaces::Surfaces;
 use crate::world::{ArenaSpec, SocialForceSpec};
 
 /// How far each exponential is followed, in its ranges: beyond 10 ranges a term is below

@@ -18,7 +18,7 @@
 //! runs in vector lanes with its own `exp` ([`exp_neg`]), bit for bit the scalar arithmetic.
 
 use super::surfaces::Surfaces;
-use crate::world::{Region, SocialForceSpec};
+use crate::world::{Region, SocialForceSpec, WallLaw};
 
 /// Euclidean length without libm's overflow-safe `hypot`, which costs several times more and
 /// guards against magnitudes (1e150) no scene has.
@@ -603,6 +603,82 @@ pub fn wall_repulsion(d_m: f64, strength_m2ps2: f64, range_m: f64) -> f64 {
     strength_m2ps2 / range_m * (-x).exp() * taper(x)
 }
 
+/// How far from a walker's centre the model's wall law reaches, m: 8 ranges
+/// ([`CUTOFF_RANGES`]) from the centre (HM1995) or from the body's surface (body surface).
+pub fn wall_reach_m(params: &SocialForceSpec, radius_m: f64) -> f64 {
+    match params.wall_law {
+        WallLaw::Hm1995 => CUTOFF_RANGES * params.wall_range_m,
+        WallLaw::BodySurface => radius_m + CUTOFF_RANGES * params.body_wall_range_m,
+    }
+}
+
+/// The push of a wall, box or obstacle whose nearest point is `d_m` from the centre of a
+/// walker of radius `radius_m`, by the model's wall law, m/s^2. Inside a solid, or (body
+/// surface) with the body pressed into it, the push stays at its contact value: the contacts
+/// put the walker back out, and a push growing without bound there would only make the
+/// contact resolution fight it.
+#[inline]
+pub fn wall_push_mps2(params: &SocialForceSpec, d_m: f64, radius_m: f64) -> f64 {
+    match params.wall_law {
+        WallLaw::Hm1995 => wall_repulsion(
+            d_m.max(0.0),
+            params.wall_strength_m2ps2,
+            params.wall_range_m,
+        ),
+        WallLaw::BodySurface => {
+            let x = (d_m - radius_m).max(0.0) / params.body_wall_range_m;
+            params.body_wall_strength_mps2 * (-x).exp() * taper(x)
+        }
+    }
+}
+
+/// The door rule: the preferred speed above which a lone walker of radius `radius_m`, walking
+/// on a door's centre line, passes a door `width_m` wide in a wall, m/s. Ahead of the door
+/// (and ahead of a thick wall's face alike) each jamb's nearest point is its corner, so the
+/// two jambs push back with `2 f(rho) x / rho` at `x` before the door plane, `rho` the
+/// distance to each corner; within a thick wall's passage the pushes are sideways and cancel.
+/// A walker standing where that push is largest is held there if its driving term at rest,
+/// `v0 / tau`, is no larger, so this returns `tau` times the largest push (sampled every
+/// 0.1 mm, well below the walls' ranges). Faster walkers pass; slower ones stop before the
+/// door for good, unless their momentum carries them over (the rule holds a walker that
+/// reaches the door slowly).
+pub fn door_pass_speed_mps(params: &SocialForceSpec, width_m: f64, radius_m: f64) -> f64 {
+    let h = 0.5 * width_m;
+    let reach = wall_reach_m(params, radius_m);
+    let mut most = 0.0f64;
+    let samples = (reach / 1e-4).ceil() as usize;
+    for k in 1..=samples {
+        let x = k as f64 * 1e-4;
+        let rho = len(x, h);
+        if rho > reach {
+            break;
+        }
+        most = most.max(2.0 * wall_push_mps2(params, rho, radius_m) * x / rho);
+    }
+    params.relaxation_time_s * most
+}
+
+/// Two standard normal numbers for the fluctuation term of walker `who` at step `step` of a
+/// run seeded `seed`: a hash of the three (SplitMix64, Steele, Lea and Flood 2014) gives two
+/// uniforms, Box-Muller two normals. Drawn from the key rather than from a generator that
+/// walks on, so that it holds no state (nothing to checkpoint) and a walker's noise does not
+/// depend on who else is in the scene or in which order they are stepped.
+pub fn fluctuation(seed: u64, who: u64, step: u64) -> [f64; 2] {
+    fn mix(mut z: u64) -> u64 {
+        z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    let h = mix(mix(mix(seed) ^ who) ^ step);
+    // 53-bit uniforms, the first in (0, 1] so that its logarithm is finite.
+    let unit = |x: u64| (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+    let (u1, u2) = (1.0 - unit(h), unit(mix(h)));
+    let r = (-2.0 * u1.ln()).sqrt();
+    let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+    [r * c, r * s]
+}
+
 /// The person a query asks for: where they stand and look, the pair constants of the pushes
 /// on them, and the field of view's weights.
 #[derive(Debug, Clone, Copy)]
@@ -738,13 +814,15 @@ impl Candidates {
 }
 
 /// Accelerations of the crowd members `members` (indices into `agents`) for one step.
-/// `agents` holds everyone (scripted people too, as obstacles that move); `robots` are the
-/// robots as agents (each checked, however far). `grid` must be built over `agents` with
+/// `agents` holds everyone (scripted people too, as obstacles that move), `radii_m` their body
+/// radii (for the wall law that measures from the body's surface); `robots` are the robots as
+/// agents (each checked, however far). `grid` must be built over `agents` with
 /// [`Grid::rebuild_reach`]; its buffers are reused.
 #[allow(clippy::too_many_arguments)]
 pub fn accelerations(
     params: &SocialForceSpec,
     agents: &[AgentState],
+    radii_m: &[f64],
     desired_vel: &[[f64; 2]],
     members: &[usize],
     grid: &mut Grid,
@@ -790,11 +868,9 @@ pub fn accelerations(
             acc[0] += f[0];
             acc[1] += f[1];
         }
-        let range = CUTOFF_RANGES * params.wall_range_m;
-        surfaces.for_each_near(a.pos, range, |d, n| {
-            // Inside a solid (pressed in by contacts) the push stays at its contact value; the
-            // contacts put the walker back out.
-            let mag = wall_repulsion(d.max(0.0), params.wall_strength_m2ps2, params.wall_range_m);
+        let radius_m = radii_m[i];
+        surfaces.for_each_near(a.pos, wall_reach_m(params, radius_m), |d, n| {
+            let mag = wall_push_mps2(params, d, radius_m);
             acc[0] += mag * n[0];
             acc[1] += mag * n[1];
         });
@@ -809,6 +885,62 @@ pub fn accelerations(
 mod tests {
     use super::*;
     use crate::world::ArenaSpec;
+
+    #[test]
+    fn the_fluctuation_is_standard_normal_and_independent_per_walker_and_step() {
+        // 40 000 draws (20 000 keys, two axes): the mean's standard error is 0.005 and the
+        // variance's 0.007, so 5 of each bounds a chance failure below 1e-6.
+        let n = 20_000u64;
+        let (mut sum, mut sq, mut cross) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            let z = fluctuation(7, k % 100, k / 100);
+            sum += z[0] + z[1];
+            sq += z[0] * z[0] + z[1] * z[1];
+            cross += z[0] * z[1];
+        }
+        let m = 2.0 * n as f64;
+        assert!((sum / m).abs() < 5.0 * (1.0 / m).sqrt(), "mean {}", sum / m);
+        assert!(
+            (sq / m - 1.0).abs() < 5.0 * (2.0 / m).sqrt(),
+            "variance {}",
+            sq / m
+        );
+        assert!(
+            (cross / n as f64).abs() < 5.0 / (n as f64).sqrt(),
+            "axes correlate"
+        );
+        assert_eq!(fluctuation(7, 3, 9), fluctuation(7, 3, 9));
+        assert_ne!(fluctuation(7, 3, 9), fluctuation(7, 4, 9));
+        assert_ne!(fluctuation(7, 3, 9), fluctuation(7, 3, 10));
+        assert_ne!(fluctuation(7, 3, 9), fluctuation(8, 3, 9));
+    }
+
+    #[test]
+    fn the_body_surface_law_pushes_from_the_bodys_surface() {
+        let p = SocialForceSpec {
+            wall_law: WallLaw::BodySurface,
+            ..SocialForceSpec::default()
+        };
+        let (a, b, r) = (p.body_wall_strength_mps2, p.body_wall_range_m, 0.25);
+        // A/m at the surface, and inside it; then A/m exp(-(d - r)/B) out to the taper.
+        assert_eq!(wall_push_mps2(&p, r, r), a);
+        assert_eq!(wall_push_mps2(&p, 0.1, r), a);
+        for d in [0.3, 0.4, 0.6, r + 6.9 * b] {
+            let expect = a * (-(d - r) / b).exp();
+            assert!(
+                (wall_push_mps2(&p, d, r) - expect).abs() < 1e-12 * a,
+                "at {d} m"
+            );
+        }
+        assert_eq!(wall_push_mps2(&p, r + CUTOFF_RANGES * b, r), 0.0);
+        assert_eq!(wall_reach_m(&p, r), r + CUTOFF_RANGES * b);
+        // HM1995's law keeps its bits: the push of `wall_repulsion` from the centre.
+        let hm = SocialForceSpec::default();
+        assert_eq!(
+            wall_push_mps2(&hm, 0.3, r).to_bits(),
+            wall_repulsion(0.3, hm.wall_strength_m2ps2, hm.wall_range_m).to_bits()
+        );
+    }
 
     #[test]
     fn exp_neg_is_within_an_ulp_of_libm() {
@@ -927,6 +1059,7 @@ mod tests {
             accelerations(
                 &params,
                 &[walker],
+                &[0.25],
                 &[[0.0, 0.0]],
                 &[0],
                 &mut grid,
@@ -1008,6 +1141,7 @@ mod tests {
         accelerations(
             &params,
             &agents,
+            &vec![0.25; agents.len()],
             &[a.vel],
             &[0],
             &mut grid,
@@ -1161,8 +1295,16 @@ mod tests {
                 };
                 let mut grid = Grid::default();
                 grid.rebuild_reach(&[a], &params);
-                let acc =
-                    accelerations(&params, &[a], &[[0.0; 2]], &[0], &mut grid, &surfaces, &[]);
+                let acc = accelerations(
+                    &params,
+                    &[a],
+                    &[0.25],
+                    &[[0.0; 2]],
+                    &[0],
+                    &mut grid,
+                    &surfaces,
+                    &[],
+                );
                 let (expect, _) = model(d);
                 assert!(
                     (acc[0][1] - expect).abs() <= 1e-9 * (1.0 + expect),

@@ -90,16 +90,41 @@ impl Sim {
         let dt = self.dt_s();
         let acc = match params.kind {
             CrowdModelKind::SocialForce => {
+                let radii: Vec<f64> = self
+                    .people
+                    .iter()
+                    .chain(&self.crowd.members)
+                    .map(|p| p.radius_m)
+                    .collect();
                 self.crowd.grid.rebuild_reach(&agents, &params);
-                crowd::accelerations(
+                let mut acc = crowd::accelerations(
                     &params,
                     &agents,
+                    &radii,
                     &desired,
                     &members,
                     &mut self.crowd.grid,
                     &self.crowd.surfaces,
                     &robots,
-                )
+                );
+                if params.noise_sd_mps > 0.0 {
+                    let named = self.people.len();
+                    for (a, &i) in acc.iter_mut().zip(&members) {
+                        // Named people and members drawn apart: a member's serial never
+                        // reaches the top of the range.
+                        let who = if i < named {
+                            u64::MAX - i as u64
+                        } else {
+                            self.crowd.serials[i - named] as u64
+                        };
+                        let z = crowd::fluctuation(self.world.spec.run.seed, who, self.step_index);
+                        let k =
+                            params.noise_sd_mps * (2.0 / (params.relaxation_time_s * dt)).sqrt();
+                        a[0] += k * z[0];
+                        a[1] += k * z[1];
+                    }
+                }
+                acc
             }
             CrowdModelKind::CollisionFreeSpeed => {
                 let people = self.people.iter().chain(&self.crowd.members);

@@ -320,7 +320,10 @@ impl Sim {
     /// `allowed_linear_error` at the scene's length unit. The invariant of the walls is
     /// that nobody ends a step deeper than this inside one.
     pub fn physics_allowed_linear_error_m(&self) -> f64 {
-        self.scene.physics.integration_parameters.allowed_linear_error() as f64
+        self.scene
+            .physics
+            .integration_parameters
+            .allowed_linear_error() as f64
     }
 
     /// Simulation time, s.

@@ -380,7 +380,16 @@ mod tests {
             };
             let mut grid = Grid::default();
             grid.rebuild_reach(&[a], &params);
-            accelerations(&params, &[a], &[[0.0; 2]], &[0], &mut grid, &s, &[])[0]
+            accelerations(
+                &params,
+                &[a],
+                &[0.25],
+                &[[0.0; 2]],
+                &[0],
+                &mut grid,
+                &s,
+                &[],
+            )[0]
         };
         // Round the top end at 0.3 m from the solid: across the west face, the cap, the east
         // face. The push is always the model's at the distance to the solid, pointing away

@@ -250,6 +250,73 @@ pub struct SocialForceSpec {
         skip_serializing_if = "is_cfs_geometry_range"
     )]
     pub geometry_range_m: f64,
+    /// Social force model: how walls, boxes and obstacles repel. `"hm1995"` (the default):
+    /// `U0/R exp(-d/R)` with `d` from the walker's centre (`wall_strength_m2ps2`,
+    /// `wall_range_m`); `"body_surface"`: Helbing, Farkas and Vicsek (2000),
+    /// `A/m exp((r - d)/B)` from the body's surface (`body_wall_strength_mps2`,
+    /// `body_wall_range_m`). docs/crowd.md ("Doors") gives the door each lets through.
+    #[serde(default, skip_serializing_if = "WallLaw::is_hm1995")]
+    pub wall_law: WallLaw,
+    /// Social force model, `wall_law = "body_surface"`: the push `A/m` of a wall at the body's
+    /// surface, m/s^2 (25: A = 2000 N on m = 80 kg, Helbing, Farkas and Vicsek 2000).
+    #[serde(
+        default = "body_wall_strength",
+        skip_serializing_if = "is_body_wall_strength"
+    )]
+    pub body_wall_strength_mps2: f64,
+    /// Social force model, `wall_law = "body_surface"`: the range B of the push, m (0.08 m,
+    /// ibid.); followed out to 8 B beyond the body's surface, tapered to zero from 7 B.
+    #[serde(
+        default = "body_wall_range",
+        skip_serializing_if = "is_body_wall_range"
+    )]
+    pub body_wall_range_m: f64,
+    /// Social force model: the fluctuation term (Helbing and Molnár 1995, eq. (1); Helbing,
+    /// Farkas and Vicsek 2000's `xi`), as the standard deviation of the velocity it alone
+    /// would keep up against the relaxation, m/s (0: none, the default). Each walker's
+    /// velocity gets a seeded Gaussian kick of `sd sqrt(2 dt / tau)` per axis every step (an
+    /// Ornstein-Uhlenbeck process with the relaxation time tau), so its size does not depend
+    /// on the step.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub noise_sd_mps: f64,
+}
+
+/// How walls, boxes and obstacles repel a walker in the social force model.
+#[derive(Debug, Clone, Copy, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WallLaw {
+    /// Helbing and Molnár (1995): `U0/R exp(-d/R)` from the walker's centre. With the paper's
+    /// values (50 m/s^2 at the wall, R = 0.2 m) a 1.0 m door holds back anyone slower than
+    /// 1.39 m/s (docs/crowd.md, "Doors").
+    #[default]
+    Hm1995,
+    /// Helbing, Farkas and Vicsek (2000), "Simulating dynamical features of escape panic":
+    /// `A/m exp((r - d)/B)` from the body's surface (JuPedSim's social force model has this
+    /// form). Contacts are Rapier's or the projection's, as for the other law.
+    BodySurface,
+}
+
+impl WallLaw {
+    /// Whether this is the default, HM1995's law (left out when written).
+    pub fn is_hm1995(&self) -> bool {
+        *self == WallLaw::Hm1995
+    }
+}
+
+fn body_wall_strength() -> f64 {
+    25.0
+}
+fn body_wall_range() -> f64 {
+    0.08
+}
+fn is_body_wall_strength(v: &f64) -> bool {
+    *v == body_wall_strength()
+}
+fn is_body_wall_range(v: &f64) -> bool {
+    *v == body_wall_range()
+}
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn cfs_time_gap() -> f64 {
@@ -348,6 +415,10 @@ impl Default for SocialForceSpec {
             neighbour_range_m: cfs_neighbour_range(),
             geometry_strength: cfs_geometry_strength(),
             geometry_range_m: cfs_geometry_range(),
+            wall_law: WallLaw::Hm1995,
+            body_wall_strength_mps2: body_wall_strength(),
+            body_wall_range_m: body_wall_range(),
+            noise_sd_mps: 0.0,
         }
     }
 }
@@ -606,6 +677,17 @@ fn check_model_fields(c: &mut Checker, m: &SocialForceSpec) {
         ),
         ("wall_range_m", m.wall_range_m, d.wall_range_m),
         (
+            "body_wall_strength_mps2",
+            m.body_wall_strength_mps2,
+            d.body_wall_strength_mps2,
+        ),
+        (
+            "body_wall_range_m",
+            m.body_wall_range_m,
+            d.body_wall_range_m,
+        ),
+        ("noise_sd_mps", m.noise_sd_mps, d.noise_sd_mps),
+        (
             "robot_strength_m2ps2",
             m.robot_strength_m2ps2,
             d.robot_strength_m2ps2,
@@ -640,6 +722,26 @@ fn check_model_fields(c: &mut Checker, m: &SocialForceSpec) {
                     owner.as_str()
                 ),
             );
+        }
+    }
+    if m.kind == CrowdModelKind::CollisionFreeSpeed && !m.wall_law.is_hm1995() {
+        c.fail(
+            "crowd.model.wall_law",
+            "wall_law belongs to kind = \"social_force\", and this crowd's model is kind = \"collision_free_speed\"",
+            "remove wall_law, or write kind = \"social_force\" to use that model",
+        );
+    }
+    if m.kind == CrowdModelKind::SocialForce {
+        c.positive(
+            "crowd.model.body_wall_range_m",
+            m.body_wall_range_m,
+            "body_wall_range_m",
+        );
+        for (name, v) in [
+            ("body_wall_strength_mps2", m.body_wall_strength_mps2),
+            ("noise_sd_mps", m.noise_sd_mps),
+        ] {
+            c.non_negative(&format!("crowd.model.{name}"), v, name);
         }
     }
     if m.kind == CrowdModelKind::CollisionFreeSpeed {

@@ -32,7 +32,7 @@ pub use controller::{
     PidSpec, PotentialFieldSpec, Setpoint,
 };
 pub use crowd::{
-    CrowdBodies, CrowdModelKind, CrowdSpec, FlowSpec, GroupSpec, Region, SocialForceSpec,
+    CrowdBodies, CrowdModelKind, CrowdSpec, FlowSpec, GroupSpec, Region, SocialForceSpec, WallLaw,
 };
 pub use error::{Problem, WorldError, line_column, render_report};
 pub use people::{Leg, MotionKind, PersonSpec, Role, replay_person_id};
