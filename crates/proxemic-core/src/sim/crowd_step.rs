@@ -215,19 +215,26 @@ impl Sim {
         }
         let everyone = self.people.iter().chain(&crowd.members);
         let with_bodies = everyone.zip(bodies_of(&self.scene.person_bodies, &crowd.bodies));
-        let fixed: Vec<FixedDisc> = with_bodies
+        let (fixed, handles): (Vec<FixedDisc>, Vec<RigidBodyHandle>) = with_bodies
             .filter_map(|(p, body)| {
-                let b = &physics.bodies[body?];
+                let handle = body?;
+                let b = &physics.bodies[handle];
                 let (t, v) = (b.translation(), b.linvel());
-                Some(FixedDisc {
-                    pos: [t.x as f64, t.y as f64],
-                    vel_mps: [v.x as f64, v.y as f64],
-                    radius_m: p.radius_m,
-                })
+                Some((
+                    FixedDisc {
+                        pos: [t.x as f64, t.y as f64],
+                        vel_mps: [v.x as f64, v.y as f64],
+                        radius_m: p.radius_m,
+                        // Crowd-driven bodies are dynamic with the crowd's mass; scripted,
+                        // replayed and keyboard-driven people are kinematic.
+                        yields: b.is_dynamic(),
+                    },
+                    handle,
+                ))
             })
-            .collect();
+            .unzip();
         let dt = self.world.spec.run.dt_s;
-        free_walk::step(
+        let reactions = free_walk::step(
             &mut free,
             &acc,
             &fixed,
@@ -235,6 +242,17 @@ impl Sim {
             dt,
             &mut crowd.free_grid,
         );
+        // The free walkers' reaction on the Rapier bodies they touched: the overlap a pinned
+        // walker could not take and the approach to it (free_walk's docs). Bodies nobody
+        // pressed keep their bits.
+        let physics = &mut self.scene.physics;
+        for ((d, r), &handle) in fixed.iter().zip(&reactions).zip(&handles) {
+            if r.pos != d.pos || r.vel_mps != d.vel_mps {
+                let b = &mut physics.bodies[handle];
+                b.set_translation(Vector::new(r.pos[0] as f32, r.pos[1] as f32), true);
+                b.set_linvel(Vector::new(r.vel_mps[0] as f32, r.vel_mps[1] as f32), true);
+            }
+        }
         crowd
             .free_next
             .extend(free.iter().map(|b| (b.pos, b.vel_mps)));

@@ -10,6 +10,15 @@
 //! frictionless: the walkers' colliders have no friction either). Walls, boxes and obstacles
 //! come last ([`Surfaces::push_out`]), each solid in turn and round again until none is
 //! overlapped, so that nobody ends a step inside one, whatever the crowd pressed them into.
+//!
+//! A Rapier-bodied crowd member (a disc that yields, [`FixedDisc::yields`]) feels the free
+//! walkers it touches: where a free walker could not get out of it (pinned by a wall or by
+//! others), the body is moved back by the overlap that is left, clear of every solid, and
+//! loses its velocity of approach, as against a wall ([`Reaction`]). Without that the contact was one-way, and a Rapier-bodied walker walked
+//! through a free one pressed against a wall. The free walker still takes the whole push and
+//! the whole velocity of approach, as against a disc that does not yield: sharing the
+//! approach as equal masses do was tried, and it slowed the shipped doorway's drain from 28 s
+//! to 70 s (docs/crowd.md, "Contacts").
 
 use super::crowd::Cells;
 use super::surfaces::Surfaces;
@@ -24,6 +33,22 @@ pub struct FixedDisc {
     pub vel_mps: [f64; 2],
     /// Radius, m.
     pub radius_m: f64,
+    /// Whether it yields to the free walkers as a body of their mass does: a crowd member's
+    /// dynamic body (every crowd-driven person has the crowd's mass). A scripted, replayed or
+    /// keyboard-driven person's body is kinematic and does not.
+    pub yields: bool,
+}
+
+/// What the free walkers did to one [`FixedDisc`] that yields, to be applied to its body
+/// after their step: where it is moved, and its velocity.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Reaction {
+    /// Its velocity, world frame, m/s: as after the step, less its approach to any free
+    /// walker pinned against it (an inelastic contact with what does not give way).
+    pub vel_mps: [f64; 2],
+    /// Its centre, world frame, m: where it was after the step unless a pinned free walker
+    /// pressed it back.
+    pub pos: [f64; 2],
 }
 
 /// One free walker's state during its step.
@@ -105,6 +130,7 @@ impl PointGrid {
 
 /// One step of the free walkers: each accelerated by its `acc_mps2` over `dt_s`, then their
 /// contacts with each other, with `fixed` and with `surfaces` resolved. `grid` is scratch.
+/// Returns what they did to each of `fixed` ([`Reaction`]).
 pub fn step(
     bodies: &mut [FreeBody],
     acc_mps2: &[[f64; 2]],
@@ -112,7 +138,14 @@ pub fn step(
     surfaces: &Surfaces,
     dt_s: f64,
     grid: &mut PointGrid,
-) {
+) -> Vec<Reaction> {
+    let mut reactions: Vec<Reaction> = fixed
+        .iter()
+        .map(|d| Reaction {
+            vel_mps: d.vel_mps,
+            pos: d.pos,
+        })
+        .collect();
     // Where each walker starts the step, clear of every solid: a thin wall is left on this
     // side, and a walker wedged with no clear place nearby stays here.
     let from: Vec<[f64; 2]> = bodies.iter().map(|b| b.pos).collect();
@@ -159,7 +192,9 @@ pub fn step(
             let normal = [r[0] / dist, r[1] / dist];
             let closing =
                 (b.vel_mps[0] - vel_j[0]) * normal[0] + (b.vel_mps[1] - vel_j[1]) * normal[1];
-            // Equal masses share a push; a disc that does not yield takes none of it.
+            // Equal masses share a push. A Rapier body has stepped and is not moved within
+            // this pass, so the free walker takes all of it; the body gives up only what the
+            // walker could not take (after the walls, below).
             let share = if j < n { 0.5 } else { 1.0 };
             let b = &mut bodies[i];
             b.pos[0] += share * overlap * normal[0];
@@ -185,6 +220,46 @@ pub fn step(
         b.pos = pos;
         b.vel_mps = vel;
     }
+    // What a free walker could not get out of (pinned by a wall or by others), the Rapier
+    // body that yields gives up: it is moved back along the line of centres by the overlap
+    // that is left, in free-walker order, then kept clear of every solid as a free walker is.
+    let mut pressed = vec![false; fixed.len()];
+    for b in bodies.iter() {
+        // The grid holds every fixed disc where it is (index n + k); the walkers have moved
+        // by their overlaps since, and the 3 x 3 cells round where one is now still hold
+        // every disc it can touch.
+        grid.for_each_near(b.pos, |j| {
+            if j < n || !fixed[j - n].yields {
+                return;
+            }
+            let (k, d) = (j - n, &fixed[j - n]);
+            let at = reactions[k].pos;
+            let r = [at[0] - b.pos[0], at[1] - b.pos[1]];
+            let dist = (r[0] * r[0] + r[1] * r[1]).sqrt();
+            let overlap = b.radius_m + d.radius_m - dist;
+            if overlap <= 0.0 || dist < 1e-12 {
+                return;
+            }
+            let n_b = [r[0] / dist, r[1] / dist];
+            let re = &mut reactions[k];
+            re.pos = [at[0] + overlap * n_b[0], at[1] + overlap * n_b[1]];
+            let rel =
+                (re.vel_mps[0] - b.vel_mps[0]) * n_b[0] + (re.vel_mps[1] - b.vel_mps[1]) * n_b[1];
+            if rel < 0.0 {
+                re.vel_mps[0] -= rel * n_b[0];
+                re.vel_mps[1] -= rel * n_b[1];
+            }
+            pressed[k] = true;
+        });
+    }
+    for (k, d) in fixed.iter().enumerate() {
+        if pressed[k] {
+            let (mut pos, mut vel) = (reactions[k].pos, reactions[k].vel_mps);
+            surfaces.push_out(d.pos, &mut pos, &mut vel, d.radius_m);
+            reactions[k] = Reaction { vel_mps: vel, pos };
+        }
+    }
+    reactions
 }
 
 #[cfg(test)]
@@ -287,6 +362,7 @@ mod tests {
             pos: [0.49, 0.0],
             vel_mps: [0.0, 0.0],
             radius_m: 0.25,
+            yields: false,
         }];
         let mut grid = PointGrid::default();
         step(
@@ -303,5 +379,53 @@ mod tests {
             bodies[0]
         );
         assert!(bodies[0].vel_mps[0].abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_body_that_yields_pressing_a_walker_into_a_wall_is_pushed_back_out_of_it() {
+        // A wall along y = 0, a free walker resting on it, a Rapier-bodied walker 1 cm into it
+        // from above.
+        let arena = ArenaSpec {
+            walls: vec![WallSpec {
+                from: [-5.0, 0.0],
+                to: [5.0, 0.0],
+                thickness_m: 0.0,
+            }],
+            ..ArenaSpec::default()
+        };
+        let surfaces = Surfaces::from_arena(&arena);
+        let mut bodies = [FreeBody {
+            pos: [0.0, 0.25],
+            vel_mps: [0.0, 0.0],
+            radius_m: 0.25,
+        }];
+        let fixed = [FixedDisc {
+            pos: [0.0, 0.74],
+            vel_mps: [0.0, -0.5],
+            radius_m: 0.25,
+            yields: true,
+        }];
+        let mut grid = PointGrid::default();
+        let r = step(&mut bodies, &[[0.0; 2]], &fixed, &surfaces, 0.01, &mut grid);
+        // The walker cannot leave the wall, so the body gives up the whole overlap.
+        assert!((bodies[0].pos[1] - 0.25).abs() < 1e-12, "{:?}", bodies[0]);
+        assert!((r[0].pos[1] - 0.75).abs() < 1e-12, "{:?}", r[0]);
+        // ... and stops against it: the walker, on the wall, does not give way.
+        assert!(r[0].vel_mps[1].abs() < 1e-12, "{:?}", r[0]);
+        // A disc that does not yield is left where it is.
+        let kinematic = [FixedDisc {
+            yields: false,
+            ..fixed[0]
+        }];
+        let r = step(
+            &mut bodies,
+            &[[0.0; 2]],
+            &kinematic,
+            &surfaces,
+            0.01,
+            &mut grid,
+        );
+        assert_eq!(r[0].pos, kinematic[0].pos);
+        assert_eq!(r[0].vel_mps, kinematic[0].vel_mps);
     }
 }
