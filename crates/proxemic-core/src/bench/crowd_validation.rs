@@ -287,7 +287,7 @@ fn run_sampling(
         if sim.time_s() >= t_s - 1e-9 {
             return Ok(());
         }
-        if sim.time_s() >= from_s - 1e-9 && sim.step_index() % every == 0 && !each(sim) {
+        if sim.time_s() >= from_s - 1e-9 && sim.step_index().is_multiple_of(every) && !each(sim) {
             return Ok(());
         }
         if !runner

@@ -36,8 +36,11 @@ open_loop = {{ v_mps = 0.0 }}
     World::from_source("weaving.toml", &text).unwrap()
 }
 
+/// A member's position, velocity, goal and preferred speed.
+type WalkerState = ([f64; 2], [f64; 2], [f64; 2], f64);
+
 /// Each member's position, velocity, goal and preferred speed.
-fn walkers(sim: &Sim) -> Vec<([f64; 2], [f64; 2], [f64; 2], f64)> {
+fn walkers(sim: &Sim) -> Vec<WalkerState> {
     sim.crowd()
         .iter()
         .map(|p| {
@@ -63,7 +66,7 @@ fn walkers(sim: &Sim) -> Vec<([f64; 2], [f64; 2], [f64; 2], f64)> {
 /// of view round `i`'s direction of motion, and the wall along y = 0.
 fn model_acc(
     p: &SocialForceSpec,
-    state: &[([f64; 2], [f64; 2], [f64; 2], f64)],
+    state: &[WalkerState],
     i: usize,
 ) -> [f64; 2] {
     let (x, v, goal, v0) = state[i];
