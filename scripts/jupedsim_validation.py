@@ -19,6 +19,7 @@ Every agent has radius 0.2 m and a desired speed from N(1.34, 0.26) m/s kept wit
 
 import argparse
 import csv
+import sys
 import math
 import pathlib
 import random
@@ -232,12 +233,22 @@ def main():
         w.writeheader()
         for name in a.models.split(","):
             for d in [float(x) for x in a.densities.split(",") if x]:
-                row = corridor(name, d, a.seed, **geometry)
+                try:
+                    row = corridor(name, d, a.seed, **geometry)
+                except RuntimeError as e:
+                    # JuPedSim's social force model can push an agent out of the geometry at
+                    # high density, and then stops the run: that scenario has no row.
+                    print(f"jupedsim {name} corridor at {d} /m^2 failed: {e}", file=sys.stderr)
+                    continue
                 w.writerow({"source": f"jupedsim {jps.__version__}", "model": name,
                             "scenario": "corridor", "parameter": d, **row})
                 f.flush()
             for width in [float(x) for x in a.widths.split(",") if x]:
-                row = bottleneck(name, width, a.seed)
+                try:
+                    row = bottleneck(name, width, a.seed)
+                except RuntimeError as e:
+                    print(f"jupedsim {name} bottleneck {width} m failed: {e}", file=sys.stderr)
+                    continue
                 w.writerow({"source": f"jupedsim {jps.__version__}", "model": name,
                             "scenario": "bottleneck", "parameter": width, **row})
                 f.flush()

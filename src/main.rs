@@ -146,12 +146,14 @@ fn main() -> Result<ExitCode> {
                 widths,
                 seed,
                 python,
+                replot,
             } => cli::crowd_validation::run(&cli::crowd_validation::Options {
                 out,
                 densities,
                 widths,
                 seed,
                 python,
+                replot,
             }),
             Bench::Soak {
                 duration,

@@ -95,12 +95,33 @@ pub struct Options {
     pub seed: u64,
     /// The Python that may have jupedsim.
     pub python: PathBuf,
+    /// Redraw the plot from the CSVs already in `out` instead of running.
+    pub replot: bool,
+}
+
+/// The rows of a CSV this command wrote; none where the file is not there.
+fn read_csv(path: &Path) -> Result<Vec<Row>> {
+    if !path.exists() {
+        return Ok(Vec::new());
+    }
+    let mut r = csv::Reader::from_path(path)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("reading {}", path.display()))?;
+    r.deserialize().map(|row| row.into_diagnostic()).collect()
 }
 
 /// Runs every scenario with both models, then JuPedSim's where it is installed; writes
 /// `proxemic.csv`, `jupedsim.csv` (if run) and `crowd_validation.png` into `out`.
 pub fn run(o: &Options) -> Result<()> {
     std::fs::create_dir_all(&o.out).into_diagnostic()?;
+    if o.replot {
+        let mut all = read_csv(&o.out.join("proxemic.csv"))?;
+        all.extend(read_csv(&o.out.join("jupedsim.csv"))?);
+        let png = o.out.join("crowd_validation.png");
+        plot::draw(&all, &png)?;
+        println!("wrote {}", png.display());
+        return Ok(());
+    }
     let models = [
         CrowdModelKind::SocialForce,
         CrowdModelKind::CollisionFreeSpeed,
@@ -409,11 +430,19 @@ mod plot {
             ]
         }
 
+        /// Where `(x, y)` is drawn, if it lies within the panel's ranges: a point outside
+        /// would land on the axes or in the next panel.
+        fn inside(&self, x: f64, y: f64) -> Option<[f64; 2]> {
+            let within = |v: f64, r: [f64; 2]| v >= r[0] && v <= r[1];
+            (within(x, self.x_range) && within(y, self.y_range)).then(|| self.at(x, y))
+        }
+
         fn axes(&self, c: &mut Canvas, x_step: f64, y_step: f64) {
             let grey = [200, 200, 200];
             let black = [0, 0, 0];
             let ticks = |lo: f64, hi: f64, step: f64| {
-                let n = ((hi - lo) / step).round() as usize;
+                // Ticks within the range only (a range need not end on a tick).
+                let n = ((hi - lo) / step + 1e-9).floor() as usize;
                 (0..=n).map(move |k| lo + k as f64 * step)
             };
             for x in ticks(self.x_range[0], self.x_range[1], x_step) {
@@ -455,20 +484,22 @@ mod plot {
     /// Draws `rows` into a PNG at `path`.
     pub fn draw(rows: &[Row], path: &Path) -> Result<()> {
         let mut c = Canvas::new(3 * PANEL_W, H);
+        // Density out to Weidmann's jam density (5.4 /m^2); flows up to the social force
+        // models' (near 5 /(m s) in the corridor at 4 /m^2, 3.5 /(m s) in the bottleneck).
         let speed = Panel {
             x0: 0.0,
-            x_range: [0.0, 5.0],
+            x_range: [0.0, 5.5],
             y_range: [0.0, 2.0],
         };
         let flow = Panel {
             x0: PANEL_W as f64,
-            x_range: [0.0, 5.0],
-            y_range: [0.0, 3.0],
+            x_range: [0.0, 5.5],
+            y_range: [0.0, 5.0],
         };
         let exits = Panel {
             x0: 2.0 * PANEL_W as f64,
             x_range: [0.6, 1.8],
-            y_range: [0.0, 3.0],
+            y_range: [0.0, 4.0],
         };
         // The empirical range of the specific flow, shaded, under everything.
         let [lo, hi] = EMPIRICAL_SPECIFIC_FLOW_PER_MS;
@@ -495,6 +526,9 @@ mod plot {
         for r in rows {
             let (colour, hollow) = style(r);
             let mut mark = |p: [f64; 2]| {
+                if p.iter().any(|v| !v.is_finite()) {
+                    return;
+                }
                 if hollow {
                     c.ring(p[0], p[1], 6.0, colour);
                 } else {
@@ -503,11 +537,20 @@ mod plot {
             };
             if r.scenario == "corridor" {
                 if let (Some(rho), Some(v)) = (r.density_per_m2, r.speed_mps) {
-                    mark(speed.at(rho, v));
-                    mark(flow.at(rho, rho * v));
+                    if let Some(p) = speed.inside(rho, v) {
+                        mark(p);
+                    }
+                    if let Some(p) = flow.inside(rho, rho * v) {
+                        mark(p);
+                    }
                 }
             } else if let Some(js) = r.specific_flow_per_ms {
-                mark(exits.at(r.parameter, js));
+                // A flow of 0 means fewer than nine tenths got out: nothing was measured.
+                if js > 0.0
+                    && let Some(p) = exits.inside(r.parameter, js)
+                {
+                    mark(p);
+                }
             }
         }
         c.png(path)

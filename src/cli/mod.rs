@@ -298,6 +298,10 @@ pub enum Bench {
         /// A Python interpreter with jupedsim (pip install jupedsim==1.4.2).
         #[arg(long, default_value = "python3")]
         python: PathBuf,
+        /// Run nothing: redraw crowd_validation.png from the proxemic.csv and jupedsim.csv
+        /// an earlier run wrote into --out.
+        #[arg(long)]
+        replot: bool,
     },
     /// Soak a closed room with a crowd (two groups, two flows), a target on laps and two
     /// followers with lidars: every simulated second nobody may be inside a wall or obstacle
