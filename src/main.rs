@@ -164,12 +164,14 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 widths,
                 seed,
                 python,
+                replot,
             } => cli::crowd_validation::run(&cli::crowd_validation::Options {
                 out,
                 densities,
                 widths,
                 seed,
                 python,
+                replot,
             }),
             Bench::Soak {
                 duration,

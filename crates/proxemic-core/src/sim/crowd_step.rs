@@ -90,16 +90,41 @@ impl Sim {
         let dt = self.dt_s();
         let acc = match params.kind {
             CrowdModelKind::SocialForce => {
+                let radii: Vec<f64> = self
+                    .people
+                    .iter()
+                    .chain(&self.crowd.members)
+                    .map(|p| p.radius_m)
+                    .collect();
                 self.crowd.grid.rebuild_reach(&agents, &params);
-                crowd::accelerations(
+                let mut acc = crowd::accelerations(
                     &params,
                     &agents,
+                    &radii,
                     &desired,
                     &members,
                     &mut self.crowd.grid,
                     &self.crowd.surfaces,
                     &robots,
-                )
+                );
+                if params.noise_sd_mps > 0.0 {
+                    let named = self.people.len();
+                    for (a, &i) in acc.iter_mut().zip(&members) {
+                        // Named people and members drawn apart: a member's serial never
+                        // reaches the top of the range.
+                        let who = if i < named {
+                            u64::MAX - i as u64
+                        } else {
+                            self.crowd.serials[i - named] as u64
+                        };
+                        let z = crowd::fluctuation(self.world.spec.run.seed, who, self.step_index);
+                        let k =
+                            params.noise_sd_mps * (2.0 / (params.relaxation_time_s * dt)).sqrt();
+                        a[0] += k * z[0];
+                        a[1] += k * z[1];
+                    }
+                }
+                acc
             }
             CrowdModelKind::CollisionFreeSpeed => {
                 let people = self.people.iter().chain(&self.crowd.members);
@@ -190,19 +215,26 @@ impl Sim {
         }
         let everyone = self.people.iter().chain(&crowd.members);
         let with_bodies = everyone.zip(bodies_of(&self.scene.person_bodies, &crowd.bodies));
-        let fixed: Vec<FixedDisc> = with_bodies
+        let (fixed, handles): (Vec<FixedDisc>, Vec<RigidBodyHandle>) = with_bodies
             .filter_map(|(p, body)| {
-                let b = &physics.bodies[body?];
+                let handle = body?;
+                let b = &physics.bodies[handle];
                 let (t, v) = (b.translation(), b.linvel());
-                Some(FixedDisc {
-                    pos: [t.x as f64, t.y as f64],
-                    vel_mps: [v.x as f64, v.y as f64],
-                    radius_m: p.radius_m,
-                })
+                Some((
+                    FixedDisc {
+                        pos: [t.x as f64, t.y as f64],
+                        vel_mps: [v.x as f64, v.y as f64],
+                        radius_m: p.radius_m,
+                        // Crowd-driven bodies are dynamic with the crowd's mass; scripted,
+                        // replayed and keyboard-driven people are kinematic.
+                        yields: b.is_dynamic(),
+                    },
+                    handle,
+                ))
             })
-            .collect();
+            .unzip();
         let dt = self.world.spec.run.dt_s;
-        free_walk::step(
+        let reactions = free_walk::step(
             &mut free,
             &acc,
             &fixed,
@@ -210,6 +242,17 @@ impl Sim {
             dt,
             &mut crowd.free_grid,
         );
+        // The free walkers' reaction on the Rapier bodies they touched: the overlap a pinned
+        // walker could not take and the approach to it (free_walk's docs). Bodies nobody
+        // pressed keep their bits.
+        let physics = &mut self.scene.physics;
+        for ((d, r), &handle) in fixed.iter().zip(&reactions).zip(&handles) {
+            if r.pos != d.pos || r.vel_mps != d.vel_mps {
+                let b = &mut physics.bodies[handle];
+                b.set_translation(Vector::new(r.pos[0] as f32, r.pos[1] as f32), true);
+                b.set_linvel(Vector::new(r.vel_mps[0] as f32, r.vel_mps[1] as f32), true);
+            }
+        }
         crowd
             .free_next
             .extend(free.iter().map(|b| (b.pos, b.vel_mps)));
