@@ -119,7 +119,7 @@ pub fn run(o: &Options) -> Result<()> {
         all.extend(read_csv(&o.out.join("jupedsim.csv"))?);
         let png = o.out.join("crowd_validation.png");
         plot::draw(&all, &png)?;
-        println!("wrote {}", png.display());
+        outln!("wrote {}", png.display());
         return Ok(());
     }
     let models = [

@@ -382,6 +382,8 @@ mod tests {
                 pos: [0.0, 1.2 - 0.01 * k as f64],
                 vel_mps: [0.0, -1.0],
                 radius_m: 0.25,
+                // A scripted person: kinematic, so nothing the walker does moves it back.
+                yields: false,
             }];
             step(&mut bodies, &[[0.0; 2]], &fixed, &surfaces, 0.01, &mut grid);
             let depth = surfaces.depth(bodies[0].pos, 0.25);
