@@ -165,6 +165,8 @@ impl CrowdModelKind {
 /// Seyfried (2016), with JuPedSim's defaults (its `CollisionFreeSpeedModel`); the fields
 /// `time_gap_s`, `neighbour_*` and `geometry_*` are its own. docs/crowd.md describes how its
 /// first-order velocity enters the second-order pipeline.
+// Every field is always written: checkpoints serialise the world with postcard, which reads
+// fields by position and cannot skip one left out.
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SocialForceSpec {
@@ -243,21 +245,15 @@ pub struct SocialForceSpec {
     /// `wall_range_m`); `"body_surface"`: Helbing, Farkas and Vicsek (2000),
     /// `A/m exp((r - d)/B)` from the body's surface (`body_wall_strength_mps2`,
     /// `body_wall_range_m`). docs/crowd.md ("Doors") gives the door each lets through.
-    #[serde(default, skip_serializing_if = "WallLaw::is_hm1995")]
+    #[serde(default)]
     pub wall_law: WallLaw,
     /// Social force model, `wall_law = "body_surface"`: the push `A/m` of a wall at the body's
     /// surface, m/s^2 (25: A = 2000 N on m = 80 kg, Helbing, Farkas and Vicsek 2000).
-    #[serde(
-        default = "body_wall_strength",
-        skip_serializing_if = "is_body_wall_strength"
-    )]
+    #[serde(default = "body_wall_strength")]
     pub body_wall_strength_mps2: f64,
     /// Social force model, `wall_law = "body_surface"`: the range B of the push, m (0.08 m,
     /// ibid.); followed out to 8 B beyond the body's surface, tapered to zero from 7 B.
-    #[serde(
-        default = "body_wall_range",
-        skip_serializing_if = "is_body_wall_range"
-    )]
+    #[serde(default = "body_wall_range")]
     pub body_wall_range_m: f64,
     /// Social force model: the fluctuation term (Helbing and Molnár 1995, eq. (1); Helbing,
     /// Farkas and Vicsek 2000's `xi`), as the standard deviation of the velocity it alone
@@ -265,7 +261,7 @@ pub struct SocialForceSpec {
     /// velocity gets a seeded Gaussian kick of `sd sqrt(2 dt / tau)` per axis every step (an
     /// Ornstein-Uhlenbeck process with the relaxation time tau), so its size does not depend
     /// on the step.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default)]
     pub noise_sd_mps: f64,
 }
 
@@ -285,7 +281,7 @@ pub enum WallLaw {
 }
 
 impl WallLaw {
-    /// Whether this is the default, HM1995's law (left out when written).
+    /// Whether this is the default, HM1995's law.
     pub fn is_hm1995(&self) -> bool {
         *self == WallLaw::Hm1995
     }
@@ -296,15 +292,6 @@ fn body_wall_strength() -> f64 {
 }
 fn body_wall_range() -> f64 {
     0.08
-}
-fn is_body_wall_strength(v: &f64) -> bool {
-    *v == body_wall_strength()
-}
-fn is_body_wall_range(v: &f64) -> bool {
-    *v == body_wall_range()
-}
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
 }
 
 fn cfs_time_gap() -> f64 {
