@@ -215,10 +215,12 @@ pub fn step(
         });
     }
     for (b, from) in bodies.iter_mut().zip(from) {
-        let (mut pos, mut vel) = (b.pos, b.vel_mps);
-        surfaces.push_out(from, &mut pos, &mut vel, b.radius_m);
-        b.pos = pos;
-        b.vel_mps = vel;
+        surfaces.push_out(from, &mut b.pos, &mut b.vel_mps, b.radius_m);
+    }
+    // Kinematic people only (or nobody with a body near): nothing yields, and the pass below
+    // would ask the grid round every walker for nothing.
+    if !fixed.iter().any(|d| d.yields) {
+        return reactions;
     }
     // What a free walker could not get out of (pinned by a wall or by others), the Rapier
     // body that yields gives up: it is moved back along the line of centres by the overlap
@@ -252,11 +254,9 @@ pub fn step(
             pressed[k] = true;
         });
     }
-    for (k, d) in fixed.iter().enumerate() {
-        if pressed[k] {
-            let (mut pos, mut vel) = (reactions[k].pos, reactions[k].vel_mps);
-            surfaces.push_out(d.pos, &mut pos, &mut vel, d.radius_m);
-            reactions[k] = Reaction { vel_mps: vel, pos };
+    for ((d, re), pressed) in fixed.iter().zip(&mut reactions).zip(pressed) {
+        if pressed {
+            surfaces.push_out(d.pos, &mut re.pos, &mut re.vel_mps, d.radius_m);
         }
     }
     reactions
