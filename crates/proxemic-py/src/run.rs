@@ -61,7 +61,7 @@ pub fn run_world<'py>(
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
     let error = ErrorSlot::default();
     let options = RunOptions {
-        controllers: external_controllers(&world, controllers, &error)?,
+        controllers: external_controllers(&world.world, controllers, &error)?,
         ..RunOptions::default()
     };
     let temp;

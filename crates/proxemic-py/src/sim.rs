@@ -5,14 +5,16 @@
 use crate::world::PyWorld;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
-use proxemic_core::control::{Command, Controller, Observation, Output};
+use proxemic_core::control::{Command, Controller, Observation, Output, StateError};
 use proxemic_core::metrics::Metrics;
+use proxemic_core::record::{Checkpoint, state_bytes};
+use proxemic_core::world::World;
 use proxemic_core::runner::Runner;
 use proxemic_core::sim::sensing::LidarScan;
 use proxemic_core::sim::{ExternalControllers, Sim, SimError};
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use std::sync::{Arc, Mutex};
 
 /// The robot's own state as its odometry reports it (`Observation.robot`).
@@ -243,6 +245,16 @@ impl Controller for PyController {
         "python"
     }
 
+    // The Python object keeps whatever state it has; `Sim.save_state` saves the simulation
+    // around it (the held command included), and the object given to `Sim.restore` goes on.
+    fn save_state(&self) -> Option<Vec<u8>> {
+        Some(Vec::new())
+    }
+
+    fn restore_state(&mut self, _state: &[u8]) -> Result<(), StateError> {
+        Ok(())
+    }
+
     fn tick(&mut self, obs: &Observation) -> Output {
         let command = Python::attach(|py| {
             self.call(py, obs).unwrap_or_else(|e| {
@@ -265,7 +277,7 @@ impl Controller for PyController {
 /// The Python controllers of `controllers` (robot id to controller) for `world`'s external
 /// robots, all reporting errors into `error`.
 pub fn external_controllers(
-    world: &PyWorld,
+    world: &World,
     controllers: Option<&Bound<'_, PyDict>>,
     error: &ErrorSlot,
 ) -> PyResult<ExternalControllers> {
@@ -273,7 +285,7 @@ pub fn external_controllers(
     let Some(controllers) = controllers else {
         return Ok(out);
     };
-    let ids = world.world.spec.external_robots();
+    let ids = world.spec.external_robots();
     for (key, value) in controllers.iter() {
         let id: String = key.extract().map_err(|_| {
             PyTypeError::new_err("controllers are keyed by robot id (\"robot\" for [robot])")
@@ -358,7 +370,7 @@ impl PySim {
         controllers: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PySim> {
         let error = ErrorSlot::default();
-        let external = external_controllers(&world, controllers, &error)?;
+        let external = external_controllers(&world.world, controllers, &error)?;
         let mut w = world.world.clone();
         if let Some(seed) = seed {
             w.spec.run.seed = seed;
@@ -408,6 +420,41 @@ impl PySim {
         m.finish(self.runner.sim());
         let json = serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         py.import("json")?.call_method1("loads", (json,))
+    }
+
+    /// The whole state of the run now (simulation, random generators, the metrics so far),
+    /// as bytes in the checkpoint format, for `Sim.restore`. A Python controller's own state
+    /// is not in them: it stays with the object.
+    fn save_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = state_bytes(self.runner.sim(), &self.metrics)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// The run `state` (from `Sim.save_state`) holds, going on from where it was saved, with
+    /// a Python controller for each `kind = "external"` robot as `Sim(...)` takes them. Steps
+    /// from there are those the saved run would have taken.
+    #[staticmethod]
+    #[pyo3(signature = (state, controllers = None))]
+    fn restore(state: &[u8], controllers: Option<&Bound<'_, PyDict>>) -> PyResult<PySim> {
+        let bad = |e: proxemic_core::record::CheckpointError| PyValueError::new_err(e.to_string());
+        let saved = Checkpoint::from_bytes(std::path::Path::new("<state>"), state).map_err(bad)?;
+        let world = saved.world().map_err(bad)?;
+        let error = ErrorSlot::default();
+        let external = external_controllers(&world, controllers, &error)?;
+        let sim = saved.restore(external).map_err(bad)?;
+        let metrics = saved.metrics().map_err(bad)?;
+        // Saved before the first step, the run's tick at t = 0 is still to come.
+        let runner = if sim.ticks_run() == 0 {
+            Runner::new(sim)
+        } else {
+            Runner::resume(sim)
+        };
+        Ok(PySim {
+            runner,
+            error,
+            metrics,
+        })
     }
 
     /// Simulation time, s.

@@ -164,3 +164,49 @@ def test_metrics_mid_run_and_at_the_end_are_the_runs():
         sim.metrics("robot_9")
     # observation() takes the ids that controllers= takes, as well as an index.
     assert sim.observation("robot").time_s == sim.observation(0).time_s
+
+
+def _same_run(a, b):
+    """Two sims run on to their ends the same: every pose at every 0.5 s, and the metrics."""
+    while not a.finished:
+        a.run_until(a.time_s + 0.5)
+        b.run_until(b.time_s + 0.5)
+        sa, sb = a.state(), b.state()
+        assert sa["time_s"] == sb["time_s"]
+        np.testing.assert_array_equal(sa["people"], sb["people"])
+        np.testing.assert_array_equal(sa["robots"], sb["robots"])
+    assert b.finished
+    assert json.dumps(a.metrics()) == json.dumps(b.metrics())
+
+
+def test_save_state_and_restore_go_on_as_the_run_would():
+    world = proxemic.shipped_world("crowd_follow")
+    world.set("run.duration_s", 4.0)
+    sim = proxemic.Sim(world, seed=5)
+    sim.run_until(1.7)
+    state = sim.save_state()
+    assert isinstance(state, bytes)
+    restored = proxemic.Sim.restore(state)
+    assert restored.time_s == sim.time_s
+    _same_run(sim, restored)
+    # Saved before the first step, the tick at t = 0 is still to come.
+    fresh = proxemic.Sim(world, seed=5)
+    _same_run(fresh, proxemic.Sim.restore(fresh.save_state()))
+
+
+def test_restore_takes_python_controllers_and_refuses_damaged_state():
+    world = proxemic.shipped_world("straight_follow").with_controller("external")
+    world.set("run.duration_s", 3.0)
+    sim = proxemic.Sim(world, controllers={"robot": lambda obs: (0.05, 0.01)})
+    sim.run_until(1.0)
+    state = sim.save_state()
+    restored = proxemic.Sim.restore(state, controllers={"robot": lambda obs: (0.05, 0.01)})
+    _same_run(sim, restored)
+    with pytest.raises(ValueError, match="kind = \"external\""):
+        proxemic.Sim.restore(state)
+    damaged = bytearray(state)
+    damaged[len(damaged) // 2] ^= 0xFF
+    with pytest.raises(ValueError, match="damaged"):
+        proxemic.Sim.restore(bytes(damaged))
+    with pytest.raises(ValueError, match="not a proxemic checkpoint"):
+        proxemic.Sim.restore(b"hello")

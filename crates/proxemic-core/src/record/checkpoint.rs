@@ -129,6 +129,12 @@ impl Checkpoint {
     /// Reads and checks the checkpoint at `path`.
     pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
         let bytes = std::fs::read(path).file_context("cannot read", path)?;
+        Checkpoint::from_bytes(path, &bytes)
+    }
+
+    /// Checks and decodes the bytes of a checkpoint; `path` names them in errors (the file
+    /// they came from, or a label such as `<state>` for bytes held in memory).
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
         let Some(rest) = bytes.strip_prefix(MAGIC) else {
             return Err(CheckpointError::NotACheckpoint {
                 path: path.to_path_buf(),
@@ -316,28 +322,7 @@ impl Recording {
             .recorder
             .marks()
             .file_context("cannot sync the run's files into", &dir)?;
-        let world = sim.world();
-        let contents = Contents {
-            world_file: world.file.display().to_string(),
-            world_sha256: world.sha256.clone(),
-            // A run does not use a lesson, and postcard cannot hold the TOML values of its
-            // changes: the checkpoint keeps the world without it.
-            world: crate::world::WorldSpec {
-                lesson: None,
-                ..world.spec.clone()
-            },
-            at_s: sim.time_s(),
-            sim: sim.save_state()?,
-            metrics: Metrics::save_states(&self.metrics),
-            files,
-            wall_time_s: plan.wall_time_s(),
-            every_s: plan.every_s,
-        };
-        let body = postcard::to_allocvec(&contents).expect("serialising to memory cannot fail");
-        let mut bytes = MAGIC.to_vec();
-        bytes.extend_from_slice(&VERSION.to_le_bytes());
-        bytes.extend_from_slice(&Sha256::digest(&body));
-        bytes.extend(body);
+        let bytes = encode(sim, &self.metrics, files, plan.wall_time_s(), plan.every_s)?;
         write_atomically(&plan.path, &bytes)?;
         plan.written += 1;
         plan.next_step = (sim.step_index() / plan.every_steps + 1) * plan.every_steps;
@@ -365,6 +350,46 @@ impl Observer for Recording {
     fn on_end(&mut self, sim: &Sim) -> Result<(), ObserverError> {
         self.metrics.on_end(sim)
     }
+}
+
+/// The bytes of a checkpoint of `sim` now, with its robots' `metrics` and its files' marks.
+fn encode(
+    sim: &Sim,
+    metrics: &[Metrics],
+    files: Vec<FileMark>,
+    wall_time_s: f64,
+    every_s: f64,
+) -> Result<Vec<u8>, CheckpointError> {
+    let world = sim.world();
+    let contents = Contents {
+        world_file: world.file.display().to_string(),
+        world_sha256: world.sha256.clone(),
+        // A run does not use a lesson, and postcard cannot hold the TOML values of its
+        // changes: the checkpoint keeps the world without it.
+        world: crate::world::WorldSpec {
+            lesson: None,
+            ..world.spec.clone()
+        },
+        at_s: sim.time_s(),
+        sim: sim.save_state()?,
+        metrics: Metrics::save_states(metrics),
+        files,
+        wall_time_s,
+        every_s,
+    };
+    let body = postcard::to_allocvec(&contents).expect("serialising to memory cannot fail");
+    let mut bytes = MAGIC.to_vec();
+    bytes.extend_from_slice(&VERSION.to_le_bytes());
+    bytes.extend_from_slice(&Sha256::digest(&body));
+    bytes.extend(body);
+    Ok(bytes)
+}
+
+/// The state of a run held in memory rather than written into a run folder (Python's
+/// `Sim.save_state`): a checkpoint of `sim` and its robots' `metrics` with no files, which
+/// [`Checkpoint::from_bytes`] reads back. Its wall time and checkpoint interval are 0.
+pub fn state_bytes(sim: &Sim, metrics: &[Metrics]) -> Result<Vec<u8>, CheckpointError> {
+    encode(sim, metrics, Vec::new(), 0.0, 0.0)
 }
 
 /// Writes `bytes` to `path` through `path.partial`: synced, then renamed over `path`.

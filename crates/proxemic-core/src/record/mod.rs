@@ -11,7 +11,7 @@ mod recorder;
 mod summary;
 mod trace;
 
-pub use checkpoint::{CHECKPOINT_FILE, Checkpoint, CheckpointError};
+pub use checkpoint::{CHECKPOINT_FILE, Checkpoint, CheckpointError, state_bytes};
 pub use crowd_csv::CrowdWriter;
 pub use output_size::{estimated_output_bytes, free_space_bytes, human_bytes};
 pub use recorder::{FileMark, FinishError, Recorder, Synced, resume_file};

@@ -183,6 +183,11 @@ impl Sim {
         self.clock.step_index
     }
 
+    /// Control ticks run (0 before the run's first, at t = 0).
+    pub fn ticks_run(&self) -> u64 {
+        self.clock.ticks
+    }
+
     /// Whether the world's duration has been simulated.
     pub fn finished(&self) -> bool {
         self.clock.step_index >= self.clock.total_steps
