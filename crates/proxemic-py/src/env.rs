@@ -6,18 +6,24 @@
 //! observation: the same sequence of states as a headless run of the world with the agent as
 //! its `kind = "external"` controller ([`Runner::control_period`]).
 
+use crate::render::{Painter, TRACE_S};
 use crate::world::PyWorld;
+use numpy::PyArray3;
 use numpy::{PyArray1, PyArrayMethods};
 use proxemic_core::control::{Command, Controller, Observation, Output};
 use proxemic_core::experiment::with_controller;
 use proxemic_core::proxemics::INTIMATE_M;
+use proxemic_core::runner::divergence::{FASTEST_SHOVE_MPS, speed_bounds};
 use proxemic_core::runner::{Observer, ObserverError, Runner};
 use proxemic_core::sim::{ExternalControllers, Sim, relative_state};
+use proxemic_core::view::Traces;
+use proxemic_core::world::limits::EXTENT_M;
 use proxemic_core::world::{ControllerKind, PRIMARY_ROBOT_ID, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
 use std::sync::atomic::Ordering;
@@ -68,6 +74,56 @@ pub struct Weights {
     pub entry: f64,
     /// Per collision (a new contact with a wall, box, obstacle, person or robot).
     pub collision: f64,
+    /// Reward per second of following: 1 at rho = rho_d, falling linearly to 0 at
+    /// `follow_band_m` from it.
+    pub follow: f64,
+    /// How far from rho_d the following reward reaches, m.
+    pub follow_band_m: f64,
+}
+
+impl Weights {
+    /// The names `FollowEnv` gives the weights (`w_<name>`), in this struct's order.
+    const NAMES: [&'static str; 7] = [
+        "distance",
+        "bearing",
+        "intimate",
+        "entry",
+        "collision",
+        "follow",
+        "follow_band_m",
+    ];
+
+    /// The weights of `given` (by the names of [`Weights::NAMES`]), each finite, none
+    /// missing and no other.
+    fn from_map(given: &HashMap<String, f64>) -> Result<Weights, String> {
+        if let Some(unknown) = given.keys().find(|k| !Self::NAMES.contains(&k.as_str())) {
+            return Err(format!(
+                "unknown reward weight {unknown:?}: the weights are {:?}",
+                Self::NAMES
+            ));
+        }
+        let get = |name: &str| match given.get(name) {
+            Some(v) if v.is_finite() => Ok(*v),
+            Some(v) => Err(format!("reward weight {name:?} is {v}: it must be finite")),
+            None => Err(format!("reward weight {name:?} is missing")),
+        };
+        let w = Weights {
+            distance: get("distance")?,
+            bearing: get("bearing")?,
+            intimate: get("intimate")?,
+            entry: get("entry")?,
+            collision: get("collision")?,
+            follow: get("follow")?,
+            follow_band_m: get("follow_band_m")?,
+        };
+        if w.follow_band_m <= 0.0 {
+            return Err(format!(
+                "follow_band_m is {}: it must be above 0 m",
+                w.follow_band_m
+            ));
+        }
+        Ok(w)
+    }
 }
 
 /// The shape of the observation vector.
@@ -86,12 +142,45 @@ impl Layout {
     pub(crate) fn len(&self) -> usize {
         Self::HEAD + self.lidar_sectors + 3 * self.nearby_people
     }
+
+    /// The bounds of each entry in `sim`'s world (`docs/python.md` says why each holds):
+    /// positions relative to the robot within twice the world's coordinate limit times
+    /// sqrt 2 (every coordinate is within [`EXTENT_M`]), the target's velocity within a
+    /// person's top speed ([`FASTEST_SHOVE_MPS`]), the robot's own velocities within the
+    /// speeds past which a run counts as diverged ([`speed_bounds`]), flags in [0, 1], lidar
+    /// sectors in [0, range].
+    fn bounds(&self, sim: &Sim) -> (Vec<f32>, Vec<f32>) {
+        let position_m = (2.0 * std::f64::consts::SQRT_2 * EXTENT_M) as f32;
+        let speed_mps = FASTEST_SHOVE_MPS as f32;
+        let (v_mps, w_radps) = speed_bounds(sim.drive(), sim.world().spec.plant, sim.dt_s());
+        let range_m = sim.world().spec.sensing.lidar.range_m as f32;
+        let mut high = vec![
+            position_m,
+            position_m,
+            speed_mps,
+            speed_mps,
+            1.0,
+            v_mps as f32,
+            w_radps as f32,
+        ];
+        let mut low: Vec<f32> = high.iter().map(|h| -h).collect();
+        low[4] = 0.0;
+        low.extend(std::iter::repeat_n(0.0, self.lidar_sectors));
+        high.extend(std::iter::repeat_n(range_m, self.lidar_sectors));
+        for _ in 0..self.nearby_people {
+            low.extend([-position_m, -position_m, 0.0]);
+            high.extend([position_m, position_m, 1.0]);
+        }
+        (low, high)
+    }
 }
 
 /// Sums over one control period's physics steps (taken before each step, as the metrics do).
 #[derive(Default)]
 struct Tally {
     rho_d_m: f64,
+    follow_band_m: f64,
+    follow_s: f64,
     distance_m_s: f64,
     bearing_rad_s: f64,
     intimate_s: f64,
@@ -111,7 +200,9 @@ impl Observer for Tally {
         let bearing = proxemic_core::math::wrap_angle(
             (target.y_m - robot.y_m).atan2(target.x_m - robot.x_m) - robot.theta_rad,
         );
-        self.distance_m_s += (rho - self.rho_d_m).abs() * dt;
+        let error_m = (rho - self.rho_d_m).abs();
+        self.distance_m_s += error_m * dt;
+        self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
         self.bearing_rad_s += bearing.abs() * dt;
         if rho < INTIMATE_M {
             self.intimate_s += dt;
@@ -134,6 +225,10 @@ pub struct FollowCore {
     pub(crate) layout: Layout,
     /// Bounds of the action, `[[v_lo, w_lo], [v_hi, w_hi]]`.
     bounds: [[f64; 2]; 2],
+    /// Bounds of each observation entry, low then high; observations are clipped into them.
+    pub(crate) observation_bounds: (Vec<f32>, Vec<f32>),
+    /// The recent paths, kept only for an env that renders.
+    traces: Option<Traces>,
 }
 
 /// What one step returns.
@@ -162,9 +257,13 @@ impl FollowCore {
         }
         let action = Arc::new(Action::default());
         let runner = Self::build(&world, &action, world.spec.run.seed)?;
+        let observation_bounds = layout.bounds(runner.sim());
         Ok(FollowCore {
+            observation_bounds,
+            traces: None,
             tally: Tally {
                 rho_d_m: world.spec.controller.rho_d_m(),
+                follow_band_m: weights.follow_band_m,
                 ..Tally::default()
             },
             world,
@@ -196,9 +295,14 @@ impl FollowCore {
         )?;
         self.tally = Tally {
             rho_d_m: self.tally.rho_d_m,
+            follow_band_m: self.tally.follow_band_m,
             ..Tally::default()
         };
         self.contacts = 0;
+        if let Some(traces) = &mut self.traces {
+            *traces = Traces::new(TRACE_S);
+            traces.record(self.runner.sim());
+        }
         Ok(())
     }
 
@@ -221,9 +325,13 @@ impl FollowCore {
             self.tally.bearing_rad_s,
             self.tally.intimate_s,
             self.tally.entries,
+            self.tally.follow_s,
         );
         // The tally cannot fail, so neither can the period.
-        let _ = self.runner.control_period(&mut [&mut self.tally]);
+        let _ = match &mut self.traces {
+            Some(traces) => self.runner.control_period(&mut [&mut self.tally, traces]),
+            None => self.runner.control_period(&mut [&mut self.tally]),
+        };
         self.runner.sim_mut().scan_for_tick();
         let sim = self.runner.sim();
         let contacts = sim.contacts_of(0).total();
@@ -233,11 +341,12 @@ impl FollowCore {
         let w = &self.weights;
         let intimate_s = t.intimate_s - before.2;
         let entries = t.entries - before.3;
-        let reward = -(w.distance * (t.distance_m_s - before.0)
-            + w.bearing * (t.bearing_rad_s - before.1)
-            + w.intimate * intimate_s
-            + w.entry * entries as f64
-            + w.collision * collisions as f64);
+        let reward = w.follow * (t.follow_s - before.4)
+            - (w.distance * (t.distance_m_s - before.0)
+                + w.bearing * (t.bearing_rad_s - before.1)
+                + w.intimate * intimate_s
+                + w.entry * entries as f64
+                + w.collision * collisions as f64);
         let terminated = collisions > 0 || self.runner.divergence().is_some();
         StepOut {
             reward,
@@ -250,11 +359,17 @@ impl FollowCore {
     }
 
     /// Writes the observation vector now (see `docs/python.md`) into `out` (of
-    /// [`Layout::len`] entries); non-finite entries (a diverged state) are written as 0.
+    /// [`Layout::len`] entries), each entry clipped into its bounds; non-finite entries (a
+    /// diverged state) are written as 0.
     pub(crate) fn observe(&self, out: &mut [f32]) {
         let mut k = 0;
+        let (low, high) = &self.observation_bounds;
         let mut put = |x: f64| {
-            out[k] = if x.is_finite() { x as f32 } else { 0.0 };
+            out[k] = if x.is_finite() {
+                (x as f32).clamp(low[k], high[k])
+            } else {
+                0.0
+            };
             k += 1;
         };
         let sim = self.runner.sim();
@@ -332,16 +447,11 @@ impl FollowCore {
 }
 
 /// The constructor arguments both Python classes share.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn core_from_args(
     world: &PyWorld,
     lidar_sectors: usize,
     nearby_people: usize,
-    w_distance: f64,
-    w_bearing: f64,
-    w_intimate: f64,
-    w_entry: f64,
-    w_collision: f64,
+    weights: &HashMap<String, f64>,
     action_low: [f64; 2],
     action_high: [f64; 2],
 ) -> PyResult<FollowCore> {
@@ -353,13 +463,7 @@ pub(crate) fn core_from_args(
     }
     FollowCore::new(
         &world.world,
-        Weights {
-            distance: w_distance,
-            bearing: w_bearing,
-            intimate: w_intimate,
-            entry: w_entry,
-            collision: w_collision,
-        },
+        Weights::from_map(weights).map_err(PyValueError::new_err)?,
         Layout {
             lidar_sectors,
             nearby_people,
@@ -373,23 +477,19 @@ pub(crate) fn core_from_args(
 #[pyclass(name = "FollowCore", module = "proxemic", unsendable)]
 pub struct PyFollowCore {
     core: FollowCore,
+    painter: Painter,
 }
 
 #[pymethods]
 impl PyFollowCore {
     /// An environment on `world`; see `FollowEnv` for the arguments.
     #[new]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (world, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate, w_entry, w_collision, action_low, action_high))]
+    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high))]
     fn new(
         world: PyRef<'_, PyWorld>,
         lidar_sectors: usize,
         nearby_people: usize,
-        w_distance: f64,
-        w_bearing: f64,
-        w_intimate: f64,
-        w_entry: f64,
-        w_collision: f64,
+        weights: HashMap<String, f64>,
         action_low: [f64; 2],
         action_high: [f64; 2],
     ) -> PyResult<PyFollowCore> {
@@ -398,14 +498,11 @@ impl PyFollowCore {
                 &world,
                 lidar_sectors,
                 nearby_people,
-                w_distance,
-                w_bearing,
-                w_intimate,
-                w_entry,
-                w_collision,
+                &weights,
                 action_low,
                 action_high,
             )?,
+            painter: Painter::default(),
         })
     }
 
@@ -413,6 +510,41 @@ impl PyFollowCore {
     #[getter]
     fn obs_len(&self) -> usize {
         self.core.layout.len()
+    }
+
+    /// Keeps the recent paths from the next reset on, for `render`.
+    fn keep_traces(&mut self) {
+        self.core.traces.get_or_insert_with(|| Traces::new(TRACE_S));
+    }
+
+    /// The episode now as `Sim.render` draws it: an `(H, W, 3)` uint8 array.
+    #[pyo3(signature = (size = (800, 600), labels = true))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        size: (u32, u32),
+        labels: bool,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        self.painter.render(
+            py,
+            self.core.runner.sim(),
+            self.core.traces.as_ref(),
+            [size.0, size.1],
+            labels,
+        )
+    }
+
+    /// The observation's bounds, `(low, high)`, each an array of `obs_len` entries.
+    #[getter]
+    fn observation_bounds<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>) {
+        let (low, high) = &self.core.observation_bounds;
+        (
+            PyArray1::from_slice(py, low),
+            PyArray1::from_slice(py, high),
+        )
     }
 
     /// Simulation time, s.

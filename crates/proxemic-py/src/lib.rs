@@ -6,6 +6,7 @@
 //! structured traces, the Gymnasium classes. `docs/python.md` documents the API.
 
 mod env;
+mod render;
 mod run;
 mod sim;
 mod vec_env;

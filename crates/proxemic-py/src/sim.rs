@@ -2,16 +2,18 @@
 //! arrays, and Python controllers (a callable, or an object with `tick`) driving the robots
 //! whose world says `kind = "external"`.
 
+use crate::render::{Painter, TRACE_S};
 use crate::world::PyWorld;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use proxemic_core::control::{Command, Controller, Observation, Output, StateError};
 use proxemic_core::metrics::Metrics;
 use proxemic_core::record::{Checkpoint, state_bytes};
-use proxemic_core::world::World;
 use proxemic_core::runner::Runner;
 use proxemic_core::sim::sensing::LidarScan;
 use proxemic_core::sim::{ExternalControllers, Sim, SimError};
+use proxemic_core::view::Traces;
+use proxemic_core::world::World;
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -329,6 +331,9 @@ pub struct PySim {
     error: ErrorSlot,
     /// Every robot's running metrics, fed at every step, for `metrics()` mid-run.
     metrics: Vec<Metrics>,
+    /// The recent paths `render` draws, sampled at every control tick.
+    traces: Traces,
+    painter: Painter,
 }
 
 impl PySim {
@@ -381,6 +386,8 @@ impl PySim {
             runner: Runner::new(sim),
             error,
             metrics,
+            traces: Traces::new(TRACE_S),
+            painter: Painter::default(),
         })
     }
 
@@ -389,7 +396,7 @@ impl PySim {
     fn step(&mut self) -> PyResult<bool> {
         let stepped = self
             .runner
-            .step(&mut [&mut self.metrics])
+            .step(&mut [&mut self.metrics, &mut self.traces])
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         self.check()?;
         Ok(stepped)
@@ -398,7 +405,7 @@ impl PySim {
     /// Steps to the first physics step at or after `t_s` (or the end, or a divergence).
     fn run_until(&mut self, t_s: f64) -> PyResult<()> {
         self.runner
-            .run_until(t_s, &mut [&mut self.metrics])
+            .run_until(t_s, &mut [&mut self.metrics, &mut self.traces])
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         self.check()
     }
@@ -454,7 +461,29 @@ impl PySim {
             runner,
             error,
             metrics,
+            // The paths before the saved moment are not in the state: they start here.
+            traces: Traces::new(TRACE_S),
+            painter: Painter::default(),
         })
+    }
+
+    /// The simulation now as `proxemic snapshot` draws it (the arena fitted, the last 10 s
+    /// of paths, labels and legend unless `labels=False`): an `(H, W, 3)` uint8 array for
+    /// `size = (W, H)` pixels.
+    #[pyo3(signature = (size = (800, 600), labels = true))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        size: (u32, u32),
+        labels: bool,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        self.painter.render(
+            py,
+            self.runner.sim(),
+            Some(&self.traces),
+            [size.0, size.1],
+            labels,
+        )
     }
 
     /// Simulation time, s.

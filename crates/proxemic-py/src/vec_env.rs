@@ -8,6 +8,7 @@ use proxemic_core::crew::Crew;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 /// One environment of the vector env, with what its next step needs and what it returns.
@@ -85,6 +86,11 @@ pub struct PyFollowVecCore {
 }
 
 impl PyFollowVecCore {
+    /// The observation's bounds of one environment, `(low, high)`.
+    fn bounds(&self) -> (Vec<f32>, Vec<f32>) {
+        lock(&self.slots[0]).core.observation_bounds.clone()
+    }
+
     /// The environments' observations, one row each.
     fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
         let len = lock(&self.slots[0]).obs.len();
@@ -102,18 +108,13 @@ impl PyFollowVecCore {
 impl PyFollowVecCore {
     /// `num_envs` environments on `world`; see `FollowEnv` for the other arguments.
     #[new]
-    #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate, w_entry, w_collision, action_low, action_high))]
+    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high))]
     fn new(
         world: PyRef<'_, PyWorld>,
         num_envs: usize,
         lidar_sectors: usize,
         nearby_people: usize,
-        w_distance: f64,
-        w_bearing: f64,
-        w_intimate: f64,
-        w_entry: f64,
-        w_collision: f64,
+        weights: HashMap<String, f64>,
         action_low: [f64; 2],
         action_high: [f64; 2],
     ) -> PyResult<PyFollowVecCore> {
@@ -126,11 +127,7 @@ impl PyFollowVecCore {
                     &world,
                     lidar_sectors,
                     nearby_people,
-                    w_distance,
-                    w_bearing,
-                    w_intimate,
-                    w_entry,
-                    w_collision,
+                    &weights,
                     action_low,
                     action_high,
                 )?;
@@ -164,6 +161,16 @@ impl PyFollowVecCore {
     #[getter]
     fn threads(&self) -> usize {
         self.crew.threads()
+    }
+
+    /// The observation's bounds of one environment, `(low, high)`.
+    #[getter]
+    fn observation_bounds<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>) {
+        let (low, high) = self.bounds();
+        (PyArray1::from_vec(py, low), PyArray1::from_vec(py, high))
     }
 
     /// Resets every environment: environment i gets seed `seed + i` (else the world's seed

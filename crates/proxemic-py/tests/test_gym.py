@@ -6,6 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import proxemic
+from conftest import ROOT
 from proxemic.gym import FollowEnv, FollowVecEnv
 
 
@@ -22,8 +23,182 @@ def test_make_uses_the_default_crowd_world():
     assert obs.shape == env.observation_space.shape == (7 + 36,)
 
 
-def test_check_env_passes():
-    check_env(FollowEnv(short(), nearby_people=3), skip_render_check=True)
+def info_period(env):
+    """The longest control period of env's world: ceil(physics steps per period) steps."""
+    run = env.world.spec["run"]
+    return np.ceil(1.0 / (run["control_hz"] * run["dt_s"]) - 1e-9) * run["dt_s"]
+
+
+def test_check_env_passes_with_warnings_as_errors():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # Through make, so that the checker can try the other render modes from the spec.
+        for render_mode in (None, "rgb_array"):
+            env = gymnasium.make("proxemic/Follow-v0", world=short(), nearby_people=3,
+                                 render_mode=render_mode, render_size=(64, 48))
+            check_env(env.unwrapped)
+
+
+def test_stable_baselines3_check_env_passes_with_warnings_as_errors():
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3.check_env(FollowEnv(short(), nearby_people=3))
+
+
+def test_normalised_actions_reach_the_limits_and_zero_stops():
+    env = FollowEnv(short())
+    assert env.action_space.low.tolist() == [-1.0, -1.0]
+    assert env.action_space.high.tolist() == [1.0, 1.0]
+    raw = FollowEnv(short(), normalize_actions=False)
+    model = env.world.spec["robot"]["model"]
+    assert raw.action_space.low == pytest.approx([-model["psi2"] * 0.5, -model["psi4"] * 2.0])
+    assert raw.action_space.high == pytest.approx([model["psi2"] * 1.5, model["psi4"] * 2.0])
+    # The same episode through both: a normalised action is the raw one scaled, side by side.
+    for action in ([1.0, 0.0], [-1.0, -1.0], [0.5, 0.25], [0.0, 0.0], [3.0, -7.0]):
+        a = np.clip(action, -1, 1)
+        low, high = raw.options.command_bounds(raw.world)
+        command = np.where(a >= 0, a * high, -a * low)
+        env.reset(seed=2)
+        raw.reset(seed=2)
+        for _ in range(5):
+            o1, r1, *_ = env.step(np.array(action))
+            o2, r2, *_ = raw.step(command.astype(np.float64))
+        np.testing.assert_array_equal(o1, o2)
+        assert r1 == r2
+
+
+def test_observation_bounds_are_finite_and_hold_every_observation():
+    env = FollowEnv(short(duration_s=4.0), lidar_sectors=8, nearby_people=3)
+    low, high = env.observation_space.low, env.observation_space.high
+    assert np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low < high)
+    range_m = env.world.spec["sensing"]["lidar"]["range_m"]
+    assert high[7:15].tolist() == [np.float32(range_m)] * 8 and low[4] == 0 and high[4] == 1
+    # A person's top speed bounds the target's velocity.
+    assert high[2] == high[3] == np.float32(12.5)
+    env.reset(seed=3)
+    env.action_space.seed(3)
+    ended = False
+    while not ended:
+        obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        ended = terminated or truncated
+
+
+def test_the_control_period_jitter_is_as_documented_and_gone_at_250_hz():
+    # 50 Hz control on 240 Hz physics: 4 or 5 steps a period, within half a step of k / 50.
+    env = FollowEnv(short(duration_s=1.0))
+    env.reset(seed=0)
+    times = [0.0]
+    ended = False
+    while not ended:
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        times.append(info["time_s"])
+        ended = terminated or truncated
+    periods = np.diff(times)
+    assert set(np.round(periods * 240).astype(int)) == {4, 5}
+    k = np.arange(len(times))
+    assert np.max(np.abs(np.array(times) - k / 50)) <= 0.5 / 240 + 1e-12
+    world = short(duration_s=1.0)
+    world.set("run.dt_s", 0.004)
+    env = FollowEnv(world)
+    env.reset(seed=0)
+    times = [0.0]
+    ended = False
+    while not ended:
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        times.append(info["time_s"])
+        ended = terminated or truncated
+    np.testing.assert_allclose(np.diff(times), 0.02, rtol=0, atol=1e-12)
+
+
+def test_rgb_array_frames_are_the_cli_snapshots(tmp_path):
+    import os
+    import subprocess
+
+    binary = ROOT / "target" / "debug" / "proxemic"
+    env = FollowEnv(short("straight_follow", 3.0), render_mode="rgb_array",
+                    render_size=(320, 240))
+    env.reset(seed=1)
+    first = env.render()
+    assert first.shape == (240, 320, 3) and first.dtype == np.uint8
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 10
+    assert FollowEnv(short()).render() is None
+    # A Sim of the same world, run to 1 s with the world's own controller, drawn as the CLI
+    # draws it.
+    world = short("straight_follow", 3.0)
+    world.set("run.seed", 1)
+    sim = proxemic.Sim(world)
+    sim.run_until(1.0)
+    frame = sim.render(size=(320, 240))
+    assert frame.shape == (240, 320, 3)
+    if not binary.exists():
+        pytest.skip("no target/debug/proxemic to compare with (cargo build first)")
+    path = tmp_path / "w.toml"
+    path.write_text(world.to_toml())
+    out = tmp_path / "snap.png"
+    subprocess.run([str(binary), "snapshot", str(path), "--at", "1.0", "--size", "320x240",
+                    "--out", str(out)], check=True, capture_output=True,
+                   env={**os.environ, "NO_COLOR": "1"})
+    snap = _read_png_rgb(out)
+    # The same renderer on the same adapter: within the golden images' tolerance (the
+    # mean of |difference| per channel below 1 level of 255).
+    assert snap.shape == frame.shape
+    assert np.mean(np.abs(snap.astype(int) - frame.astype(int))) < 1.0
+
+
+def _read_png_rgb(path):
+    """An 8-bit RGBA or RGB PNG (as the renderer writes them) as an (H, W, 3) array."""
+    import struct
+    import zlib
+
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, chunks = 8, {}
+    idat = b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IDAT":
+            idat += body
+        else:
+            chunks[kind] = body
+        pos += 12 + n
+    w, h, depth, color = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
+    assert depth == 8 and color in (2, 6)
+    bpp = 4 if color == 6 else 3
+    raw = zlib.decompress(idat)
+    stride = w * bpp
+    out = np.zeros((h, stride), dtype=np.uint8)
+    prev = np.zeros(stride, dtype=np.int32)
+    for y in range(h):
+        f = raw[y * (stride + 1)]
+        line = np.frombuffer(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)], np.uint8)
+        line = line.astype(np.int32)
+        cur = np.zeros(stride, dtype=np.int32)
+        for x in range(stride):
+            a = cur[x - bpp] if x >= bpp else 0
+            b = prev[x]
+            c = prev[x - bpp] if x >= bpp else 0
+            if f == 0:
+                p = 0
+            elif f == 1:
+                p = a
+            elif f == 2:
+                p = b
+            elif f == 3:
+                p = (a + b) // 2
+            else:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            cur[x] = (line[x] + p) & 0xFF
+        out[y] = cur
+        prev = cur
+    return out.reshape(h, w, bpp)[:, :, :3]
 
 
 def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
@@ -35,7 +210,8 @@ def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
     while not done:
         assert np.all(np.isfinite(obs)) and env.observation_space.contains(obs)
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-        assert np.isfinite(reward) and reward <= 0.0
+        # At most the following reward of a perfect period.
+        assert np.isfinite(reward) and reward <= env.options.w_follow * info_period(env) + 1e-9
         done = terminated or truncated
     # Target seen flag and lidar within range.
     assert obs[4] in (0.0, 1.0)

@@ -1,14 +1,16 @@
 """Gymnasium environments: ``FollowEnv`` (registered as ``proxemic/Follow-v0``) and its
 vector version ``FollowVecEnv``, which steps N worlds in Rust on all cores.
 
-The agent drives ``[robot]`` of a world with the command ``[v_d, w_d]`` (the references of
-the robot's model, held for one control period) and is rewarded for following the target at
-the world's distance without entering their intimate zone or colliding. ``docs/python.md``
-lists the observation vector's entries and the reward's terms.
+The agent drives ``[robot]`` of a world with an action in [-1, 1]^2 (scaled to the robot's
+speed and turn-rate limits, then given to the robot's model as the references ``[v_d, w_d]``,
+held for one control period) and is rewarded for following the target at the world's
+distance without entering their intimate zone or colliding. ``docs/python.md`` lists the
+observation vector's entries and the reward's terms, with the reason for each weight.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import gymnasium
@@ -17,7 +19,7 @@ from gymnasium import spaces
 
 from ._proxemic import FollowCore, FollowVecCore, World, load_world, shipped_world
 
-__all__ = ["DEFAULT_WORLD", "FollowEnv", "FollowVecEnv", "register_envs"]
+__all__ = ["DEFAULT_WORLD", "EnvOptions", "FollowEnv", "FollowVecEnv", "register_envs"]
 
 #: The shipped world ``FollowEnv`` uses when given none: twenty walkers on a square.
 DEFAULT_WORLD = "crowd_follow"
@@ -34,24 +36,78 @@ def _world(world: World | str | None) -> World:
     return shipped_world(world) if world in worlds() else load_world(world)
 
 
-def _spaces(world: World, lidar_sectors: int, nearby_people: int, max_speed_mps: float,
-            max_reverse_mps: float, max_turn_rate_radps: float):
-    spec = world.spec
-    model = spec["robot"]["model"]
-    low = np.array([-model["psi2"] * max_reverse_mps, -model["psi4"] * max_turn_rate_radps])
-    high = np.array([model["psi2"] * max_speed_mps, model["psi4"] * max_turn_rate_radps])
-    range_m = spec["sensing"]["lidar"]["range_m"]
-    n = 7 + lidar_sectors + 3 * nearby_people
-    obs_low = np.full(n, -np.inf, dtype=np.float32)
-    obs_high = np.full(n, np.inf, dtype=np.float32)
-    obs_low[4], obs_high[4] = 0.0, 1.0
-    obs_low[7 : 7 + lidar_sectors] = 0.0
-    obs_high[7 : 7 + lidar_sectors] = range_m
-    flags = 7 + lidar_sectors + 2 + 3 * np.arange(nearby_people)
-    obs_low[flags], obs_high[flags] = 0.0, 1.0
-    action_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
-    observation_space = spaces.Box(obs_low, obs_high, dtype=np.float32)
-    return action_space, observation_space, low, high
+@dataclasses.dataclass(frozen=True)
+class EnvOptions:
+    """The keyword options of :class:`FollowEnv` and :class:`FollowVecEnv` (one set, the
+    same for both; ``docs/python.md`` gives each one's reason).
+
+    Attributes:
+        lidar_sectors: lidar ranges in the observation, each the nearest of its beams.
+        nearby_people: nearest people (target excluded) listed in the observation.
+        normalize_actions: actions in [-1, 1]^2, 0 meaning stop and 1 the limit below in
+            each direction; False takes ``[v_d, w_d]`` in the model's reference units.
+        w_follow: reward per second of following: 1 at rho = rho_d, falling linearly to 0
+            at ``follow_band_m`` from it.
+        follow_band_m: how far from rho_d the following reward reaches, m.
+        w_distance: penalty per metre of |rho - rho_d| per second.
+        w_bearing: penalty per radian of the target's bearing off the heading per second.
+        w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
+        w_entry: penalty per entry into the threshold zone (rho < rho_d).
+        w_collision: penalty per collision (the episode then terminates).
+        max_speed_mps, max_reverse_mps, max_turn_rate_radps: the steady velocities the
+            actions reach (v_d = psi2 v, w_d = psi4 w).
+    """
+
+    lidar_sectors: int = 36
+    nearby_people: int = 0
+    normalize_actions: bool = True
+    w_follow: float = 2.0
+    follow_band_m: float = 1.0
+    w_distance: float = 1.0
+    w_bearing: float = 0.5
+    w_intimate: float = 5.0
+    w_entry: float = 2.0
+    w_collision: float = 20.0
+    max_speed_mps: float = 1.5
+    max_reverse_mps: float = 0.5
+    max_turn_rate_radps: float = 2.0
+
+    def weights(self) -> dict[str, float]:
+        """The reward's weights as the Rust core takes them."""
+        return {
+            "follow": self.w_follow, "follow_band_m": self.follow_band_m,
+            "distance": self.w_distance, "bearing": self.w_bearing,
+            "intimate": self.w_intimate, "entry": self.w_entry,
+            "collision": self.w_collision,
+        }
+
+    def command_bounds(self, world: World) -> tuple[np.ndarray, np.ndarray]:
+        """The bounds of ``[v_d, w_d]`` in the model's reference units for ``world``'s robot."""
+        model = world.spec["robot"]["model"]
+        low = np.array([-model["psi2"] * self.max_reverse_mps,
+                        -model["psi4"] * self.max_turn_rate_radps])
+        high = np.array([model["psi2"] * self.max_speed_mps,
+                         model["psi4"] * self.max_turn_rate_radps])
+        return low, high
+
+    def action_space(self, low: np.ndarray, high: np.ndarray) -> spaces.Box:
+        """One env's action space: [-1, 1]^2, or the command bounds themselves."""
+        if self.normalize_actions:
+            return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+
+
+def _commands(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Normalised actions (clipped to [-1, 1]) as commands: 0 is stop, 1 ``high`` and -1
+    ``low``, linear on each side, so the policy's initial mean (0) is a robot at rest."""
+    a = np.clip(actions, -1.0, 1.0)
+    return np.where(a >= 0.0, a * high, -a * low)
+
+
+def _observation_space(bounds: tuple[np.ndarray, np.ndarray]) -> spaces.Box:
+    low, high = bounds
+    return spaces.Box(np.asarray(low, np.float32), np.asarray(high, np.float32),
+                      dtype=np.float32)
 
 
 _RESET_OPTIONS = ("world_seed",)
@@ -80,52 +136,37 @@ class FollowEnv(gymnasium.Env):
     Args:
         world: a ``proxemic.World``, the name of a shipped world, or a world file's path
             (default: ``crowd_follow``, twenty walkers). ``[robot]`` is driven by the agent.
-        lidar_sectors: lidar ranges in the observation, each the nearest of its beams.
-        nearby_people: nearest people (target excluded) listed in the observation.
-        w_distance: penalty per metre of |rho - rho_d| per second.
-        w_bearing: penalty per radian of the target's bearing off the heading per second.
-        w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
-        w_entry: penalty per entry into the threshold zone (rho < rho_d).
-        w_collision: penalty per collision (the episode then terminates).
-        max_speed_mps, max_reverse_mps, max_turn_rate_radps: the steady velocities the
-            action box allows (v_d = psi2 v, w_d = psi4 w).
+        render_mode: None, or ``"rgb_array"``: ``render()`` returns the episode now as an
+            ``(H, W, 3)`` uint8 frame of the project's renderer (``render_size``).
+        render_size: ``(width, height)`` of rendered frames, pixels.
+        **options: the fields of :class:`EnvOptions` (observation layout, action scaling,
+            reward weights, speed limits).
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(
-        self,
-        world: World | str | None = None,
-        *,
-        lidar_sectors: int = 36,
-        nearby_people: int = 0,
-        w_distance: float = 1.0,
-        w_bearing: float = 0.5,
-        w_intimate: float = 5.0,
-        w_entry: float = 2.0,
-        w_collision: float = 20.0,
-        max_speed_mps: float = 1.5,
-        max_reverse_mps: float = 0.5,
-        max_turn_rate_radps: float = 2.0,
-    ):
+    def __init__(self, world: World | str | None = None, *, render_mode: str | None = None,
+                 render_size: tuple[int, int] = (800, 600), **options: Any):
         self.world = _world(world)
+        self.options = EnvOptions(**options)
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(
+                f"render_mode={render_mode!r}: the modes are {self.metadata['render_modes']} "
+                "or None"
+            )
+        self.render_mode = render_mode
+        self.render_size = tuple(render_size)
+        self.metadata = {**self.metadata, "render_fps": self.world.spec["run"]["control_hz"]}
         # None before the first reset, then whether the episode has ended.
         self._ended: bool | None = None
-        # What a pickle holds: the world and the options, from which the env is rebuilt.
-        self._options = dict(
-            lidar_sectors=lidar_sectors, nearby_people=nearby_people, w_distance=w_distance,
-            w_bearing=w_bearing, w_intimate=w_intimate, w_entry=w_entry,
-            w_collision=w_collision, max_speed_mps=max_speed_mps,
-            max_reverse_mps=max_reverse_mps, max_turn_rate_radps=max_turn_rate_radps,
-        )
-        self.action_space, self.observation_space, low, high = _spaces(
-            self.world, lidar_sectors, nearby_people, max_speed_mps, max_reverse_mps,
-            max_turn_rate_radps,
-        )
-        self._core = FollowCore(
-            self.world, lidar_sectors, nearby_people, w_distance, w_bearing, w_intimate,
-            w_entry, w_collision, list(low), list(high),
-        )
+        self._low, self._high = self.options.command_bounds(self.world)
+        self.action_space = self.options.action_space(self._low, self._high)
+        o = self.options
+        self._core = FollowCore(self.world, o.lidar_sectors, o.nearby_people, o.weights(),
+                                list(self._low), list(self._high))
+        self.observation_space = _observation_space(self._core.observation_bounds)
+        if render_mode is not None:
+            self._core.keep_traces()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """A new episode. ``reset(seed=s)`` runs the world with seed ``s`` (crowd placement,
@@ -146,10 +187,23 @@ class FollowEnv(gymnasium.Env):
         # The Rust core cannot be pickled; the env is rebuilt from its world and options, as
         # a new env (AsyncVectorEnv's "spawn" workers and copy.deepcopy take it this way).
         # The episode is not carried: reset the copy, and the same seed gives the same one.
-        return {"world": self.world, "options": self._options}
+        return {"world": self.world, "options": dataclasses.asdict(self.options),
+                "render_mode": self.render_mode, "render_size": self.render_size}
 
     def __setstate__(self, state):
-        self.__init__(state["world"], **state["options"])
+        self.__init__(state["world"], render_mode=state["render_mode"],
+                      render_size=state["render_size"], **state["options"])
+
+    def render(self):
+        """The episode now as an ``(H, W, 3)`` uint8 frame (``render_mode="rgb_array"``), as
+        ``proxemic snapshot`` draws it: the arena fitted, the last 10 s of paths, labels and
+        legend. None without a render mode, as Gymnasium's API asks."""
+        if self.render_mode is None:
+            gymnasium.logger.warn(
+                "render() without a render_mode: make the env with render_mode=\"rgb_array\""
+            )
+            return None
+        return self._core.render(self.render_size)
 
     def step(self, action):
         # The common case (a numpy array of two, as policies and action_space.sample() give)
@@ -159,10 +213,11 @@ class FollowEnv(gymnasium.Env):
                 "call reset() before step()" if self._ended is None
                 else "the episode has ended (terminated or truncated): call reset() before step()"
             )
-        if type(action) is np.ndarray and action.shape == (2,):
-            v_d, w_d = action.tolist()
-        else:
-            v_d, w_d = np.asarray(action, dtype=np.float64).reshape(2).tolist()
+        if type(action) is not np.ndarray or action.shape != (2,):
+            action = np.asarray(action, dtype=np.float64).reshape(2)
+        if self.options.normalize_actions:
+            action = _commands(action, self._low, self._high)
+        v_d, w_d = action.tolist()
         out = self._core.step(v_d, w_d)
         self._ended = out[2] or out[3]
         return out
@@ -173,36 +228,24 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
     the GIL released. Environment i of ``reset(seed=s)`` gets world seed ``s + i``, as
     ``FollowEnv().reset(seed=s + i)`` does, and ``step`` fills ``info`` per environment. An
     episode that ends is reset at the next ``step`` (Gymnasium's next-step autoreset), which
-    ignores that environment's action and returns its first observation. Takes the same
-    keyword arguments as :class:`FollowEnv`."""
+    ignores that environment's action and returns its first observation. Takes the options of
+    :class:`EnvOptions`, as :class:`FollowEnv` does."""
 
     metadata = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 2, world: World | str | None = None, *,
-                 lidar_sectors: int = 36, nearby_people: int = 0, w_distance: float = 1.0,
-                 w_bearing: float = 0.5, w_intimate: float = 5.0, w_entry: float = 2.0,
-                 w_collision: float = 20.0, max_speed_mps: float = 1.5,
-                 max_reverse_mps: float = 0.5, max_turn_rate_radps: float = 2.0):
+    def __init__(self, num_envs: int = 2, world: World | str | None = None, **options: Any):
         self.world = _world(world)
         self.num_envs = num_envs
-        self._options = dict(
-            lidar_sectors=lidar_sectors, nearby_people=nearby_people, w_distance=w_distance,
-            w_bearing=w_bearing, w_intimate=w_intimate, w_entry=w_entry,
-            w_collision=w_collision, max_speed_mps=max_speed_mps,
-            max_reverse_mps=max_reverse_mps, max_turn_rate_radps=max_turn_rate_radps,
-        )
-        single_action, single_obs, low, high = _spaces(
-            self.world, lidar_sectors, nearby_people, max_speed_mps, max_reverse_mps,
-            max_turn_rate_radps,
-        )
-        self.single_action_space = single_action
-        self.single_observation_space = single_obs
-        self.action_space = gymnasium.vector.utils.batch_space(single_action, num_envs)
-        self.observation_space = gymnasium.vector.utils.batch_space(single_obs, num_envs)
-        self._core = FollowVecCore(
-            self.world, num_envs, lidar_sectors, nearby_people, w_distance, w_bearing,
-            w_intimate, w_entry, w_collision, list(low), list(high),
-        )
+        self.options = EnvOptions(**options)
+        self._low, self._high = self.options.command_bounds(self.world)
+        o = self.options
+        self._core = FollowVecCore(self.world, num_envs, o.lidar_sectors, o.nearby_people,
+                                   o.weights(), list(self._low), list(self._high))
+        self.single_action_space = self.options.action_space(self._low, self._high)
+        self.single_observation_space = _observation_space(self._core.observation_bounds)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
+        self.observation_space = gymnasium.vector.utils.batch_space(
+            self.single_observation_space, num_envs)
 
     @property
     def threads(self) -> int:
@@ -224,13 +267,16 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
 
     def __getstate__(self):
         # As FollowEnv's: the world, the count and the options, rebuilt as a new vector env.
-        return {"world": self.world, "num_envs": self.num_envs, "options": self._options}
+        return {"world": self.world, "num_envs": self.num_envs,
+                "options": dataclasses.asdict(self.options)}
 
     def __setstate__(self, state):
         self.__init__(state["num_envs"], state["world"], **state["options"])
 
     def step(self, actions):
         a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        if self.options.normalize_actions:
+            a = np.ascontiguousarray(_commands(a, self._low, self._high))
         obs, rewards, terminated, truncated = self._core.step(a)
         return obs, rewards, terminated, truncated, self._core.infos()
 
