@@ -1,46 +1,164 @@
-"""A short PPO run on `proxemic/Follow-v0` with stable-baselines3 (not run by CI).
+"""PPO on `proxemic/Follow-v0` with stable-baselines3's default hyperparameters (not run by CI).
 
-    pip install ./crates/proxemic-py stable-baselines3
-    python examples/python/train_ppo.py --steps 200000
+    pip install ./crates/proxemic-py stable-baselines3 matplotlib
+    python examples/python/train_ppo.py --steps 1000000 --out runs/ppo
 
-It trains on four environments, then compares the mean return of the trained policy with
-that of random actions over ten seeded episodes.
+It trains on four environments of the default world (`crowd_follow`) with the environment's
+default reward, writes the learning curve (`learning_curve.csv` and `.png`: the mean return
+and length of the latest training episodes against environment steps) and the model
+(`ppo_follow.zip`), then scores the trained policy beside the built-in controllers on the
+same world seeds with the metrics of `summary.json` (`evaluation.csv`, and a table on
+stdout). The policy is scored in episodes that run to the world's duration, as
+`proxemic run` does (a collision is counted, not an end), so its numbers and the built-in
+controllers' mean the same. `--evaluate MODEL` scores a saved model without training.
 """
 
+from __future__ import annotations
+
 import argparse
+import csv
+import pathlib
+import time
 
 import gymnasium
 import numpy as np
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
-import proxemic  # noqa: F401  (registers proxemic/Follow-v0)
+import proxemic
+from proxemic.gym import DEFAULT_WORLD, FollowEnv
+
+BUILTIN = ["impedance", "impedance_plus", "pid", "potential_field"]
+
+# (column, path into the metrics, unit)
+COLUMNS = [
+    ("rho_error_rms_run_m", ("following", "rho_error_rms_run_m"), "m"),
+    ("alpha_error_rms_run_rad", ("following", "alpha_error_rms_run_rad"), "rad"),
+    ("min_rho_m", ("following", "min_rho_m"), "m"),
+    ("intimate_zone_s", ("following", "intimate_zone_s"), "s"),
+    ("collisions", None, "count"),
+    ("bystander_closest_m", ("bystanders", "closest_m"), "m"),
+    ("path_m", ("motion", "path_m"), "m"),
+]
 
 
-def mean_return(env, act, episodes: int = 10) -> float:
-    returns = []
-    for k in range(episodes):
-        obs, _ = env.reset(seed=1000 + k)
-        total, done = 0.0, False
-        while not done:
-            obs, r, terminated, truncated, _ = env.step(act(obs))
-            total += r
-            done = terminated or truncated
-        returns.append(total)
-    return float(np.mean(returns))
+def value(metrics: dict, column: str, path) -> float:
+    if column == "collisions":
+        return float(sum(c["count"] for c in metrics["collisions"]))
+    v = metrics
+    for key in path:
+        v = v[key]
+    return float("nan") if v is None else float(v)
+
+
+class Curve(BaseCallback):
+    """The mean return and length of the latest 20 training episodes after every rollout,
+    appended to `learning_curve.csv` as it goes (a long run can be watched, and a killed one
+    keeps its curve), with the model saved every 100 000 steps."""
+
+    def __init__(self, out: pathlib.Path):
+        super().__init__()
+        self.out = out
+        self.rows: list[tuple[int, float, float, float]] = []
+        self.started = time.perf_counter()
+        self.saved_at = 0
+        with open(out / "learning_curve.csv", "w", newline="") as f:
+            csv.writer(f).writerow(["env_steps", "mean_return", "mean_episode_steps", "wall_s"])
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        episodes = list(self.model.ep_info_buffer)[-20:]
+        if episodes:
+            row = (
+                self.num_timesteps,
+                float(np.mean([e["r"] for e in episodes])),
+                float(np.mean([e["l"] for e in episodes])),
+                time.perf_counter() - self.started,
+            )
+            self.rows.append(row)
+            with open(self.out / "learning_curve.csv", "a", newline="") as f:
+                csv.writer(f).writerow(row)
+        if self.num_timesteps - self.saved_at >= 100_000:
+            self.model.save(self.out / "ppo_follow.zip")
+            self.saved_at = self.num_timesteps
+
+
+def train(steps: int, envs: int, out: pathlib.Path) -> PPO:
+    import torch
+
+    # A small MLP: one thread is fastest, and leaves the other cores to the environments.
+    torch.set_num_threads(1)
+    vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0)
+    model = PPO("MlpPolicy", vec, seed=0, verbose=0)
+    curve = Curve(out)
+    model.learn(total_timesteps=steps, callback=curve)
+    wall_s = time.perf_counter() - curve.started
+    model.save(out / "ppo_follow.zip")
+    plot_curve(curve.rows, envs, wall_s, out)
+    print(f"trained {steps} steps in {wall_s:.0f} s wall ({steps / wall_s:.0f} steps/s)")
+    return model
+
+
+def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    steps_axis = [r[0] for r in rows]
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    a.plot(steps_axis, [r[1] for r in rows])
+    a.set_ylabel("mean return (latest 20 episodes)")
+    b.plot(steps_axis, [r[2] for r in rows])
+    b.set_ylabel("mean episode length, steps")
+    b.set_xlabel("environment steps")
+    a.set_title(f"PPO (SB3 defaults) on proxemic/Follow-v0, {envs} envs, {wall_s / 60:.0f} min")
+    fig.tight_layout()
+    fig.savefig(out / "learning_curve.png", dpi=100)
+
+
+def evaluate(model: PPO, seeds: list[int], out: pathlib.Path) -> None:
+    world = proxemic.shipped_world(DEFAULT_WORLD)
+    env = FollowEnv(world, metrics=True, terminate_on_collision=False)
+    rows = []
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        ended = False
+        while not ended:
+            action, _ = model.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            ended = terminated or truncated
+        rows.append(("ppo", seed, env.metrics()))
+        for kind in BUILTIN:
+            rows.append((kind, seed, proxemic.run(world.with_controller(kind), seed=seed).metrics))
+    with open(out / "evaluation.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["controller", "seed"] + [c for c, _, _ in COLUMNS])
+        for name, seed, m in rows:
+            w.writerow([name, seed] + [value(m, c, p) for c, p, _ in COLUMNS])
+    print(f"{len(seeds)} seeds of {DEFAULT_WORLD}, mean over seeds:")
+    print("controller".ljust(16) + "".join(f"{c} ({u})".rjust(28) for c, _, u in COLUMNS))
+    for name in ["ppo"] + BUILTIN:
+        means = [np.nanmean([value(m, c, p) for n, _, m in rows if n == name])
+                 for c, p, _ in COLUMNS]
+        print(name.ljust(16) + "".join(f"{v:28.3f}" for v in means))
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--steps", type=int, default=200_000)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=1_000_000)
+    parser.add_argument("--envs", type=int, default=4)
+    parser.add_argument("--seeds", type=int, default=10, help="evaluation seeds (from 1000)")
+    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/ppo"))
+    parser.add_argument("--evaluate", type=pathlib.Path, help="score this saved model only")
     args = parser.parse_args()
-    vec = make_vec_env("proxemic/Follow-v0", n_envs=4, seed=0)
-    model = PPO("MlpPolicy", vec, n_steps=512, batch_size=256, verbose=1, seed=0)
-    model.learn(total_timesteps=args.steps)
-    env = gymnasium.make("proxemic/Follow-v0")
-    trained = mean_return(env, lambda o: model.predict(o, deterministic=True)[0])
-    random = mean_return(env, lambda o: env.action_space.sample())
-    print(f"after {args.steps} steps: mean return {trained:.1f} (random actions {random:.1f})")
+    args.out.mkdir(parents=True, exist_ok=True)
+    gymnasium.make("proxemic/Follow-v0")  # fails early if the package is missing
+    model = PPO.load(args.evaluate) if args.evaluate else train(args.steps, args.envs, args.out)
+    evaluate(model, list(range(1000, 1000 + args.seeds)), args.out)
 
 
 if __name__ == "__main__":

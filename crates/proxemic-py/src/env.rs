@@ -12,6 +12,7 @@ use numpy::PyArray3;
 use numpy::{PyArray1, PyArrayMethods};
 use proxemic_core::control::{Command, Controller, Observation, Output};
 use proxemic_core::experiment::with_controller;
+use proxemic_core::metrics::Metrics;
 use proxemic_core::proxemics::INTIMATE_M;
 use proxemic_core::runner::divergence::{FASTEST_SHOVE_MPS, speed_bounds};
 use proxemic_core::runner::{Observer, ObserverError, Runner};
@@ -79,11 +80,13 @@ pub struct Weights {
     pub follow: f64,
     /// How far from rho_d the following reward reaches, m.
     pub follow_band_m: f64,
+    /// Whether a collision ends the episode (terminated); else it is only penalised.
+    pub terminate_on_collision: bool,
 }
 
 impl Weights {
     /// The names `FollowEnv` gives the weights (`w_<name>`), in this struct's order.
-    const NAMES: [&'static str; 7] = [
+    const NAMES: [&'static str; 8] = [
         "distance",
         "bearing",
         "intimate",
@@ -91,10 +94,11 @@ impl Weights {
         "collision",
         "follow",
         "follow_band_m",
+        "terminate_on_collision",
     ];
 
     /// The weights of `given` (by the names of [`Weights::NAMES`]), each finite, none
-    /// missing and no other.
+    /// missing and no other (`terminate_on_collision` as 1 or 0).
     fn from_map(given: &HashMap<String, f64>) -> Result<Weights, String> {
         if let Some(unknown) = given.keys().find(|k| !Self::NAMES.contains(&k.as_str())) {
             return Err(format!(
@@ -115,6 +119,7 @@ impl Weights {
             collision: get("collision")?,
             follow: get("follow")?,
             follow_band_m: get("follow_band_m")?,
+            terminate_on_collision: get("terminate_on_collision")? != 0.0,
         };
         if w.follow_band_m <= 0.0 {
             return Err(format!(
@@ -177,8 +182,8 @@ impl Layout {
 
 /// Sums over one control period's physics steps (taken before each step, as the metrics do).
 #[derive(Default)]
-struct Tally {
-    rho_d_m: f64,
+pub(crate) struct Tally {
+    pub(crate) rho_d_m: f64,
     follow_band_m: f64,
     follow_s: f64,
     distance_m_s: f64,
@@ -219,7 +224,7 @@ pub struct FollowCore {
     pub(crate) world: World,
     pub(crate) runner: Runner,
     action: Arc<Action>,
-    tally: Tally,
+    pub(crate) tally: Tally,
     contacts: u64,
     weights: Weights,
     pub(crate) layout: Layout,
@@ -229,6 +234,8 @@ pub struct FollowCore {
     pub(crate) observation_bounds: (Vec<f32>, Vec<f32>),
     /// The recent paths, kept only for an env that renders.
     traces: Option<Traces>,
+    /// `[robot]`'s metrics of the episode, kept only when asked for (`keep_metrics`).
+    metrics: Option<Metrics>,
 }
 
 /// What one step returns.
@@ -261,6 +268,7 @@ impl FollowCore {
         Ok(FollowCore {
             observation_bounds,
             traces: None,
+            metrics: None,
             tally: Tally {
                 rho_d_m: world.spec.controller.rho_d_m(),
                 follow_band_m: weights.follow_band_m,
@@ -303,6 +311,9 @@ impl FollowCore {
             *traces = Traces::new(TRACE_S);
             traces.record(self.runner.sim());
         }
+        if let Some(metrics) = &mut self.metrics {
+            *metrics = Metrics::new(self.runner.sim(), self.tally.rho_d_m);
+        }
         Ok(())
     }
 
@@ -328,10 +339,14 @@ impl FollowCore {
             self.tally.follow_s,
         );
         // The tally cannot fail, so neither can the period.
-        let _ = match &mut self.traces {
-            Some(traces) => self.runner.control_period(&mut [&mut self.tally, traces]),
-            None => self.runner.control_period(&mut [&mut self.tally]),
-        };
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut self.tally];
+        if let Some(traces) = &mut self.traces {
+            observers.push(traces);
+        }
+        if let Some(metrics) = &mut self.metrics {
+            observers.push(metrics);
+        }
+        let _ = self.runner.control_period(&mut observers);
         self.runner.sim_mut().scan_for_tick();
         let sim = self.runner.sim();
         let contacts = sim.contacts_of(0).total();
@@ -347,7 +362,8 @@ impl FollowCore {
                 + w.intimate * intimate_s
                 + w.entry * entries as f64
                 + w.collision * collisions as f64);
-        let terminated = collisions > 0 || self.runner.divergence().is_some();
+        let terminated =
+            (collisions > 0 && w.terminate_on_collision) || self.runner.divergence().is_some();
         StepOut {
             reward,
             terminated,
@@ -510,6 +526,29 @@ impl PyFollowCore {
     #[getter]
     fn obs_len(&self) -> usize {
         self.core.layout.len()
+    }
+
+    /// Keeps `[robot]`'s metrics from the next reset on, for `metrics`.
+    fn keep_metrics(&mut self) {
+        if self.core.metrics.is_none() {
+            self.core.metrics = Some(Metrics::new(
+                self.core.runner.sim(),
+                self.core.tally.rho_d_m,
+            ));
+        }
+    }
+
+    /// `[robot]`'s metrics of the episode so far, as `summary.json`'s `metrics` would hold
+    /// them if the episode ended now (None before `keep_metrics`).
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(m) = &self.core.metrics else {
+            return Ok(None);
+        };
+        let mut m = m.clone();
+        m.finish(self.core.runner.sim());
+        let json = serde_json::to_string(&m)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
+        Ok(Some(py.import("json")?.call_method1("loads", (json,))?))
     }
 
     /// Keeps the recent paths from the next reset on, for `render`.

@@ -369,3 +369,19 @@ def test_stepping_a_finished_episode_or_before_reset_raises():
         env.step(np.zeros(2))
     env.reset(seed=1)
     env.step(np.zeros(2))
+
+
+def test_an_episodes_metrics_are_those_of_proxemic_run_with_the_same_commands():
+    # The fairness: a policy is scored with the metrics the built-in controllers get.
+    world = short("crowd_follow", 2.0)
+    env = FollowEnv(world, metrics=True, normalize_actions=False, terminate_on_collision=False)
+    with pytest.raises(RuntimeError, match="metrics=True"):
+        FollowEnv(world).metrics()
+    env.reset(seed=4)
+    ended = False
+    while not ended:
+        _, _, terminated, truncated, _ = env.step(np.array([0.05, 0.01]))
+        ended = terminated or truncated
+    external = world.with_controller("external")
+    ran = proxemic.run(external, controllers={"robot": lambda obs: (0.05, 0.01)}, seed=4)
+    assert env.metrics() == ran.metrics

@@ -53,7 +53,10 @@ class EnvOptions:
         w_bearing: penalty per radian of the target's bearing off the heading per second.
         w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
         w_entry: penalty per entry into the threshold zone (rho < rho_d).
-        w_collision: penalty per collision (the episode then terminates).
+        w_collision: penalty per collision.
+        terminate_on_collision: a collision ends the episode (terminated); False runs on to
+            the world's duration, as ``proxemic run`` does (for evaluating a policy beside
+            the built-in controllers).
         max_speed_mps, max_reverse_mps, max_turn_rate_radps: the steady velocities the
             actions reach (v_d = psi2 v, w_d = psi4 w).
     """
@@ -68,6 +71,7 @@ class EnvOptions:
     w_intimate: float = 5.0
     w_entry: float = 2.0
     w_collision: float = 20.0
+    terminate_on_collision: bool = True
     max_speed_mps: float = 1.5
     max_reverse_mps: float = 0.5
     max_turn_rate_radps: float = 2.0
@@ -79,6 +83,7 @@ class EnvOptions:
             "distance": self.w_distance, "bearing": self.w_bearing,
             "intimate": self.w_intimate, "entry": self.w_entry,
             "collision": self.w_collision,
+            "terminate_on_collision": float(self.terminate_on_collision),
         }
 
     def command_bounds(self, world: World) -> tuple[np.ndarray, np.ndarray]:
@@ -139,6 +144,8 @@ class FollowEnv(gymnasium.Env):
         render_mode: None, or ``"rgb_array"``: ``render()`` returns the episode now as an
             ``(H, W, 3)`` uint8 frame of the project's renderer (``render_size``).
         render_size: ``(width, height)`` of rendered frames, pixels.
+        metrics: keep ``[robot]``'s metrics through each episode, for :meth:`metrics` (off by
+            default: they cost time at every physics step).
         **options: the fields of :class:`EnvOptions` (observation layout, action scaling,
             reward weights, speed limits).
     """
@@ -146,7 +153,8 @@ class FollowEnv(gymnasium.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, world: World | str | None = None, *, render_mode: str | None = None,
-                 render_size: tuple[int, int] = (800, 600), **options: Any):
+                 render_size: tuple[int, int] = (800, 600), metrics: bool = False,
+                 **options: Any):
         self.world = _world(world)
         self.options = EnvOptions(**options)
         if render_mode not in (None, *self.metadata["render_modes"]):
@@ -167,6 +175,18 @@ class FollowEnv(gymnasium.Env):
         self.observation_space = _observation_space(self._core.observation_bounds)
         if render_mode is not None:
             self._core.keep_traces()
+        self._metrics = metrics
+        if metrics:
+            self._core.keep_metrics()
+
+    def metrics(self) -> dict[str, Any]:
+        """``[robot]``'s metrics of the episode so far, as ``summary.json``'s ``metrics`` (and
+        ``proxemic.run``'s) would hold them if the run ended now; the env must be made with
+        ``metrics=True``."""
+        m = self._core.metrics()
+        if m is None:
+            raise RuntimeError("make the env with metrics=True to keep its metrics")
+        return m
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """A new episode. ``reset(seed=s)`` runs the world with seed ``s`` (crowd placement,
@@ -188,11 +208,13 @@ class FollowEnv(gymnasium.Env):
         # a new env (AsyncVectorEnv's "spawn" workers and copy.deepcopy take it this way).
         # The episode is not carried: reset the copy, and the same seed gives the same one.
         return {"world": self.world, "options": dataclasses.asdict(self.options),
-                "render_mode": self.render_mode, "render_size": self.render_size}
+                "render_mode": self.render_mode, "render_size": self.render_size,
+                "metrics": self._metrics}
 
     def __setstate__(self, state):
         self.__init__(state["world"], render_mode=state["render_mode"],
-                      render_size=state["render_size"], **state["options"])
+                      render_size=state["render_size"], metrics=state["metrics"],
+                      **state["options"])
 
     def render(self):
         """The episode now as an ``(H, W, 3)`` uint8 frame (``render_mode="rgb_array"``), as
