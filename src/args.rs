@@ -145,6 +145,14 @@ pub enum Command {
         /// Output folder: one sub-folder per controller, compare.csv and compare.png.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Run every controller on these many seeds (the world's seed and the next N - 1),
+        /// and report each metric's mean with its 95% interval.
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=10_000))]
+        seeds: Option<u64>,
+        /// Replay the target's walk of a reference run (the first controller's) for every
+        /// controller, so that all follow the same person.
+        #[arg(long)]
+        fixed_target: bool,
         /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,

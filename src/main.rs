@@ -100,8 +100,10 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             world,
             controllers,
             out,
+            seeds,
+            fixed_target,
             overrides,
-        } => cli::compare::compare(&world, &controllers, out, &overrides),
+        } => cli::compare::compare(&world, &controllers, out, seeds, fixed_target, &overrides),
         Command::Sweep {
             merge: Some(SweepCommand::Merge { out, inputs }),
             ..

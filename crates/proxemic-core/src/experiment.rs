@@ -2,15 +2,18 @@
 //! parameter sweeps (a grid of world edits run in parallel, shardable across machines).
 //! Every run is an ordinary headless run, so a sweep row equals the single run it stands for.
 
-use crate::files::{FileContext, FileError, ensure_writable_dir};
+use crate::files::{FileContext, FileError};
 use crate::metrics::{COLLISION_KINDS, Metrics};
-use crate::record::{RecordError, RunOptions, Summary, run_headless};
+use crate::record::{RecordError, Summary};
 use crate::world::{ControllerKind, Role, World, WorldSpec};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+mod compare;
 mod sweep;
 
+pub use compare::{
+    CompareOptions, CompareRun, Comparison, Interval, compare, people_react, t_interval,
+};
 pub use sweep::{
     JobError, JobRecord, Journal, Param, Shard, Sweep, SweepIdentity, SweepRow, job_values,
     merge_csv,
@@ -45,7 +48,7 @@ pub enum ExperimentError {
 pub type Columns = Vec<(String, String)>;
 
 /// A CSV row: its leading fields, then named columns.
-type CsvRow = (Vec<String>, Columns);
+pub(crate) type CsvRow = (Vec<String>, Columns);
 
 /// The metrics of a summary as flat `(column, value)` pairs: nested keys joined with `.`,
 /// per-person and per-kind lists keyed by their `id` or `with`. Only deterministic fields
@@ -184,55 +187,13 @@ pub fn with_controller(world: &World, kind: ControllerKind) -> World {
     w
 }
 
-/// One controller's run in a comparison.
-#[derive(Debug, Clone)]
-pub struct CompareRun {
-    /// The controller.
-    pub kind: ControllerKind,
-    /// Its run's summary.
-    pub summary: Summary,
-    /// Where its trace.csv and summary.json are.
-    pub dir: PathBuf,
-}
-
-/// Runs `world` once per controller into `out/<controller>/` (in parallel) and writes
-/// `out/compare.csv`, one row of metrics per controller.
-pub fn compare(
-    world: &World,
-    kinds: &[ControllerKind],
-    out: &Path,
-) -> Result<Vec<CompareRun>, ExperimentError> {
-    // A folder that cannot be written fails before any run starts.
-    ensure_writable_dir(out)?;
-    let runs: Vec<Result<CompareRun, ExperimentError>> = kinds
-        .par_iter()
-        .map(|&kind| {
-            let dir = out.join(kind.as_str());
-            let report = run_headless(with_controller(world, kind), &dir, RunOptions::default())?;
-            Ok(CompareRun {
-                kind,
-                summary: report.summary,
-                dir,
-            })
-        })
-        .collect();
-    let runs = runs.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let rows: Vec<CsvRow> = runs
-        .iter()
-        .map(|r| {
-            (
-                vec![r.kind.as_str().to_string()],
-                metric_columns(&r.summary),
-            )
-        })
-        .collect();
-    write_rows(&out.join("compare.csv"), &["controller"], &rows)?;
-    Ok(runs)
-}
-
 /// Writes rows of leading fields and `(column, value)` pairs; the header is the leading
 /// names then the union of columns in first-seen order, missing values left empty.
-fn write_rows(path: &Path, leading: &[&str], rows: &[CsvRow]) -> Result<(), ExperimentError> {
+pub(crate) fn write_rows(
+    path: &Path,
+    leading: &[&str],
+    rows: &[CsvRow],
+) -> Result<(), ExperimentError> {
     let mut columns: Vec<String> = Vec::new();
     for (_, pairs) in rows {
         for (k, _) in pairs {
