@@ -9,7 +9,7 @@ use proxemic::record::{
     run_headless_with,
 };
 use proxemic::render::{
-    AnimationFormat, AnimationOutputs, AnimationWriter, Camera, Layers, Offscreen, RenderError,
+    AnimationFormat, AnimationOutputs, AnimationWriter, Capture, Layers, Offscreen, RenderError,
 };
 use proxemic::runner::{self, Outcome};
 use proxemic::sim::Sim;
@@ -110,7 +110,11 @@ pub fn run(
     tracing::info!("rendering on {}", offscreen.gpu().describe());
     let writer = AnimationWriter::create(outputs, offscreen.size_px()).into_diagnostic()?;
     let camera = camera_for(frames.follow_px_per_m);
-    let mut recorder = FrameCapture::new(offscreen, camera, writer, layers(frames.labels), every);
+    let mut recorder = FrameCapture {
+        capture: Capture::new(offscreen, camera, writer, every),
+        layers: layers(frames.labels),
+        traces: Traces::default(),
+    };
     let report = run_headless_with(world, out, options, &mut [&mut recorder]).into_diagnostic()?;
     let written = recorder.finish().into_diagnostic()?;
     print_run(&report);
@@ -210,55 +214,28 @@ pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overri
 }
 
 /// Renders a run's frames as it goes, joining the core's view (`&Sim` -> `Frame`) to the
-/// renderer (`Frame` -> pixels), which know nothing of each other: the traces at every
-/// control tick, and every `every_ticks`-th tick drawn into PNGs and/or an animation.
+/// renderer's [`Capture`] (`Frame` -> pixels), which know nothing of each other: the traces at
+/// every control tick, and the due ticks drawn into PNGs and/or an animation.
 struct FrameCapture {
-    offscreen: Offscreen,
-    camera: Camera,
-    writer: AnimationWriter,
+    capture: Capture,
     layers: Layers,
     traces: Traces,
-    every_ticks: u64,
-    ticks: u64,
 }
 
 impl FrameCapture {
-    /// A capture that renders through `camera` every `every_ticks` ticks (at least 1), the
-    /// first included.
-    fn new(
-        offscreen: Offscreen,
-        camera: Camera,
-        writer: AnimationWriter,
-        layers: Layers,
-        every_ticks: u64,
-    ) -> FrameCapture {
-        FrameCapture {
-            offscreen,
-            camera,
-            writer,
-            layers,
-            traces: Traces::default(),
-            every_ticks: every_ticks.max(1),
-            ticks: 0,
-        }
-    }
-
     /// Records the traces and, when due, renders and writes a frame.
     fn tick(&mut self, sim: &Sim) -> std::result::Result<(), RenderError> {
         self.traces.record(sim);
-        let due = self.ticks.is_multiple_of(self.every_ticks);
-        self.ticks += 1;
-        if !due {
-            return Ok(());
+        if self.capture.due() {
+            let frame = view::build_frame(sim, &self.layers, Some(&self.traces));
+            self.capture.push(&frame)?;
         }
-        let frame = view::build_frame(sim, &self.layers, Some(&self.traces));
-        let image = self.offscreen.render(&frame, &self.camera)?;
-        self.writer.push(&image, 1)
+        Ok(())
     }
 
     /// Finishes the outputs and returns the number of frames written.
     fn finish(self) -> std::result::Result<u64, RenderError> {
-        self.writer.finish()
+        self.capture.finish()
     }
 }
 

@@ -5,11 +5,16 @@
 use numpy::IntoPyArray;
 use numpy::PyArray3;
 use numpy::ndarray::Array3;
+use proxemic_core::runner::{Observer, ObserverError};
 use proxemic_core::sim::Sim;
 use proxemic_core::view::{self, Traces};
-use proxemic_render::{Camera, Layers, Offscreen};
+use proxemic_render::{
+    AnimationFormat, AnimationOutputs, AnimationWriter, Camera, Capture, Layers, Offscreen,
+    RenderError,
+};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use std::path::Path;
 
 /// How long the drawn paths reach back, s: `proxemic snapshot`'s default (`--trace-s`).
 pub const TRACE_S: f64 = 10.0;
@@ -61,5 +66,71 @@ impl Painter {
         let array = Array3::from_shape_vec((h as usize, w as usize, 3), rgb)
             .expect("three bytes per pixel");
         Ok(array.into_pyarray(py))
+    }
+}
+
+/// The animation of a run as it goes (`proxemic.run(..., animation=)`): every `every_ticks`
+/// control ticks, the run as `proxemic run --animation` draws it.
+pub struct RunAnimation {
+    capture: Capture,
+    traces: Traces,
+    layers: Layers,
+}
+
+impl RunAnimation {
+    /// An animation into `file` (`.gif`, or `.mp4` through ffmpeg) of `size_px` pixels, a
+    /// frame every `every_ticks` ticks at `control_hz`.
+    pub fn create(
+        file: &Path,
+        size_px: [u32; 2],
+        every_ticks: u64,
+        control_hz: f64,
+    ) -> PyResult<RunAnimation> {
+        let format = match file.extension().and_then(|e| e.to_str()) {
+            Some("gif") => AnimationFormat::Gif,
+            Some("mp4") => AnimationFormat::Mp4,
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "animation={:?}: the file must end in .gif or .mp4",
+                    file.display().to_string()
+                )));
+            }
+        };
+        let every_ticks = every_ticks.max(1);
+        let render = |e: RenderError| PyRuntimeError::new_err(e.to_string());
+        let offscreen = Offscreen::new(size_px).map_err(render)?;
+        let outputs = AnimationOutputs {
+            png_dir: None,
+            animation: Some((file.to_path_buf(), format)),
+            fps: control_hz / every_ticks as f64,
+        };
+        let writer = AnimationWriter::create(outputs, size_px).map_err(render)?;
+        Ok(RunAnimation {
+            capture: Capture::new(offscreen, Camera::default(), writer, every_ticks),
+            traces: Traces::new(TRACE_S),
+            layers: Layers {
+                labels: true,
+                legend: true,
+                ..Layers::default()
+            },
+        })
+    }
+
+    /// Finishes the file; the number of frames written.
+    pub fn finish(self) -> PyResult<u64> {
+        self.capture
+            .finish()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+}
+
+impl Observer for RunAnimation {
+    fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
+        self.traces.record(sim);
+        if self.capture.due() {
+            let frame = view::build_frame(sim, &self.layers, Some(&self.traces));
+            self.capture.push(&frame)?;
+        }
+        Ok(())
     }
 }

@@ -1,10 +1,13 @@
 //! `proxemic.run`: a world run to its end as `proxemic run` runs it, writing the same files,
 //! with Python controllers for its external robots; and the cost of a Rust control tick.
 
+use crate::render::RunAnimation;
 use crate::sim::{ErrorSlot, external_controllers, raise_controller_error, sim_error};
 use crate::world::PyWorld;
 use numpy::IntoPyArray;
-use proxemic_core::record::{RecordError, RunOptions, run_headless, run_metrics};
+use proxemic_core::record::{
+    RecordError, RunOptions, run_headless, run_headless_with, run_metrics,
+};
 use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -51,14 +54,29 @@ fn read_columns<'py>(py: Python<'py>, path: &Path) -> PyResult<Bound<'py, PyList
 /// Runs `world` headless to its end into `out` (a temporary folder when None), with a Python
 /// controller for each external robot. Returns `(summary_json, traces)` where `traces` maps
 /// each robot id to its trace's columns; the Python half builds the result object.
+///
+/// With `animation` (a `.gif` or `.mp4` file) the run is drawn as it goes, a frame every
+/// `every_ticks` control ticks of `size` pixels, as `proxemic run --animation` draws it.
 #[pyfunction]
-#[pyo3(signature = (world, controllers = None, out = None))]
+#[pyo3(signature = (world, controllers = None, out = None, animation = None, every_ticks = 5, size = (800, 600)))]
 pub fn run_world<'py>(
     py: Python<'py>,
     world: PyRef<'_, PyWorld>,
     controllers: Option<&Bound<'py, PyDict>>,
     out: Option<PathBuf>,
+    animation: Option<PathBuf>,
+    every_ticks: u64,
+    size: (u32, u32),
 ) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let mut animation = match &animation {
+        Some(file) => Some(RunAnimation::create(
+            file,
+            [size.0, size.1],
+            every_ticks,
+            world.world.spec.run.control_hz,
+        )?),
+        None => None,
+    };
     let error = ErrorSlot::default();
     let options = RunOptions {
         controllers: external_controllers(&world.world, controllers, &error)?,
@@ -72,12 +90,19 @@ pub fn run_world<'py>(
             temp.path()
         }
     };
-    let report = run_headless(world.world.clone(), dir, options).map_err(|e| match &e {
+    let run = match &mut animation {
+        Some(a) => run_headless_with(world.world.clone(), dir, options, &mut [a]),
+        None => run_headless(world.world.clone(), dir, options),
+    };
+    let report = run.map_err(|e| match &e {
         RecordError::Sim(e) => sim_error(e),
         _ => PyRuntimeError::new_err(e.to_string()),
     });
     raise_controller_error(&error)?;
     let report = report?;
+    if let Some(a) = animation {
+        a.finish()?;
+    }
     let traces = PyDict::new(py);
     traces.set_item("robot", read_columns(py, &report.trace)?)?;
     for r in &report.summary.robots {

@@ -210,3 +210,21 @@ def test_restore_takes_python_controllers_and_refuses_damaged_state():
         proxemic.Sim.restore(bytes(damaged))
     with pytest.raises(ValueError, match="not a proxemic checkpoint"):
         proxemic.Sim.restore(b"hello")
+
+
+def test_a_python_controllers_run_is_drawn_into_an_animation(tmp_path):
+    world = proxemic.shipped_world("straight_follow").with_controller("external")
+    world.set("run.duration_s", 1.0)
+    gif = tmp_path / "run.gif"
+    result = proxemic.run(world, controllers={"robot": lambda obs: (0.05, 0.0)},
+                          animation=str(gif), every_ticks=10, size=(160, 120))
+    assert result.outcome == "completed"
+    data = gif.read_bytes()
+    assert data[:6] == b"GIF89a"
+    # Width and height of the logical screen, then one image descriptor per frame: 50 ticks
+    # in 1 s at 50 Hz, a frame every 10th from the first (ticks 0, 10, ..., 50).
+    assert int.from_bytes(data[6:8], "little") == 160
+    assert int.from_bytes(data[8:10], "little") == 120
+    with pytest.raises(ValueError, match=".gif or .mp4"):
+        proxemic.run(world, controllers={"robot": lambda obs: (0.0, 0.0)},
+                     animation=str(tmp_path / "run.avi"))

@@ -8,7 +8,7 @@
 
 mod gif_delta;
 
-use super::{Image, RenderError};
+use super::{Camera, Frame, Image, Offscreen, RenderError};
 use gif_delta::GifDelta;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -196,3 +196,52 @@ pub fn frame_path(dir: &Path, index: u64) -> PathBuf {
 
 #[cfg(test)]
 mod tests;
+
+/// Frames of a run rendered as it goes: every `every_ticks`-th control tick (the first
+/// included) drawn through a camera into an [`AnimationWriter`]. The caller says when a tick
+/// happens ([`Capture::due`]) and, when one is due, builds that tick's frame (the CLI's
+/// `run --frames/--animation` and Python's `proxemic.run(..., animation=)` share it).
+pub struct Capture {
+    offscreen: Offscreen,
+    camera: Camera,
+    writer: AnimationWriter,
+    every_ticks: u64,
+    ticks: u64,
+}
+
+impl Capture {
+    /// A capture into `writer`, rendered by `offscreen` through `camera`, every `every_ticks`
+    /// ticks (at least 1).
+    pub fn new(
+        offscreen: Offscreen,
+        camera: Camera,
+        writer: AnimationWriter,
+        every_ticks: u64,
+    ) -> Capture {
+        Capture {
+            offscreen,
+            camera,
+            writer,
+            every_ticks: every_ticks.max(1),
+            ticks: 0,
+        }
+    }
+
+    /// Counts a tick; whether its frame is due.
+    pub fn due(&mut self) -> bool {
+        let due = self.ticks.is_multiple_of(self.every_ticks);
+        self.ticks += 1;
+        due
+    }
+
+    /// Renders `frame` and writes it.
+    pub fn push(&mut self, frame: &Frame) -> Result<(), RenderError> {
+        let image = self.offscreen.render(frame, &self.camera)?;
+        self.writer.push(&image, 1)
+    }
+
+    /// Finishes the outputs and returns the number of frames written.
+    pub fn finish(self) -> Result<u64, RenderError> {
+        self.writer.finish()
+    }
+}

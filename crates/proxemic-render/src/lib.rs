@@ -16,7 +16,7 @@ pub mod overlay;
 pub mod setup;
 pub mod text;
 
-pub use animation::{AnimationFormat, AnimationOutputs, AnimationWriter, frame_path};
+pub use animation::{AnimationFormat, AnimationOutputs, AnimationWriter, Capture, frame_path};
 pub use gpu::Renderer;
 pub use offscreen::{Image, Offscreen};
 pub use proxemic_frame::{

@@ -104,10 +104,16 @@ def run(
     controllers: Mapping[str, Any] | None = None,
     out: str | None = None,
     seed: int | None = None,
+    animation: str | None = None,
+    every_ticks: int = 5,
+    size: tuple[int, int] = (800, 600),
 ) -> RunResult:
     """Runs ``world`` to its end as ``proxemic run`` does.
 
     ``seed`` runs it with that ``run.seed`` (the world itself is left as it is).
+    ``animation`` (a ``.gif``, or ``.mp4`` where ``ffmpeg`` is on PATH) draws the run as it
+    goes, as ``proxemic run --animation`` does: a frame of ``size`` pixels every
+    ``every_ticks`` control ticks, so a Python controller's run can be watched.
 
     ``controllers`` maps the id of each ``kind = "external"`` robot (``"robot"`` for
     ``[robot]``) to a Python controller: a callable ``f(observation) -> (v_d, w_d)`` or an
@@ -119,7 +125,8 @@ def run(
         world = copy.deepcopy(world)
         world.set("run.seed", seed)
     summary_json, columns = _run_world(
-        world, dict(controllers) if controllers else None, None if out is None else str(out)
+        world, dict(controllers) if controllers else None, None if out is None else str(out),
+        None if animation is None else str(animation), every_ticks, tuple(size),
     )
     traces = {robot: _structured(cols) for robot, cols in columns.items()}
     return RunResult(json.loads(summary_json), traces, None if out is None else str(out))

@@ -199,6 +199,9 @@ def run_world(
     world: World,
     controllers: Mapping[str, _Controller] | None = None,
     out: str | None = None,
+    animation: str | None = None,
+    every_ticks: int = 5,
+    size: tuple[int, int] = ...,
 ) -> tuple[str, dict[str, list[tuple[str, Any]]]]: ...
 def control_tick_cost_s(world: World) -> float: ...
 def _world_from_pickle(text: str, file: str, name: str | None, shipped: bool) -> World: ...
