@@ -126,7 +126,7 @@ def run(
         world.set("run.seed", seed)
     summary_json, columns = _run_world(
         world, dict(controllers) if controllers else None, None if out is None else str(out),
-        None if animation is None else str(animation), every_ticks, tuple(size),
+        None if animation is None else str(animation), every_ticks, (size[0], size[1]),
     )
     traces = {robot: _structured(cols) for robot, cols in columns.items()}
     return RunResult(json.loads(summary_json), traces, None if out is None else str(out))
