@@ -109,6 +109,32 @@ pub enum Command {
         #[arg(long, default_value_t = 10.0, value_parser = positive_fps)]
         fps: f64,
     },
+    /// Draw a recorded run afterwards (also one driven from Python): frames and/or an
+    /// animation, simulated again from its world, seed and recorded commands.
+    Render {
+        /// The run's output folder (its summary.json and trace files).
+        run_dir: PathBuf,
+        /// Output folder (default: RUN_DIR).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Render a PNG every EVERY control ticks into OUT/frames/.
+        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
+        frames: Option<u64>,
+        /// Write OUT/animation.gif, one frame every --frames ticks (5 without it); the default
+        /// without --frames.
+        #[arg(long)]
+        animation: bool,
+        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: [u32; 2],
+        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
+        /// arena.
+        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
+        follow: Option<f64>,
+        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
+        #[arg(long)]
+        no_labels: bool,
+    },
     /// Render one moment of a world to a PNG.
     Snapshot {
         /// The world file.

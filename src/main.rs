@@ -96,6 +96,25 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             size,
             fps,
         } => cli::lesson::lesson(&lesson, &out, size, fps),
+        Command::Render {
+            run_dir,
+            out,
+            frames,
+            animation,
+            size,
+            follow,
+            no_labels,
+        } => {
+            let frames = RunFrames {
+                every_ticks: frames,
+                animation,
+                size_px: size,
+                follow_px_per_m: follow,
+                labels: !no_labels,
+                mcap: false,
+            };
+            cli::render::render(&run_dir, out, &frames)
+        }
         Command::Compare {
             world,
             controllers,

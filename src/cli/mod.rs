@@ -34,6 +34,7 @@ pub mod compare;
 pub mod crowd_validation;
 pub mod lesson;
 pub mod out;
+pub mod render;
 pub mod run;
 pub mod shared;
 pub mod sweep;

@@ -38,7 +38,7 @@ pub struct RunFrames {
 }
 
 /// The layers of `run`'s and `snapshot`'s images: all, the labels and legend as asked.
-fn layers(labels: bool) -> Layers {
+pub(super) fn layers(labels: bool) -> Layers {
     Layers {
         labels,
         legend: labels,
@@ -216,10 +216,10 @@ pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overri
 /// Renders a run's frames as it goes, joining the core's view (`&Sim` -> `Frame`) to the
 /// renderer's [`Capture`] (`Frame` -> pixels), which know nothing of each other: the traces at
 /// every control tick, and the due ticks drawn into PNGs and/or an animation.
-struct FrameCapture {
-    capture: Capture,
-    layers: Layers,
-    traces: Traces,
+pub(super) struct FrameCapture {
+    pub(super) capture: Capture,
+    pub(super) layers: Layers,
+    pub(super) traces: Traces,
 }
 
 impl FrameCapture {
@@ -234,7 +234,7 @@ impl FrameCapture {
     }
 
     /// Finishes the outputs and returns the number of frames written.
-    fn finish(self) -> std::result::Result<u64, RenderError> {
+    pub(super) fn finish(self) -> std::result::Result<u64, RenderError> {
         self.capture.finish()
     }
 }

@@ -113,7 +113,7 @@ pub(crate) fn placeholder(name: &str) -> Option<&'static str> {
     Some(match name {
         "WORLD" => "worlds/s_curve.toml",
         "LESSON" => "lessons/01_halls_zones.toml",
-        "DIR" | "OUT" => "out/docs",
+        "DIR" | "OUT" | "RUN_DIR" => "out/docs",
         "FILE" => "out/docs/file",
         "N" | "I" => "1",
         "S" | "T" | "EVERY" => "5",

@@ -103,6 +103,12 @@ pub fn run_world<'py>(
     if let Some(a) = animation {
         a.finish()?;
     }
+    if out.is_some() {
+        // The world as it ran (edits included), which `proxemic render DIR` reads back.
+        let file = dir.join("world.toml");
+        std::fs::write(&file, world.text())
+            .map_err(|e| PyOSError::new_err(format!("{}: {e}", file.display())))?;
+    }
     let traces = PyDict::new(py);
     traces.set_item("robot", read_columns(py, &report.trace)?)?;
     for r in &report.summary.robots {

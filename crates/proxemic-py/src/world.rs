@@ -38,6 +38,11 @@ pub struct PyWorld {
 }
 
 impl PyWorld {
+    /// The text the world was validated from (with every edit made so far).
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     fn parse(file: &str, text: String, embedded: Option<EmbeddedFiles>) -> PyResult<PyWorld> {
         let files = FileSource::beside(std::path::Path::new(file), embedded);
         let world = World::from_source_with(file, &text, &files).map_err(world_error)?;

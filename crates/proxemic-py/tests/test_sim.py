@@ -228,3 +228,24 @@ def test_a_python_controllers_run_is_drawn_into_an_animation(tmp_path):
     with pytest.raises(ValueError, match=".gif or .mp4"):
         proxemic.run(world, controllers={"robot": lambda obs: (0.0, 0.0)},
                      animation=str(tmp_path / "run.avi"))
+
+
+def test_the_cli_renders_a_python_controllers_run_from_its_folder(tmp_path):
+    import subprocess
+
+    from conftest import ROOT
+
+    binary = ROOT / "target" / "debug" / "proxemic"
+    if not binary.exists():
+        pytest.skip("no target/debug/proxemic (cargo build first)")
+    world = proxemic.shipped_world("straight_follow").with_controller("external")
+    world.set("run.duration_s", 2.0)
+    model = world.spec["robot"]["model"]
+    proxemic.run(world, controllers={"robot": PidFollower(model)}, out=str(tmp_path))
+    assert (tmp_path / "world.toml").read_text() == world.to_toml()
+    done = subprocess.run([str(binary), "render", str(tmp_path), "--size", "160x120"],
+                          check=True, capture_output=True, text=True)
+    assert (tmp_path / "animation.gif").read_bytes()[:6] == b"GIF89a"
+    within = float(done.stdout.split("within ")[1].split(" ")[0])
+    # Commands recorded to 6 decimals move a 2 s run by far less than a millimetre.
+    assert within < 1e-3, done.stdout
