@@ -159,11 +159,8 @@ impl PyWorld {
         let world = with_controller(&self.world, parsed);
         let text =
             toml::to_string(&world.spec).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(PyWorld {
-            world,
-            text,
-            embedded: self.embedded,
-        })
+        // Validated from its new text, so that its SHA-256 is that text's, as after any edit.
+        PyWorld::parse(&self.world.file.display().to_string(), text, self.embedded)
     }
 
     /// The world's name (`name` in the file, else the file stem).
