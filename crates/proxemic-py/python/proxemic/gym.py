@@ -168,6 +168,8 @@ class FollowEnv(gymnasium.Env):
         # None before the first reset, then whether the episode has ended.
         self._ended: bool | None = None
         self._low, self._high = self.options.command_bounds(self.world)
+        self._normalize = self.options.normalize_actions
+        self._low_f, self._high_f = self._low.tolist(), self._high.tolist()
         self.action_space = self.options.action_space(self._low, self._high)
         o = self.options
         self._core = FollowCore(self.world, o.lidar_sectors, o.nearby_people, o.weights(),
@@ -235,12 +237,17 @@ class FollowEnv(gymnasium.Env):
                 "call reset() before step()" if self._ended is None
                 else "the episode has ended (terminated or truncated): call reset() before step()"
             )
-        if type(action) is not np.ndarray or action.shape != (2,):
-            action = np.asarray(action, dtype=np.float64).reshape(2)
-        if self.options.normalize_actions:
-            action = _commands(action, self._low, self._high)
-        v_d, w_d = action.tolist()
-        out = self._core.step(v_d, w_d)
+        if type(action) is np.ndarray and action.shape == (2,):
+            a, b = action.tolist()
+        else:
+            a, b = np.asarray(action, dtype=np.float64).reshape(2).tolist()
+        if self._normalize:
+            # Plain floats: numpy's clip and where on two entries would cost more than the
+            # rest of the step's Python.
+            a, b = min(max(a, -1.0), 1.0), min(max(b, -1.0), 1.0)
+            a = a * self._high_f[0] if a >= 0.0 else -a * self._low_f[0]
+            b = b * self._high_f[1] if b >= 0.0 else -b * self._low_f[1]
+        out = self._core.step(a, b)
         self._ended = out[2] or out[3]
         return out
 
