@@ -8,6 +8,8 @@ use serde::Serialize;
 
 pub use crate::proxemics::Zone;
 
+pub mod episode;
+
 /// Seconds the robot spent in each of the target's zones.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct ZoneTimes {
