@@ -228,6 +228,20 @@ pub enum SweepCommand {
     },
 }
 
+/// `bench suite merge`.
+#[derive(Subcommand)]
+pub enum SuiteCommand {
+    /// Join the folders of a suite's shards into one, as an unsharded run writes it.
+    Merge {
+        /// The folder to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shards' folders.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+    },
+}
+
 /// World settings that most subcommands let the command line override.
 #[derive(clap::Args, Clone)]
 pub struct Overrides {
@@ -242,7 +256,8 @@ pub struct Overrides {
     pub plant: Option<PlantArg>,
 }
 
-/// `bench run`, `bench crowd`, `bench render`, `bench crowd-validation` and `bench soak`.
+/// `bench run`, `bench crowd`, `bench render`, `bench crowd-validation`, `bench soak` and
+/// `bench suite`.
 #[derive(Subcommand)]
 pub enum Bench {
     /// Time headless runs of a world (trace written) and report the median real-time factor.
@@ -313,6 +328,46 @@ pub enum Bench {
         /// an earlier run wrote into --out.
         #[arg(long)]
         replot: bool,
+    },
+    /// Run a benchmark suite (follow-v1 by default): every scenario with every controller and
+    /// seed, in parallel; writes episodes.jsonl, episodes.csv, summary.csv (means with 95%
+    /// intervals) and report.md with its charts into --out. docs/benchmark.md describes it.
+    #[command(args_conflicts_with_subcommands = true)]
+    Suite {
+        /// `bench suite merge`, in place of a run.
+        #[command(subcommand)]
+        merge: Option<SuiteCommand>,
+        /// The suite: a built-in one's name (follow-v1) or a folder with a suite.toml.
+        #[arg(default_value = "follow-v1")]
+        suite: String,
+        /// Controllers, comma-separated (the suite's controllers.toml lists those it runs).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "impedance,impedance_plus,pid,potential_field"
+        )]
+        controllers: Vec<String>,
+        /// Seeds per scenario (episodes 1 to N, each drawn from its seed).
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
+        seeds: u64,
+        /// The folder to write into (created if missing).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only every N-th episode starting at I (I/N), e.g. one task of a Slurm job
+        /// array; `bench suite merge` joins the shards' folders.
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Continue a stopped run: skip the episodes its journal (OUT/episodes.jobs) lists as
+        /// finished; the outputs come out as an uninterrupted run's.
+        #[arg(long)]
+        resume: bool,
+        /// Also write this page (docs/benchmark.md): the table with the machine, the date and
+        /// the wall time.
+        #[arg(long, value_name = "FILE")]
+        benchmark_doc: Option<PathBuf>,
     },
     /// Soak a closed room with a crowd (two groups, two flows), a target on laps and two
     /// followers with lidars: every simulated second nobody may be inside a wall or obstacle

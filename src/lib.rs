@@ -14,3 +14,4 @@ pub use proxemic_render as render;
 pub use proxemic_viewer as app;
 
 pub mod args;
+pub mod suite_report;

@@ -6,7 +6,7 @@ mod cli;
 
 use clap::Parser;
 use cli::run::{RunFrames, SnapshotView};
-use cli::{Bench, Cli, Command, SweepCommand};
+use cli::{Bench, Cli, Command, SuiteCommand, SweepCommand};
 use miette::Result;
 use std::process::ExitCode;
 
@@ -179,6 +179,33 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 seed,
                 progress_every,
             } => cli::bench::soak(duration, crowd, seed, progress_every),
+            Bench::Suite {
+                merge: Some(SuiteCommand::Merge { out, inputs }),
+                ..
+            } => cli::suite::merge(&inputs, &out),
+            Bench::Suite {
+                merge: None,
+                suite,
+                controllers,
+                seeds,
+                out,
+                shard,
+                jobs,
+                resume,
+                benchmark_doc,
+            } => {
+                let out = out.ok_or_else(|| miette::miette!("bench suite needs --out DIR"))?;
+                cli::suite::suite(&cli::suite::Options {
+                    suite,
+                    controllers,
+                    seeds,
+                    out,
+                    shard,
+                    jobs,
+                    resume,
+                    benchmark_doc,
+                })
+            }
         },
     };
     result.map(|()| ExitCode::SUCCESS)

@@ -36,5 +36,6 @@ pub mod lesson;
 pub mod out;
 pub mod run;
 pub mod shared;
+pub mod suite;
 pub mod sweep;
 pub mod view;

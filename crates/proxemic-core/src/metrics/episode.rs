@@ -418,5 +418,13 @@ pub fn columns(base: &Metrics, episode: &EpisodeMetrics) -> Vec<(&'static str, O
     ]
 }
 
+/// The names [`columns`] gives, in its order.
+pub fn names() -> Vec<&'static str> {
+    columns(&Metrics::empty(&[], true, 1.0), &EpisodeMetrics::new())
+        .into_iter()
+        .map(|(k, _)| k)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests;

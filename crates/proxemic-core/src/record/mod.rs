@@ -365,17 +365,30 @@ fn drive(
 /// Runs `world` to its end (or its divergence) and returns its summary without writing any
 /// file: the metrics of a run, as `summary.json` would hold them (sweeps use this).
 pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, RecordError> {
+    run_metrics_with(world, options, &mut [])
+}
+
+/// [`run_metrics`] with `extra` observers after the metrics (the benchmark suite's episode
+/// metrics, say); an error from one ends the run with that error.
+pub fn run_metrics_with(
+    world: World,
+    options: RunOptions<'_>,
+    extra: Observers,
+) -> Result<Summary, RecordError> {
     let sim = Sim::with_controllers(world, options.controllers)?;
     let mut metrics = Metrics::for_every_robot(&sim);
     let mut ticks = TickCount(0);
     let started = Instant::now();
     let mut runner = Runner::new(sim);
-    let end = runner
-        .run_to_end(&mut [&mut metrics, &mut ticks], options.stop)
-        .map_err(|source| RecordError::Observer {
-            path: PathBuf::new(),
-            source,
-        })?;
+    let end = {
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut metrics, &mut ticks];
+        observers.extend(extra.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+        runner.run_to_end(&mut observers, options.stop)
+    }
+    .map_err(|source| RecordError::Observer {
+        path: PathBuf::new(),
+        source,
+    })?;
     let sim = runner.sim();
     Ok(Summary::of(
         sim,

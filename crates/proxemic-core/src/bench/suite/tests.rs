@@ -1,0 +1,122 @@
+//! The suite's matrix, templates and episodes.
+
+use super::*;
+
+fn follow() -> Suite {
+    Suite::find(DEFAULT_SUITE).unwrap()
+}
+
+/// follow-v1's SHA-256. A suite is versioned: when this test fails, the suite's files
+/// changed, and the changed suite needs a new name (`follow-v2`), not a new digest here.
+const FOLLOW_V1_SHA256: &str = "";
+
+#[test]
+fn follow_v1_has_its_families_and_controllers() {
+    let s = follow();
+    assert_eq!(s.name, "follow-v1");
+    assert_eq!(s.scenarios.len(), 20);
+    let mut families: Vec<&str> = s.scenarios.iter().map(|x| x.family.as_str()).collect();
+    families.dedup();
+    assert_eq!(
+        families,
+        ["open", "corridor", "doorway", "intersection", "pillars", "corner", "stop_step_back", "formation"]
+    );
+    assert_eq!(s.controllers, ["impedance", "impedance_plus", "pid", "potential_field"]);
+    assert_eq!(s.sha256.len(), 64);
+}
+
+#[test]
+fn follow_v1_is_the_version_it_says() {
+    let s = follow();
+    assert_eq!(s.sha256, FOLLOW_V1_SHA256, "the suite's files changed: give it a new name");
+    // The folder in the repository is the built-in suite.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/follow-v1");
+    assert_eq!(Suite::load_dir(&dir).unwrap().sha256, s.sha256);
+}
+
+#[test]
+fn every_episode_world_is_valid() {
+    let s = follow();
+    for (i, _) in s.scenarios.iter().enumerate() {
+        for c in &s.controllers {
+            for seed in [1, 2] {
+                if let Err(e) = s.world(i, seed, c) {
+                    panic!("{} seed {seed} {c}: {e}", s.scenarios[i].name);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn episodes_are_drawn_from_their_seed() {
+    let s = follow();
+    let a = s.world_text(1, 1, "pid").unwrap();
+    assert_eq!(a, s.world_text(1, 1, "pid").unwrap());
+    assert_ne!(a, s.world_text(1, 2, "pid").unwrap());
+    // Every controller meets the same episode: only the controller section differs.
+    let b = s.world_text(1, 1, "impedance").unwrap();
+    let strip = |t: &str| t.split("[controller").next().unwrap().to_string();
+    assert_eq!(strip(&a), strip(&b));
+    assert_ne!(s.run_seed(1, 1), s.run_seed(2, 1));
+}
+
+fn with_file(name: &str, text: &str) -> BTreeMap<String, String> {
+    let mut files: BTreeMap<String, String> = BUILTIN[0]
+        .1
+        .iter()
+        .map(|(f, t)| (f.to_string(), t.to_string()))
+        .collect();
+    files.insert(name.to_string(), text.to_string());
+    files
+}
+
+#[test]
+fn a_typo_in_the_matrix_gets_its_line_and_column() {
+    let text = BUILTIN[0].1[0].1.replacen("family = \"corridor\"", "familly = \"corridor\"", 1);
+    let err = Suite::from_files(with_file("suite.toml", &text)).unwrap_err().to_string();
+    let line = text.lines().position(|l| l.starts_with("familly")).unwrap() + 1;
+    assert!(err.starts_with(&format!("suite.toml:{line}:1: unknown field `familly`")), "{err}");
+    let text = BUILTIN[0].1[0].1.replacen("template = \"corner.toml\"", "template = \"cornr.toml\"", 1);
+    let err = Suite::from_files(with_file("suite.toml", &text)).unwrap_err().to_string();
+    let line = text.lines().position(|l| l.contains("cornr")).unwrap() + 1;
+    assert!(err.starts_with(&format!("suite.toml:{line}:12: no template \"cornr.toml\"")), "{err}");
+}
+
+#[test]
+fn an_unknown_placeholder_gets_its_line_and_column() {
+    let text = BUILTIN[0].1[2].1.replacen("${target_speed_mps}", "${target_sped_mps}", 1);
+    let err = Suite::from_files(with_file("corner.toml", &text)).unwrap_err().to_string();
+    let line = text.lines().position(|l| l.contains("sped")).unwrap() + 1;
+    assert!(
+        err.starts_with(&format!("corner.toml:{line}:21: unknown placeholder ${{target_sped_mps}}")),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_suites_and_controllers_list_the_valid_ones() {
+    let err = Suite::find("follow-v0").unwrap_err().to_string();
+    assert!(err.contains("follow-v1"), "{err}");
+    let err = follow().world_text(0, 1, "dwa").unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "unknown controller \"dwa\": this suite runs impedance, impedance_plus, pid, potential_field"
+    );
+}
+
+#[test]
+fn jobs_number_scenario_seed_controller() {
+    let plan = run::Plan {
+        controllers: vec!["a".into(), "b".into()],
+        seeds: 3,
+    };
+    assert_eq!(plan.job(0), (0, 1, "a"));
+    assert_eq!(plan.job(1), (0, 1, "b"));
+    assert_eq!(plan.job(2), (0, 2, "a"));
+    assert_eq!(plan.job(7), (1, 1, "b"));
+    for j in 0..12 {
+        let (s, seed, c) = plan.job(j);
+        assert_eq!(plan.job_of(s, seed, c), Some(j));
+    }
+}
