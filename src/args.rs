@@ -236,6 +236,10 @@ pub enum SuiteCommand {
         /// The folder to write.
         #[arg(long)]
         out: PathBuf,
+        /// The suite's folder, for a suite that is not built in (default: the built-in suite
+        /// the shards name).
+        #[arg(long)]
+        suite: Option<String>,
         /// The shards' folders.
         #[arg(required = true)]
         inputs: Vec<PathBuf>,

@@ -180,9 +180,9 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 progress_every,
             } => cli::bench::soak(duration, crowd, seed, progress_every),
             Bench::Suite {
-                merge: Some(SuiteCommand::Merge { out, inputs }),
+                merge: Some(SuiteCommand::Merge { out, suite, inputs }),
                 ..
-            } => cli::suite::merge(&inputs, &out),
+            } => cli::suite::merge(&inputs, &out, suite.as_deref()),
             Bench::Suite {
                 merge: None,
                 suite,

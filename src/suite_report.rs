@@ -4,13 +4,13 @@
 //! results page `docs/benchmark.md`. Everything here is a function of the episodes, so equal
 //! runs write equal files; only the results page says when, where and how long.
 
+use plotters::prelude::*;
+use plotters::style::FontTransform;
 use proxemic_core::bench::suite::Suite;
 use proxemic_core::bench::suite::output::Manifest;
 use proxemic_core::bench::suite::run::Plan;
 use proxemic_core::bench::suite::stats::Cell;
 use proxemic_core::experiment::JobRecord;
-use plotters::prelude::*;
-use plotters::style::FontTransform;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +19,10 @@ pub const HEADLINE: [(&str, &str); 6] = [
     ("success", "success rate"),
     ("rho_error_rms_m", "following error rho RMS, m"),
     ("min_person_distance_m", "minimum distance to a person, m"),
-    ("personal_intrusions_robot", "personal-zone intrusions by the robot"),
+    (
+        "personal_intrusions_robot",
+        "personal-zone intrusions by the robot",
+    ),
     ("jerk_mean_mps3", "mean |jerk| (filtered), m/s^3"),
     ("stalled_s", "stalled time, s"),
 ];
@@ -105,7 +108,12 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
 ];
 
-fn cell<'a>(cells: &'a [Cell], scenario: usize, controller: &str, metric: &str) -> Option<&'a Cell> {
+fn cell<'a>(
+    cells: &'a [Cell],
+    scenario: usize,
+    controller: &str,
+    metric: &str,
+) -> Option<&'a Cell> {
     cells
         .iter()
         .find(|c| c.scenario == scenario && c.controller == controller && c.metric == metric)
@@ -167,7 +175,10 @@ pub fn write_report(
     for sentence in family_sentences(suite, plan, cells) {
         let _ = writeln!(md, "- {sentence}");
     }
-    let _ = writeln!(md, "\n## Success\n\n![success by scenario and controller](success_heatmap.png)\n");
+    let _ = writeln!(
+        md,
+        "\n## Success\n\n![success by scenario and controller](success_heatmap.png)\n"
+    );
     let path = dir.join("success_heatmap.png");
     heatmap(&path, suite, plan, cells)?;
     for (metric, label) in HEADLINE {
@@ -211,7 +222,12 @@ pub fn family_sentences(suite: &Suite, plan: &Plan, cells: &[Cell]) -> Vec<Strin
                 for b in &plan.controllers[ai + 1..] {
                     let mut above = Vec::new();
                     let mut below = Vec::new();
-                    for (i, s) in suite.scenarios.iter().enumerate().filter(|(_, s)| s.family == fam) {
+                    for (i, s) in suite
+                        .scenarios
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, s)| s.family == fam)
+                    {
                         let (Some([_, alo, ahi]), Some([_, blo, bhi])) = (
                             cell(cells, i, a, metric).and_then(|c| c.value),
                             cell(cells, i, b, metric).and_then(|c| c.value),
@@ -225,10 +241,16 @@ pub fn family_sentences(suite: &Suite, plan: &Plan, cells: &[Cell]) -> Vec<Strin
                         }
                     }
                     if !above.is_empty() {
-                        clauses.push(format!("{a}'s {label} is above {b}'s in {}", above.join(", ")));
+                        clauses.push(format!(
+                            "{a}'s {label} is above {b}'s in {}",
+                            above.join(", ")
+                        ));
                     }
                     if !below.is_empty() {
-                        clauses.push(format!("{a}'s {label} is below {b}'s in {}", below.join(", ")));
+                        clauses.push(format!(
+                            "{a}'s {label} is below {b}'s in {}",
+                            below.join(", ")
+                        ));
                     }
                 }
             }
@@ -268,13 +290,27 @@ fn save_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), ReportError> 
 }
 
 /// A bar chart of `metric`: scenarios along x, one bar per controller with its interval.
-fn bars(path: &Path, suite: &Suite, plan: &Plan, cells: &[Cell], metric: &str, label: &str) -> Result<(), ReportError> {
+fn bars(
+    path: &Path,
+    suite: &Suite,
+    plan: &Plan,
+    cells: &[Cell],
+    metric: &str,
+    label: &str,
+) -> Result<(), ReportError> {
     let mut buf = vec![255u8; (CHART_W * CHART_H * 3) as usize];
     draw_bars(&mut buf, suite, plan, cells, metric, label).map_err(draw_err(path))?;
     save_png(path, &buf, CHART_W, CHART_H)
 }
 
-fn draw_bars(buf: &mut [u8], suite: &Suite, plan: &Plan, cells: &[Cell], metric: &str, label: &str) -> Result<(), String> {
+fn draw_bars(
+    buf: &mut [u8],
+    suite: &Suite,
+    plan: &Plan,
+    cells: &[Cell],
+    metric: &str,
+    label: &str,
+) -> Result<(), String> {
     let e = |e: &dyn std::fmt::Debug| format!("{e:?}");
     let root = BitMapBackend::with_buffer(buf, (CHART_W, CHART_H)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -295,7 +331,10 @@ fn draw_bars(buf: &mut [u8], suite: &Suite, plan: &Plan, cells: &[Cell], metric:
         .margin(12)
         .x_label_area_size(130)
         .y_label_area_size(70)
-        .build_cartesian_2d(0f64..n as f64, (lo.min(0.0) - if lo < 0.0 { pad } else { 0.0 })..(hi + pad))
+        .build_cartesian_2d(
+            0f64..n as f64,
+            (lo.min(0.0) - if lo < 0.0 { pad } else { 0.0 })..(hi + pad),
+        )
         .map_err(|x| e(&x))?;
     chart
         .configure_mesh()
@@ -318,12 +357,15 @@ fn draw_bars(buf: &mut [u8], suite: &Suite, plan: &Plan, cells: &[Cell], metric:
             let x1 = x0 + width * 0.9;
             let xm = (x0 + x1) / 2.0;
             let series = chart
-                .draw_series(std::iter::once(Rectangle::new([(x0, 0.0), (x1, m)], colour.filled())))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, 0.0), (x1, m)],
+                    colour.filled(),
+                )))
                 .map_err(|x| e(&x))?;
             if first {
-                series
-                    .label(c.as_str())
-                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled()));
+                series.label(c.as_str()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.filled())
+                });
                 first = false;
             }
             let black = BLACK.stroke_width(1);
@@ -352,8 +394,12 @@ fn draw_bars(buf: &mut [u8], suite: &Suite, plan: &Plan, cells: &[Cell], metric:
     let y0 = chart.y_range().start;
     for (i, s) in suite.scenarios.iter().enumerate() {
         let (px, py) = chart.backend_coord(&(i as f64 + 0.5, y0));
-        root.draw(&Text::new(s.name.clone(), (px - 7, py + 8 + 7 * s.name.len() as i32), style.clone()))
-            .map_err(|x| e(&x))?;
+        root.draw(&Text::new(
+            s.name.clone(),
+            (px - 7, py + 8 + 7 * s.name.len() as i32),
+            style.clone(),
+        ))
+        .map_err(|x| e(&x))?;
     }
     root.present().map_err(|x| e(&x))?;
     Ok(())
@@ -369,7 +415,13 @@ fn heatmap(path: &Path, suite: &Suite, plan: &Plan, cells: &[Cell]) -> Result<()
     save_png(path, &buf, HEAT_W, h)
 }
 
-fn draw_heatmap(buf: &mut [u8], h: u32, suite: &Suite, plan: &Plan, cells: &[Cell]) -> Result<(), String> {
+fn draw_heatmap(
+    buf: &mut [u8],
+    h: u32,
+    suite: &Suite,
+    plan: &Plan,
+    cells: &[Cell],
+) -> Result<(), String> {
     let e = |e: &dyn std::fmt::Debug| format!("{e:?}");
     let root = BitMapBackend::with_buffer(buf, (HEAT_W, h)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -420,8 +472,12 @@ fn draw_heatmap(buf: &mut [u8], h: u32, suite: &Suite, plan: &Plan, cells: &[Cel
     let style = ("sans-serif", 14).into_font().color(&BLACK);
     for (si, s) in suite.scenarios.iter().enumerate() {
         let (px, py) = chart.backend_coord(&(0.0, (ns - 1 - si) as f64 + 0.5));
-        root.draw(&Text::new(s.name.clone(), (px - 140, py - 7), style.clone()))
-            .map_err(|x| e(&x))?;
+        root.draw(&Text::new(
+            s.name.clone(),
+            (px - 140, py - 7),
+            style.clone(),
+        ))
+        .map_err(|x| e(&x))?;
     }
     for (ci, c) in plan.controllers.iter().enumerate() {
         let (px, py) = chart.backend_coord(&(ci as f64 + 0.1, 0.0));
@@ -463,7 +519,9 @@ pub fn episode_row(r: &JobRecord) -> String {
         r.metrics
             .iter()
             .find(|(k, _)| k == m)
-            .map_or("-".to_string(), |(_, v)| if v.is_empty() { "-".into() } else { v.clone() })
+            .map_or("-".to_string(), |(_, v)| {
+                if v.is_empty() { "-".into() } else { v.clone() }
+            })
     };
     let metrics: Vec<String> = CHECKED.iter().map(|m| value(m)).collect();
     format!(
@@ -484,7 +542,10 @@ fn machine() -> String {
         .lines()
         .find(|l| l.starts_with("model name"))
         .and_then(|l| l.split(':').nth(1))
-        .map_or_else(|| std::env::consts::ARCH.to_string(), |m| m.trim().to_string());
+        .map_or_else(
+            || std::env::consts::ARCH.to_string(),
+            |m| m.trim().to_string(),
+        );
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let load = std::fs::read_to_string("/proc/loadavg")
         .ok()
@@ -509,7 +570,11 @@ fn now_utc() -> String {
     let d = doy - (153 * mp + 2) / 5 + 1;
     let m = if mp < 10 { mp + 3 } else { mp - 9 };
     let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02} {:02}:{:02} UTC", rem / 3600, rem % 3600 / 60)
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
+        rem / 3600,
+        rem % 3600 / 60
+    )
 }
 
 /// The results page: how it was made (command, machine, date, wall time), the headline table

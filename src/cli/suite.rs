@@ -2,9 +2,9 @@
 //! report; `bench suite merge` joins the folders of a suite's shards.
 
 use miette::{IntoDiagnostic, Result};
+use proxemic::bench::suite::Suite;
 use proxemic::bench::suite::output::{Manifest, open_journal, read_outputs, write_outputs};
 use proxemic::bench::suite::run::{Plan, run_jobs};
-use proxemic::bench::suite::Suite;
 use proxemic::experiment::{JobRecord, Shard};
 use proxemic::suite_report::{self, RunFacts};
 use std::path::{Path, PathBuf};
@@ -102,7 +102,15 @@ pub fn suite(o: &Options) -> Result<()> {
     }
     records.extend(new);
     let wall_s = started.elapsed().as_secs_f64();
-    finish(&o.out, &suite, &plan, &manifest, &mut records, wall_s, threads(&pool))?;
+    finish(
+        &o.out,
+        &suite,
+        &plan,
+        &manifest,
+        &mut records,
+        wall_s,
+        threads(&pool),
+    )?;
     journal.remove().into_diagnostic()?;
     if let Some(page) = &o.benchmark_doc {
         let facts = RunFacts::of(&records, wall_s, threads(&pool));
@@ -163,8 +171,8 @@ fn finish(
 }
 
 /// `bench suite merge`: the shards' episodes joined, every episode once, written as an
-/// unsharded run writes them.
-pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<()> {
+/// unsharded run writes them; `suite` is the suite's folder when it is not built in.
+pub fn merge(inputs: &[PathBuf], out: &Path, suite: Option<&str>) -> Result<()> {
     let mut first: Option<Manifest> = None;
     let mut records: Vec<JobRecord> = Vec::new();
     for dir in inputs {
@@ -202,7 +210,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<()> {
             first.jobs
         ));
     }
-    let suite = load(&first.suite, &first.controllers)?;
+    let suite = load(suite.unwrap_or(&first.suite), &first.controllers)?;
     if suite.sha256 != first.suite_sha256 {
         return Err(miette::miette!(
             "the shards ran {} with SHA-256 {}, this binary's is {}",

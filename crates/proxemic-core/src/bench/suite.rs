@@ -23,22 +23,46 @@ pub mod stats;
 const BUILTIN: &[(&str, &[(&str, &str)])] = &[(
     "follow-v1",
     &[
-        ("suite.toml", include_str!("../../../../benchmarks/follow-v1/suite.toml")),
+        (
+            "suite.toml",
+            include_str!("../../../../benchmarks/follow-v1/suite.toml"),
+        ),
         (
             "controllers.toml",
             include_str!("../../../../benchmarks/follow-v1/controllers.toml"),
         ),
-        ("corner.toml", include_str!("../../../../benchmarks/follow-v1/corner.toml")),
-        ("corridor.toml", include_str!("../../../../benchmarks/follow-v1/corridor.toml")),
-        ("doorway.toml", include_str!("../../../../benchmarks/follow-v1/doorway.toml")),
-        ("formation.toml", include_str!("../../../../benchmarks/follow-v1/formation.toml")),
+        (
+            "corner.toml",
+            include_str!("../../../../benchmarks/follow-v1/corner.toml"),
+        ),
+        (
+            "corridor.toml",
+            include_str!("../../../../benchmarks/follow-v1/corridor.toml"),
+        ),
+        (
+            "doorway.toml",
+            include_str!("../../../../benchmarks/follow-v1/doorway.toml"),
+        ),
+        (
+            "formation.toml",
+            include_str!("../../../../benchmarks/follow-v1/formation.toml"),
+        ),
         (
             "intersection.toml",
             include_str!("../../../../benchmarks/follow-v1/intersection.toml"),
         ),
-        ("open.toml", include_str!("../../../../benchmarks/follow-v1/open.toml")),
-        ("open_empty.toml", include_str!("../../../../benchmarks/follow-v1/open_empty.toml")),
-        ("pillars.toml", include_str!("../../../../benchmarks/follow-v1/pillars.toml")),
+        (
+            "open.toml",
+            include_str!("../../../../benchmarks/follow-v1/open.toml"),
+        ),
+        (
+            "open_empty.toml",
+            include_str!("../../../../benchmarks/follow-v1/open_empty.toml"),
+        ),
+        (
+            "pillars.toml",
+            include_str!("../../../../benchmarks/follow-v1/pillars.toml"),
+        ),
         (
             "stop_step_back.toml",
             include_str!("../../../../benchmarks/follow-v1/stop_step_back.toml"),
@@ -165,7 +189,10 @@ struct ScenarioFile {
 pub fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
     (line, column)
 }
 
@@ -240,9 +267,10 @@ impl Suite {
             column: 1,
             message: format!("the suite has no {f}"),
         };
-        let text = files.get("suite.toml").ok_or_else(|| missing("suite.toml"))?;
-        let m: MatrixFile =
-            toml::from_str(text).map_err(|e| toml_error("suite.toml", text, &e))?;
+        let text = files
+            .get("suite.toml")
+            .ok_or_else(|| missing("suite.toml"))?;
+        let m: MatrixFile = toml::from_str(text).map_err(|e| toml_error("suite.toml", text, &e))?;
         let tracker = m.tracker.get_ref().clone();
         if !TRACKERS.iter().any(|(t, _)| *t == tracker) {
             let known: Vec<&str> = TRACKERS.iter().map(|(t, _)| *t).collect();
@@ -250,7 +278,10 @@ impl Suite {
                 "suite.toml",
                 text,
                 m.tracker.span().start,
-                format!("unknown tracker {tracker:?}: known are {}", known.join(", ")),
+                format!(
+                    "unknown tracker {tracker:?}: known are {}",
+                    known.join(", ")
+                ),
             ));
         }
         let controllers_text = files
@@ -402,10 +433,7 @@ impl Suite {
             controller_section(&controllers, controller),
         );
         let text = fill(&s.template, &self.files[&s.template], &values)?;
-        Ok(format!(
-            "name = \"{}/{}\"\n{text}",
-            self.name, s.name
-        ))
+        Ok(format!("name = \"{}/{}\"\n{text}", self.name, s.name))
     }
 
     /// The world of an episode, checked.

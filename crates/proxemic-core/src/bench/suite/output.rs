@@ -130,7 +130,11 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
 }
 
 /// `episodes.csv`: the leading fields, then every metric; one row per episode in job order.
-fn episodes_csv(manifest: &Manifest, records: &[JobRecord], path: &Path) -> Result<Vec<u8>, ExperimentError> {
+fn episodes_csv(
+    manifest: &Manifest,
+    records: &[JobRecord],
+    path: &Path,
+) -> Result<Vec<u8>, ExperimentError> {
     let names = crate::metrics::episode::names();
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["suite", "suite_sha256", "job"];
@@ -138,7 +142,11 @@ fn episodes_csv(manifest: &Manifest, records: &[JobRecord], path: &Path) -> Resu
     header.extend(names.iter().copied());
     w.write_record(&header).map_err(csv_err(path))?;
     for r in records {
-        let mut row = vec![manifest.suite.clone(), manifest.suite_sha256.clone(), r.job.to_string()];
+        let mut row = vec![
+            manifest.suite.clone(),
+            manifest.suite_sha256.clone(),
+            r.job.to_string(),
+        ];
         row.extend(r.lead.iter().cloned());
         for n in &names {
             row.push(
@@ -151,22 +159,39 @@ fn episodes_csv(manifest: &Manifest, records: &[JobRecord], path: &Path) -> Resu
         }
         w.write_record(&row).map_err(csv_err(path))?;
     }
-    w.into_inner().map_err(|e| ExperimentError::Usage(format!("{}: {e}", path.display())))
+    w.into_inner()
+        .map_err(|e| ExperimentError::Usage(format!("{}: {e}", path.display())))
 }
 
 /// `summary.csv`: one row per scenario, controller and metric (long form, for pandas).
-fn summary_csv(suite: &Suite, manifest: &Manifest, cells: &[Cell], path: &Path) -> Result<Vec<u8>, ExperimentError> {
+fn summary_csv(
+    suite: &Suite,
+    manifest: &Manifest,
+    cells: &[Cell],
+    path: &Path,
+) -> Result<Vec<u8>, ExperimentError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
-        "suite", "suite_sha256", "scenario", "family", "controller", "metric", "n", "mean",
-        "ci_low", "ci_high", "interval",
+        "suite",
+        "suite_sha256",
+        "scenario",
+        "family",
+        "controller",
+        "metric",
+        "n",
+        "mean",
+        "ci_low",
+        "ci_high",
+        "interval",
     ])
     .map_err(csv_err(path))?;
     for c in cells {
         let s = &suite.scenarios[c.scenario];
         let [mean, lo, hi] = c
             .value
-            .map_or([String::new(), String::new(), String::new()], |v| v.map(|x| x.to_string()));
+            .map_or([String::new(), String::new(), String::new()], |v| {
+                v.map(|x| x.to_string())
+            });
         w.write_record([
             manifest.suite.as_str(),
             manifest.suite_sha256.as_str(),
@@ -182,7 +207,8 @@ fn summary_csv(suite: &Suite, manifest: &Manifest, cells: &[Cell], path: &Path) 
         ])
         .map_err(csv_err(path))?;
     }
-    w.into_inner().map_err(|e| ExperimentError::Usage(format!("{}: {e}", path.display())))
+    w.into_inner()
+        .map_err(|e| ExperimentError::Usage(format!("{}: {e}", path.display())))
 }
 
 /// Writes `suite.json`, `episodes.jsonl`, `episodes.csv` and `summary.csv` of `records`
@@ -213,6 +239,36 @@ pub fn write_outputs(
     Ok(cells)
 }
 
+/// The metrics of an `episodes.jsonl` line as their text, in [`names`](crate::metrics::episode::names)
+/// order. serde_json reads floats to within an ulp, not always exactly: the numbers are read
+/// from the text with Rust's exact parser instead (the object is flat: names, numbers, nulls).
+fn raw_metrics(line: &str) -> Option<Vec<(String, String)>> {
+    let key = "\"metrics\":{";
+    // The last occurrence: an error text before it might quote anything.
+    let start = line.rfind(key)? + key.len();
+    let body = &line[start..start + line[start..].find('}')?];
+    let mut found = std::collections::BTreeMap::new();
+    for pair in body.split(',').filter(|p| !p.is_empty()) {
+        let (k, v) = pair.split_once(':')?;
+        let v = if v == "null" {
+            String::new()
+        } else {
+            v.parse::<f64>().ok()?.to_string()
+        };
+        found.insert(k.trim_matches('"').to_string(), v);
+    }
+    if found.is_empty() {
+        return Some(Vec::new());
+    }
+    let names = crate::metrics::episode::names();
+    Some(
+        names
+            .iter()
+            .map(|n| (n.to_string(), found.get(*n).cloned().unwrap_or_default()))
+            .collect(),
+    )
+}
+
 /// Reads the `suite.json` and `episodes.jsonl` a run wrote into `dir` (a shard's, for merge).
 pub fn read_outputs(dir: &Path) -> Result<(Manifest, Vec<JobRecord>), ExperimentError> {
     let path = dir.join("suite.json");
@@ -223,7 +279,8 @@ pub fn read_outputs(dir: &Path) -> Result<(Manifest, Vec<JobRecord>), Experiment
     let text = std::fs::read_to_string(&path).file_context("cannot read", &path)?;
     let mut records = Vec::new();
     for (i, line) in text.lines().enumerate() {
-        let bad = |why: String| ExperimentError::Usage(format!("{}:{}: {why}", path.display(), i + 1));
+        let bad =
+            |why: String| ExperimentError::Usage(format!("{}:{}: {why}", path.display(), i + 1));
         let v: serde_json::Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
         let text_of = |x: &serde_json::Value| match x {
             serde_json::Value::Null => String::new(),
@@ -234,16 +291,11 @@ pub fn read_outputs(dir: &Path) -> Result<(Manifest, Vec<JobRecord>), Experiment
             ),
             other => other.to_string(),
         };
-        let job = v["job"].as_u64().ok_or_else(|| bad("no job number".into()))?;
+        let job = v["job"]
+            .as_u64()
+            .ok_or_else(|| bad("no job number".into()))?;
         let lead = LEAD.iter().map(|k| text_of(&v[*k])).collect();
-        let names = crate::metrics::episode::names();
-        let metrics = match v["metrics"].as_object() {
-            Some(m) if !m.is_empty() => names
-                .iter()
-                .map(|n| (n.to_string(), m.get(*n).map_or_else(String::new, text_of)))
-                .collect(),
-            _ => Vec::new(),
-        };
+        let metrics = raw_metrics(line).ok_or_else(|| bad("no metrics object".into()))?;
         records.push(JobRecord { job, lead, metrics });
     }
     Ok((manifest, records))

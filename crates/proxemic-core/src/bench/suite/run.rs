@@ -52,14 +52,15 @@ impl Plan {
     /// The job of `scenario`, `seed` and `controller`, if the plan has it.
     pub fn job_of(&self, scenario: usize, seed: u64, controller: &str) -> Option<u64> {
         let c = self.controllers.iter().position(|x| x == controller)? as u64;
-        (seed >= 1 && seed <= self.seeds).then(|| {
-            (scenario as u64 * self.seeds + seed - 1) * self.controllers.len() as u64 + c
-        })
+        (seed >= 1 && seed <= self.seeds)
+            .then(|| (scenario as u64 * self.seeds + seed - 1) * self.controllers.len() as u64 + c)
     }
 
     /// The jobs of `shard`.
     pub fn shard_jobs(&self, suite: &Suite, shard: Shard) -> Vec<u64> {
-        (0..self.job_count(suite)).filter(|&j| shard.holds(j)).collect()
+        (0..self.job_count(suite))
+            .filter(|&j| shard.holds(j))
+            .collect()
     }
 }
 
@@ -88,15 +89,17 @@ pub fn run_episode(
         String::new(),
     ];
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let world = suite.world(scenario, seed, controller).map_err(|e| e.to_string())?;
+        let world = suite
+            .world(scenario, seed, controller)
+            .map_err(|e| e.to_string())?;
         let sha = world.sha256.clone();
         let mut episode = EpisodeMetrics::new();
         let options = RunOptions {
             controllers: make.map(|m| m(controller)).unwrap_or_default(),
             ..RunOptions::default()
         };
-        let summary = run_metrics_with(world, options, &mut [&mut episode])
-            .map_err(|e| format!("{e}"))?;
+        let summary =
+            run_metrics_with(world, options, &mut [&mut episode]).map_err(|e| format!("{e}"))?;
         Ok::<_, String>((sha, summary, episode))
     }));
     let metrics = match outcome {

@@ -91,7 +91,11 @@ pub fn aggregate(suite: &Suite, plan: &Plan, records: &[JobRecord]) -> Vec<Cell>
                 .iter()
                 .filter(|r| r.lead[0] == s.name && r.lead[3] == *c)
                 .collect();
-            let ok: Vec<&JobRecord> = group.iter().copied().filter(|r| r.status_of() == "ok").collect();
+            let ok: Vec<&JobRecord> = group
+                .iter()
+                .copied()
+                .filter(|r| r.status_of() == "ok")
+                .collect();
             for &m in &names {
                 let values: Vec<f64> = ok
                     .iter()
@@ -104,7 +108,11 @@ pub fn aggregate(suite: &Suite, plan: &Plan, records: &[JobRecord]) -> Vec<Cell>
                     (n, wilson(k, n), "wilson")
                 } else {
                     let seed = bootstrap_seed(&suite.name, &s.name, c, m);
-                    (values.len() as u64, bootstrap_mean(&values, seed), "bootstrap")
+                    (
+                        values.len() as u64,
+                        bootstrap_mean(&values, seed),
+                        "bootstrap",
+                    )
                 };
                 cells.push(Cell {
                     scenario: si,
@@ -160,7 +168,10 @@ mod tests {
         let high = means[974] + 0.025 * (means[975] - means[974]);
         let [mean, lo, hi] = bootstrap_mean(&x, 42).unwrap();
         assert_eq!(mean, 6.2);
-        assert!((lo - low).abs() < 1e-12 && (hi - high).abs() < 1e-12, "{lo} {hi}");
+        assert!(
+            (lo - low).abs() < 1e-12 && (hi - high).abs() < 1e-12,
+            "{lo} {hi}"
+        );
         // And the interval is a plausible one for the mean: the sample's range narrowed.
         assert!(1.0 < lo && lo < 6.2 && 6.2 < hi && hi < 16.0);
     }
@@ -171,7 +182,10 @@ mod tests {
         // 1.95996 / 1.38415 * sqrt(0.016 + 0.0096037) = 0.22657.
         let [p, lo, hi] = wilson(8, 10).unwrap();
         assert_eq!(p, 0.8);
-        assert!((lo - 0.49016).abs() < 1e-4 && (hi - 0.94331).abs() < 1e-4, "{lo} {hi}");
+        assert!(
+            (lo - 0.49016).abs() < 1e-4 && (hi - 0.94331).abs() < 1e-4,
+            "{lo} {hi}"
+        );
         // 0 of 20 keeps a non-zero upper end, z^2 / (n + z^2) = 0.16113.
         let [_, lo, hi] = wilson(0, 20).unwrap();
         assert_eq!(lo, 0.0);

@@ -19,16 +19,31 @@ fn follow_v1_has_its_families_and_controllers() {
     families.dedup();
     assert_eq!(
         families,
-        ["open", "corridor", "doorway", "intersection", "pillars", "corner", "stop_step_back", "formation"]
+        [
+            "open",
+            "corridor",
+            "doorway",
+            "intersection",
+            "pillars",
+            "corner",
+            "stop_step_back",
+            "formation"
+        ]
     );
-    assert_eq!(s.controllers, ["impedance", "impedance_plus", "pid", "potential_field"]);
+    assert_eq!(
+        s.controllers,
+        ["impedance", "impedance_plus", "pid", "potential_field"]
+    );
     assert_eq!(s.sha256.len(), 64);
 }
 
 #[test]
 fn follow_v1_is_the_version_it_says() {
     let s = follow();
-    assert_eq!(s.sha256, FOLLOW_V1_SHA256, "the suite's files changed: give it a new name");
+    assert_eq!(
+        s.sha256, FOLLOW_V1_SHA256,
+        "the suite's files changed: give it a new name"
+    );
     // The folder in the repository is the built-in suite.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/follow-v1");
     assert_eq!(Suite::load_dir(&dir).unwrap().sha256, s.sha256);
@@ -73,23 +88,44 @@ fn with_file(name: &str, text: &str) -> BTreeMap<String, String> {
 
 #[test]
 fn a_typo_in_the_matrix_gets_its_line_and_column() {
-    let text = BUILTIN[0].1[0].1.replacen("family = \"corridor\"", "familly = \"corridor\"", 1);
-    let err = Suite::from_files(with_file("suite.toml", &text)).unwrap_err().to_string();
+    let text = BUILTIN[0].1[0]
+        .1
+        .replacen("family = \"corridor\"", "familly = \"corridor\"", 1);
+    let err = Suite::from_files(with_file("suite.toml", &text))
+        .unwrap_err()
+        .to_string();
     let line = text.lines().position(|l| l.starts_with("familly")).unwrap() + 1;
-    assert!(err.starts_with(&format!("suite.toml:{line}:1: unknown field `familly`")), "{err}");
-    let text = BUILTIN[0].1[0].1.replacen("template = \"corner.toml\"", "template = \"cornr.toml\"", 1);
-    let err = Suite::from_files(with_file("suite.toml", &text)).unwrap_err().to_string();
+    assert!(
+        err.starts_with(&format!("suite.toml:{line}:1: unknown field `familly`")),
+        "{err}"
+    );
+    let text =
+        BUILTIN[0].1[0]
+            .1
+            .replacen("template = \"corner.toml\"", "template = \"cornr.toml\"", 1);
+    let err = Suite::from_files(with_file("suite.toml", &text))
+        .unwrap_err()
+        .to_string();
     let line = text.lines().position(|l| l.contains("cornr")).unwrap() + 1;
-    assert!(err.starts_with(&format!("suite.toml:{line}:12: no template \"cornr.toml\"")), "{err}");
+    assert!(
+        err.starts_with(&format!("suite.toml:{line}:12: no template \"cornr.toml\"")),
+        "{err}"
+    );
 }
 
 #[test]
 fn an_unknown_placeholder_gets_its_line_and_column() {
-    let text = BUILTIN[0].1[2].1.replacen("${target_speed_mps}", "${target_sped_mps}", 1);
-    let err = Suite::from_files(with_file("corner.toml", &text)).unwrap_err().to_string();
+    let text = BUILTIN[0].1[2]
+        .1
+        .replacen("${target_speed_mps}", "${target_sped_mps}", 1);
+    let err = Suite::from_files(with_file("corner.toml", &text))
+        .unwrap_err()
+        .to_string();
     let line = text.lines().position(|l| l.contains("sped")).unwrap() + 1;
     assert!(
-        err.starts_with(&format!("corner.toml:{line}:21: unknown placeholder ${{target_sped_mps}}")),
+        err.starts_with(&format!(
+            "corner.toml:{line}:21: unknown placeholder ${{target_sped_mps}}"
+        )),
         "{err}"
     );
 }
