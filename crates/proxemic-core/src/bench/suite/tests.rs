@@ -8,7 +8,7 @@ fn follow() -> Suite {
 
 /// follow-v1's SHA-256. A suite is versioned: when this test fails, the suite's files
 /// changed, and the changed suite needs a new name (`follow-v2`), not a new digest here.
-const FOLLOW_V1_SHA256: &str = "";
+const FOLLOW_V1_SHA256: &str = "ffce4e36fe720876d17277840757e1cd6acdcd7ab957e7922151bb6a4f334fb0";
 
 #[test]
 fn follow_v1_has_its_families_and_controllers() {
