@@ -263,7 +263,7 @@ impl Progress {
             return;
         }
         let step = (self.total / 10).max(1);
-        if done % step == 0 || done == self.total {
+        if done.is_multiple_of(step) || done == self.total {
             let ran = done - self.resumed;
             let elapsed = started.elapsed().as_secs_f64();
             let eta = elapsed / ran as f64 * (self.total - done) as f64;
