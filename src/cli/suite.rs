@@ -147,14 +147,18 @@ fn finish(
     let cells = write_outputs(out, suite, plan, manifest, records).into_diagnostic()?;
     suite_report::write_report(out, suite, plan, manifest, &cells, records).into_diagnostic()?;
     let facts = RunFacts::of(records, wall_s, threads);
+    // A merge ran nothing: it has no wall time to tell.
+    let timing = if threads > 0 {
+        format!(" in {wall_s:.1} s wall on {threads} threads")
+    } else {
+        String::new()
+    };
     outln!(
-        "  {} episodes ({} failed, {} diverged), {:.0} simulated s in {:.1} s wall on {} threads; wrote {}",
+        "  {} episodes ({} failed, {} diverged), {:.0} simulated s{timing}; wrote {}",
         facts.episodes,
         facts.failed,
         facts.diverged,
         facts.simulated_s,
-        wall_s,
-        threads,
         out.join("report.md").display()
     );
     for r in records.iter().filter(|r| r.lead[5] != "ok").take(5) {
