@@ -1,10 +1,12 @@
 //! `proxemic._proxemic`: the native half of the Python package `proxemic`.
 //!
 //! Worlds (`world`), simulations stepped from Python with Python controllers (`sim`),
-//! recorded runs (`run`) and the Gymnasium environment's Rust core (`env`). The pure
+//! recorded runs (`run`), the Gymnasium environment's Rust core (`env`) and benchmark suites
+//! with Python controllers (`bench`). The pure
 //! Python half (`python/proxemic/`) wraps these in Python habits: result objects, numpy
 //! structured traces, the Gymnasium classes. `docs/python.md` documents the API.
 
+mod bench;
 mod env;
 mod run;
 mod sim;
@@ -33,6 +35,7 @@ fn _proxemic(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyTarget>()?;
     m.add_function(wrap_pyfunction!(run::run_world, m)?)?;
     m.add_function(wrap_pyfunction!(run::control_tick_cost_s, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::run_suite, m)?)?;
     m.add_class::<env::PyFollowCore>()?;
     m.add_class::<vec_env::PyFollowVecCore>()?;
     Ok(())

@@ -262,6 +262,16 @@ impl Controller for PyController {
     }
 }
 
+/// A Python controller (a callable or an object with a tick method) of robot `id`, reporting
+/// its errors into `error`.
+pub fn python_controller(id: &str, target: Py<PyAny>, error: ErrorSlot) -> Box<dyn Controller> {
+    Box::new(PyController {
+        id: id.to_string(),
+        target,
+        error,
+    })
+}
+
 /// The Python controllers of `controllers` (robot id to controller) for `world`'s external
 /// robots, all reporting errors into `error`.
 pub fn external_controllers(

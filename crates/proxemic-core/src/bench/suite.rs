@@ -423,22 +423,58 @@ impl Suite {
         controller: &str,
     ) -> Result<String, SuiteError> {
         self.check_controller(controller)?;
+        self.fill_world(scenario, seed, Some(controller))
+    }
+
+    /// The world file of episode `seed` of scenario `scenario` for a controller the program
+    /// supplies: `kind = "external"` with the scenario's rho_d as its desired distance.
+    pub fn world_text_external(&self, scenario: usize, seed: u64) -> Result<String, SuiteError> {
+        self.fill_world(scenario, seed, None)
+    }
+
+    /// The filled template with built-in `controller`'s section, or the external one.
+    fn fill_world(
+        &self,
+        scenario: usize,
+        seed: u64,
+        controller: Option<&str>,
+    ) -> Result<String, SuiteError> {
         let s = &self.scenarios[scenario];
         let mut values = self.values(scenario, seed);
-        let filled = fill("controllers.toml", &self.files["controllers.toml"], &values)?;
-        let controllers: toml::Table = toml::from_str(&filled)
-            .map_err(|e| toml_error("controllers.toml (filled)", &filled, &e))?;
-        values.insert(
-            "controller".into(),
-            controller_section(&controllers, controller),
-        );
+        let section = match controller {
+            Some(controller) => {
+                let filled = fill("controllers.toml", &self.files["controllers.toml"], &values)?;
+                let controllers: toml::Table = toml::from_str(&filled)
+                    .map_err(|e| toml_error("controllers.toml (filled)", &filled, &e))?;
+                controller_section(&controllers, controller)
+            }
+            None => {
+                let rho = values.get("rho_d_m").map_or("1.0", String::as_str);
+                let table: toml::Table = toml::from_str(&format!("desired_distance_m = {rho}"))
+                    .map_err(|e| toml_error("suite.toml (rho_d_m)", rho, &e))?;
+                let mut tables = toml::Table::new();
+                tables.insert("external".into(), toml::Value::Table(table));
+                controller_section(&tables, "external")
+            }
+        };
+        values.insert("controller".into(), section);
         let text = fill(&s.template, &self.files[&s.template], &values)?;
         Ok(format!("name = \"{}/{}\"\n{text}", self.name, s.name))
     }
 
-    /// The world of an episode, checked.
-    pub fn world(&self, scenario: usize, seed: u64, controller: &str) -> Result<World, SuiteError> {
-        let text = self.world_text(scenario, seed, controller)?;
+    /// The world of an episode, checked; `external` for a controller the program supplies.
+    pub fn world(
+        &self,
+        scenario: usize,
+        seed: u64,
+        controller: &str,
+        external: bool,
+    ) -> Result<World, SuiteError> {
+        let text = if external {
+            self.world_text_external(scenario, seed)?
+        } else {
+            self.world_text(scenario, seed, controller)?
+        };
         let file = format!(
             "{}/{}/seed-{seed}/{controller}.toml",
             self.name, self.scenarios[scenario].name

@@ -24,6 +24,7 @@ __all__ = [
     "Target",
     "run_world",
     "control_tick_cost_s",
+    "run_suite",
     "FollowCore",
     "FollowVecCore",
 ]
@@ -193,4 +194,13 @@ def run_world(
     out: str | None = None,
 ) -> tuple[str, dict[str, list[tuple[str, Any]]]]: ...
 def control_tick_cost_s(world: World) -> float: ...
+def run_suite(
+    controllers: Mapping[str, _Controller | None],
+    suite: str = "follow-v1",
+    seeds: int = 20,
+    out: str | PathLike[str] = "bench-out",
+    shard: str = "0/1",
+    resume: bool = False,
+    jobs: int | None = None,
+) -> tuple[int, int]: ...
 def _world_from_pickle(text: str, file: str, name: str | None, shipped: bool) -> World: ...

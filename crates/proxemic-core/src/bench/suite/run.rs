@@ -30,9 +30,17 @@ pub const LEAD: [&str; 7] = [
     "error",
 ];
 
-/// Controllers a program supplies for `kind = "external"` episodes, made afresh for each
-/// episode from the controller's name (the Python package's `run_suite`).
-pub type MakeControllers<'a> = &'a (dyn Fn(&str) -> ExternalControllers + Sync);
+/// Controllers a program supplies (the Python package's `run_suite`): episodes of these
+/// names run as `kind = "external"` with a controller made afresh for each.
+pub struct External<'a> {
+    /// The names of the program's controllers (in the plan beside built-in ones).
+    pub names: Vec<String>,
+    /// A fresh controller of a name, for one episode.
+    pub make: &'a (dyn Fn(&str) -> Box<dyn crate::control::Controller> + Sync),
+    /// After an episode: why its controller failed, if it did (an exception it raised), which
+    /// records the episode as `failed` with that error.
+    pub failure: &'a (dyn Fn() -> Option<String> + Sync),
+}
 
 impl Plan {
     /// Jobs in the whole suite.
@@ -75,7 +83,7 @@ pub fn run_episode(
     suite: &Suite,
     plan: &Plan,
     job: u64,
-    make: Option<MakeControllers<'_>>,
+    external: Option<&External<'_>>,
 ) -> JobRecord {
     let (scenario, seed, controller) = plan.job(job);
     let s = &suite.scenarios[scenario];
@@ -89,17 +97,26 @@ pub fn run_episode(
         String::new(),
     ];
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let program = external.filter(|e| e.names.iter().any(|n| n == controller));
         let world = suite
-            .world(scenario, seed, controller)
+            .world(scenario, seed, controller, program.is_some())
             .map_err(|e| e.to_string())?;
         let sha = world.sha256.clone();
         let mut episode = EpisodeMetrics::new();
+        let mut controllers = ExternalControllers::new();
+        if let Some(e) = program {
+            controllers.insert("robot".into(), (e.make)(controller));
+        }
         let options = RunOptions {
-            controllers: make.map(|m| m(controller)).unwrap_or_default(),
+            controllers,
             ..RunOptions::default()
         };
-        let summary =
-            run_metrics_with(world, options, &mut [&mut episode]).map_err(|e| format!("{e}"))?;
+        let summary = run_metrics_with(world, options, &mut [&mut episode]);
+        // A controller that raised made the run stop as a divergence: it failed instead.
+        if let Some(why) = program.and_then(|e| (e.failure)()) {
+            return Err(format!("the controller raised: {why}"));
+        }
+        let summary = summary.map_err(|e| format!("{e}"))?;
         Ok::<_, String>((sha, summary, episode))
     }));
     let metrics = match outcome {
@@ -142,13 +159,13 @@ pub fn run_jobs(
     suite: &Suite,
     plan: &Plan,
     jobs: &[u64],
-    make: Option<MakeControllers<'_>>,
+    external: Option<&External<'_>>,
     each: &(dyn Fn(&JobRecord) + Sync),
 ) -> Vec<JobRecord> {
     let mut records: Vec<JobRecord> = jobs
         .par_iter()
         .map(|&j| {
-            let r = run_episode(suite, plan, j, make);
+            let r = run_episode(suite, plan, j, external);
             each(&r);
             r
         })

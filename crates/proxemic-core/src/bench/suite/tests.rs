@@ -55,7 +55,7 @@ fn every_episode_world_is_valid() {
     for (i, _) in s.scenarios.iter().enumerate() {
         for c in &s.controllers {
             for seed in [1, 2] {
-                if let Err(e) = s.world(i, seed, c) {
+                if let Err(e) = s.world(i, seed, c, false) {
                     panic!("{} seed {seed} {c}: {e}", s.scenarios[i].name);
                 }
             }
@@ -74,6 +74,17 @@ fn episodes_are_drawn_from_their_seed() {
     let strip = |t: &str| t.split("[controller").next().unwrap().to_string();
     assert_eq!(strip(&a), strip(&b));
     assert_ne!(s.run_seed(1, 1), s.run_seed(2, 1));
+    // A program's own controller meets it too, as `kind = "external"` at the scenario's rho_d.
+    let e = s.world_text_external(1, 1).unwrap();
+    assert_eq!(strip(&a), strip(&e));
+    assert!(
+        e.contains("kind = \"external\"") && e.contains("desired_distance_m = 1.0"),
+        "{e}"
+    );
+    let w = s
+        .world(s.scenario_index("behind-2.5").unwrap(), 1, "mine", true)
+        .unwrap();
+    assert_eq!(w.spec.controller.rho_d_m(), 2.5);
 }
 
 fn with_file(name: &str, text: &str) -> BTreeMap<String, String> {
