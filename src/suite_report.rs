@@ -597,10 +597,11 @@ pub fn benchmark_page(
     let _ = writeln!(md, "```sh\n{command}\n```\n");
     let _ = writeln!(
         md,
-        "Run on {}, {}: {} episodes ({} failed, {} diverged), {:.0} simulated seconds in {:.0} s \
-         of wall time on {} threads ({:.0}x real time). Suite SHA-256 `{}`.\n",
+        "Run on {}, {}, {} build: {} episodes ({} failed, {} diverged), {:.0} simulated seconds \
+         in {:.0} s of wall time on {} threads ({:.0}x real time). Suite SHA-256 `{}`.\n",
         machine(),
         now_utc(),
+        if cfg!(debug_assertions) { "debug" } else { "release" },
         facts.episodes,
         facts.failed,
         facts.diverged,
