@@ -217,7 +217,7 @@ pub fn family_sentences(suite: &Suite, plan: &Plan, cells: &[Cell]) -> Vec<Strin
     let mut out = Vec::new();
     for fam in families {
         let mut clauses = Vec::new();
-        for (metric, label) in HEADLINE {
+        for (metric, _) in HEADLINE {
             for (ai, a) in plan.controllers.iter().enumerate() {
                 for b in &plan.controllers[ai + 1..] {
                     let mut above = Vec::new();
@@ -242,13 +242,13 @@ pub fn family_sentences(suite: &Suite, plan: &Plan, cells: &[Cell]) -> Vec<Strin
                     }
                     if !above.is_empty() {
                         clauses.push(format!(
-                            "{a}'s {label} is above {b}'s in {}",
+                            "{a}'s `{metric}` is above {b}'s in {}",
                             above.join(", ")
                         ));
                     }
                     if !below.is_empty() {
                         clauses.push(format!(
-                            "{a}'s {label} is below {b}'s in {}",
+                            "{a}'s `{metric}` is below {b}'s in {}",
                             below.join(", ")
                         ));
                     }
@@ -601,7 +601,11 @@ pub fn benchmark_page(
          in {:.0} s of wall time on {} threads ({:.0}x real time). Suite SHA-256 `{}`.\n",
         machine(),
         now_utc(),
-        if cfg!(debug_assertions) { "debug" } else { "release" },
+        if cfg!(debug_assertions) {
+            "debug"
+        } else {
+            "release"
+        },
         facts.episodes,
         facts.failed,
         facts.diverged,

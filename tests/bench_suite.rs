@@ -310,11 +310,11 @@ fn the_three_episodes_of_docs_benchmark_md_rerun_byte_for_byte() {
     let section = page
         .split("## Three episodes, byte for byte")
         .nth(1)
+        .and_then(|rest| rest.split("\n## ").next())
         .expect("the page's three episodes");
     let rows: Vec<&str> = section
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| scenario"))
-        .take_while(|l| !l.is_empty())
         .collect();
     assert_eq!(rows.len(), 3, "{section}");
     let suite = Suite::find("follow-v1").unwrap();
