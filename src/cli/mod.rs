@@ -37,5 +37,6 @@ pub mod out;
 pub mod render;
 pub mod run;
 pub mod shared;
+pub mod suite;
 pub mod sweep;
 pub mod view;
