@@ -43,7 +43,7 @@ pub use people::{Leg, MotionKind, PersonSpec, Role, replay_person_id};
 pub use robot::{ExtraRobotSpec, Footprint, ModelSpec, PRIMARY_ROBOT_ID, RobotSpec};
 pub use route::{PersonMotion, Route, RouteError};
 pub use run::{PlantKind, RunSpec, duration_problem};
-pub use sensing::{LidarSpec, SensingSpec, TrackerSpec};
+pub use sensing::{Association, LidarSpec, SensingSpec, TrackerSpec};
 pub use trajectory::{ReplaySpec, Track, TrajectoryError, TrajectoryFormat};
 
 use crate::math::Pose2;
