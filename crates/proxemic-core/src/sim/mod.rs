@@ -24,6 +24,7 @@ mod rig;
 pub mod robot;
 pub mod sensing;
 mod sensors;
+mod sight;
 pub(crate) mod spawn;
 mod static_index;
 /// The arena's solids, now [`crate::geometry`] (below `world` and `sim`); kept at this path
