@@ -51,6 +51,7 @@ fn run(avoidance: bool, offset_m: f64) -> Outcome {
                 pose: Pose2::new(3.0 + 0.8 * t, 3.0, 0.0),
                 velocity_in_world_mps: [0.8, 0.0],
                 w_radps: 0.0,
+                ..Default::default()
             }),
             obstacles: vec![obstacle],
         };

@@ -84,6 +84,22 @@ fn every_shipped_world_resumes_bit_for_bit() {
     }
 }
 
+#[test]
+fn a_line_of_sight_tracker_resumes_bit_for_bit() {
+    // A crowd hides the target and may be taken for them; detections are drawn, samples late.
+    let mut world = World::load("worlds/crowd_follow.toml").unwrap();
+    let t = &mut world.spec.sensing.tracker;
+    t.line_of_sight = true;
+    t.association = proxemic::world::Association::Nearest;
+    t.detection_probability = 0.8;
+    t.rate_hz = Some(15.0);
+    t.latency_s = 0.1;
+    t.fov_rad = 3.0;
+    for cut in [0.3, 0.7] {
+        check_world(&world, cut);
+    }
+}
+
 // ---- Recorded runs: `run --checkpoint-every`, `proxemic resume`, `sweep --resume` ----
 
 use proxemic::record::{CHECKPOINT_FILE, RunOptions, resume_headless, run_headless};

@@ -96,7 +96,12 @@ pub struct RobotState {
 }
 
 /// The target person as the robot perceives them.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+///
+/// Without a line-of-sight tracker the target is always `visible`. With one, after a
+/// miss `visible` is false and `pose` is the tracker's prediction (constant velocity from its
+/// last samples) `age_s` after it last saw them; `tracked_id` says who the tracker believes
+/// the target is (with `association = "nearest"`, possibly someone else).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PersonObservation {
     /// Pose in the world frame.
     pub pose: Pose2,
@@ -104,6 +109,31 @@ pub struct PersonObservation {
     pub velocity_in_world_mps: [f64; 2],
     /// Turning rate, radians per second.
     pub w_radps: f64,
+    /// Whether the tracker's latest sample saw the person.
+    pub visible: bool,
+    /// When the sample last seen was taken, seconds of simulation time.
+    pub seen_at_s: f64,
+    /// How old the prediction in `pose` is (time since `seen_at_s`) while unseen, seconds;
+    /// 0 while seen.
+    pub age_s: f64,
+    /// Who the tracker believes the person is: a world-file person's index, or the number
+    /// of world-file people plus a crowd member's serial; `None` where unknown.
+    pub tracked_id: Option<usize>,
+}
+
+impl Default for PersonObservation {
+    /// At the origin, at rest, seen now (what a test builds on).
+    fn default() -> Self {
+        Self {
+            pose: Pose2::default(),
+            velocity_in_world_mps: [0.0, 0.0],
+            w_radps: 0.0,
+            visible: true,
+            seen_at_s: 0.0,
+            age_s: 0.0,
+            tracked_id: None,
+        }
+    }
 }
 
 /// Everything a controller may read at one control tick.

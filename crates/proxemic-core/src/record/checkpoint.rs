@@ -29,8 +29,9 @@ pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
 const MAGIC: &[u8] = b"proxemic checkpoint\n";
 
 /// The layout version; a checkpoint of another version is refused, not misread. 2: the
-/// metrics gained the whole-run following errors and the bystanders.
-const VERSION: u32 = 2;
+/// metrics gained the whole-run following errors and the bystanders. 3: the tracker carries
+/// its line-of-sight state (its detection stream, who is in flight, its track).
+const VERSION: u32 = 3;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -114,9 +114,11 @@ impl Sim {
         let robots = Rigs::of(spec, controllers);
         let (rng, speeds) = crowd_rng(spec);
         let people = People::of(&world, speeds);
-        let sensors = Sensors::of(&world, &scene, &people);
+        let mut sensors = Sensors::of(&world, &scene);
         let mut crowd = CrowdState::of(spec, rng, &people);
         crowd.hand_off(&robots, &mut scene);
+        // The tracker sees t = 0 where everyone starts.
+        sensors.track(0.0, &world, &people, &crowd, &robots, &scene);
         Sim {
             clock: Clock::of(&spec.run),
             world,
@@ -340,7 +342,7 @@ impl Sim {
             target: self
                 .people
                 .target
-                .and_then(|_| self.sensors.tracker.observation()),
+                .and_then(|t| self.sensors.tracker.observation_at(self.time_s(), t)),
             obstacles: match (
                 &self.robots[index].scan,
                 self.world.spec.sensing.lidar.rate_hz,
@@ -353,6 +355,32 @@ impl Sim {
                     .unwrap_or_default(),
             },
         }
+    }
+
+    /// What the line-of-sight tracker knows now (who it tracks, whether it sees them, what
+    /// it last saw, how much of the target it sees); `None` without `line_of_sight`.
+    pub fn sight(&self) -> Option<sensing::SightReport> {
+        self.sensors.tracker.sight()
+    }
+
+    /// The position of the line-of-sight sensor now (on `[robot]`, at its
+    /// `mount_in_robot_m`), world frame, m.
+    pub fn sight_origin_in_world_m(&self) -> [f64; 2] {
+        let robot = self.robot_state().pose;
+        let [mx, my] = self.world.spec.sensing.tracker.mount_in_robot_m;
+        let (s, c) = robot.theta_rad.sin_cos();
+        [robot.x_m + c * mx - s * my, robot.y_m + s * mx + c * my]
+    }
+
+    /// The id of the person of `key` ([`sensing::PersonKey`]): a world-file person's or a
+    /// crowd member's; `None` for a crowd member who has left.
+    pub fn person_id_of_key(&self, key: sensing::PersonKey) -> Option<&str> {
+        let n = self.people.len();
+        if key < n {
+            return Some(&self.people[key].id);
+        }
+        let k = self.crowd.serials.iter().position(|&s| s == key - n)?;
+        Some(&self.crowd.members[k].id)
     }
 
     /// Whether a control tick falls on this step (the one [`Sim::tick_if_due`] would run).
@@ -441,7 +469,9 @@ impl Sim {
         self.crowd.step_free(people, scene, dt);
         self.clock.stepped();
         self.crowd.sync(people, robots, scene, spec, now + dt);
-        self.sensors.track(self.clock.time_s(), people);
+        let (world, crowd) = (&self.world, &self.crowd);
+        self.sensors
+            .track(self.clock.time_s(), world, people, crowd, robots, scene);
     }
 
     /// Brings every robot's contact log up to the step just taken.

@@ -6,7 +6,9 @@
 use super::lidar::{BeamTable, StaticIndex};
 use super::people::People;
 use super::rig::Rigs;
-use super::sensing::Tracker;
+use super::sensing::{Scenery, Tracker};
+use super::sight::{Disc, Viewpoint};
+use super::spawn::CrowdState;
 use crate::scene::Scene;
 use crate::world::World;
 
@@ -22,27 +24,61 @@ pub(super) struct Sensors {
 }
 
 impl Sensors {
-    /// The sensors of `world` at t = 0, in its built `scene`, the tracker having seen the
-    /// target (if any) where it starts.
-    pub(super) fn of(world: &World, scene: &Scene, people: &People) -> Sensors {
+    /// The sensors of `world` at t = 0, in its built `scene`; the tracker has seen nothing
+    /// yet (the sim shows it t = 0 once the crowd is in place).
+    pub(super) fn of(world: &World, scene: &Scene) -> Sensors {
         let spec = &world.spec;
-        let mut tracker = Tracker::new(spec.sensing.tracker.clone(), spec.run.seed);
-        if let Some(t) = people.target {
-            tracker.on_step(0.0, people[t].motion.pose);
-        }
         Sensors {
-            tracker,
+            tracker: Tracker::new(spec.sensing.tracker.clone(), spec.run.seed),
             next_scan_s: 0.0,
             statics: StaticIndex::of(&scene.physics),
             beam_table: BeamTable::of(&spec.sensing.lidar),
         }
     }
 
-    /// Shows the tracker the target's true pose at `time_s` (nothing without a target).
-    pub(super) fn track(&mut self, time_s: f64, people: &People) {
-        if let Some(t) = people.target {
-            self.tracker.on_step(time_s, people[t].motion.pose);
+    /// Shows the tracker the target at `time_s` (nothing without a target): its true pose,
+    /// or, for a line-of-sight tracker, what the sensor of `[robot]` sees of everyone.
+    pub(super) fn track(
+        &mut self,
+        time_s: f64,
+        world: &World,
+        people: &People,
+        crowd: &CrowdState,
+        rigs: &Rigs,
+        scene: &Scene,
+    ) {
+        let Some(target) = people.target else {
+            return;
+        };
+        if !self.tracker.line_of_sight() {
+            self.tracker.on_step(time_s, people[target].motion.pose);
+            return;
         }
+        let spec = &world.spec.sensing.tracker;
+        let robot = rigs.state_of(0, scene).pose;
+        let [mx, my] = spec.mount_in_robot_m;
+        let (s, c) = robot.theta_rad.sin_cos();
+        let radius_m = world.spec.robot.footprint.bounding_radius_m();
+        let robots: Vec<Disc> = (1..rigs.len())
+            .map(|i| Disc {
+                center_in_world_m: rigs.state_of(i, scene).pose.position(),
+                radius_m,
+            })
+            .collect();
+        let scenery = Scenery {
+            view: Viewpoint {
+                origin_in_world_m: [robot.x_m + c * mx - s * my, robot.y_m + s * mx + c * my],
+                heading_rad: robot.theta_rad,
+                fov_rad: spec.fov_rad,
+                statics: &self.statics,
+            },
+            people: &people[..],
+            crowd: &crowd.members,
+            crowd_serials: &crowd.serials,
+            robots: &robots,
+            target,
+        };
+        self.tracker.on_step_seen(time_s, &scenery);
     }
 
     /// Takes a fresh scan for every robot into its rig when one is due at `time_s` at the

@@ -201,6 +201,7 @@ fn limits_bound_the_velocity_at_the_end_of_the_period() {
                 pose: Pose2::new(5.0 + 0.8 * k as f64 * period_s, 0.0, 0.0),
                 velocity_in_world_mps: [0.8, 0.0],
                 w_radps: 0.0,
+                ..Default::default()
             }),
             ..Default::default()
         };
@@ -262,6 +263,7 @@ fn person_accelerations_come_from_observed_velocities() {
                 pose: Pose2::new(3.0, 3.0, 0.0),
                 velocity_in_world_mps: [vx, 0.0],
                 w_radps: w,
+                ..Default::default()
             }),
             ..Default::default()
         };

@@ -55,6 +55,7 @@ fn it_reverses_without_turning_when_the_person_steps_back() {
             pose: Pose2::new(0.8, 0.0, 0.0),
             velocity_in_world_mps: [-0.6, 0.0],
             w_radps: 0.0,
+            ..Default::default()
         }),
         obstacles: Vec::new(),
     };
