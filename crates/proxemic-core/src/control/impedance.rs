@@ -22,6 +22,11 @@ pub use spec::ImpedanceSpec;
 /// pi puts the robot straight behind.
 pub const ALPHA_D_RAD: f64 = PI;
 
+/// How long the paper's follower keeps following the tracker's prediction after the person
+/// was last seen, s; then it stops (`docs/model.md`, "Losing the person") until they are
+/// seen again.
+pub const LOST_HOLD_S: f64 = 1.0;
+
 /// The repulsion magnitude f of (3) with erratum 5: bounded, `f(0) = gamma`, `f(rho_d) = 0`,
 /// zero outside the threshold zone. Newtons.
 pub fn repulsion_magnitude_n(rho_m: f64, rho_d_m: f64, gamma_n: f64, exponent: f64) -> f64 {
@@ -354,6 +359,11 @@ impl Controller for Impedance {
     }
 
     fn tick(&mut self, obs: &Observation) -> Output {
+        // The paper assumes continuous tracking; unseen (a line-of-sight tracker), this
+        // reading follows the tracker's prediction for LOST_HOLD_S, then stops.
+        if obs.target.is_some_and(|t| !t.visible && t.age_s > LOST_HOLD_S) {
+            return Output::default();
+        }
         let Some(person) = self.person_kinematics(obs) else {
             // No one to follow: stop (v_d = w_d = 0 lets model (2) decay to rest).
             return Output::default();

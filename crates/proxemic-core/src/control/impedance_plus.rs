@@ -126,6 +126,38 @@ pub struct ImpedancePlus {
     last_target: Option<(f64, f64)>,
     /// The spring target's velocity `V_g` at the previous tick, for its feedforward.
     last_goal_velocity: Option<[f64; 2]>,
+    /// The search while the person is unseen; `None` while they are seen.
+    lost: Option<Search>,
+}
+
+/// How far along the tracker's prediction (s after the person was last seen) the improved
+/// follower's sweep looks: the prediction runs on at the last velocity, through walls.
+pub const LOST_PREDICT_S: f64 = 1.0;
+/// Within this distance of its place behind the last-seen point (m), or this long after the
+/// loss (s), the improved follower stops going there and sweeps.
+pub const SEARCH_ARRIVE_M: f64 = 0.4;
+/// See [`SEARCH_ARRIVE_M`].
+pub const SEARCH_GO_MAX_S: f64 = 8.0;
+/// The sweep: the heading swings this far (rad) either side of the last bearing of the
+/// person, with this period (s).
+pub const SWEEP_HALF_RAD: f64 = 1.2;
+/// See [`SWEEP_HALF_RAD`].
+pub const SWEEP_PERIOD_S: f64 = 6.0;
+
+/// The improved follower's search for an unseen person: go to where they were last seen,
+/// then turn towards the bearing of the prediction and sweep.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Search {
+    /// Where the robot goes, world frame, m.
+    pub goal_in_world_m: [f64; 2],
+    /// When the person was lost (the first unseen tick), s.
+    pub since_s: f64,
+    /// When the sweep began, s; `None` while going to the goal.
+    pub sweep_from_s: Option<f64>,
+    /// While going: the way the person went (the heading of the goal's standing person);
+    /// sweeping: the bearing of the prediction from the robot when the sweep began. World
+    /// frame, rad.
+    pub bearing_rad: f64,
 }
 
 /// What one tick computed, for diagnostics and tests.
@@ -156,7 +188,95 @@ impl ImpedancePlus {
             reversing: false,
             last_target: None,
             last_goal_velocity: None,
+            lost: None,
         }
+    }
+
+    /// The search under way, if the person is unseen.
+    pub fn search(&self) -> Option<&Search> {
+        self.lost.as_ref()
+    }
+
+    /// One tick of the search for an unseen person (`target` is the tracker's prediction):
+    /// the law itself follows a person standing where the person was last seen, facing the
+    /// way they went, so the robot comes to `rho_d` behind that point (round corners, as the
+    /// obstacle forces steer it); there, or after `SEARCH_GO_MAX_S`, it turns to the bearing
+    /// of the prediction and sweeps.
+    fn search_step(&mut self, obs: &Observation, target: &super::PersonObservation) -> Command {
+        let s = self.spec;
+        let robot = obs.robot;
+        let x_r = robot.pose.position();
+        let theta = robot.pose.theta_rad;
+        // Where the person was last seen: the prediction taken back by its age. It was in
+        // sight from near here, so the way there is likely free.
+        let [vx, vy] = target.velocity_in_world_mps;
+        let seen_at = [
+            target.pose.x_m - vx * target.age_s,
+            target.pose.y_m - vy * target.age_s,
+        ];
+        let went = if vx.hypot(vy) > 0.1 {
+            vy.atan2(vx)
+        } else {
+            target.pose.theta_rad
+        };
+        let lost = *self.lost.get_or_insert(Search {
+            goal_in_world_m: seen_at,
+            since_s: obs.time_s,
+            sweep_from_s: None,
+            bearing_rad: went,
+        });
+        if lost.sweep_from_s.is_none() {
+            let behind = lost.bearing_rad + std::f64::consts::PI;
+            let x_d = [
+                lost.goal_in_world_m[0] + s.rho_d_m * behind.cos(),
+                lost.goal_in_world_m[1] + s.rho_d_m * behind.sin(),
+            ];
+            let arrived = (x_d[0] - x_r[0]).hypot(x_d[1] - x_r[1]) < SEARCH_ARRIVE_M;
+            if !arrived && obs.time_s - lost.since_s <= SEARCH_GO_MAX_S {
+                let mut standing = obs.clone();
+                standing.target = Some(super::PersonObservation {
+                    pose: crate::math::Pose2::new(
+                        lost.goal_in_world_m[0],
+                        lost.goal_in_world_m[1],
+                        lost.bearing_rad,
+                    ),
+                    ..Default::default()
+                });
+                if let Some((command, _, _)) = self.step(&standing) {
+                    return command;
+                }
+            }
+            // The sweep centres on the bearing of the prediction (the way they went), taken
+            // at most LOST_PREDICT_S on: the prediction runs on through walls.
+            let ahead = target.age_s.min(LOST_PREDICT_S);
+            let p = [seen_at[0] + vx * ahead, seen_at[1] + vy * ahead];
+            let (dx, dy) = (p[0] - x_r[0], p[1] - x_r[1]);
+            let search = self.lost.as_mut().expect("a search under way");
+            search.sweep_from_s = Some(obs.time_s);
+            search.bearing_rad = if dx.hypot(dy) > 1e-6 {
+                dy.atan2(dx)
+            } else {
+                theta
+            };
+        }
+        let lost = *self.lost.as_ref().expect("a search under way");
+        let from = lost.sweep_from_s.expect("sweeping");
+        let phase = 2.0 * std::f64::consts::PI * (obs.time_s - from) / SWEEP_PERIOD_S;
+        let want = lost.bearing_rad + SWEEP_HALF_RAD * phase.sin();
+        let (v, w) = (0.0f64, s.direction_gain_per_s * wrap_angle(want - theta));
+        // The actuator limits of the law, from the previous targets.
+        let t = obs.period_s.max(1e-3);
+        let (v0, w0) = self.last_target.unwrap_or((robot.v_mps, robot.w_radps));
+        let v = v
+            .max(v0 - s.max_brake_mps2.max(s.max_accel_mps2) * t)
+            .min(v0 + s.max_accel_mps2 * t);
+        let w = w
+            .max(w0 - s.max_angular_accel_radps2 * t)
+            .min(w0 + s.max_angular_accel_radps2 * t)
+            .max(-s.max_turn_rate_radps)
+            .min(s.max_turn_rate_radps);
+        self.last_target = Some((v, w));
+        Command::tracking(v, w, &robot, &self.model, s.response_time_s)
     }
 
     /// The parameters in use.
@@ -444,19 +564,36 @@ impl Controller for ImpedancePlus {
             self.reversing,
             &self.last_target,
             &self.last_goal_velocity,
+            &self.lost,
         )))
     }
 
     fn restore_state(&mut self, state: &[u8]) -> Result<(), super::StateError> {
-        let (reference, reversing, last_target, last_goal_velocity) = super::decode_state(state)?;
+        let (reference, reversing, last_target, last_goal_velocity, lost) =
+            super::decode_state(state)?;
         self.reference = reference;
         self.reversing = reversing;
         self.last_target = last_target;
         self.last_goal_velocity = last_goal_velocity;
+        self.lost = lost;
         Ok(())
     }
 
     fn tick(&mut self, obs: &Observation) -> Output {
+        if let Some(target) = obs.target {
+            if !target.visible {
+                let command = self.search_step(obs, &target);
+                return Output {
+                    command,
+                    diagnostics: Diagnostics::default(),
+                };
+            }
+            if self.lost.take().is_some() {
+                // Found again: the law starts afresh from where the robot is.
+                self.reference = None;
+                self.last_goal_velocity = None;
+            }
+        }
         let Some((command, state, f_n)) = self.step(obs) else {
             // No one to follow: stop, and start the reference afresh when someone appears.
             self.reference = None;
