@@ -80,7 +80,9 @@ pub fn metric_names(spec: &WorldSpec) -> Vec<String> {
     let has_target = spec.people.iter().any(|p| p.role == Role::Target);
     let robots = spec.robot_count() > 1;
     let of_robot = |prefix: &str, index: usize, out: &mut Vec<(String, String)>| {
-        let m = Metrics::empty(&ids, has_target, spec.controller_of(index).rho_d_m());
+        let sight = index == 0 && has_target && spec.sensing.tracker.line_of_sight;
+        let m = Metrics::empty(&ids, has_target, spec.controller_of(index).rho_d_m())
+            .with_perception(sight);
         let value = serde_json::to_value(&m).expect("metrics serialise");
         flatten(prefix, &value, out);
         // Contacts are listed once the run has begun; the kinds are fixed.

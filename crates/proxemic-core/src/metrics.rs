@@ -8,6 +8,9 @@ use serde::Serialize;
 
 pub use crate::proxemics::Zone;
 
+mod perception;
+pub use perception::{Perception, PerceptionSample, PerceptionWork};
+
 /// Seconds the robot spent in each of the target's zones.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct ZoneTimes {
@@ -112,6 +115,10 @@ pub struct Following {
     pub rho_error_rms_after_approach_m: Option<f64>,
     /// RMS of alpha - pi from the first approach on, rad.
     pub alpha_error_rms_after_approach_rad: Option<f64>,
+    /// Whether the run succeeded: no collision with a person, wall, box or obstacle, and at
+    /// the end the target seen (always, without a line-of-sight tracker) and within the
+    /// social zone (rho < 3.6 m).
+    pub success: bool,
 }
 
 /// The robot's distances to the bystanders: every person but the target, crowd members
@@ -157,7 +164,7 @@ pub struct Motion {
 }
 
 /// Running metrics of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 pub struct Metrics {
     /// Per person, in world-file order.
     pub min_distance: Vec<MinDistance>,
@@ -173,8 +180,35 @@ pub struct Metrics {
     pub collisions: Vec<Collisions>,
     /// Simulated time covered, s.
     pub covered_s: f64,
+    /// Losing and finding the target: only for `[robot]` with a line-of-sight tracker, and
+    /// only then in `summary.json` (other worlds' summaries stay as they were).
+    #[serde(default)]
+    pub perception: Option<Perception>,
     #[serde(skip)]
     work: Work,
+}
+
+impl Serialize for Metrics {
+    /// Every field in order; `perception` left out of human-readable forms (JSON) when
+    /// absent, always present in binary ones (postcard checkpoints read it by position).
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let with_perception = self.perception.is_some() || !s.is_human_readable();
+        let mut st = s.serialize_struct("Metrics", 7 + with_perception as usize)?;
+        st.serialize_field("min_distance", &self.min_distance)?;
+        st.serialize_field("target_zone_time", &self.target_zone_time)?;
+        st.serialize_field("following", &self.following)?;
+        st.serialize_field("bystanders", &self.bystanders)?;
+        st.serialize_field("motion", &self.motion)?;
+        st.serialize_field("collisions", &self.collisions)?;
+        st.serialize_field("covered_s", &self.covered_s)?;
+        if with_perception {
+            st.serialize_field("perception", &self.perception)?;
+        } else {
+            st.skip_field("perception")?;
+        }
+        st.end()
+    }
 }
 
 /// Running state that is not itself a metric.
@@ -201,6 +235,8 @@ struct Work {
     approach_sums: [f64; 3],
     /// Each bystander met (by id): the smallest distance so far, in sorted order.
     met: std::collections::BTreeMap<String, f64>,
+    /// The perception fold, with a line-of-sight tracker on `[robot]`.
+    perception: Option<PerceptionWork>,
 }
 
 impl Metrics {
@@ -247,14 +283,24 @@ impl Metrics {
     pub fn for_robot(sim: &Sim, index: usize, desired_distance_m: f64) -> Metrics {
         let spec = &sim.world().spec;
         let ids: Vec<String> = sim.people().iter().map(|p| p.id.clone()).collect();
-        let mut m = Metrics::empty(&ids, sim.target_index().is_some(), desired_distance_m);
+        let sight = index == 0 && sim.target_index().is_some() && sim.sight().is_some();
+        let mut m = Metrics::empty(&ids, sim.target_index().is_some(), desired_distance_m)
+            .with_perception(sight);
         m.work = Work {
             robot: index,
             surfaces: Surfaces::from_arena(&spec.arena),
             footprint_m: spec.robot.footprint.bounding_radius_m(),
+            perception: sight.then(PerceptionWork::default),
             ..Work::default()
         };
         m
+    }
+
+    /// These metrics with an empty `perception` block when `on` (the line-of-sight tracker
+    /// follows a target for this robot), without one otherwise.
+    pub fn with_perception(mut self, on: bool) -> Metrics {
+        self.perception = on.then(|| PerceptionWork::default().metrics(0.0));
+        self
     }
 
     /// Metrics before the first step for the people `person_ids` (with `Following` when
@@ -293,6 +339,7 @@ impl Metrics {
                 first_approach_s: None,
                 rho_error_rms_after_approach_m: None,
                 alpha_error_rms_after_approach_rad: None,
+                success: false,
             }),
             bystanders: Bystanders {
                 met: 0,
@@ -315,6 +362,7 @@ impl Metrics {
             },
             collisions: Vec::new(),
             covered_s: 0.0,
+            perception: None,
             work: Work::default(),
         }
     }
@@ -337,6 +385,17 @@ impl Metrics {
         let mo = &mut self.motion;
         mo.peak_speed_mps = mo.peak_speed_mps.max(robot_state.v_mps.abs());
         mo.peak_turn_rate_radps = mo.peak_turn_rate_radps.max(robot_state.w_radps.abs());
+        if let Some(p) = w.perception.as_mut()
+            && let Some(sight) = sim.sight()
+        {
+            p.observe(PerceptionSample {
+                time_s: now,
+                dt_s: dt,
+                visible: sight.visible,
+                tracking_target: sight.tracked_id.map(|k| Some(k) == sim.target_index()),
+                robot_step_m: w.last_robot.map_or(0.0, |(last, _)| robot.distance_to(&last)),
+            });
+        }
         if let Some((last, _)) = w.last_robot {
             mo.path_m += robot.distance_to(&last);
             mo.heading_change_rad += wrap_angle(robot.theta_rad - last.theta_rad).abs();
@@ -491,6 +550,17 @@ impl Metrics {
             (!w.met.is_empty()).then(|| w.met.values().sum::<f64>() / w.met.len() as f64);
         b.intimate_intruded = w.met.values().filter(|&&d| d < Zone::INTIMATE_M).count() as u64;
         b.personal_intruded = w.met.values().filter(|&&d| d < Zone::PERSONAL_M).count() as u64;
+        self.perception = w.perception.as_ref().map(|p| p.metrics(sim.time_s()));
+        if let (Some(f), Some(t)) = (self.following.as_mut(), sim.target_index()) {
+            let robot = sim.robot_state_of(w.robot).pose;
+            let (rho, _, _) = relative_state(&robot, &sim.people()[t].motion.pose);
+            let touched = self
+                .collisions
+                .iter()
+                .any(|c| c.with != "robot" && c.count > 0);
+            let seen = w.perception.as_ref().is_none_or(PerceptionWork::seen_now);
+            f.success = !touched && seen && rho < Zone::SOCIAL_M;
+        }
         if let Some(f) = self.following.as_mut() {
             let rms = |s: &[f64; 3], k: usize| (s[0] > 0.0).then(|| (s[k] / s[0]).sqrt());
             f.rho_error_rms_run_m = rms(&w.run_sums, 1);

@@ -120,6 +120,11 @@ pub fn columns(sim: &Sim) -> Vec<String> {
         ] {
             cols.push(c.to_string());
         }
+        // Only with a line-of-sight tracker, so other worlds' traces stay as they were.
+        if sim.sight().is_some() {
+            cols.push("target_visible".to_string());
+            cols.push("tracked_id".to_string());
+        }
     }
     cols
 }
@@ -250,6 +255,16 @@ fn fill_row(rec: &mut Fields, sim: &Sim, robot_index: usize, has_target: bool) {
         rec.opt(d.position_error_in_robot_m.map(|e| e[1]));
         rec.opt(d.cartesian_command_mps2.map(|u| u[0]));
         rec.opt(d.cartesian_command_mps2.map(|u| u[1]));
+        if let Some(sight) = sim.sight() {
+            // 1 while the tracker's latest sample is a detection (of whomever it tracks).
+            rec.text(if sight.visible { "1" } else { "0" });
+            rec.text(
+                sight
+                    .tracked_id
+                    .and_then(|k| sim.person_id_of_key(k))
+                    .unwrap_or(""),
+            );
+        }
     }
 }
 
