@@ -2,8 +2,12 @@
 //! of what stands between them and the sensor say so (to one tracker sample), and with
 //! `association = "nearest"` a crossing bystander can become the track.
 
+mod common;
+
+use proxemic::control::ImpedanceSpec;
+use proxemic::metrics::{Metrics, Perception};
 use proxemic::sim::Sim;
-use proxemic::world::World;
+use proxemic::world::{Association, ControllerKind, World};
 
 /// The tracker's rate in these worlds, Hz: the tolerance is one sample.
 const RATE_HZ: f64 = 20.0;
@@ -252,4 +256,69 @@ fn no_detection_chance_means_no_observation() {
         sim.advance();
         assert!(sim.observe().target.is_none());
     }
+}
+
+/// The shipped world `name`, run to its end: its metrics and the robot's final x, m.
+fn shipped(name: &str, edit: impl FnOnce(&mut World)) -> (Metrics, f64) {
+    let mut w = World::load(format!("worlds/{name}.toml")).unwrap();
+    edit(&mut w);
+    let rho_d = w.spec.controller.rho_d_m();
+    let mut sim = Sim::new(w);
+    let m = common::run_with_metrics(&mut sim, rho_d);
+    (m, sim.robot_state().pose.x_m)
+}
+
+fn perception(m: &Metrics) -> &Perception {
+    m.perception.as_ref().expect("a perception block")
+}
+
+#[test]
+fn the_improved_follower_finds_the_person_round_the_corner_and_the_papers_stops_short() {
+    let (plus, _) = shipped("corner_follow", |_| {});
+    let p = perception(&plus);
+    assert!(p.losses >= 1, "the corner never hid the target: {p:?}");
+    assert!(p.reacquire_mean_s.is_some() && !p.lost_at_end, "{p:?}");
+    let f = plus.following.as_ref().unwrap();
+    assert!(f.success, "{f:?}");
+
+    // The paper's follower (at the same speed limit) follows the prediction for a second,
+    // then stops. It stops in the first leg (x < 9.2 m), from where the inner wall x = 9.2
+    // hides all of the second leg but its first metre: the person, by then far up it, is
+    // never seen again.
+    let (paper, x_end) = shipped("corner_follow", |w| {
+        let c = &mut w.spec.controller;
+        c.kind = ControllerKind::Impedance;
+        c.impedance_plus = None;
+        let mut imp = ImpedanceSpec::default();
+        imp.max_speed_mps = Some(0.9);
+        imp.max_turn_rate_radps = Some(5.0);
+        c.impedance = Some(imp);
+    });
+    let p = perception(&paper);
+    assert!(p.losses >= 1 && p.lost_at_end, "{p:?}");
+    assert_eq!(p.reacquire_mean_s, None, "{p:?}");
+    assert!(x_end < 9.2, "the paper's follower reached the second leg: x = {x_end}");
+    assert!(!paper.following.as_ref().unwrap().success);
+}
+
+#[test]
+fn crossers_are_taken_for_the_target_only_by_nearest_association() {
+    let (nearest, _) = shipped("crowd_occlusion", |_| {});
+    let p = perception(&nearest);
+    assert!(p.wrong_person_s > 0.0, "{p:?}");
+    let (identity, _) = shipped("crowd_occlusion", |w| {
+        w.spec.sensing.tracker.association = Association::Identity;
+    });
+    let p = perception(&identity);
+    assert_eq!(p.wrong_person_s, 0.0, "{p:?}");
+    assert!(p.losses >= 1, "no crosser hid the target: {p:?}");
+}
+
+#[test]
+fn the_pillar_hides_the_person_for_a_while_and_the_improved_follower_finds_them() {
+    let (m, _) = shipped("pillar_pass", |_| {});
+    let p = perception(&m);
+    assert!(p.losses >= 1 && p.longest_loss_s > 0.5, "{p:?}");
+    assert!(p.reacquire_mean_s.is_some() && !p.lost_at_end, "{p:?}");
+    assert!(p.visible_fraction > 0.5 && p.visible_fraction < 1.0, "{p:?}");
 }
