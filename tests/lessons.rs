@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::process::Command;
 
 /// The lessons, in order, as the issue lists them.
-const LESSONS: [&str; 7] = [
+const LESSONS: [&str; 8] = [
     "01_halls_zones",
     "02_impedance_spring",
     "03_social_repulsion",
@@ -17,6 +17,7 @@ const LESSONS: [&str; 7] = [
     "05_obstacle_avoidance",
     "06_control_rate",
     "07_crowd_following",
+    "08_losing_the_person",
 ];
 
 #[test]
@@ -26,7 +27,7 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
         .iter()
         .map(|f| f.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(stems, LESSONS, "lessons/ holds the seven lessons in order");
+    assert_eq!(stems, LESSONS, "lessons/ holds the eight lessons in order");
     let results: Vec<(String, Vec<String>)> = files
         .par_iter()
         .map(|file| {
