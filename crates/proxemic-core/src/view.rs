@@ -145,6 +145,10 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     if layers.labels {
         labels::push_labels(&mut frame, sim, layers);
     }
+    // After the labels layer, which sets the labels: "lost" is the perception layer's.
+    if layers.perception {
+        shapes::push_perception(&mut frame, sim);
+    }
     if layers.legend {
         labels::push_legend(&mut frame, sim, layers);
     }

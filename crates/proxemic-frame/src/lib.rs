@@ -271,6 +271,9 @@ pub struct Layers {
     pub labels: bool,
     /// The legend box (colour -> meaning) of what the frame shows.
     pub legend: bool,
+    /// With a line-of-sight tracker: the line of sight to the target (one colour clear,
+    /// another blocked), the last-seen pose and the prediction, and a "lost" label.
+    pub perception: bool,
 }
 
 impl Default for Layers {
@@ -291,6 +294,7 @@ impl Default for Layers {
             scale_bar: true,
             labels: true,
             legend: true,
+            perception: true,
         }
     }
 }

@@ -50,6 +50,8 @@ pub struct ViewLayers {
     pub desired_position: bool,
     /// Text labels (zones, ids, forces) and the legend.
     pub labels: bool,
+    /// The line-of-sight tracker's view: line of sight, last-seen pose, prediction.
+    pub perception: bool,
 }
 
 impl Default for ViewLayers {
@@ -61,6 +63,7 @@ impl Default for ViewLayers {
             traces: true,
             desired_position: true,
             labels: true,
+            perception: true,
         }
     }
 }
@@ -323,6 +326,7 @@ impl Session {
                     Layer::Traces => l.traces = on,
                     Layer::DesiredPosition => l.desired_position = on,
                     Layer::Labels => l.labels = on,
+                    Layer::Perception => l.perception = on,
                 }
             }
             UiCommand::StartRecording(dir) => {

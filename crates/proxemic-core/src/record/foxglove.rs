@@ -6,7 +6,8 @@
 //!   cylinder each with a heading line), `robots`, `zones` (the target's intimate zone and
 //!   each robot's threshold distance rho_d as flat discs) and `forces` (each robot's
 //!   interaction force as an arrow, as long as the renderer draws it by default), in the
-//!   renderer's colours;
+//!   renderer's colours; with a line-of-sight tracker also `line_of_sight`, `last_seen`,
+//!   `prediction` and `lost` (the renderer's `perception` layer);
 //! - `/tf`, a `foxglove.FrameTransforms` from `world` to `robot_<id>` for every robot and to
 //!   `target`;
 //! - `/trace/<robot id>`, the robot's `trace.csv` row as a JSON object (numbers as numbers,
@@ -425,17 +426,76 @@ fn scene_update(sim: &Sim, stamp: &Value) -> Value {
         }
     }
 
+    let mut entities = vec![
+        entity(stamp, "walls", parts(vec![("cubes", wall_cubes), ("lines", wall_lines)])),
+        entity(stamp, "obstacles", parts(vec![("cylinders", obstacles)])),
+        entity(stamp, "zones", parts(vec![("cylinders", zones)])),
+        entity(stamp, "people", people),
+        entity(stamp, "robots", robots),
+        entity(stamp, "forces", parts(vec![("arrows", arrows)])),
+    ];
+    entities.extend(perception_entities(sim, stamp));
     json!({
         "deletions": [],
-        "entities": [
-            entity(stamp, "walls", parts(vec![("cubes", wall_cubes), ("lines", wall_lines)])),
-            entity(stamp, "obstacles", parts(vec![("cylinders", obstacles)])),
-            entity(stamp, "zones", parts(vec![("cylinders", zones)])),
-            entity(stamp, "people", people),
-            entity(stamp, "robots", robots),
-            entity(stamp, "forces", parts(vec![("arrows", arrows)])),
-        ],
+        "entities": entities,
     })
+}
+
+/// With a line-of-sight tracker (none otherwise): `line_of_sight` (sensor to target, bluish
+/// green while visible, vermillion while hidden), `last_seen` (a ring where the tracker last
+/// saw its track), `prediction` (while unseen: the predicted position joined to the last-seen
+/// one) and `lost` (while unseen: a text with the prediction's age), as the renderer's
+/// `perception` layer draws them.
+fn perception_entities(sim: &Sim, stamp: &Value) -> Vec<Value> {
+    let (Some(sight), Some(t)) = (sim.sight(), sim.target_index()) else {
+        return Vec::new();
+    };
+    let target = &sim.people()[t];
+    let c = if sight.target_in_sight {
+        palette::BLUISH_GREEN
+    } else {
+        palette::VERMILLION
+    };
+    let sight_line = line_list(
+        &[(sim.sight_origin_in_world_m(), target.motion.pose.position())],
+        BODY_M,
+        2.0,
+        c,
+    );
+    let mut last_seen = Vec::new();
+    let mut prediction = Vec::new();
+    let mut lost = Vec::new();
+    if let Some((_, seen)) = sight.last_seen {
+        last_seen.push(cylinder(seen.position(), target.radius_m, 0.02, palette::BLUE));
+        if !sight.visible
+            && let Some(p) = sim.observe().target
+        {
+            let at = p.pose.position();
+            prediction.push(line_list(&[(seen.position(), at)], 0.02, 1.5, palette::ORANGE));
+            lost.push(json!({
+                "pose": pose(at, BODY_M, 0.0),
+                "billboard": true,
+                "font_size": 14.0,
+                "scale_invariant": true,
+                "color": color(palette::VERMILLION),
+                "text": format!("lost {:.1} s", p.age_s),
+            }));
+            prediction.push(cylinder(at, target.radius_m, 0.02, palette::ORANGE));
+        }
+    }
+    // Cylinders and lines under their own keys: split the prediction's two kinds.
+    let (pred_lines, pred_cyl): (Vec<Value>, Vec<Value>) =
+        prediction.into_iter().partition(|v| v.get("points").is_some());
+    vec![
+        entity(stamp, "line_of_sight", parts(vec![("lines", vec![sight_line])])),
+        entity(stamp, "last_seen", parts(vec![("cylinders", last_seen)])),
+        entity(
+            stamp,
+            "prediction",
+            parts(vec![("lines", pred_lines), ("cylinders", pred_cyl)]),
+        ),
+        entity(stamp, "lost", parts(vec![("texts", lost)])),
+    ]
 }
 
 /// The `foxglove.FrameTransforms` of `sim` now: `world` to every robot and to the target.

@@ -328,3 +328,61 @@ pub fn push_robot_at(frame: &mut Frame, spec: &RobotSpec, pose: crate::math::Pos
         round: true,
     });
 }
+
+/// With a line-of-sight tracker (nothing otherwise): the line of sight from the sensor to the
+/// target, bluish green while the target counts as visible and vermillion while hidden; the
+/// last-seen pose as a dashed ring; while unseen, the prediction the controller follows as a
+/// dashed ring joined to it, and a "lost" label.
+pub(super) fn push_perception(frame: &mut Frame, sim: &Sim) {
+    let (Some(sight), Some(t)) = (sim.sight(), sim.target_index()) else {
+        return;
+    };
+    let target = &sim.people()[t];
+    let from = sim.sight_origin_in_world_m();
+    let to = target.motion.pose.position();
+    frame.lines.push(Line {
+        from_in_world_m: from,
+        to_in_world_m: to,
+        width: 2.0,
+        width_in_m: false,
+        color: if sight.target_in_sight {
+            palette::BLUISH_GREEN
+        } else {
+            palette::VERMILLION
+        },
+        round: true,
+    });
+    let ring = |center: [f64; 2], color: Rgba| Disc {
+        center_in_world_m: center,
+        radius_m: target.radius_m,
+        fill: Rgba::NONE,
+        stroke: color,
+        stroke_px: 2.0,
+        dashes: 12,
+        mark: None,
+    };
+    let Some((_, seen)) = sight.last_seen else {
+        return;
+    };
+    frame.discs.push(ring(seen.position(), palette::BLUE));
+    if !sight.visible
+        && let Some(predicted) = sim.observe().target
+    {
+        let p = predicted.pose.position();
+        frame.discs.push(ring(p, palette::ORANGE));
+        frame.lines.push(Line {
+            from_in_world_m: seen.position(),
+            to_in_world_m: p,
+            width: 1.5,
+            width_in_m: false,
+            color: palette::ORANGE,
+            round: true,
+        });
+        frame.labels.push(proxemic_frame::Label {
+            text: format!("lost {:.1} s", predicted.age_s),
+            color: palette::VERMILLION,
+            anchors_in_world_m: vec![p],
+            clearance_m: target.radius_m,
+        });
+    }
+}

@@ -175,6 +175,7 @@ fn layers_switch_their_shapes_off() {
         scale_bar: false,
         labels: false,
         legend: false,
+        perception: false,
     };
     let empty = build_frame(&s, &none, None);
     assert!(empty.discs.is_empty() && empty.lines.is_empty());
@@ -418,4 +419,59 @@ fn labels_and_the_legend_name_only_what_the_frame_shows() {
     };
     let frame = build_frame(&s, &quiet, None);
     assert!(frame.labels.is_empty() && frame.legend.is_empty());
+}
+
+#[test]
+fn the_perception_layer_draws_the_line_of_sight_the_prediction_and_lost_only_with_sight() {
+    // Without a line-of-sight tracker the layer adds nothing (shipped images stay as they were).
+    let s = sim();
+    let off = Layers {
+        perception: false,
+        ..Layers::default()
+    };
+    assert_eq!(build_frame(&s, &Layers::default(), None), build_frame(&s, &off, None));
+
+    // A pillar between a standing robot and the target: hidden, then lost with a prediction.
+    let text = r#"
+[arena]
+obstacles = [{ center = [3, 0], radius_m = 0.5 }]
+
+[[people]]
+id = "t"
+role = "target"
+start = { x_m = 6.0, y_m = -1.5, theta_rad = 1.5708 }
+route = [{ walk_to = { to = [6.0, 3.0], speed_mps = 1.0 } }]
+
+[sensing.tracker]
+line_of_sight = true
+
+[robot]
+start = { x_m = 0.0, y_m = 0.0 }
+
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.0 }
+"#;
+    let mut s = Sim::new(World::from_source("sight.toml", text).unwrap());
+    let seen = build_frame(&s, &Layers::default(), None);
+    let sight_line = |f: &Frame| {
+        f.lines
+            .iter()
+            .find(|l| l.from_in_world_m == [0.0, 0.0] && l.width == 2.0)
+            .map(|l| l.color)
+    };
+    assert_eq!(sight_line(&seen), Some(palette::BLUISH_GREEN));
+    assert!(!seen.labels.iter().any(|l| l.text.starts_with("lost")));
+    let mut runner = Runner::new(&mut s);
+    // At 1.5 s the target stands behind the pillar (y = 0).
+    for _ in 0..360 {
+        runner.step(&mut []).unwrap();
+    }
+    let s = runner.sim();
+    let lost = build_frame(s, &Layers::default(), None);
+    assert_eq!(sight_line(&lost), Some(palette::VERMILLION));
+    assert!(lost.labels.iter().any(|l| l.text.starts_with("lost")), "{:?}", lost.labels);
+    assert!(lost.discs.iter().any(|d| d.stroke == palette::ORANGE && d.dashes > 0));
+    let quiet = build_frame(s, &off, None);
+    assert!(!quiet.labels.iter().any(|l| l.text.starts_with("lost")));
 }

@@ -20,6 +20,7 @@ impl LayersPanel {
                 (Layer::Traces, "traces", l.traces),
                 (Layer::DesiredPosition, "X_d", l.desired_position),
                 (Layer::Labels, "labels", l.labels),
+                (Layer::Perception, "perception", l.perception),
             ] {
                 let mut v = on;
                 if ui.checkbox(&mut v, label).changed() {

@@ -76,6 +76,8 @@ pub enum Layer {
     DesiredPosition,
     /// Text labels and the legend.
     Labels,
+    /// The line-of-sight tracker's view (worlds with `line_of_sight`).
+    Perception,
 }
 
 /// What "reset parameters" goes back to.

@@ -19,6 +19,7 @@ impl Session {
             traces: l.traces,
             labels: l.labels,
             legend: l.labels,
+            perception: l.perception,
             ..Layers::default()
         };
         // A lesson's frame carries its title, the caption showing now and its highlight.
