@@ -80,8 +80,9 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Entries before the lidar: target x, y, vx, vy (robot frame), target seen, own v, w.
-    const HEAD: usize = 7;
+    /// Entries before the lidar: target x, y, vx, vy (robot frame), target seen, seconds
+    /// since the target was seen, own v, w.
+    const HEAD: usize = 8;
 
     pub(crate) fn len(&self) -> usize {
         Self::HEAD + self.lidar_sectors + 3 * self.nearby_people
@@ -266,9 +267,10 @@ impl FollowCore {
             Some(t) => {
                 let [x, y] = to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m);
                 let [vx, vy] = to_robot(t.velocity_in_world_mps[0], t.velocity_in_world_mps[1]);
-                [x, y, vx, vy, 1.0].into_iter().for_each(&mut put);
+                let seen = if t.visible { 1.0 } else { 0.0 };
+                [x, y, vx, vy, seen, t.age_s].into_iter().for_each(&mut put);
             }
-            None => [0.0; 5].into_iter().for_each(&mut put),
+            None => [0.0; 6].into_iter().for_each(&mut put),
         }
         put(obs.robot.v_mps);
         put(obs.robot.w_radps);

@@ -47,6 +47,16 @@ pub struct PyTarget {
     pub vy_mps: f64,
     /// Turning rate, rad/s.
     pub w_radps: f64,
+    /// Whether the tracker's latest sample saw them (always, without a line-of-sight
+    /// tracker); unseen, the pose and velocity are the tracker's prediction.
+    pub visible: bool,
+    /// When the sample last seen was taken, s.
+    pub seen_at_s: f64,
+    /// How old the prediction is while unseen (time since `seen_at_s`), s; 0 while seen.
+    pub age_s: f64,
+    /// Who the tracker believes the target is: a world-file person's index, or the number of
+    /// world-file people plus a crowd member's serial; None where unknown.
+    pub tracked_id: Option<usize>,
 }
 
 /// What a controller reads at a control tick (`proxemic.Observation`), as the Rust
@@ -154,6 +164,10 @@ pub fn observation(
                     vx_mps: t.velocity_in_world_mps[0],
                     vy_mps: t.velocity_in_world_mps[1],
                     w_radps: t.w_radps,
+                    visible: t.visible,
+                    seen_at_s: t.seen_at_s,
+                    age_s: t.age_s,
+                    tracked_id: t.tracked_id,
                 },
             )
         })

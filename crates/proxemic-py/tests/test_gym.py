@@ -19,7 +19,7 @@ def test_make_uses_the_default_crowd_world():
     env = gymnasium.make("proxemic/Follow-v0")
     obs, _ = env.reset(seed=1)
     assert env.unwrapped.world.name == "crowd_follow"
-    assert obs.shape == env.observation_space.shape == (7 + 36,)
+    assert obs.shape == env.observation_space.shape == (8 + 36,)
 
 
 def test_check_env_passes():
@@ -29,7 +29,7 @@ def test_check_env_passes():
 def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
     env = FollowEnv(short(), lidar_sectors=12, nearby_people=4)
     obs, _ = env.reset(seed=5)
-    assert obs.shape == (7 + 12 + 3 * 4,) and obs.dtype == np.float32
+    assert obs.shape == (8 + 12 + 3 * 4,) and obs.dtype == np.float32
     env.action_space.seed(5)
     done = False
     while not done:
@@ -37,10 +37,11 @@ def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
         assert np.isfinite(reward) and reward <= 0.0
         done = terminated or truncated
-    # Target seen flag and lidar within range.
+    # Target seen flag, time since seen, and lidar within range.
     assert obs[4] in (0.0, 1.0)
+    assert obs[5] >= 0.0
     range_m = env.world.spec["sensing"]["lidar"]["range_m"]
-    assert np.all((obs[7:19] >= 0) & (obs[7:19] <= range_m))
+    assert np.all((obs[8:20] >= 0) & (obs[8:20] <= range_m))
 
 
 def test_truncated_at_the_worlds_duration():

@@ -41,13 +41,14 @@ def _spaces(world: World, lidar_sectors: int, nearby_people: int, max_speed_mps:
     low = np.array([-model["psi2"] * max_reverse_mps, -model["psi4"] * max_turn_rate_radps])
     high = np.array([model["psi2"] * max_speed_mps, model["psi4"] * max_turn_rate_radps])
     range_m = spec["sensing"]["lidar"]["range_m"]
-    n = 7 + lidar_sectors + 3 * nearby_people
+    n = 8 + lidar_sectors + 3 * nearby_people
     obs_low = np.full(n, -np.inf, dtype=np.float32)
     obs_high = np.full(n, np.inf, dtype=np.float32)
     obs_low[4], obs_high[4] = 0.0, 1.0
-    obs_low[7 : 7 + lidar_sectors] = 0.0
-    obs_high[7 : 7 + lidar_sectors] = range_m
-    flags = 7 + lidar_sectors + 2 + 3 * np.arange(nearby_people)
+    obs_low[5] = 0.0
+    obs_low[8 : 8 + lidar_sectors] = 0.0
+    obs_high[8 : 8 + lidar_sectors] = range_m
+    flags = 8 + lidar_sectors + 2 + 3 * np.arange(nearby_people)
     obs_low[flags], obs_high[flags] = 0.0, 1.0
     action_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
     observation_space = spaces.Box(obs_low, obs_high, dtype=np.float32)
