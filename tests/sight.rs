@@ -90,7 +90,10 @@ fn hidden_share(b: f64, h: f64, lo: f64, hi: f64) -> f64 {
 
 fn assert_unseen_within_one_sample(got: &[f64], want: (f64, f64), what: &str) {
     let sample = 1.0 / RATE_HZ;
-    assert!(!got.is_empty(), "{what}: never unseen, the tangents say {want:?}");
+    assert!(
+        !got.is_empty(),
+        "{what}: never unseen, the tangents say {want:?}"
+    );
     let (first, last) = (got[0], got[got.len() - 1]);
     assert!(
         (first - want.0).abs() <= sample + 1e-9 && (last - want.1).abs() <= sample + 1e-9,
@@ -98,7 +101,11 @@ fn assert_unseen_within_one_sample(got: &[f64], want: (f64, f64), what: &str) {
     );
     // One interval: every sample between the ends is a miss.
     let n = ((last - first) * RATE_HZ).round() as usize + 1;
-    assert_eq!(got.len(), n, "{what}: unseen in more than one interval: {got:?}");
+    assert_eq!(
+        got.len(),
+        n,
+        "{what}: unseen in more than one interval: {got:?}"
+    );
 }
 
 #[test]
@@ -203,13 +210,22 @@ fn tracked(world: World) -> Vec<String> {
 
 #[test]
 fn nearest_association_follows_the_crossing_bystander_and_identity_does_not() {
-    let nearest = tracked(world("", CROSSING, "association = \"nearest\"\ngate_m = 1.5", 4.0));
+    let nearest = tracked(world(
+        "",
+        CROSSING,
+        "association = \"nearest\"\ngate_m = 1.5",
+        4.0,
+    ));
     assert_eq!(nearest[0], "target");
     assert!(
         nearest.iter().any(|id| id == "other"),
         "nearest never took the bystander"
     );
-    assert_eq!(nearest.last().unwrap(), "other", "and keeps them once the target is hidden");
+    assert_eq!(
+        nearest.last().unwrap(),
+        "other",
+        "and keeps them once the target is hidden"
+    );
     let identity = tracked(world("", CROSSING, "association = \"identity\"", 4.0));
     assert!(identity.iter().all(|id| id == "target"), "{identity:?}");
 }
@@ -234,7 +250,10 @@ fn the_observation_carries_the_prediction_while_unseen() {
         if !obs.visible {
             // Constant velocity (1 m/s along +y) from the last sample: the prediction is
             // where the person is, and its age grows from the last sample on.
-            assert!((obs.pose.y_m - truth.y_m).abs() < 1e-6, "{obs:?} vs {truth:?}");
+            assert!(
+                (obs.pose.y_m - truth.y_m).abs() < 1e-6,
+                "{obs:?} vs {truth:?}"
+            );
             assert!((obs.age_s - (sim.time_s() - obs.seen_at_s)).abs() < 1e-12);
             assert!(obs.age_s > 0.0);
             checked += 1;
@@ -244,7 +263,10 @@ fn the_observation_carries_the_prediction_while_unseen() {
         }
         assert_eq!(obs.tracked_id, Some(0));
     }
-    assert!(checked > 10, "the pillar hid the person for only {checked} steps");
+    assert!(
+        checked > 10,
+        "the pillar hid the person for only {checked} steps"
+    );
 }
 
 #[test]
@@ -289,15 +311,19 @@ fn the_improved_follower_finds_the_person_round_the_corner_and_the_papers_stops_
         let c = &mut w.spec.controller;
         c.kind = ControllerKind::Impedance;
         c.impedance_plus = None;
-        let mut imp = ImpedanceSpec::default();
-        imp.max_speed_mps = Some(0.9);
-        imp.max_turn_rate_radps = Some(5.0);
-        c.impedance = Some(imp);
+        c.impedance = Some(ImpedanceSpec {
+            max_speed_mps: Some(0.9),
+            max_turn_rate_radps: Some(5.0),
+            ..Default::default()
+        });
     });
     let p = perception(&paper);
     assert!(p.losses >= 1 && p.lost_at_end, "{p:?}");
     assert_eq!(p.reacquire_mean_s, None, "{p:?}");
-    assert!(x_end < 9.2, "the paper's follower reached the second leg: x = {x_end}");
+    assert!(
+        x_end < 9.2,
+        "the paper's follower reached the second leg: x = {x_end}"
+    );
     assert!(!paper.following.as_ref().unwrap().success);
 }
 
@@ -320,5 +346,8 @@ fn the_pillar_hides_the_person_for_a_while_and_the_improved_follower_finds_them(
     let p = perception(&m);
     assert!(p.losses >= 1 && p.longest_loss_s > 0.5, "{p:?}");
     assert!(p.reacquire_mean_s.is_some() && !p.lost_at_end, "{p:?}");
-    assert!(p.visible_fraction > 0.5 && p.visible_fraction < 1.0, "{p:?}");
+    assert!(
+        p.visible_fraction > 0.5 && p.visible_fraction < 1.0,
+        "{p:?}"
+    );
 }

@@ -393,7 +393,9 @@ impl Metrics {
                 dt_s: dt,
                 visible: sight.visible,
                 tracking_target: sight.tracked_id.map(|k| Some(k) == sim.target_index()),
-                robot_step_m: w.last_robot.map_or(0.0, |(last, _)| robot.distance_to(&last)),
+                robot_step_m: w
+                    .last_robot
+                    .map_or(0.0, |(last, _)| robot.distance_to(&last)),
             });
         }
         if let Some((last, _)) = w.last_robot {

@@ -361,7 +361,10 @@ impl Controller for Impedance {
     fn tick(&mut self, obs: &Observation) -> Output {
         // The paper assumes continuous tracking; unseen (a line-of-sight tracker), this
         // reading follows the tracker's prediction for LOST_HOLD_S, then stops.
-        if obs.target.is_some_and(|t| !t.visible && t.age_s > LOST_HOLD_S) {
+        if obs
+            .target
+            .is_some_and(|t| !t.visible && t.age_s > LOST_HOLD_S)
+        {
             return Output::default();
         }
         let Some(person) = self.person_kinematics(obs) else {

@@ -427,7 +427,11 @@ fn scene_update(sim: &Sim, stamp: &Value) -> Value {
     }
 
     let mut entities = vec![
-        entity(stamp, "walls", parts(vec![("cubes", wall_cubes), ("lines", wall_lines)])),
+        entity(
+            stamp,
+            "walls",
+            parts(vec![("cubes", wall_cubes), ("lines", wall_lines)]),
+        ),
         entity(stamp, "obstacles", parts(vec![("cylinders", obstacles)])),
         entity(stamp, "zones", parts(vec![("cylinders", zones)])),
         entity(stamp, "people", people),
@@ -466,12 +470,22 @@ fn perception_entities(sim: &Sim, stamp: &Value) -> Vec<Value> {
     let mut prediction = Vec::new();
     let mut lost = Vec::new();
     if let Some((_, seen)) = sight.last_seen {
-        last_seen.push(cylinder(seen.position(), target.radius_m, 0.02, palette::BLUE));
+        last_seen.push(cylinder(
+            seen.position(),
+            target.radius_m,
+            0.02,
+            palette::BLUE,
+        ));
         if !sight.visible
             && let Some(p) = sim.observe().target
         {
             let at = p.pose.position();
-            prediction.push(line_list(&[(seen.position(), at)], 0.02, 1.5, palette::ORANGE));
+            prediction.push(line_list(
+                &[(seen.position(), at)],
+                0.02,
+                1.5,
+                palette::ORANGE,
+            ));
             lost.push(json!({
                 "pose": pose(at, BODY_M, 0.0),
                 "billboard": true,
@@ -484,10 +498,15 @@ fn perception_entities(sim: &Sim, stamp: &Value) -> Vec<Value> {
         }
     }
     // Cylinders and lines under their own keys: split the prediction's two kinds.
-    let (pred_lines, pred_cyl): (Vec<Value>, Vec<Value>) =
-        prediction.into_iter().partition(|v| v.get("points").is_some());
+    let (pred_lines, pred_cyl): (Vec<Value>, Vec<Value>) = prediction
+        .into_iter()
+        .partition(|v| v.get("points").is_some());
     vec![
-        entity(stamp, "line_of_sight", parts(vec![("lines", vec![sight_line])])),
+        entity(
+            stamp,
+            "line_of_sight",
+            parts(vec![("lines", vec![sight_line])]),
+        ),
         entity(stamp, "last_seen", parts(vec![("cylinders", last_seen)])),
         entity(
             stamp,

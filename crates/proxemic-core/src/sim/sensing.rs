@@ -94,8 +94,7 @@ impl Scenery<'_> {
             self.crowd_serials
                 .iter()
                 .map(move |s| n + s)
-                .zip(self.crowd.iter())
-                .map(|(k, p)| (k, p)),
+                .zip(self.crowd.iter()),
         )
     }
 
@@ -331,7 +330,10 @@ impl Tracker {
         Some(match s.taken[0] {
             Some((t0, p0)) if t1 - t0 > 1e-9 => {
                 let k = (now_s - t1) / (t1 - t0);
-                [p1.x_m + (p1.x_m - p0.x_m) * k, p1.y_m + (p1.y_m - p0.y_m) * k]
+                [
+                    p1.x_m + (p1.x_m - p0.x_m) * k,
+                    p1.y_m + (p1.y_m - p0.y_m) * k,
+                ]
             }
             _ => p1.position(),
         })

@@ -49,7 +49,10 @@ impl Hidden {
     fn arc(&mut self, centre: f64, half: f64) {
         let c = wrap_angle(centre);
         for shift in [-2.0 * PI, 0.0, 2.0 * PI] {
-            let (lo, hi) = ((c + shift - half).max(-self.half), (c + shift + half).min(self.half));
+            let (lo, hi) = (
+                (c + shift - half).max(-self.half),
+                (c + shift + half).min(self.half),
+            );
             if lo < hi {
                 self.spans.push((lo, hi));
             }
@@ -78,7 +81,10 @@ impl Hidden {
 /// The distance along the ray from `o` in unit direction `u` to where it enters `disc`,
 /// if it meets it.
 fn ray_enters_disc(o: [f64; 2], u: [f64; 2], disc: &Disc) -> Option<f64> {
-    let (dx, dy) = (disc.center_in_world_m[0] - o[0], disc.center_in_world_m[1] - o[1]);
+    let (dx, dy) = (
+        disc.center_in_world_m[0] - o[0],
+        disc.center_in_world_m[1] - o[1],
+    );
     let along = dx * u[0] + dy * u[1];
     let off2 = (dx * dx + dy * dy) - along * along;
     let r2 = disc.radius_m * disc.radius_m;
@@ -125,7 +131,8 @@ fn static_arc(o: [f64; 2], shape: &StaticShape) -> Option<(f64, f64)> {
             if local.x.abs() <= x && local.y.abs() <= y {
                 return None;
             }
-            let corners = [(-x, -y), (x, -y), (x, y), (-x, y)].map(|(a, b)| world(Vector::new(a, b)));
+            let corners =
+                [(-x, -y), (x, -y), (x, y), (-x, y)].map(|(a, b)| world(Vector::new(a, b)));
             Some(points_arc(o, &corners))
         }
         StaticKind::Other(_) => {
@@ -146,12 +153,17 @@ impl Viewpoint<'_> {
     /// the field of view and hidden by none of the static colliders and none of `blockers`
     /// (which must not include the target itself). A sensor inside the target's disc sees
     /// all of it.
-    pub(super) fn visible_fraction(&self, target: &Disc, blockers: impl Iterator<Item = Disc>) -> f64 {
+    pub(super) fn visible_fraction(
+        &self,
+        target: &Disc,
+        blockers: impl Iterator<Item = Disc>,
+    ) -> f64 {
         let o = self.origin_in_world_m;
         let c = target.center_in_world_m;
         let (dx, dy) = (c[0] - o[0], c[1] - o[1]);
         let d = dx.hypot(dy);
-        if !(d > target.radius_m) {
+        // Inside the disc (or a NaN distance): nothing to hide.
+        if d.is_nan() || d <= target.radius_m {
             return 1.0;
         }
         let axis = dy.atan2(dx);
@@ -169,7 +181,10 @@ impl Viewpoint<'_> {
         // meets it (`hit` gives its distance) before it enters the target's disc.
         let overlap_mid = |hidden: &Hidden, centre: f64, half: f64| -> Option<f64> {
             let rel = wrap_angle(centre - axis);
-            let (lo, hi) = ((rel - half).max(-hidden.half), (rel + half).min(hidden.half));
+            let (lo, hi) = (
+                (rel - half).max(-hidden.half),
+                (rel + half).min(hidden.half),
+            );
             (lo < hi).then_some((lo + hi) / 2.0)
         };
         let far = d;

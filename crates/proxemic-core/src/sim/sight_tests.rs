@@ -54,7 +54,10 @@ fn a_pillar_hides_the_bearings_between_its_tangents() {
         seen[1] |= got > 0.0 && got < 1.0;
         seen[2] |= got == 1.0;
     }
-    assert_eq!(seen, [true; 3], "wholly hidden, partly and wholly seen all occur");
+    assert_eq!(
+        seen, [true; 3],
+        "wholly hidden, partly and wholly seen all occur"
+    );
 }
 
 #[test]
@@ -108,16 +111,28 @@ fn the_field_of_view_and_the_sensors_place_bound_what_is_seen() {
     let mut v = view(&s);
     v.fov_rad = PI / 2.0;
     // Straight ahead: all of it; behind: none; on the edge of the view: half.
-    assert_eq!(v.visible_fraction(&disc(5.0, 0.0, 0.25), std::iter::empty()), 1.0);
-    assert_eq!(v.visible_fraction(&disc(-5.0, 0.0, 0.25), std::iter::empty()), 0.0);
+    assert_eq!(
+        v.visible_fraction(&disc(5.0, 0.0, 0.25), std::iter::empty()),
+        1.0
+    );
+    assert_eq!(
+        v.visible_fraction(&disc(-5.0, 0.0, 0.25), std::iter::empty()),
+        0.0
+    );
     let edge = [5.0 * (PI / 4.0).cos(), 5.0 * (PI / 4.0).sin()];
     let half = v.visible_fraction(&disc(edge[0], edge[1], 0.25), std::iter::empty());
     assert!((half - 0.5).abs() < 1e-9, "{half}");
     // Turned round, the view looks the other way.
     v.heading_rad = PI;
-    assert_eq!(v.visible_fraction(&disc(-5.0, 0.0, 0.25), std::iter::empty()), 1.0);
+    assert_eq!(
+        v.visible_fraction(&disc(-5.0, 0.0, 0.25), std::iter::empty()),
+        1.0
+    );
     // A sensor inside a pillar sees nothing.
     let s = statics("obstacles = [{ center = [0, 0], radius_m = 0.5 }]");
     let v = view(&s);
-    assert_eq!(v.visible_fraction(&disc(5.0, 0.0, 0.25), std::iter::empty()), 0.0);
+    assert_eq!(
+        v.visible_fraction(&disc(5.0, 0.0, 0.25), std::iter::empty()),
+        0.0
+    );
 }

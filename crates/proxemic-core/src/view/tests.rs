@@ -429,7 +429,10 @@ fn the_perception_layer_draws_the_line_of_sight_the_prediction_and_lost_only_wit
         perception: false,
         ..Layers::default()
     };
-    assert_eq!(build_frame(&s, &Layers::default(), None), build_frame(&s, &off, None));
+    assert_eq!(
+        build_frame(&s, &Layers::default(), None),
+        build_frame(&s, &off, None)
+    );
 
     // A pillar between a standing robot and the target: hidden, then lost with a prediction.
     let text = r#"
@@ -470,8 +473,16 @@ open_loop = { v_mps = 0.0 }
     let s = runner.sim();
     let lost = build_frame(s, &Layers::default(), None);
     assert_eq!(sight_line(&lost), Some(palette::VERMILLION));
-    assert!(lost.labels.iter().any(|l| l.text.starts_with("lost")), "{:?}", lost.labels);
-    assert!(lost.discs.iter().any(|d| d.stroke == palette::ORANGE && d.dashes > 0));
+    assert!(
+        lost.labels.iter().any(|l| l.text.starts_with("lost")),
+        "{:?}",
+        lost.labels
+    );
+    assert!(
+        lost.discs
+            .iter()
+            .any(|d| d.stroke == palette::ORANGE && d.dashes > 0)
+    );
     let quiet = build_frame(s, &off, None);
     assert!(!quiet.labels.iter().any(|l| l.text.starts_with("lost")));
 }

@@ -316,7 +316,11 @@ fn check_sight(c: &mut Checker, t: &TrackerSpec) {
         }
     }
     if let Some(d) = t.detection_decay_m {
-        c.positive("sensing.tracker.detection_decay_m", d, "the detection decay length");
+        c.positive(
+            "sensing.tracker.detection_decay_m",
+            d,
+            "the detection decay length",
+        );
     }
     if c.finite("sensing.tracker.gate_m", t.gate_m) && t.gate_m < 0.0 {
         c.fail(
