@@ -19,7 +19,7 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
 /// The person tracker: samples the target at its rate, delivers each sample after the latency.
 ///
 /// With `line_of_sight` it samples only the people the sensor of `[robot]` could see
-/// ([`Tracker::on_step_seen`]), and its samples may be misses: the person it believes is the
+/// (`Tracker::on_step_seen`, which the sim calls), and its samples may be misses: the person it believes is the
 /// target (its track) may be hidden, out of range or out of view, or not detected.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Tracker {
@@ -142,7 +142,7 @@ impl Tracker {
     }
 
     /// Called once per physics step with the true pose at `now_s` (a tracker without
-    /// `line_of_sight`; a line-of-sight one takes [`Tracker::on_step_seen`]).
+    /// `line_of_sight`; the sim shows a line-of-sight one what its sensor sees instead).
     pub fn on_step(&mut self, now_s: f64, truth: Pose2) {
         if self.sample_due(now_s) {
             let pose = self.noisy(truth);
