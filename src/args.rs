@@ -273,6 +273,11 @@ pub enum Bench {
         /// Timed runs per size.
         #[arg(long, default_value_t = 3)]
         repeats: usize,
+        /// Also time each size with the line-of-sight tracker on (`[sensing.tracker]
+        /// line_of_sight`, a sample every step), alternating with the runs without it, and
+        /// print the two side by side.
+        #[arg(long)]
+        line_of_sight: bool,
     },
     /// Time offscreen frames (build, draw, readback) of crowds of several sizes and report the
     /// median frame time of each.

@@ -152,7 +152,8 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 room_m,
                 steps,
                 repeats,
-            } => cli::bench::crowd(&sizes, steps.max(1), repeats.max(1), room_m),
+                line_of_sight,
+            } => cli::bench::crowd(&sizes, steps.max(1), repeats.max(1), room_m, line_of_sight),
             Bench::Render {
                 people,
                 size,

@@ -228,3 +228,48 @@ fn a_stopped_run_keeps_a_complete_mcap_up_to_the_stop_and_resume_does_not_contin
     assert!(resumed.mcap.is_none());
     assert_eq!(std::fs::read(&path).unwrap(), before);
 }
+
+#[test]
+fn a_line_of_sight_world_adds_its_perception_entities_and_others_do_not() {
+    let ids = |world: World| {
+        let dir = tempfile::tempdir().unwrap();
+        let options = RunOptions {
+            mcap: true,
+            ..RunOptions::default()
+        };
+        let report = run_headless(world, dir.path(), options).unwrap();
+        let scenes: Vec<serde_json::Value> = messages(&report.mcap.unwrap())
+            .into_iter()
+            .filter(|(topic, ..)| topic == "/scene")
+            .map(|(.., v)| v)
+            .collect();
+        let entity_ids = |v: &serde_json::Value| -> Vec<String> {
+            v["entities"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|e| e["id"].as_str().unwrap().to_string())
+                .collect()
+        };
+        let lost_texts = scenes
+            .iter()
+            .flat_map(|v| v["entities"].as_array().unwrap().clone())
+            .filter(|e| e["id"] == "lost")
+            .map(|e| e["texts"].as_array().unwrap().len())
+            .sum::<usize>();
+        (entity_ids(&scenes[0]), lost_texts)
+    };
+    let (plain, _) = ids(corridor(0.5));
+    assert!(!plain.iter().any(|id| id == "line_of_sight"), "{plain:?}");
+    // The corner hides the target from about 7 s on.
+    let mut corner = World::load("worlds/corner_follow.toml").unwrap();
+    corner.spec.run.duration_s = 9.0;
+    let (sighted, lost) = ids(corner);
+    for id in ["line_of_sight", "last_seen", "prediction", "lost"] {
+        assert!(
+            sighted.iter().any(|s| s == id),
+            "{id} missing from {sighted:?}"
+        );
+    }
+    assert!(lost > 0, "no tick showed the person lost");
+}

@@ -73,8 +73,15 @@ fn peak_rss_mib() -> Option<f64> {
 
 /// `bench crowd`: for each size, the median of `repeats` timed runs of `steps` physics steps
 /// (after 50 untimed ones) in a `room_m` room, as agent-steps per CPU second (and per wall
-/// second), with the peak memory.
-pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<()> {
+/// second), with the peak memory. With `line_of_sight`, each run is followed by one with the
+/// line-of-sight tracker on, and both medians are printed with their ratio.
+pub fn crowd(
+    sizes: &[u32],
+    steps: u64,
+    repeats: usize,
+    room_m: f64,
+    line_of_sight: bool,
+) -> Result<()> {
     outln!(
         "bench crowd: {room_m} m x {room_m} m room, dt 0.01 s, {steps} steps per run, median of {repeats}, one thread"
     );
@@ -82,40 +89,71 @@ pub fn crowd(sizes: &[u32], steps: u64, repeats: usize, room_m: f64) -> Result<(
         let text = proxemic::bench::worlds::crowd_room(n, room_m);
         let world =
             World::from_source(format!("bench-crowd-{n}.toml"), &text).map_err(world_report)?;
-        let mut cpu = Vec::with_capacity(repeats);
-        let mut wall = Vec::with_capacity(repeats);
+        let mut sighted = world.clone();
+        sighted.spec.sensing.tracker.line_of_sight = true;
+        let kinds: &[(&World, &str)] = if line_of_sight {
+            &[(&world, ""), (&sighted, " (line of sight)")]
+        } else {
+            &[(&world, "")]
+        };
+        // Per kind: CPU and wall seconds of each run, alternating kinds run by run.
+        let mut times = vec![(Vec::new(), Vec::new()); kinds.len()];
         let mut placed = 0;
         for _ in 0..repeats {
-            let sim = Sim::new(world.clone());
-            // Everyone the crowd model moves: the group and the target walking among them.
-            placed = sim.crowd().len() + sim.people().len();
-            let mut runner = Runner::new(sim);
-            // Let the crowd get going before timing it.
-            for _ in 0..50 {
-                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
+            for (k, (w, _)) in kinds.iter().enumerate() {
+                let (cpu_s, wall_s, agents) = time_crowd(w, steps)?;
+                times[k].0.push(cpu_s);
+                times[k].1.push(wall_s);
+                placed = agents;
             }
-            let (started, cpu_started) = (std::time::Instant::now(), cpu_time_s());
-            for _ in 0..steps {
-                runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
-            }
-            cpu.push(cpu_time_s() - cpu_started);
-            wall.push(started.elapsed().as_secs_f64());
         }
-        cpu.sort_by(f64::total_cmp);
-        wall.sort_by(f64::total_cmp);
-        let (cpu_s, wall_s) = (cpu[cpu.len() / 2], wall[wall.len() / 2]);
-        let agents = placed as f64;
-        outln!(
-            "  N = {placed:>5}: {:>9.0} agent-steps per CPU-s ({:.0} per wall-s), {:>6.1}x real \
-             time, {:.3} ms/step; peak RSS {}",
-            agents * steps as f64 / cpu_s,
-            agents * steps as f64 / wall_s,
-            steps as f64 * 0.01 / cpu_s,
-            1e3 * cpu_s / steps as f64,
-            peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.0} MiB")),
-        );
+        let mut ms_per_step = Vec::new();
+        for ((cpu, wall), (_, what)) in times.iter_mut().zip(kinds) {
+            cpu.sort_by(f64::total_cmp);
+            wall.sort_by(f64::total_cmp);
+            let (cpu_s, wall_s) = (cpu[cpu.len() / 2], wall[wall.len() / 2]);
+            let agents = placed as f64;
+            ms_per_step.push(1e3 * cpu_s / steps as f64);
+            outln!(
+                "  N = {placed:>5}{what}: {:>9.0} agent-steps per CPU-s ({:.0} per wall-s), \
+                 {:>6.1}x real time, {:.3} ms/step; peak RSS {}",
+                agents * steps as f64 / cpu_s,
+                agents * steps as f64 / wall_s,
+                steps as f64 * 0.01 / cpu_s,
+                1e3 * cpu_s / steps as f64,
+                peak_rss_mib().map_or("n/a".to_string(), |m| format!("{m:.0} MiB")),
+            );
+        }
+        if let [off, on] = ms_per_step[..] {
+            outln!(
+                "  N = {placed:>5}: the line-of-sight tracker costs {:+.1}% per step",
+                100.0 * (on / off - 1.0)
+            );
+        }
     }
     Ok(())
+}
+
+/// One timed run of `bench crowd`: CPU and wall seconds of `steps` physics steps after 50
+/// untimed ones, and how many the crowd model moves.
+fn time_crowd(world: &World, steps: u64) -> Result<(f64, f64, usize)> {
+    let sim = Sim::new(world.clone());
+    // Everyone the crowd model moves: the group and the target walking among them.
+    let placed = sim.crowd().len() + sim.people().len();
+    let mut runner = Runner::new(sim);
+    // Let the crowd get going before timing it.
+    for _ in 0..50 {
+        runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
+    }
+    let (started, cpu_started) = (std::time::Instant::now(), cpu_time_s());
+    for _ in 0..steps {
+        runner.step(&mut []).map_err(|e| miette::miette!("{e}"))?;
+    }
+    Ok((
+        cpu_time_s() - cpu_started,
+        started.elapsed().as_secs_f64(),
+        placed,
+    ))
 }
 
 /// `bench render`'s world of `n` people ([`proxemic::bench::worlds::crowd_hall`]).
