@@ -141,8 +141,9 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Entries before the lidar: target x, y, vx, vy (robot frame), target seen, own v, w.
-    const HEAD: usize = 7;
+    /// Entries before the lidar: target x, y, vx, vy (robot frame), target seen, seconds
+    /// since the target was seen, own v, w.
+    const HEAD: usize = 8;
 
     pub(crate) fn len(&self) -> usize {
         Self::HEAD + self.lidar_sectors + 3 * self.nearby_people
@@ -151,7 +152,8 @@ impl Layout {
     /// The bounds of each entry in `sim`'s world (`docs/python.md` says why each holds):
     /// positions relative to the robot within twice the world's coordinate limit times
     /// sqrt 2 (every coordinate is within [`EXTENT_M`]), the target's velocity within a
-    /// person's top speed ([`FASTEST_SHOVE_MPS`]), the robot's own velocities within the
+    /// person's top speed ([`FASTEST_SHOVE_MPS`]), the time since the target was seen within
+    /// the run's duration, the robot's own velocities within the
     /// speeds past which a run counts as diverged ([`speed_bounds`]), flags in [0, 1], lidar
     /// sectors in [0, range].
     fn bounds(&self, sim: &Sim) -> (Vec<f32>, Vec<f32>) {
@@ -159,17 +161,21 @@ impl Layout {
         let speed_mps = FASTEST_SHOVE_MPS as f32;
         let (v_mps, w_radps) = speed_bounds(sim.drive(), sim.world().spec.plant, sim.dt_s());
         let range_m = sim.world().spec.sensing.lidar.range_m as f32;
+        // A sample is never older than the run.
+        let duration_s = sim.world().spec.run.duration_s as f32;
         let mut high = vec![
             position_m,
             position_m,
             speed_mps,
             speed_mps,
             1.0,
+            duration_s,
             v_mps as f32,
             w_radps as f32,
         ];
         let mut low: Vec<f32> = high.iter().map(|h| -h).collect();
         low[4] = 0.0;
+        low[5] = 0.0;
         low.extend(std::iter::repeat_n(0.0, self.lidar_sectors));
         high.extend(std::iter::repeat_n(range_m, self.lidar_sectors));
         for _ in 0..self.nearby_people {
@@ -397,9 +403,10 @@ impl FollowCore {
             Some(t) => {
                 let [x, y] = to_robot(t.pose.x_m - r.x_m, t.pose.y_m - r.y_m);
                 let [vx, vy] = to_robot(t.velocity_in_world_mps[0], t.velocity_in_world_mps[1]);
-                [x, y, vx, vy, 1.0].into_iter().for_each(&mut put);
+                let seen = if t.visible { 1.0 } else { 0.0 };
+                [x, y, vx, vy, seen, t.age_s].into_iter().for_each(&mut put);
             }
-            None => [0.0; 5].into_iter().for_each(&mut put),
+            None => [0.0; 6].into_iter().for_each(&mut put),
         }
         put(obs.robot.v_mps);
         put(obs.robot.w_radps);

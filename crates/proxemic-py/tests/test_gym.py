@@ -20,7 +20,7 @@ def test_make_uses_the_default_crowd_world():
     env = gymnasium.make("proxemic/Follow-v0")
     obs, _ = env.reset(seed=1)
     assert env.unwrapped.world.name == "crowd_follow"
-    assert obs.shape == env.observation_space.shape == (7 + 36,)
+    assert obs.shape == env.observation_space.shape == (8 + 36,)
 
 
 def info_period(env):
@@ -77,7 +77,9 @@ def test_observation_bounds_are_finite_and_hold_every_observation():
     low, high = env.observation_space.low, env.observation_space.high
     assert np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(low < high)
     range_m = env.world.spec["sensing"]["lidar"]["range_m"]
-    assert high[7:15].tolist() == [np.float32(range_m)] * 8 and low[4] == 0 and high[4] == 1
+    assert high[8:16].tolist() == [np.float32(range_m)] * 8 and low[4] == 0 and high[4] == 1
+    # No sample is older than the run.
+    assert low[5] == 0 and high[5] == np.float32(env.world.spec["run"]["duration_s"])
     # A person's top speed bounds the target's velocity.
     assert high[2] == high[3] == np.float32(12.5)
     env.reset(seed=3)
@@ -204,7 +206,7 @@ def _read_png_rgb(path):
 def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
     env = FollowEnv(short(), lidar_sectors=12, nearby_people=4)
     obs, _ = env.reset(seed=5)
-    assert obs.shape == (7 + 12 + 3 * 4,) and obs.dtype == np.float32
+    assert obs.shape == (8 + 12 + 3 * 4,) and obs.dtype == np.float32
     env.action_space.seed(5)
     done = False
     while not done:
@@ -213,10 +215,11 @@ def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
         # At most the following reward of a perfect period.
         assert np.isfinite(reward) and reward <= env.options.w_follow * info_period(env) + 1e-9
         done = terminated or truncated
-    # Target seen flag and lidar within range.
+    # Target seen flag, time since seen, and lidar within range.
     assert obs[4] in (0.0, 1.0)
+    assert obs[5] >= 0.0
     range_m = env.world.spec["sensing"]["lidar"]["range_m"]
-    assert np.all((obs[7:19] >= 0) & (obs[7:19] <= range_m))
+    assert np.all((obs[8:20] >= 0) & (obs[8:20] <= range_m))
 
 
 def test_truncated_at_the_worlds_duration():
