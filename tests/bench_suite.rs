@@ -331,3 +331,50 @@ fn the_three_episodes_of_docs_benchmark_md_rerun_byte_for_byte() {
         assert_eq!(proxemic::suite_report::episode_row(&record), row);
     }
 }
+
+#[test]
+fn a_suite_with_the_line_of_sight_tracker_scores_perception() {
+    // The tiny suite again, as a new suite that names the line-of-sight tracker.
+    let dir = tempfile::tempdir().unwrap();
+    let suite_dir = dir.path().join("tiny-los");
+    std::fs::create_dir(&suite_dir).unwrap();
+    for f in ["suite.toml", "walk.toml", "controllers.toml"] {
+        let text = std::fs::read_to_string(Path::new(&tiny()).join(f)).unwrap();
+        let text = text
+            .replace("name = \"tiny-v1\"", "name = \"tiny-los-v1\"")
+            .replace("tracker = \"oracle\"", "tracker = \"line_of_sight\"");
+        std::fs::write(suite_dir.join(f), text).unwrap();
+    }
+    let read = |out: &Path| {
+        let mut r = csv::Reader::from_path(out.join("episodes.csv")).unwrap();
+        let h = r.headers().unwrap().clone();
+        let i = h.iter().position(|c| c == "visible_fraction").unwrap();
+        let s = h.iter().position(|c| c == "outcome").unwrap();
+        r.records()
+            .map(|x| x.unwrap())
+            .filter(|x| &x[s] == "ok")
+            .map(|x| x[i].to_string())
+            .collect::<Vec<_>>()
+    };
+    let out = dir.path().join("out");
+    let o = proxemic()
+        .args(["bench", "suite"])
+        .arg(&suite_dir)
+        .args(["--controllers", "impedance", "--seeds", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let seen = read(&out);
+    assert!(!seen.is_empty());
+    for v in &seen {
+        let v: f64 = v
+            .parse()
+            .unwrap_or_else(|_| panic!("visible_fraction {v:?}"));
+        assert!((0.0..=1.0).contains(&v), "{v}");
+    }
+    // The oracle tracker scores none: the column is empty.
+    let oracle = dir.path().join("oracle");
+    suite(&oracle, &[]);
+    assert!(read(&oracle).iter().all(|v| v.is_empty()));
+}

@@ -74,9 +74,19 @@ const BUILTIN: &[(&str, &[(&str, &str)])] = &[(
 pub const DEFAULT_SUITE: &str = "follow-v1";
 
 /// The target trackers a suite may name, and the `[sensing.tracker]` text each puts into the
-/// worlds: `oracle` is the present tracker (it sees the target through walls). Issue 26's
-/// line-of-sight tracker joins this list as a new name; a suite that uses it is a new suite.
-pub const TRACKERS: &[(&str, &str)] = &[("oracle", "")];
+/// worlds: `oracle` sees the target through walls and crowds (follow-v1's); `line_of_sight`
+/// sees them as a forward camera would (20 Hz, 10 m, a 120-degree field of view, half the
+/// person's disc in sight, taking the nearest person within 1 m of the prediction while the
+/// target is unseen), so that episodes can lose the person and the perception metrics count.
+pub const TRACKERS: &[(&str, &str)] = &[
+    ("oracle", ""),
+    (
+        "line_of_sight",
+        "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n\
+         fov_rad = 2.0944\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\n\
+         gate_m = 1.0\n",
+    ),
+];
 
 /// Why a suite could not be loaded or an episode's world could not be made.
 #[derive(Debug, thiserror::Error)]

@@ -332,18 +332,11 @@ impl crate::runner::Observer for EpisodeMetrics {
     }
 }
 
-/// Whether an episode succeeded: no contact with a wall (box, obstacle) or a person, and the
-/// target within the social zone (3.6 m) at the end. (The line-of-sight tracker of issue 26
-/// adds "and visible at the end".)
-pub fn success(base: &Metrics, episode: &EpisodeMetrics) -> bool {
-    let hit = |kinds: &[&str]| {
-        base.collisions
-            .iter()
-            .filter(|c| kinds.contains(&c.with))
-            .map(|c| c.count)
-            .sum::<u64>()
-    };
-    hit(&["wall", "box", "obstacle", "person"]) == 0 && !timed_out(episode)
+/// Whether an episode succeeded: the summary's `following.success` (no contact with a wall,
+/// box, obstacle or person, and at the end the target within the social zone, 3.6 m, and seen
+/// by a line-of-sight tracker); false without a target.
+pub fn success(base: &Metrics) -> bool {
+    base.following.as_ref().is_some_and(|f| f.success)
 }
 
 /// The target is not within the social zone at the end (or there is none): the robot lost it
@@ -354,8 +347,9 @@ fn timed_out(episode: &EpisodeMetrics) -> bool {
 
 /// The suite's metrics of one episode, in their fixed order, from the summary's metrics
 /// `base` and `episode` (`None`: undefined, e.g. no bystander came near for a time to
-/// collision). `docs/metrics.md` defines each. Perception metrics (visibility ratio, losses,
-/// time to re-acquire) join here when the line-of-sight tracker lands.
+/// collision). `docs/metrics.md` defines each. The perception metrics (visibility ratio,
+/// losses, time to re-acquire) are those of the summary's `perception` block, `None` without
+/// a line-of-sight tracker.
 pub fn columns(base: &Metrics, episode: &EpisodeMetrics) -> Vec<(&'static str, Option<f64>)> {
     let count = |kinds: &[&str]| {
         base.collisions
@@ -370,6 +364,7 @@ pub fn columns(base: &Metrics, episode: &EpisodeMetrics) -> Vec<(&'static str, O
     let z = &base.target_zone_time;
     let f = base.following.as_ref();
     let mo = &base.motion;
+    let p = base.perception.as_ref();
     let min_person = f
         .map_or(f64::INFINITY, |f| f.min_rho_m)
         .min(base.bystanders.closest_m);
@@ -380,7 +375,7 @@ pub fn columns(base: &Metrics, episode: &EpisodeMetrics) -> Vec<(&'static str, O
     let n = &episode.intrusions;
     let (speed, accel, jerk) = (episode.speed(), episode.acceleration(), episode.jerk());
     vec![
-        ("success", Some(success(base, episode) as u8 as f64)),
+        ("success", Some(success(base) as u8 as f64)),
         ("collisions_wall", Some(count(&["wall", "box", "obstacle"]))),
         ("collisions_person", Some(count(&["person"]))),
         ("collisions_robot", Some(count(&["robot"]))),
@@ -414,6 +409,11 @@ pub fn columns(base: &Metrics, episode: &EpisodeMetrics) -> Vec<(&'static str, O
             "heading_error_rms_rad",
             f.and_then(|f| f.alpha_error_rms_run_rad),
         ),
+        ("visible_fraction", p.map(|p| p.visible_fraction)),
+        ("losses", p.map(|p| p.losses as f64)),
+        ("longest_loss_s", p.map(|p| p.longest_loss_s)),
+        ("reacquire_mean_s", p.and_then(|p| p.reacquire_mean_s)),
+        ("wrong_person_s", p.map(|p| p.wrong_person_s)),
         ("simulated_s", Some(covered)),
     ]
 }
