@@ -73,6 +73,10 @@ pub enum Command {
         /// control tick (`proxemic resume` does not continue it).
         #[arg(long)]
         mcap: bool,
+        /// Change the world before the run: a dotted path of the world file and one value,
+        /// as `sweep --set` takes them (e.g. controller.impedance.rho_d_m=0.6); repeatable.
+        #[arg(long, value_name = "PATH=VALUE")]
+        set: Vec<String>,
         /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
@@ -108,6 +112,15 @@ pub enum Command {
         /// Animation frames per simulated second.
         #[arg(long, default_value_t = 10.0, value_parser = positive_fps)]
         fps: f64,
+        /// Render a variant: a dotted path of the world file and one value, as `sweep --set`
+        /// takes them (a "try this"); repeatable. The stated answers are the shipped
+        /// lesson's, so a disagreement is reported, not an error.
+        #[arg(long, value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Also write OUT/worksheet.md (the handout without answers, for students) and
+        /// OUT/answers.md (every question, pause and try-this with its measured answer).
+        #[arg(long)]
+        worksheet: bool,
     },
     /// Render one moment of a world to a PNG.
     Snapshot {

@@ -53,6 +53,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             checkpoint_every,
             no_labels,
             mcap,
+            set,
             overrides,
         } => {
             let frames = RunFrames {
@@ -64,7 +65,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 mcap,
             };
             // The subcommands whose exit code says more than success or error.
-            return cli::run::run(&world, &out, &frames, checkpoint_every, &overrides);
+            return cli::run::run(&world, &out, &frames, checkpoint_every, &set, &overrides);
         }
         Command::Resume {
             checkpoint,
@@ -95,7 +96,18 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             out,
             size,
             fps,
-        } => cli::lesson::lesson(&lesson, &out, size, fps),
+            set,
+            worksheet,
+        } => cli::lesson::lesson(
+            &lesson,
+            &out,
+            &cli::lesson::LessonArgs {
+                size_px: size,
+                fps,
+                set,
+                worksheet,
+            },
+        ),
         Command::Compare {
             world,
             controllers,

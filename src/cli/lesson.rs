@@ -1,10 +1,13 @@
 //! `proxemic lesson`: a lesson rendered headless for a class, an animation with its captions,
 //! key frames as PNGs and `handout.md` with the questions and their measured answers.
 
-use super::shared::{print_run, world_report};
+use super::shared::{parse_sets, print_run, world_report};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::frame::{Camera, Frame, Layers};
-use proxemic::lesson::{KeyFrame, KeyMoment, Lesson, LessonError, PAUSE_HOLD_S, handout};
+use proxemic::lesson::{
+    KeyFrame, KeyMoment, Lesson, LessonError, PAUSE_HOLD_S, answer_key, handout, with_unit,
+    worksheet,
+};
 use proxemic::record::{RunOptions, run_headless_with};
 use proxemic::render::{
     AnimationFormat, AnimationOutputs, AnimationWriter, Offscreen, RenderError,
@@ -17,29 +20,54 @@ use std::time::Instant;
 
 fn lesson_report(e: LessonError) -> miette::Report {
     match e {
-        LessonError::World(w) => world_report(w),
+        LessonError::World(w) | LessonError::Prose(w) => world_report(w),
         other => miette::Report::msg(other.to_string()),
     }
 }
 
+/// What `proxemic lesson` was asked for besides the lesson and the output folder.
+pub struct LessonArgs {
+    /// Image size, `[width, height]` pixels.
+    pub size_px: [u32; 2],
+    /// Animation frames per simulated second.
+    pub fps: f64,
+    /// `--set PATH=VALUE` changes: render a variant.
+    pub set: Vec<String>,
+    /// Also write `worksheet.md` and `answers.md`.
+    pub worksheet: bool,
+}
+
+/// The lesson file as a student's shell in the repository folder names it: relative to the
+/// current folder where it lies under it.
+fn shown_path(path: &Path) -> PathBuf {
+    std::env::current_dir()
+        .ok()
+        .and_then(|cwd| path.strip_prefix(cwd).ok().map(Path::to_path_buf))
+        .unwrap_or_else(|| path.to_path_buf())
+}
+
 /// Renders the lesson at `path` into `out`: `animation.mp4` (or `.gif`), `keyframes/`,
-/// `handout.md` and the run's own files in `run/`. Fails when a measured answer disagrees
-/// with the one the lesson states, after writing everything.
-pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()> {
+/// `handout.md` and the run's own files in `run/`, with every placeholder of the prose
+/// filled from the lesson's runs; with `--worksheet` also `worksheet.md` and `answers.md`.
+/// Fails when a measured answer disagrees with the one the lesson states, after writing
+/// everything (a `--set` variant only reports it).
+pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
     let started = Instant::now();
-    let lesson = Lesson::load(path).map_err(lesson_report)?;
+    let shipped = Lesson::load(path).map_err(lesson_report)?;
+    let changes = parse_sets(&args.set)?;
+    let lesson = shipped.with_set(&changes).map_err(lesson_report)?;
     std::fs::create_dir_all(out)
         .into_diagnostic()
         .wrap_err_with(|| format!("cannot create {}", out.display()))?;
     let format = AnimationFormat::available();
     // H.264 in 4:2:0 wants even sides.
     let size_px = match format {
-        AnimationFormat::Mp4 => size_px.map(|v| (v + 1) & !1),
-        AnimationFormat::Gif => size_px,
+        AnimationFormat::Mp4 => args.size_px.map(|v| (v + 1) & !1),
+        AnimationFormat::Gif => args.size_px,
     };
     let options = LessonOptions {
         size_px,
-        fps,
+        fps: args.fps,
         format,
     };
     outln!(
@@ -53,26 +81,22 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
             AnimationFormat::Gif => " (no ffmpeg on PATH)",
         }
     );
-    // The rendered run and the questions' other runs go side by side.
-    let (rendered, variants) = rayon::join(
-        || -> Result<_> {
-            let mut capture = LessonCapture::new(&lesson, out, &options).into_diagnostic()?;
-            let report = run_headless_with(
-                lesson.world().clone(),
-                &out.join("run"),
-                RunOptions::default(),
-                &mut [&mut capture],
-            )
-            .into_diagnostic()?;
-            let finished = capture.finish().into_diagnostic()?;
-            Ok((report, finished, started.elapsed()))
-        },
-        || lesson.run_questions(false),
-    );
-    let (report, (animation, key_frames, frames), render_time) = rendered?;
-    let variants = variants.map_err(lesson_report)?;
-    let answers = lesson
-        .answers(Some(&report.summary), &variants)
+    // Every run the prose quotes or the questions ask about first, so that the captions
+    // drawn into the animation carry their measured numbers.
+    let measured = lesson.measure().map_err(lesson_report)?;
+    let filled = lesson.filled(&measured).map_err(lesson_report)?;
+    let mut capture = LessonCapture::new(&filled, out, &options).into_diagnostic()?;
+    let report = run_headless_with(
+        filled.world().clone(),
+        &out.join("run"),
+        RunOptions::default(),
+        &mut [&mut capture],
+    )
+    .into_diagnostic()?;
+    let (animation, key_frames, frames) = capture.finish().into_diagnostic()?;
+    let render_time = started.elapsed();
+    let answers = filled
+        .answers(Some(&report.summary), &measured.question_runs())
         .map_err(lesson_report)?;
     print_run(&report);
     let bytes = std::fs::metadata(&animation).map_or(0, |m| m.len());
@@ -88,19 +112,34 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
         key_frames.len(),
         out.join("keyframes").display()
     );
-    let text = handout(&lesson, path, &animation, &key_frames, &answers);
-    let handout_path = out.join("handout.md");
-    std::fs::write(&handout_path, text)
-        .into_diagnostic()
-        .wrap_err_with(|| format!("cannot write {}", handout_path.display()))?;
-    outln!("  wrote {}", handout_path.display());
+    let shown = shown_path(path);
+    let write = |name: &str, text: String| -> Result<()> {
+        let file = out.join(name);
+        std::fs::write(&file, text)
+            .into_diagnostic()
+            .wrap_err_with(|| format!("cannot write {}", file.display()))?;
+        outln!("  wrote {}", file.display());
+        Ok(())
+    };
+    write(
+        "handout.md",
+        handout(&filled, &shown, &animation, &key_frames, &answers, &[]),
+    )?;
+    if args.worksheet {
+        write(
+            "worksheet.md",
+            worksheet(&filled, &shown, &animation, &key_frames),
+        )?;
+        let tries = filled.try_answers(&measured);
+        write("answers.md", answer_key(&filled, &answers, &tries))?;
+    }
     let mut wrong = Vec::new();
-    for (q, a) in lesson.spec().questions.iter().zip(&answers) {
+    for (q, a) in filled.spec().questions.iter().zip(&answers) {
         outln!(
             "  question {}: {} -> measured {} ({}), answer {} (stated {})",
             a.question + 1,
             q.check_text(),
-            a.measured,
+            with_unit(&q.metric, &a.measured),
             if q.set.is_empty() {
                 "lesson run"
             } else {
@@ -115,6 +154,12 @@ pub fn lesson(path: &Path, out: &Path, size_px: [u32; 2], fps: f64) -> Result<()
     }
     outln!("  done in {:.1} s wall", started.elapsed().as_secs_f64());
     if !wrong.is_empty() {
+        if !changes.is_empty() {
+            outln!(
+                "  with --set, question(s) {wrong:?} answer otherwise than the shipped lesson states"
+            );
+            return Ok(());
+        }
         miette::bail!(
             help =
                 "the follower or the world changed: measure again and correct the lesson's answers",

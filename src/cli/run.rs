@@ -2,7 +2,7 @@
 //! `proxemic snapshot` (one moment of a world as a PNG).
 
 use super::Overrides;
-use super::shared::{camera_for, load, print_run};
+use super::shared::{camera_for, load, load_with_set, print_run};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::record::{
     RunOptions, estimated_output_bytes, human_bytes, resume_headless, run_headless,
@@ -68,9 +68,10 @@ pub fn run(
     out: &Path,
     frames: &RunFrames,
     checkpoint_every_s: Option<f64>,
+    set: &[String],
     overrides: &Overrides,
 ) -> Result<ExitCode> {
-    let world = load(path, overrides)?;
+    let world = load_with_set(path, set, overrides)?;
     if checkpoint_every_s.is_some() && (frames.every_ticks.is_some() || frames.animation) {
         return Err(miette::miette!(
             help = "run with --checkpoint-every for the traces, then render with `proxemic snapshot` or a second run",

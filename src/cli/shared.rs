@@ -8,6 +8,7 @@ use proxemic::record::RunReport;
 use proxemic::render::Camera;
 use proxemic::runner::divergence::AgentKind;
 use proxemic::runner::{Divergence, Outcome};
+use proxemic::world::lesson::{Changes, edited_text};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::Path;
 
@@ -20,6 +21,12 @@ pub fn world_report(err: WorldError) -> miette::Report {
 /// overrides.
 pub fn load(path: &Path, overrides: &Overrides) -> Result<World> {
     let mut world = World::load(path).map_err(world_report)?;
+    apply_overrides(&mut world, overrides)?;
+    Ok(world)
+}
+
+/// Applies the `--seed`, `--duration` and `--plant` overrides to `world`.
+fn apply_overrides(world: &mut World, overrides: &Overrides) -> Result<()> {
     if let Some(seed) = overrides.seed {
         world.spec.run.seed = seed;
     }
@@ -36,6 +43,35 @@ pub fn load(path: &Path, overrides: &Overrides) -> Result<World> {
             PlantArg::Model => PlantKind::Model,
         };
     }
+    Ok(())
+}
+
+/// The `--set PATH=VALUE` changes, in order, as a map of dotted paths (a later one of the
+/// same path wins).
+pub fn parse_sets(set: &[String]) -> Result<Changes> {
+    set.iter()
+        .map(|s| proxemic::experiment::parse_set(s).map_err(|e| miette::miette!("{e}")))
+        .collect()
+}
+
+/// [`load`], with the `--set PATH=VALUE` changes applied to the file's text first (as a
+/// sweep job applies them); a change that makes the world invalid says which and why.
+pub fn load_with_set(path: &Path, set: &[String], overrides: &Overrides) -> Result<World> {
+    if set.is_empty() {
+        return load(path, overrides);
+    }
+    let changes = parse_sets(set)?;
+    // The file as it is first: a problem of its own shows its line and column.
+    let original = World::load(path).map_err(world_report)?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
+    let changed = edited_text(&text, &changes)
+        .map_err(|e| miette::miette!("{}: --set: {e}", path.display()))?;
+    let name = format!("{} with --set {}", path.display(), set.join(" --set "));
+    let mut world = World::from_source(&name, &changed).map_err(world_report)?;
+    // The changed world keeps the file's name for its summary.
+    world.spec.name = Some(original.name());
+    apply_overrides(&mut world, overrides)?;
     Ok(world)
 }
 

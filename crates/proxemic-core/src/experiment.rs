@@ -13,7 +13,7 @@ mod sweep;
 
 pub use sweep::{
     JobError, JobRecord, Journal, Param, Shard, Sweep, SweepIdentity, SweepRow, job_values,
-    merge_csv,
+    merge_csv, parse_set,
 };
 
 /// Why an experiment could not run or write its results.

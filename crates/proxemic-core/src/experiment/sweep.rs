@@ -103,6 +103,19 @@ impl Param {
     }
 }
 
+/// One `PATH=VALUE` change (`proxemic run --set`, `proxemic lesson --set`): a dotted path
+/// and one value, read as `sweep --set` reads it (`seed` for `run.seed`).
+pub fn parse_set(arg: &str) -> Result<(String, toml::Value), ExperimentError> {
+    let mut p = Param::parse(arg)?;
+    if p.values.len() != 1 {
+        return Err(ExperimentError::Usage(format!(
+            "--set {arg:?}: gives {} values; this --set takes one, PATH=v (a sweep takes several)",
+            p.values.len()
+        )));
+    }
+    Ok((p.path, p.values.remove(0)))
+}
+
 /// A bare value as TOML would read it: integer, float, boolean, else a string.
 fn parse_value(text: &str) -> toml::Value {
     if let Ok(i) = text.parse::<i64>() {

@@ -5,16 +5,20 @@
 //! A question's run is an ordinary headless run of the world with the question's `set`
 //! applied (as a sweep job makes it), so its answer is what `proxemic run` would measure.
 //!
-//! [`handout`] writes a rendered lesson's `handout.md` from its key frames and answers.
+//! Numbers in a lesson's prose are placeholders ([`prose`]) filled from its runs
+//! ([`Lesson::measure`], [`Lesson::filled`]): the text follows the follower it describes.
+//!
+//! [`handout`] writes a rendered lesson's `handout.md` from its key frames and answers, and
+//! the student's worksheet with the teacher's key.
 
 use crate::experiment::{metric_columns, metric_names};
 use crate::proxemics;
-use crate::record::{RecordError, RunOptions, Summary, run_metrics};
+use crate::record::{RecordError, RunOptions, Summary, run_metrics, run_metrics_observed};
 use crate::sim::Sim;
 use crate::view::{Traces, build_frame, force_arrow_tip, person_label};
 use crate::world::lesson::{
-    AnswerSpec, CaptionSpec, Comparison, Highlight, LessonSpec, PauseSpec, QuestionSpec,
-    variant_text,
+    AnswerSpec, CaptionSpec, Comparison, Highlight, LessonSpec, PauseSpec, ProseProblem,
+    QuestionSpec, prose_problems, unknown_metric, variant_text,
 };
 use crate::world::{World, WorldError, WorldSpec};
 use proxemic_frame::{Disc, Frame, Layers, Polyline, Rgba, palette};
@@ -23,8 +27,12 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 mod handout;
+pub mod prose;
 
-pub use handout::{KeyFrame, PAUSE_HOLD_S, handout};
+pub use handout::{
+    KeyFrame, PAUSE_HOLD_S, answer_key, command, handout, significant, unit_of, with_unit, worksheet,
+};
+pub use prose::{Placeholder, Quantity, TraceTable};
 
 /// Reads and validates a world file as `proxemic check` does: [`World::load`], and for a
 /// lesson also its questions' metrics against the columns its runs give.
@@ -48,7 +56,13 @@ pub fn world_from_source(file: impl AsRef<Path>, text: &str) -> Result<World, Wo
         return loaded;
     };
     let names = metric_names(&spec);
-    let more = crate::world::lesson::question_metric_problems(&spec, text, &names);
+    let mut more = crate::world::lesson::question_metric_problems(&spec, text, &names);
+    let columns = loaded.as_ref().ok().and_then(trace_column_names);
+    if let Some(lesson) = &spec.lesson {
+        more.extend(prose_problems(&spec, text, |field| {
+            placeholder_problems(lesson, field, &names, columns.as_deref())
+        }));
+    }
     if more.is_empty() {
         return loaded;
     }
@@ -65,6 +79,158 @@ pub fn world_from_source(file: impl AsRef<Path>, text: &str) -> Result<World, Wo
         source_text: std::sync::Arc::from(text),
         problems,
     })
+}
+
+/// The trace columns a run of `world` writes (`None` when it cannot be built here, as with
+/// an external controller: then trace placeholders are checked when the lesson runs).
+fn trace_column_names(world: &World) -> Option<Vec<String>> {
+    let sim = Sim::with_controllers(world.clone(), Default::default()).ok()?;
+    Some(crate::record::columns(&sim))
+}
+
+/// The problems of the placeholders in `field`, one prose field of `lesson`: syntax, runs
+/// the lesson does not define, metrics and trace columns its runs do not give.
+fn placeholder_problems(
+    lesson: &LessonSpec,
+    field: &str,
+    metrics: &[String],
+    columns: Option<&[String]>,
+) -> Vec<ProseProblem> {
+    let syntax = "a placeholder is {metric:.2f}, {run/metric}, {trace.COLUMN@T} or {min trace.COLUMN@A..B} (docs/teaching.md)";
+    let found = match prose::placeholders(field) {
+        Ok(p) => p,
+        Err(bad) => {
+            return vec![ProseProblem {
+                raw: bad.raw,
+                message: format!("this placeholder does not parse: {}", bad.why),
+                help: syntax.into(),
+            }];
+        }
+    };
+    let mut out = Vec::new();
+    for p in found {
+        let problem = |message: String, help: String| ProseProblem {
+            raw: p.raw.clone(),
+            message,
+            help,
+        };
+        if let Some(run) = &p.run
+            && run_set(lesson, run).is_none()
+        {
+            let mut names: Vec<String> = lesson.runs.keys().cloned().collect();
+            names.extend((1..=lesson.try_this.len()).map(|n| format!("try{n}")));
+            out.push(problem(
+                format!("the placeholder {} names no run {run:?}", p.raw),
+                if names.is_empty() {
+                    "define it in [lesson.runs] as name = { \"dotted.path\" = value }".into()
+                } else {
+                    format!("one of: {} (or define it in [lesson.runs])", names.join(", "))
+                },
+            ));
+            continue;
+        }
+        match &p.quantity {
+            Quantity::Metric(m) => {
+                if let Some((why, help)) = unknown_metric(m, metrics) {
+                    out.push(problem(format!("the placeholder {}: {why}", p.raw), help));
+                }
+            }
+            Quantity::Trace { column, .. } => {
+                if let Some(columns) = columns
+                    && !columns.iter().any(|c| c == column)
+                {
+                    out.push(problem(
+                        format!("the placeholder {}: the trace has no column {column:?}", p.raw),
+                        format!("one of: {}", columns.join(", ")),
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The changes of the run named `name` in a placeholder: one of `[lesson.runs]`, or `tryN`,
+/// the N-th "try this".
+fn run_set<'a>(lesson: &'a LessonSpec, name: &str) -> Option<&'a BTreeMap<String, toml::Value>> {
+    if let Some(set) = lesson.runs.get(name) {
+        return Some(set);
+    }
+    let n: usize = name.strip_prefix("try")?.parse().ok()?;
+    lesson.try_this.get(n.checked_sub(1)?).map(|t| &t.set)
+}
+
+/// A finished run of a lesson: its metrics and its trace.
+#[derive(Debug, Clone)]
+pub struct LessonRun {
+    /// What `summary.json` would hold.
+    pub summary: Summary,
+    /// What `trace.csv` would hold.
+    pub trace: TraceTable,
+}
+
+/// Every run a lesson quotes or asks about, each distinct set of changes once: the lesson's
+/// own (no changes), its `[lesson.runs]`, its "try this" changes and its questions' runs.
+#[derive(Debug, Clone)]
+pub struct Measurements(pub Vec<(BTreeMap<String, toml::Value>, LessonRun)>);
+
+impl Measurements {
+    /// The run with the changes `set` (none: the lesson's own).
+    pub fn of(&self, set: &BTreeMap<String, toml::Value>) -> Option<&LessonRun> {
+        self.0.iter().find(|(s, _)| s == set).map(|(_, r)| r)
+    }
+
+    /// The lesson's own run.
+    pub fn base(&self) -> &LessonRun {
+        self.of(&BTreeMap::new())
+            .expect("measurements always hold the lesson's own run")
+    }
+
+    /// The summaries by their changes, as the questions take them.
+    pub fn question_runs(&self) -> QuestionRuns {
+        QuestionRuns(
+            self.0
+                .iter()
+                .map(|(s, r)| (s.clone(), r.summary.clone()))
+                .collect(),
+        )
+    }
+}
+
+/// A metric or trace value of `run`, as a placeholder or a try-this asks for it.
+fn quantity_of(run: &LessonRun, q: &Quantity) -> Result<Measured, String> {
+    match q {
+        Quantity::Metric(m) => metric_columns(&run.summary)
+            .iter()
+            .find(|(k, _)| k == m)
+            .map(|(_, v)| parse_measured(v))
+            .ok_or_else(|| format!("the run's metrics have no {m:?}")),
+        Quantity::Trace {
+            agg,
+            column,
+            condition,
+            when,
+        } => Ok(run
+            .trace
+            .evaluate(*agg, column, *condition, *when)?
+            .map_or(Measured::Never, Measured::Number)),
+    }
+}
+
+/// `m` as a placeholder writes it: `decimals` decimals, else as the handout prints a metric.
+fn placeholder_text(m: &Measured, decimals: Option<usize>) -> String {
+    match (m, decimals) {
+        (Measured::Number(v), Some(d)) => {
+            let s = format!("{v:.d$}");
+            // No "-0.00".
+            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                s.trim_start_matches('-').to_string()
+            } else {
+                s
+            }
+        }
+        _ => m.to_string(),
+    }
 }
 
 /// Why a lesson could not be read, changed, run or evaluated.
@@ -92,6 +258,10 @@ pub enum LessonError {
     /// A run failed.
     #[error(transparent)]
     Run(#[from] RecordError),
+    /// The prose's placeholders could not be filled from the runs (each problem at its
+    /// place in the file).
+    #[error(transparent)]
+    Prose(WorldError),
     /// The run's metrics lack the question's metric (no error value: the run succeeded).
     #[error("{what}: the run's metrics have no {metric:?}")]
     NoMetric {
@@ -273,6 +443,147 @@ impl Lesson {
     pub fn question_world(&self, index: usize) -> Result<World, LessonError> {
         let q = &self.spec().questions[index];
         self.variant(&format!("lesson.questions[{index}].set"), &q.set)
+    }
+
+    /// The lesson with `set` applied to its world (dotted paths, as `proxemic lesson --set`
+    /// takes them): its questions, changes and prose then start from the changed world.
+    pub fn with_set(&self, set: &BTreeMap<String, toml::Value>) -> Result<Lesson, LessonError> {
+        if set.is_empty() {
+            return Ok(self.clone());
+        }
+        let failed = |why: String| LessonError::Variant {
+            file: self.world.file.clone(),
+            what: "--set".into(),
+            why,
+        };
+        let text = crate::world::lesson::edited_text(&self.text, set)
+            .map_err(|e| failed(e.to_string()))?;
+        let mut lesson = Lesson::from_source(&self.world.file, &text)
+            .map_err(|e| failed(e.to_string()))?;
+        lesson.world.spec.name = Some(self.world.name());
+        Ok(lesson)
+    }
+
+    /// Every run the lesson needs, in parallel on rayon's pool, each distinct set of changes
+    /// once: its own, its `[lesson.runs]`, its "try this" changes and its questions'.
+    pub fn measure(&self) -> Result<Measurements, LessonError> {
+        let s = self.spec();
+        let mut sets: Vec<(String, &BTreeMap<String, toml::Value>)> = Vec::new();
+        let empty = BTreeMap::new();
+        let all = std::iter::once(("lesson".to_string(), &empty))
+            .chain(s.runs.iter().map(|(n, set)| (format!("lesson.runs.{n}"), set)))
+            .chain(
+                s.try_this
+                    .iter()
+                    .enumerate()
+                    .map(|(i, t)| (format!("lesson.try_this[{i}].set"), &t.set)),
+            )
+            .chain(
+                s.questions
+                    .iter()
+                    .enumerate()
+                    .map(|(i, q)| (format!("lesson.questions[{i}].set"), &q.set)),
+            );
+        for (what, set) in all {
+            if sets.iter().all(|(_, s)| *s != set) {
+                sets.push((what, set));
+            }
+        }
+        let runs: Vec<Result<LessonRun, LessonError>> = sets
+            .par_iter()
+            .map(|(what, set)| {
+                let world = self.variant(what, set)?;
+                let mut trace = TraceTable::default();
+                let summary = run_metrics_observed(world, RunOptions::default(), &mut trace)?;
+                Ok(LessonRun { summary, trace })
+            })
+            .collect();
+        let runs = runs.into_iter().collect::<Result<Vec<_>, _>>()?;
+        Ok(Measurements(
+            sets.into_iter().map(|(_, s)| s.clone()).zip(runs).collect(),
+        ))
+    }
+
+    /// The value of placeholder `p` in `m`.
+    pub fn placeholder_value(&self, p: &Placeholder, m: &Measurements) -> Result<Measured, String> {
+        let empty = BTreeMap::new();
+        let set = match &p.run {
+            None => &empty,
+            Some(name) => run_set(self.spec(), name).ok_or_else(|| format!("no run {name:?}"))?,
+        };
+        let run = m
+            .of(set)
+            .ok_or_else(|| "that run was not measured".to_string())?;
+        quantity_of(run, &p.quantity)
+    }
+
+    /// The lesson with every placeholder of its prose filled from `m` (see [`prose`]); a
+    /// placeholder that cannot be filled is an error at its line and column.
+    pub fn filled(&self, m: &Measurements) -> Result<Lesson, LessonError> {
+        let fill = |text: &str| {
+            prose::fill(text, |p| {
+                self.placeholder_value(p, m)
+                    .map(|v| placeholder_text(&v, p.decimals))
+            })
+        };
+        let problems = prose_problems(&self.world.spec, &self.text, |field| match fill(field) {
+            Ok(_) => Vec::new(),
+            Err(bad) => vec![ProseProblem {
+                raw: bad.raw.clone(),
+                message: format!("the placeholder {} cannot be filled: {}", bad.raw, bad.why),
+                help: "name a metric or trace column the run gives".into(),
+            }],
+        });
+        if !problems.is_empty() {
+            return Err(LessonError::Prose(WorldError::Invalid {
+                file: self.world.file.clone(),
+                source_text: std::sync::Arc::from(self.text.as_str()),
+                problems,
+            }));
+        }
+        let done = |text: &mut String| {
+            *text = fill(text).expect("every placeholder was filled above");
+        };
+        let mut lesson = self.clone();
+        let spec = lesson
+            .world
+            .spec
+            .lesson
+            .as_mut()
+            .expect("a Lesson is made only from a world with [lesson]");
+        done(&mut spec.title);
+        spec.learn.iter_mut().for_each(done);
+        done(&mut spec.paper);
+        done(&mut spec.sandbox);
+        spec.captions.iter_mut().for_each(|c| done(&mut c.text));
+        for p in &mut spec.pauses {
+            done(&mut p.ask);
+            done(&mut p.answer);
+        }
+        for t in &mut spec.try_this {
+            done(&mut t.text);
+            done(&mut t.answer);
+        }
+        for q in &mut spec.questions {
+            done(&mut q.text);
+            done(&mut q.explain);
+        }
+        Ok(lesson)
+    }
+
+    /// Each "try this" that names its metric: the metric on the change's run and on the
+    /// lesson's own, from `m`.
+    pub fn try_answers(&self, m: &Measurements) -> Vec<Option<(Measured, Measured)>> {
+        self.spec()
+            .try_this
+            .iter()
+            .map(|t| {
+                let metric = Quantity::Metric(t.metric.clone()?);
+                let changed = quantity_of(m.of(&t.set)?, &metric).ok()?;
+                let base = quantity_of(m.base(), &metric).ok()?;
+                Some((changed, base))
+            })
+            .collect()
     }
 
     /// Question `index` answered from `summary`, a finished run of [`Lesson::question_world`].

@@ -365,13 +365,23 @@ fn drive(
 /// Runs `world` to its end (or its divergence) and returns its summary without writing any
 /// file: the metrics of a run, as `summary.json` would hold them (sweeps use this).
 pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, RecordError> {
+    run_metrics_observed(world, options, &mut TickCount(0))
+}
+
+/// [`run_metrics`], with `observer` shown every step and tick too (a lesson keeps the trace
+/// it quotes this way, without writing it to a file).
+pub fn run_metrics_observed(
+    world: World,
+    options: RunOptions<'_>,
+    observer: &mut dyn Observer,
+) -> Result<Summary, RecordError> {
     let sim = Sim::with_controllers(world, options.controllers)?;
     let mut metrics = Metrics::for_every_robot(&sim);
     let mut ticks = TickCount(0);
     let started = Instant::now();
     let mut runner = Runner::new(sim);
     let end = runner
-        .run_to_end(&mut [&mut metrics, &mut ticks], options.stop)
+        .run_to_end(&mut [&mut metrics, &mut ticks, observer], options.stop)
         .map_err(|source| RecordError::Observer {
             path: PathBuf::new(),
             source,

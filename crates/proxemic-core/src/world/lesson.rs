@@ -38,6 +38,10 @@ pub struct LessonSpec {
     /// Questions whose answers are measured.
     #[serde(default)]
     pub questions: Vec<QuestionSpec>,
+    /// Runs the prose quotes besides the lesson's own, by name: each a set of changes as a
+    /// question's `set` (`{name/metric}` in the text reads one, [`crate::lesson::prose`]).
+    #[serde(default)]
+    pub runs: BTreeMap<String, BTreeMap<String, toml::Value>>,
 }
 
 /// A caption shown from `at_s` until the next caption's `at_s` (or the end).
@@ -84,6 +88,9 @@ pub struct PauseSpec {
     pub at_s: f64,
     /// The question put to the student.
     pub ask: String,
+    /// What happens next, for the teacher's key (placeholders give the measured numbers).
+    #[serde(default)]
+    pub answer: String,
 }
 
 /// A parameter change for the student to try.
@@ -94,6 +101,13 @@ pub struct TryThisSpec {
     pub text: String,
     /// Dotted paths into the world file and their new values, as `sweep --set` takes them.
     pub set: BTreeMap<String, toml::Value>,
+    /// The metric that answers it (a column as a question's `metric`), measured on the
+    /// change's run and on the lesson's for the key.
+    #[serde(default)]
+    pub metric: Option<String>,
+    /// What the change shows, for the teacher's key (placeholders give the measured numbers).
+    #[serde(default)]
+    pub answer: String,
 }
 
 /// How a question compares its metric with `value` (or `range`).
@@ -271,7 +285,12 @@ pub fn question_metric_problems(spec: &WorldSpec, text: &str, names: &[String]) 
     let doc = SpannedDoc::parse(text);
     super::validate::problems_of(&doc, |c| {
         for (i, q) in lesson.questions.iter().enumerate() {
-            check_question_metric(c, &format!("lesson.questions[{i}]"), q, names);
+            check_metric_name(c, &format!("lesson.questions[{i}].metric"), &q.metric, names);
+        }
+        for (i, t) in lesson.try_this.iter().enumerate() {
+            if let Some(m) = &t.metric {
+                check_metric_name(c, &format!("lesson.try_this[{i}].metric"), m, names);
+            }
         }
     })
 }
@@ -392,26 +411,108 @@ fn check_question(c: &mut Checker<'_, '_>, path: &str, q: &QuestionSpec) {
     }
 }
 
-/// Whether a run of the world gives the question's metric (one of `names`).
-fn check_question_metric(c: &mut Checker<'_, '_>, path: &str, q: &QuestionSpec, names: &[String]) {
-    if !names.iter().any(|n| n == &q.metric) {
-        let root = q.metric.split('.').next().unwrap_or("");
+/// Whether a run of the world gives `metric` (one of `names`).
+fn check_metric_name(c: &mut Checker<'_, '_>, path: &str, metric: &str, names: &[String]) {
+    if let Some((why, help)) = unknown_metric(metric, names) {
+        c.fail(path, why, help);
+    }
+}
+
+/// Why `metric` is none of `names`, and what would be: `None` when it is one.
+pub fn unknown_metric(metric: &str, names: &[String]) -> Option<(String, String)> {
+    if !names.iter().any(|n| n == metric) {
+        let root = metric.split('.').next().unwrap_or("");
         let near: Vec<&str> = names
             .iter()
             .filter(|n| n.starts_with(root) && !root.is_empty())
             .map(String::as_str)
             .take(24)
             .collect();
-        c.fail(
-            &format!("{path}.metric"),
-            format!("runs of this world have no metric {:?}", q.metric),
+        return Some((
+            format!("runs of this world have no metric {metric:?}"),
             if near.is_empty() {
                 "use a column of summary.json's metrics as `proxemic sweep` names them, e.g. following.intimate_zone_entries".to_string()
             } else {
                 format!("one of: {}", near.join(", "))
             },
-        );
+        ));
     }
+    None
+}
+
+/// Every field of the lesson that is prose a student reads (and so may hold placeholders),
+/// by its path, e.g. `lesson.captions[2].text`.
+pub fn prose_fields(lesson: &LessonSpec) -> Vec<(String, &str)> {
+    let mut out: Vec<(String, &str)> = vec![("lesson.title".into(), lesson.title.as_str())];
+    for (i, l) in lesson.learn.iter().enumerate() {
+        out.push((format!("lesson.learn[{i}]"), l));
+    }
+    out.push(("lesson.paper".into(), &lesson.paper));
+    out.push(("lesson.sandbox".into(), &lesson.sandbox));
+    for (i, k) in lesson.captions.iter().enumerate() {
+        out.push((format!("lesson.captions[{i}].text"), &k.text));
+    }
+    for (i, p) in lesson.pauses.iter().enumerate() {
+        out.push((format!("lesson.pauses[{i}].ask"), &p.ask));
+        out.push((format!("lesson.pauses[{i}].answer"), &p.answer));
+    }
+    for (i, t) in lesson.try_this.iter().enumerate() {
+        out.push((format!("lesson.try_this[{i}].text"), &t.text));
+        out.push((format!("lesson.try_this[{i}].answer"), &t.answer));
+    }
+    for (i, q) in lesson.questions.iter().enumerate() {
+        out.push((format!("lesson.questions[{i}].text"), &q.text));
+        out.push((format!("lesson.questions[{i}].explain"), &q.explain));
+    }
+    out
+}
+
+/// A problem inside a prose field: the piece of its text (`raw`, found in the field's source
+/// after the field's earlier problems), what is wrong and what would be valid.
+#[derive(Debug, Clone)]
+pub struct ProseProblem {
+    /// The offending text as it stands in the field.
+    pub raw: String,
+    /// What is wrong.
+    pub message: String,
+    /// What would be valid.
+    pub help: String,
+}
+
+/// The problems `check` finds in each prose field of the lesson ([`prose_fields`]), each
+/// placed at its own text in `text`, the world's source, so that it names line and column.
+pub fn prose_problems(
+    spec: &WorldSpec,
+    text: &str,
+    mut check: impl FnMut(&str) -> Vec<ProseProblem>,
+) -> Vec<Problem> {
+    let Some(lesson) = &spec.lesson else {
+        return Vec::new();
+    };
+    let doc = SpannedDoc::parse(text);
+    let mut out = Vec::new();
+    for (path, field) in prose_fields(lesson) {
+        let span = doc.span_of(&path);
+        let mut from = span.start;
+        for p in check(field) {
+            let source = doc.source();
+            // The piece as written; a field with escapes may not hold it verbatim, and then
+            // the problem points at the field.
+            let at = source
+                .get(from..span.end)
+                .and_then(|s| s.find(&p.raw))
+                .map(|i| from + i);
+            let place = match at {
+                Some(i) => {
+                    from = i + p.raw.len();
+                    i..i + p.raw.len()
+                }
+                None => span.clone(),
+            };
+            out.push(doc.problem(&path, place, p.message, Some(p.help)));
+        }
+    }
+    out
 }
 
 /// The world text with `set` applied (`[lesson]` left out), as a sweep job makes it. A
@@ -421,8 +522,24 @@ pub(crate) fn variant_text(
     text: &str,
     set: &BTreeMap<String, toml::Value>,
 ) -> Result<String, VariantError> {
+    edit_text(text, set, true)
+}
+
+/// Changes of a world: dotted paths of its file and their new values, as `sweep --set`
+/// takes them.
+pub type Changes = BTreeMap<String, toml::Value>;
+
+/// The world text with `set` applied, everything else kept (`[lesson]` too): what
+/// `proxemic run --set` and `proxemic lesson --set` run.
+pub fn edited_text(text: &str, set: &Changes) -> Result<String, VariantError> {
+    edit_text(text, set, false)
+}
+
+fn edit_text(text: &str, set: &Changes, drop_lesson: bool) -> Result<String, VariantError> {
     let mut doc: toml::Table = toml::from_str(text).map_err(VariantError::Parse)?;
-    doc.remove("lesson");
+    if drop_lesson {
+        doc.remove("lesson");
+    }
     for (path, value) in set {
         super::set_path(&mut doc, path, value.clone())?;
     }
@@ -456,6 +573,12 @@ pub(super) fn check_variants(c: &mut Checker<'_, '_>, text: &str, lesson: &Lesso
                 .iter()
                 .enumerate()
                 .map(|(i, q)| (format!("lesson.questions[{i}].set"), &q.set)),
+        )
+        .chain(
+            lesson
+                .runs
+                .iter()
+                .map(|(name, set)| (format!("lesson.runs.{name}"), set)),
         );
     for (path, set) in sets {
         if set.is_empty() {
