@@ -8,7 +8,7 @@ use proxemic::record::RunReport;
 use proxemic::render::Camera;
 use proxemic::runner::divergence::AgentKind;
 use proxemic::runner::{Divergence, Outcome};
-use proxemic::world::lesson::{Changes, edited_text};
+use proxemic::world::lesson::{Changes, variant_text};
 use proxemic::world::{PlantKind, World, WorldError};
 use std::path::Path;
 
@@ -65,7 +65,9 @@ pub fn load_with_set(path: &Path, set: &[String], overrides: &Overrides) -> Resu
     let original = World::load(path).map_err(world_report)?;
     let text = std::fs::read_to_string(path)
         .map_err(|e| miette::miette!("cannot read {}: {e}", path.display()))?;
-    let changed = edited_text(&text, &changes)
+    // A lesson's own table is left out: a run ignores it, and its changes were made for
+    // the world as shipped.
+    let changed = variant_text(&text, &changes)
         .map_err(|e| miette::miette!("{}: --set: {e}", path.display()))?;
     let name = format!("{} with --set {}", path.display(), set.join(" --set "));
     let mut world = World::from_source(&name, &changed).map_err(world_report)?;

@@ -327,6 +327,9 @@ pub struct KeyMoment {
 pub struct Lesson {
     world: World,
     text: String,
+    /// `--set` changes made to the shipped lesson's world ([`Lesson::with_set`]): applied
+    /// before each variant's own.
+    changes: BTreeMap<String, toml::Value>,
 }
 
 impl Lesson {
@@ -349,6 +352,7 @@ impl Lesson {
         Ok(Lesson {
             world,
             text: text.to_string(),
+            changes: BTreeMap::new(),
         })
     }
 
@@ -417,7 +421,7 @@ impl Lesson {
         what: &str,
         set: &BTreeMap<String, toml::Value>,
     ) -> Result<World, LessonError> {
-        if set.is_empty() {
+        if set.is_empty() && self.changes.is_empty() {
             return Ok(self.world.clone());
         }
         let failed = |why: String| LessonError::Variant {
@@ -425,7 +429,9 @@ impl Lesson {
             what: what.to_string(),
             why,
         };
-        let text = variant_text(&self.text, set).map_err(|e| failed(e.to_string()))?;
+        let mut all = self.changes.clone();
+        all.extend(set.iter().map(|(k, v)| (k.clone(), v.clone())));
+        let text = variant_text(&self.text, &all).map_err(|e| failed(e.to_string()))?;
         let name = format!("{} [{what}]", self.world.file.display());
         let mut world = World::from_source(name, &text).map_err(|e| failed(e.to_string()))?;
         // The variant keeps the lesson's name for its summary.
@@ -446,22 +452,24 @@ impl Lesson {
     }
 
     /// The lesson with `set` applied to its world (dotted paths, as `proxemic lesson --set`
-    /// takes them): its questions, changes and prose then start from the changed world.
+    /// takes them): its runs, questions and changes then start from the changed world (a
+    /// change's own `set` applied after it).
     pub fn with_set(&self, set: &BTreeMap<String, toml::Value>) -> Result<Lesson, LessonError> {
-        if set.is_empty() {
-            return Ok(self.clone());
-        }
-        let failed = |why: String| LessonError::Variant {
-            file: self.world.file.clone(),
-            what: "--set".into(),
-            why,
+        let mut changes = self.changes.clone();
+        changes.extend(set.iter().map(|(k, v)| (k.clone(), v.clone())));
+        let mut lesson = Lesson {
+            changes,
+            ..self.clone()
         };
-        let text = crate::world::lesson::edited_text(&self.text, set)
-            .map_err(|e| failed(e.to_string()))?;
-        let mut lesson = Lesson::from_source(&self.world.file, &text)
-            .map_err(|e| failed(e.to_string()))?;
-        lesson.world.spec.name = Some(self.world.name());
+        let mut world = lesson.variant("--set", &BTreeMap::new())?;
+        world.spec.lesson = self.world.spec.lesson.clone();
+        lesson.world = world;
         Ok(lesson)
+    }
+
+    /// The `--set` changes made to the shipped lesson ([`Lesson::with_set`]).
+    pub fn changes(&self) -> &BTreeMap<String, toml::Value> {
+        &self.changes
     }
 
     /// Every run the lesson needs, in parallel on rayon's pool, each distinct set of changes

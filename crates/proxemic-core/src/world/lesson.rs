@@ -515,31 +515,17 @@ pub fn prose_problems(
     out
 }
 
-/// The world text with `set` applied (`[lesson]` left out), as a sweep job makes it. A
-/// change of `controller.kind` drops the parameter tables of the other kinds
-/// ([`super::set_path`]), so that a lesson can switch followers in one line.
-pub(crate) fn variant_text(
-    text: &str,
-    set: &BTreeMap<String, toml::Value>,
-) -> Result<String, VariantError> {
-    edit_text(text, set, true)
-}
-
 /// Changes of a world: dotted paths of its file and their new values, as `sweep --set`
 /// takes them.
 pub type Changes = BTreeMap<String, toml::Value>;
 
-/// The world text with `set` applied, everything else kept (`[lesson]` too): what
-/// `proxemic run --set` and `proxemic lesson --set` run.
-pub fn edited_text(text: &str, set: &Changes) -> Result<String, VariantError> {
-    edit_text(text, set, false)
-}
-
-fn edit_text(text: &str, set: &Changes, drop_lesson: bool) -> Result<String, VariantError> {
+/// The world text with `set` applied (`[lesson]` left out), as a sweep job makes it and
+/// `proxemic run --set` runs it. A
+/// change of `controller.kind` drops the parameter tables of the other kinds
+/// ([`super::set_path`]), so that a lesson can switch followers in one line.
+pub fn variant_text(text: &str, set: &Changes) -> Result<String, VariantError> {
     let mut doc: toml::Table = toml::from_str(text).map_err(VariantError::Parse)?;
-    if drop_lesson {
-        doc.remove("lesson");
-    }
+    doc.remove("lesson");
     for (path, value) in set {
         super::set_path(&mut doc, path, value.clone())?;
     }
