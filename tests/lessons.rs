@@ -1,9 +1,13 @@
 //! The shipped lessons: each validates, runs headless, and every question's measured answer is
-//! the one its text states (a change to the follower that flips an answer fails here); broken
-//! `[lesson]` tables are reported at their place; `proxemic lesson` writes the animation, the
-//! key frames and a handout that names them.
+//! the one its text states (a change to the follower that flips an answer fails here); every
+//! number in their prose is a placeholder filled from the runs, a number derived by hand
+//! (`{=..}`) or an input of the world, so that a changed follower changes the text or fails
+//! here; broken `[lesson]` tables are reported at their place; `proxemic lesson` writes the
+//! animation, the key frames, a handout that names them, and a worksheet that gives away no
+//! answer beside a key that holds every one.
 
-use proxemic::lesson::Lesson;
+use proxemic::lesson::prose::{self, Piece};
+use proxemic::lesson::{Lesson, Measured};
 use proxemic::world::world_files;
 use rayon::prelude::*;
 use std::process::Command;
@@ -34,8 +38,23 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
             let s = lesson.spec();
             assert!(!s.paper.trim().is_empty() && !s.sandbox.trim().is_empty());
             assert!(!s.captions.is_empty() && !s.pauses.is_empty() && !s.questions.is_empty());
+            // Every pause is answered and every change names the metric that answers it.
+            for (i, p) in s.pauses.iter().enumerate() {
+                assert!(!p.answer.trim().is_empty(), "{}: pause {i} has no answer", file.display());
+            }
+            for (i, t) in s.try_this.iter().enumerate() {
+                assert!(t.metric.is_some(), "{}: try_this {i} names no metric", file.display());
+            }
+            let measured = lesson.measure().unwrap_or_else(|e| panic!("{e}"));
+            // Every placeholder fills from the runs, and the filled text has none left.
+            let filled = lesson.filled(&measured).unwrap_or_else(|e| panic!("{e}"));
+            let fs = filled.spec();
+            for text in std::iter::once(&fs.sandbox).chain(fs.captions.iter().map(|c| &c.text)) {
+                assert!(!text.contains('{'), "{}: {text}", file.display());
+            }
+            assert!(filled.try_answers(&measured).iter().all(Option::is_some));
             let answers = lesson
-                .answer_questions(None)
+                .answers(None, &measured.question_runs())
                 .unwrap_or_else(|e| panic!("{e}"));
             for a in &answers {
                 let q = &s.questions[a.question];
@@ -69,6 +88,136 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
         .flat_map(|(f, w)| w.iter().map(move |w| format!("{f}: {w}")))
         .collect();
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// Every number written in a prose field, outside placeholders: the field's path, the
+/// number, whether a unit follows it, and the text round it.
+fn literal_numbers(lesson: &Lesson) -> Vec<(String, f64, bool, String)> {
+    let mut out = Vec::new();
+    for (path, text) in proxemic::world::lesson::prose_fields(lesson.spec()) {
+        for piece in prose::parse(text).unwrap_or_else(|e| panic!("{path}: {e:?}")) {
+            let Piece::Text(t) = piece else { continue };
+            let bytes = t.as_bytes();
+            let mut i = 0;
+            while i < bytes.len() {
+                let starts = bytes[i].is_ascii_digit()
+                    && (i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_'));
+                if !starts {
+                    i += 1;
+                    continue;
+                }
+                let mut j = i;
+                while j < bytes.len()
+                    && (bytes[j].is_ascii_digit()
+                        || (bytes[j] == b'.' && j + 1 < bytes.len() && bytes[j + 1].is_ascii_digit()))
+                {
+                    j += 1;
+                }
+                // A name with digits (Fig7, x2) is no number.
+                if j < bytes.len() && (bytes[j].is_ascii_alphabetic() || bytes[j] == b'_') {
+                    i = j;
+                    continue;
+                }
+                let rest = &t[j..];
+                let unit = [" s", " m", " N", " rad", " %", " cm"].iter().any(|u| {
+                    rest.strip_prefix(u)
+                        .is_some_and(|after| !after.starts_with(|c: char| c.is_alphabetic()))
+                });
+                out.push((path.clone(), t[i..j].parse().unwrap(), unit, t.clone()));
+                i = j;
+            }
+        }
+    }
+    out
+}
+
+/// Every number of the world the lesson runs and of its changes: its inputs.
+fn input_numbers(file: &std::path::Path) -> Vec<f64> {
+    fn walk(v: &toml::Value, out: &mut Vec<f64>) {
+        match v {
+            toml::Value::Integer(i) => out.push(*i as f64),
+            toml::Value::Float(f) => out.push(*f),
+            toml::Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+            toml::Value::Table(t) => t.values().for_each(|x| walk(x, out)),
+            _ => {}
+        }
+    }
+    let mut doc: toml::Table = toml::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let lesson = doc.remove("lesson").unwrap();
+    let mut out = Vec::new();
+    walk(&toml::Value::Table(doc), &mut out);
+    let lesson = lesson.as_table().unwrap();
+    for key in ["try_this", "questions"] {
+        for entry in lesson.get(key).and_then(|v| v.as_array()).into_iter().flatten() {
+            for field in ["set", "value", "range"] {
+                if let Some(v) = entry.get(field) {
+                    walk(v, &mut out);
+                }
+            }
+        }
+    }
+    if let Some(runs) = lesson.get("runs") {
+        walk(runs, &mut out);
+    }
+    // Hall's zones, the paper's rho_d and the lesson numbers in titles.
+    out.extend([0.45, 1.2, 3.6, 1.0]);
+    out
+}
+
+/// A number in a lesson's prose is measured (a placeholder filled from a run), derived by
+/// hand and marked so (`{=0.625}`), or an input of its world: a literal that is none of these
+/// would go stale when the follower changes, and fails here.
+#[test]
+fn every_number_in_the_prose_is_measured_derived_or_an_input() {
+    let mut stray = Vec::new();
+    for file in world_files("lessons").unwrap() {
+        let lesson = Lesson::load(&file).unwrap();
+        let inputs = input_numbers(&file);
+        for (path, n, unit, text) in literal_numbers(&lesson) {
+            // Ordinals and small factors without a unit: "Fig. 9", "lesson 2", "2 sqrt(k i)".
+            let small_integer = n.fract() == 0.0 && n <= 12.0 && !unit;
+            if !small_integer && !inputs.iter().any(|x| (x - n).abs() < 1e-9) {
+                stray.push(format!("{}: {path}: {n} in {text:?}", file.display()));
+            }
+        }
+    }
+    assert!(
+        stray.is_empty(),
+        "numbers that are neither measured, nor marked as derived {{=..}}, nor inputs:\n{}",
+        stray.join("\n")
+    );
+}
+
+/// A change to the follower changes the prose with it: the text quotes the new run, and the
+/// number a question states no longer agrees, so the test above fails.
+#[test]
+fn a_changed_gain_moves_the_prose_and_fails_the_stated_answer() {
+    let shipped = Lesson::load("lessons/03_social_repulsion.toml").unwrap();
+    let mut set = std::collections::BTreeMap::new();
+    set.insert(
+        "controller.impedance.stiffness_npm".to_string(),
+        toml::Value::Float(0.3),
+    );
+    let changed = shipped.with_set(&set).unwrap();
+    let (a, b) = (shipped.measure().unwrap(), changed.measure().unwrap());
+    let before = shipped.filled(&a).unwrap();
+    let after = changed.filled(&b).unwrap();
+    let Measured::Number(rho) = changed
+        .placeholder_value(&prose::placeholders("{following.min_rho_m}").unwrap()[0], &b)
+        .unwrap()
+    else {
+        panic!("min_rho_m is a number")
+    };
+    assert!(rho < 0.8, "a stiffer spring pulls the robot closer: {rho}");
+    assert_ne!(before.spec().sandbox, after.spec().sandbox);
+    assert!(after.spec().sandbox.contains(&format!("{rho:.3} m")), "{}", after.spec().sandbox);
+    let answers = changed.answers(None, &b.question_runs()).unwrap();
+    assert!(!answers[0].agrees, "question 1 states 0.844 m and must disagree");
+    // A placeholder names a metric, a run or a trace column that exists.
+    for bad in ["{following.min_rho}", "{nosuch/following.min_rho_m}", "{trace.rho@1}"] {
+        let p = &prose::placeholders(bad).unwrap()[0];
+        assert!(shipped.placeholder_value(p, &a).is_err(), "{bad}");
+    }
 }
 
 #[test]
@@ -131,7 +280,7 @@ fn proxemic_lesson_writes_the_animation_key_frames_and_handout() {
     let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))
         .args(["lesson", file, "--out"])
         .arg(&out_dir)
-        .args(["--size", "320x180"])
+        .args(["--size", "320x180", "--worksheet"])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -182,13 +331,102 @@ fn proxemic_lesson_writes_the_animation_key_frames_and_handout() {
     for png in &pngs {
         assert!(handout.contains(&format!("(keyframes/{png})")), "{png}");
     }
-    let answers = lesson.answer_questions(None).unwrap();
-    for (q, a) in lesson.spec().questions.iter().zip(&answers) {
+    let measured = lesson.measure().unwrap();
+    let filled = lesson.filled(&measured).unwrap();
+    let answers = filled.answers(None, &measured.question_runs()).unwrap();
+    let key = std::fs::read_to_string(out_dir.join("answers.md")).unwrap();
+    let sheet = std::fs::read_to_string(out_dir.join("worksheet.md")).unwrap();
+    for (q, a) in filled.spec().questions.iter().zip(&answers) {
         assert!(handout.contains(q.text.trim()));
-        assert!(handout.contains(&format!("Answer: **{}**", a.measured_answer)));
+        // The key gives each answer with its unit, to three significant figures.
+        let answer = match q.op {
+            Some(_) => a.measured_answer.clone(),
+            None => proxemic::lesson::with_unit(&q.metric, &a.measured),
+        };
+        assert!(handout.contains(&format!("Answer: **{answer}**")), "{answer}");
+        assert!(key.contains(&format!("Answer: **{answer}**")), "{answer}");
+        // The worksheet asks every question and answers none.
+        assert!(sheet.contains(q.text.trim()));
+        if q.op.is_none() {
+            assert!(!sheet.contains(&answer), "the worksheet gives away {answer}");
+        }
+        if !q.explain.trim().is_empty() {
+            assert!(!sheet.contains(q.explain.trim()), "{}", q.explain);
+        }
+    }
+    let s = filled.spec();
+    assert!(!sheet.contains(s.sandbox.trim()) && !sheet.contains("Answer: **"));
+    // The key answers every pause and every change with its metric measured on its run.
+    for p in &s.pauses {
+        assert!(key.contains(p.ask.trim()) && key.contains(p.answer.trim()));
+        assert!(!sheet.contains(p.answer.trim()));
+    }
+    for (t, m) in s.try_this.iter().zip(filled.try_answers(&measured)) {
+        let (changed, _) = m.unwrap();
+        let metric = t.metric.as_deref().unwrap();
+        let line = format!(
+            "`{metric}`: **{}** with the change",
+            proxemic::lesson::with_unit(metric, &changed)
+        );
+        assert!(key.contains(&line), "{line}");
+        assert!(!sheet.contains(t.answer.trim()));
     }
     assert!(!handout.contains("DISAGREES"));
     assert!(out_dir.join("run/summary.json").exists());
+
+    // The handout's "try this" commands run from the repository folder as written: the
+    // first one, with its output folder moved into the temporary one.
+    let command = handout
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("`cargo run --release -- lesson "))
+        .expect("a try-this command");
+    let words: Vec<&str> = command.trim_end_matches('`').split_whitespace().collect();
+    let out_at = words.iter().position(|w| *w == "--out").unwrap();
+    let variant_dir = dir.path().join("try1");
+    let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))
+        .arg("lesson")
+        .args(&words[..out_at])
+        .arg("--out")
+        .arg(&variant_dir)
+        .args(["--size", "160x90"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The variant's handout quotes the variant's run (gamma = 0.2 N runs the robot through).
+    let variant = std::fs::read_to_string(variant_dir.join("handout.md")).unwrap();
+    assert!(variant.contains("THE RUN DISAGREES"), "{variant}");
+    let summary = std::fs::read_to_string(variant_dir.join("run/summary.json")).unwrap();
+    assert!(summary.contains("\"intimate_zone_entries\": 1"), "{summary}");
+}
+
+#[test]
+fn run_takes_set_as_sweep_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))
+        .args(["run", "lessons/03_social_repulsion.toml", "--out"])
+        .arg(dir.path())
+        .args(["--set", "controller.impedance.repulsion_gain_n=0.3"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    let rho = summary["metrics"]["following"]["min_rho_m"].as_f64().unwrap();
+    assert!((rho - 0.297).abs() < 0.005, "{rho}");
+    // A path that leads nowhere is an error that names it.
+    let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))
+        .args(["run", "lessons/03_social_repulsion.toml", "--out"])
+        .arg(dir.path().join("b"))
+        .args(["--set", "controller.impedance.no_such_gain=1"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no_such_gain"));
 }
 
 /// Every lesson fixture among the broken worlds is a lesson broken in its `[lesson]` table

@@ -135,6 +135,7 @@ fn placeholder_problems(
                     out.push(problem(format!("the placeholder {}: {why}", p.raw), help));
                 }
             }
+            Quantity::Given(_) => {}
             Quantity::Trace { column, .. } => {
                 if let Some(columns) = columns
                     && !columns.iter().any(|c| c == column)
@@ -200,6 +201,7 @@ impl Measurements {
 /// A metric or trace value of `run`, as a placeholder or a try-this asks for it.
 fn quantity_of(run: &LessonRun, q: &Quantity) -> Result<Measured, String> {
     match q {
+        Quantity::Given(text) => Ok(Measured::Text(text.clone())),
         Quantity::Metric(m) => metric_columns(&run.summary)
             .iter()
             .find(|(k, _)| k == m)

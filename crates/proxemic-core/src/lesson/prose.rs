@@ -15,6 +15,11 @@
 //!     tick where the condition holds, `never` if none.
 //! - `:.Nf`: N decimals (without it, as the handout prints a metric).
 //!
+//! `{=TEXT}` is a number the lesson derives by hand from its inputs (a damping ratio from
+//! Table I's gains, a geometric offset), printed as written: not measured, but marked as
+//! given, so that `tests/lessons.rs` can require every other number in the prose to be a
+//! measured placeholder or an input of the world.
+//!
 //! `{{` and `}}` write a brace.
 
 use crate::runner::{Observer, ObserverError};
@@ -40,6 +45,8 @@ pub struct Placeholder {
 pub enum Quantity {
     /// A metric column of the run's summary.
     Metric(String),
+    /// A number derived by hand from the lesson's inputs (`{=0.625}`), printed as written.
+    Given(String),
     /// A value read from the run's trace.
     Trace {
         /// How the ticks' values are reduced to one.
@@ -203,6 +210,19 @@ fn number(s: &str, what: &str) -> Result<f64, String> {
 /// The inside of `{...}`.
 fn parse_one(inner: &str) -> Result<Placeholder, String> {
     let inner = inner.trim();
+    if let Some(given) = inner.strip_prefix('=') {
+        let given = given.trim();
+        if given.is_empty() {
+            return Err("`{=}` gives nothing: write the derived number, e.g. {=0.625}".into());
+        }
+        return Ok(Placeholder {
+            raw: String::new(),
+            offset: 0,
+            run: None,
+            quantity: Quantity::Given(given.to_string()),
+            decimals: None,
+        });
+    }
     let (body, decimals) = match inner.rsplit_once(':') {
         Some((body, format)) => {
             let n = format

@@ -34,6 +34,12 @@ pub struct LessonState {
 
 impl LessonState {
     fn new(lesson: Lesson) -> Self {
+        // The prose's measured numbers are placeholders: fill them from the lesson's runs,
+        // as `proxemic lesson` does (a lesson whose runs fail shows them unfilled).
+        let lesson = match lesson.measure().and_then(|m| lesson.filled(&m)) {
+            Ok(filled) => filled,
+            Err(_) => lesson,
+        };
         let questions = lesson.spec().questions.len();
         Self {
             lesson,
