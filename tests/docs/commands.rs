@@ -121,6 +121,8 @@ pub(crate) fn placeholder(name: &str) -> Option<&'static str> {
         "WxH" => "640x360",
         "PATH" => "seed",
         "VALUES" => "1..2",
+        // `run --set PATH=VALUE`, `lesson --set PATH=VALUE`: one value.
+        "VALUE" => "2",
         "COMMAND" => "check",
         // `bench crowd --room-m L`: a side, metres.
         "L" => "40",
