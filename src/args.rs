@@ -121,6 +121,10 @@ pub enum Command {
         /// OUT/answers.md (every question, pause and try-this with its measured answer).
         #[arg(long)]
         worksheet: bool,
+        /// Text size as a multiple of the default (1/30 of the image height): 1.5 for the
+        /// back of a large room.
+        #[arg(long, default_value_t = 1.0, value_parser = font_scale)]
+        font_scale: f64,
     },
     /// Render one moment of a world to a PNG.
     Snapshot {
@@ -411,6 +415,13 @@ fn room_side_m(text: &str) -> Result<f64, String> {
 
 /// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
 /// 60 nothing plays them faster.
+fn font_scale(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.5..=4.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected a text scale from 0.5 to 4, got {s:?}")),
+    }
+}
+
 fn positive_fps(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),

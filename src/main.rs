@@ -98,6 +98,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             fps,
             set,
             worksheet,
+            font_scale,
         } => cli::lesson::lesson(
             &lesson,
             &out,
@@ -106,6 +107,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 fps,
                 set,
                 worksheet,
+                font_scale,
             },
         ),
         Command::Compare {

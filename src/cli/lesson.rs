@@ -35,6 +35,8 @@ pub struct LessonArgs {
     pub set: Vec<String>,
     /// Also write `worksheet.md` and `answers.md`.
     pub worksheet: bool,
+    /// Text size as a multiple of the default.
+    pub font_scale: f64,
 }
 
 /// The lesson file as a student's shell in the repository folder names it: relative to the
@@ -69,6 +71,7 @@ pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
         size_px,
         fps: args.fps,
         format,
+        font_scale: args.font_scale,
     };
     outln!(
         "{}: {} s simulated, {} question(s); animation as {}{}",
@@ -178,6 +181,8 @@ pub struct LessonOptions {
     pub fps: f64,
     /// The animation's format.
     pub format: AnimationFormat,
+    /// Text size as a multiple of the default (`Frame::font_scale`).
+    pub font_scale: f64,
 }
 
 /// Renders the lesson's run as it goes: every n-th tick into the animation, and the first
@@ -192,6 +197,7 @@ pub struct LessonCapture<'a> {
     fps: f64,
     every_ticks: u64,
     ticks: u64,
+    font_scale: f64,
     moments: Vec<KeyMoment>,
     next_moment: usize,
     dir: PathBuf,
@@ -231,6 +237,7 @@ impl<'a> LessonCapture<'a> {
             fps: options.fps,
             every_ticks: ((control_hz / options.fps).round() as u64).max(1),
             ticks: 0,
+            font_scale: options.font_scale,
             moments: lesson.key_moments(),
             next_moment: 0,
             dir: dir.to_path_buf(),
@@ -241,6 +248,7 @@ impl<'a> LessonCapture<'a> {
 
     fn frame(&self, sim: &Sim, pause: Option<&str>) -> Frame {
         let mut frame = self.lesson.frame(sim, &self.layers, Some(&self.traces));
+        frame.font_scale = Some(self.font_scale);
         if let Some(ask) = pause {
             frame.caption = Some(format!("Pause - predict: {ask}"));
         }

@@ -123,6 +123,8 @@ pub(crate) fn placeholder(name: &str) -> Option<&'static str> {
         "VALUES" => "1..2",
         // `run --set PATH=VALUE`, `lesson --set PATH=VALUE`: one value.
         "VALUE" => "2",
+        // `lesson --font-scale SCALE`.
+        "SCALE" => "1.5",
         "COMMAND" => "check",
         // `bench crowd --room-m L`: a side, metres.
         "L" => "40",

@@ -46,9 +46,19 @@ pub mod palette {
     pub const VERMILLION: Rgba = Rgba::rgb8(213, 94, 0);
     /// Reddish purple.
     pub const REDDISH_PURPLE: Rgba = Rgba::rgb8(204, 121, 167);
-    /// Robot `index`'s colour: orange for `[robot]`, then the others in turn.
+    /// Indigo (Paul Tol's), outside the eight: Hall's personal and social rings, so that
+    /// they do not read as the target's blue.
+    pub const INDIGO: Rgba = Rgba::rgb8(68, 51, 136);
+    /// Robot `index`'s colour: orange for `[robot]`, then brown, grey and wine, none of
+    /// which means anything else in a frame (the intimate zone is vermilion, the threshold
+    /// sky blue, the heading marks yellow).
     pub fn robot(index: usize) -> Rgba {
-        [ORANGE, VERMILLION, SKY_BLUE, YELLOW][index % 4]
+        [
+            ORANGE,
+            Rgba::rgb8(140, 81, 10),
+            Rgba::rgb8(120, 120, 120),
+            Rgba::rgb8(136, 34, 85),
+        ][index % 4]
     }
     /// The background: a light grey so white-ish fills still show.
     pub const BACKGROUND: Rgba = Rgba::rgb8(245, 245, 242);
@@ -154,8 +164,12 @@ pub struct Frame {
     /// Areas no label may cover: the robots' footprints (drawn or not), named people and
     /// obstacles.
     pub keep_clear: Vec<KeepClear>,
-    /// The legend box (colour -> meaning) in the top-right corner; none when empty.
+    /// The legend box (colour -> meaning); none when empty. The renderer puts it in a
+    /// corner where it covers neither the arena nor any shape, where there is one.
     pub legend: Vec<LegendEntry>,
+    /// Text size as a multiple of the default, 1/30 of the image (or overlay area) height
+    /// (`--font-scale`); `None` is 1.
+    pub font_scale: Option<f64>,
 }
 
 /// A text label beside a point of the scene.

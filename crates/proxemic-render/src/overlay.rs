@@ -75,9 +75,16 @@ pub struct Overlay {
 /// The colour of backing boxes: near-white, translucent enough to hint at what is beneath.
 pub const BACKING: Rgba = Rgba([1.0, 1.0, 1.0, 0.85]);
 
-/// The body text size for an overlay area `height_px` tall: 1/30 of it, 11 to 20 px.
+/// The body text size for an overlay area `height_px` tall: 1/30 of it (36 px at 1080, so
+/// that a projected image reads from the back of a room), 11 px at the least.
 pub fn text_size_px(height_px: f64) -> f32 {
-    (height_px / 30.0).clamp(11.0, 20.0).round() as f32
+    scaled_text_size_px(height_px, 1.0)
+}
+
+/// [`text_size_px`] times `scale` (`Frame::font_scale`), 8 px at the least.
+pub fn scaled_text_size_px(height_px: f64, scale: f64) -> f32 {
+    let base = (height_px / 30.0).max(11.0);
+    (base * scale).max(8.0).round() as f32
 }
 
 /// A label waiting for a spot: its box size and where it may go, in pixels.
@@ -344,6 +351,116 @@ fn band(
     h
 }
 
+/// The arena's rectangle in the pixel frame (`frame.bounds_in_world_m` seen through `view`).
+pub fn arena_rect_px(frame: &Frame, view: &View) -> RectPx {
+    let [x0, y0, x1, y1] = frame.bounds_in_world_m;
+    let a = view.px_from_world([x0, y0]);
+    let b = view.px_from_world([x1, y1]);
+    [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
+}
+
+/// The bounding boxes of `frame`'s shapes in pixels: a disc's square, a line's, and a trace's
+/// in runs of a few segments (so that a long trace does not box the whole scene).
+pub fn shape_boxes(frame: &Frame, view: &View) -> Vec<RectPx> {
+    let bbox = |points: &mut dyn Iterator<Item = [f64; 2]>, half: f64| -> Option<RectPx> {
+        let mut r: Option<RectPx> = None;
+        for p in points {
+            let q = view.px_from_world(p);
+            r = Some(match r {
+                None => [q[0], q[1], q[0], q[1]],
+                Some(r) => [r[0].min(q[0]), r[1].min(q[1]), r[2].max(q[0]), r[3].max(q[1])],
+            });
+        }
+        r.map(|r| [r[0] - half, r[1] - half, r[2] + half, r[3] + half])
+    };
+    let mut out = Vec::new();
+    for d in &frame.discs {
+        let c = view.px_from_world(d.center_in_world_m);
+        let r = d.radius_m * view.px_per_m + d.stroke_px as f64;
+        out.push([c[0] - r, c[1] - r, c[0] + r, c[1] + r]);
+    }
+    for l in &frame.lines {
+        let half = if l.width_in_m {
+            l.width * view.px_per_m / 2.0
+        } else {
+            l.width / 2.0
+        };
+        out.extend(bbox(&mut [l.from_in_world_m, l.to_in_world_m].into_iter(), half));
+    }
+    for p in &frame.polylines {
+        let half = p.width_px as f64 / 2.0;
+        for run in p.points_in_world_m.windows(5).step_by(4) {
+            out.extend(bbox(&mut run.iter().copied(), half));
+        }
+        if p.points_in_world_m.len() < 5 {
+            out.extend(bbox(&mut p.points_in_world_m.iter().copied(), half));
+        }
+    }
+    out
+}
+
+/// How many of `boxes` (from [`shape_boxes`]) reach into `r`.
+pub fn shapes_under(boxes: &[RectPx], r: &RectPx) -> usize {
+    boxes.iter().filter(|b| overlaps(b, r)).count()
+}
+
+/// Where the legend of `size_px` goes inside `area` (margins off), clear of the furniture in
+/// `blocked`: the first corner (top right, top left, bottom right, bottom left) outside the
+/// arena; else the spot nearest a corner, in that order, over no shape (the legend steps in
+/// from each corner 8 pixels at a time); else the clear corner over the fewest shapes.
+pub fn legend_spot(
+    frame: &Frame,
+    view: &View,
+    size_px: [f64; 2],
+    area: RectPx,
+    blocked: &[RectPx],
+) -> RectPx {
+    let [w, h] = size_px;
+    let [ax0, ay0, ax1, ay1] = area;
+    // A corner's rectangle moved `dx`, `dy` pixels in from it.
+    let at = |corner: usize, dx: f64, dy: f64| -> RectPx {
+        let (x0, y0) = match corner {
+            0 => (ax1 - w - dx, ay0 + dy),
+            1 => (ax0 + dx, ay0 + dy),
+            2 => (ax1 - w - dx, ay1 - h - dy),
+            _ => (ax0 + dx, ay1 - h - dy),
+        };
+        [x0, y0, x0 + w, y0 + h]
+    };
+    let inside = |r: &RectPx| r[0] >= ax0 && r[1] >= ay0 && r[2] <= ax1 && r[3] <= ay1;
+    let free = |r: &RectPx| inside(r) && !blocked.iter().any(|b| overlaps(b, r));
+    let corners: Vec<RectPx> = (0..4).map(|c| at(c, 0.0, 0.0)).collect();
+    let arena = arena_rect_px(frame, view);
+    if let Some(c) = corners.iter().find(|c| free(c) && !overlaps(&arena, c)) {
+        return *c;
+    }
+    let boxes = shape_boxes(frame, view);
+    // Steps of 8 pixels across the whole area: spots near a corner first.
+    let step = 8.0;
+    let (nx, ny) = (
+        ((ax1 - ax0 - w) / step).max(0.0) as usize + 1,
+        ((ay1 - ay0 - h) / step).max(0.0) as usize + 1,
+    );
+    let mut offsets: Vec<(f64, f64)> = (0..nx)
+        .flat_map(|i| (0..ny).map(move |j| (i as f64 * step, j as f64 * step)))
+        .collect();
+    offsets.sort_by(|a, b| (a.0 + a.1).total_cmp(&(b.0 + b.1)));
+    for &(dx, dy) in &offsets {
+        for corner in 0..4 {
+            let r = at(corner, dx, dy);
+            if free(&r) && shapes_under(&boxes, &r) == 0 {
+                return r;
+            }
+        }
+    }
+    corners
+        .iter()
+        .filter(|c| free(c))
+        .min_by_key(|c| shapes_under(&boxes, c))
+        .copied()
+        .unwrap_or(corners[0])
+}
+
 /// Lays out `frame`'s overlay for `view`: bands, stamp, scale bar, legend, then the labels
 /// in the space left.
 pub fn layout(frame: &Frame, view: &View) -> Overlay {
@@ -352,7 +469,7 @@ pub fn layout(frame: &Frame, view: &View) -> Overlay {
         frame
             .overlay_rect_px
             .unwrap_or([0.0, 0.0, view.size_px[0] as f64, view.size_px[1] as f64]);
-    let size = text_size_px(oy1 - oy0);
+    let size = scaled_text_size_px(oy1 - oy0, frame.font_scale.unwrap_or(1.0));
     let block = Block::new(size);
     let margin_px = (size as f64 * 0.5).round();
     if let Some(title) = frame.title.as_deref().filter(|t| !t.trim().is_empty()) {
@@ -416,12 +533,17 @@ pub fn layout(frame: &Frame, view: &View) -> Overlay {
             .map(|e| text::width_px(&e.text, size))
             .fold(0.0, f64::max);
         let w = 3.0 * block.pad_px + swatch_px + text_w;
-        let (x1, y0) = (ox1 - margin_px, oy0 + margin_px);
-        let x0 = x1 - w;
-        out.boxes.push((
-            Item::Legend,
-            [x0, y0, x1, y0 + block.height_px(frame.legend.len())],
-        ));
+        let h = block.height_px(frame.legend.len());
+        let blocked: Vec<RectPx> = out.boxes.iter().map(|(_, r)| *r).collect();
+        let spot = legend_spot(
+            frame,
+            view,
+            [w, h],
+            [ox0 + margin_px, oy0 + margin_px, ox1 - margin_px, oy1 - margin_px],
+            &blocked,
+        );
+        let [x0, y0, _, _] = spot;
+        out.boxes.push((Item::Legend, spot));
         for (i, e) in frame.legend.iter().enumerate() {
             let run = block.run(
                 &e.text,

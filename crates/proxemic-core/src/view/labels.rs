@@ -133,7 +133,7 @@ pub(super) fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         ] {
             labels.push(label(
                 format!("{name} {r:.2} m"),
-                palette::BLUE,
+                palette::INDIGO,
                 ring_anchors(c, r, start),
                 0.0,
             ));
@@ -199,7 +199,7 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         row(palette::SKY_BLUE, Swatch::Fill, "threshold rho_d".into());
     }
     if sim.target_index().is_some() && layers.proxemic_rings {
-        row(palette::BLUE, Swatch::Ring, "personal, social".into());
+        row(palette::INDIGO, Swatch::Ring, "personal, social".into());
     }
     let forces = layers.forces
         && layers.force_n_per_m > 0.0
@@ -211,10 +211,13 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     let safe_ranges =
         (0..sim.robot_count()).any(|i| spec.controller_of(i).safe_range_m().is_some());
     if layers.obstacles && !spec.arena.obstacles.is_empty() {
-        row(palette::WALL, Swatch::Fill, "obstacle".into());
-        if layers.obstacle_safe_range && safe_ranges {
-            row(palette::WALL, Swatch::Ring, "safe range d_s".into());
-        }
+        // One meaning, one colour: the dashed ring is the obstacle's own safe range.
+        let text = if layers.obstacle_safe_range && safe_ranges {
+            "obstacle, dashed: safe range d_s"
+        } else {
+            "obstacle"
+        };
+        row(palette::WALL, Swatch::Fill, text.into());
     }
     frame.legend = rows;
 }

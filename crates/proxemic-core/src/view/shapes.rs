@@ -55,7 +55,7 @@ pub(super) fn push_target_zones(frame: &mut Frame, sim: &Sim, layers: &Layers) {
                 center_in_world_m: c,
                 radius_m: r,
                 fill: Rgba::NONE,
-                stroke: palette::BLUE.with_alpha(0.6),
+                stroke: palette::INDIGO.with_alpha(0.6),
                 stroke_px: 1.5,
                 dashes: 0,
                 mark: None,
