@@ -373,6 +373,14 @@ fn proxemic_lesson_writes_the_animation_key_frames_and_handout() {
     }
     assert!(!handout.contains("DISAGREES"));
     assert!(out_dir.join("run/summary.json").exists());
+    // The run's time series, as PNGs the handout shows (and the worksheet, which they would
+    // answer, does not).
+    for plot in ["rho", "beta", "v", "w"] {
+        let file = format!("plots/{plot}.png");
+        assert!(out_dir.join(&file).exists(), "{file}");
+        assert!(handout.contains(&format!("({file})")), "{file}");
+        assert!(!sheet.contains(&file), "{file}");
+    }
 
     // The handout's "try this" commands run from the repository folder as written: the
     // first one, with its output folder moved into the temporary one.

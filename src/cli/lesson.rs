@@ -124,9 +124,10 @@ pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
         outln!("  wrote {}", file.display());
         Ok(())
     };
+    let plots = write_plots(&filled, &measured, out, size_px, args.font_scale)?;
     write(
         "handout.md",
-        handout(&filled, &shown, &animation, &key_frames, &answers, &[]),
+        handout(&filled, &shown, &animation, &key_frames, &answers, &plots),
     )?;
     if args.worksheet {
         write(
@@ -171,6 +172,39 @@ pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Renders the lesson run's time-series plots into `out/plots/*.png`; returns their paths
+/// relative to `out`, as the handout names them.
+fn write_plots(
+    lesson: &Lesson,
+    measured: &proxemic::lesson::Measurements,
+    out: &Path,
+    size_px: [u32; 2],
+    font_scale: f64,
+) -> Result<Vec<String>> {
+    let plots = proxemic::lesson::plots::plots(
+        &measured.base().trace,
+        lesson.world().spec.controller.rho_d_m(),
+        lesson.title(),
+    );
+    let dir = out.join("plots");
+    std::fs::create_dir_all(&dir)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot create {}", dir.display()))?;
+    let mut offscreen = Offscreen::new(size_px).into_diagnostic()?;
+    let mut files = Vec::new();
+    for mut p in plots {
+        p.frame.font_scale = Some(font_scale);
+        let image = offscreen
+            .render(&p.frame, &Camera::default())
+            .into_diagnostic()?;
+        let file = format!("plots/{}.png", p.name);
+        image.save_png(&out.join(&file)).into_diagnostic()?;
+        files.push(file);
+    }
+    outln!("  wrote {} plot(s) into {}", files.len(), dir.display());
+    Ok(files)
 }
 
 /// How a [`LessonCapture`] renders: image size, frame rate and format.

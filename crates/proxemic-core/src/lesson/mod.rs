@@ -27,6 +27,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 mod handout;
+pub mod plots;
 pub mod prose;
 
 pub use handout::{
