@@ -40,10 +40,18 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
             assert!(!s.captions.is_empty() && !s.pauses.is_empty() && !s.questions.is_empty());
             // Every pause is answered and every change names the metric that answers it.
             for (i, p) in s.pauses.iter().enumerate() {
-                assert!(!p.answer.trim().is_empty(), "{}: pause {i} has no answer", file.display());
+                assert!(
+                    !p.answer.trim().is_empty(),
+                    "{}: pause {i} has no answer",
+                    file.display()
+                );
             }
             for (i, t) in s.try_this.iter().enumerate() {
-                assert!(t.metric.is_some(), "{}: try_this {i} names no metric", file.display());
+                assert!(
+                    t.metric.is_some(),
+                    "{}: try_this {i} names no metric",
+                    file.display()
+                );
             }
             let measured = lesson.measure().unwrap_or_else(|e| panic!("{e}"));
             // Every placeholder fills from the runs, and the filled text has none left.
@@ -109,7 +117,9 @@ fn literal_numbers(lesson: &Lesson) -> Vec<(String, f64, bool, String)> {
                 let mut j = i;
                 while j < bytes.len()
                     && (bytes[j].is_ascii_digit()
-                        || (bytes[j] == b'.' && j + 1 < bytes.len() && bytes[j + 1].is_ascii_digit()))
+                        || (bytes[j] == b'.'
+                            && j + 1 < bytes.len()
+                            && bytes[j + 1].is_ascii_digit()))
                 {
                     j += 1;
                 }
@@ -148,7 +158,12 @@ fn input_numbers(file: &std::path::Path) -> Vec<f64> {
     walk(&toml::Value::Table(doc), &mut out);
     let lesson = lesson.as_table().unwrap();
     for key in ["try_this", "questions"] {
-        for entry in lesson.get(key).and_then(|v| v.as_array()).into_iter().flatten() {
+        for entry in lesson
+            .get(key)
+            .and_then(|v| v.as_array())
+            .into_iter()
+            .flatten()
+        {
             for field in ["set", "value", "range"] {
                 if let Some(v) = entry.get(field) {
                     walk(v, &mut out);
@@ -203,18 +218,32 @@ fn a_changed_gain_moves_the_prose_and_fails_the_stated_answer() {
     let before = shipped.filled(&a).unwrap();
     let after = changed.filled(&b).unwrap();
     let Measured::Number(rho) = changed
-        .placeholder_value(&prose::placeholders("{following.min_rho_m}").unwrap()[0], &b)
+        .placeholder_value(
+            &prose::placeholders("{following.min_rho_m}").unwrap()[0],
+            &b,
+        )
         .unwrap()
     else {
         panic!("min_rho_m is a number")
     };
     assert!(rho < 0.8, "a stiffer spring pulls the robot closer: {rho}");
     assert_ne!(before.spec().sandbox, after.spec().sandbox);
-    assert!(after.spec().sandbox.contains(&format!("{rho:.3} m")), "{}", after.spec().sandbox);
+    assert!(
+        after.spec().sandbox.contains(&format!("{rho:.3} m")),
+        "{}",
+        after.spec().sandbox
+    );
     let answers = changed.answers(None, &b.question_runs()).unwrap();
-    assert!(!answers[0].agrees, "question 1 states 0.844 m and must disagree");
+    assert!(
+        !answers[0].agrees,
+        "question 1 states 0.844 m and must disagree"
+    );
     // A placeholder names a metric, a run or a trace column that exists.
-    for bad in ["{following.min_rho}", "{nosuch/following.min_rho_m}", "{trace.rho@1}"] {
+    for bad in [
+        "{following.min_rho}",
+        "{nosuch/following.min_rho_m}",
+        "{trace.rho@1}",
+    ] {
         let p = &prose::placeholders(bad).unwrap()[0];
         assert!(shipped.placeholder_value(p, &a).is_err(), "{bad}");
     }
@@ -343,12 +372,18 @@ fn proxemic_lesson_writes_the_animation_key_frames_and_handout() {
             Some(_) => a.measured_answer.clone(),
             None => proxemic::lesson::with_unit(&q.metric, &a.measured),
         };
-        assert!(handout.contains(&format!("Answer: **{answer}**")), "{answer}");
+        assert!(
+            handout.contains(&format!("Answer: **{answer}**")),
+            "{answer}"
+        );
         assert!(key.contains(&format!("Answer: **{answer}**")), "{answer}");
         // The worksheet asks every question and answers none.
         assert!(sheet.contains(q.text.trim()));
         if q.op.is_none() {
-            assert!(!sheet.contains(&answer), "the worksheet gives away {answer}");
+            assert!(
+                !sheet.contains(&answer),
+                "the worksheet gives away {answer}"
+            );
         }
         if !q.explain.trim().is_empty() {
             assert!(!sheet.contains(q.explain.trim()), "{}", q.explain);
@@ -408,7 +443,10 @@ fn proxemic_lesson_writes_the_animation_key_frames_and_handout() {
     let variant = std::fs::read_to_string(variant_dir.join("handout.md")).unwrap();
     assert!(variant.contains("THE RUN DISAGREES"), "{variant}");
     let summary = std::fs::read_to_string(variant_dir.join("run/summary.json")).unwrap();
-    assert!(summary.contains("\"intimate_zone_entries\": 1"), "{summary}");
+    assert!(
+        summary.contains("\"intimate_zone_entries\": 1"),
+        "{summary}"
+    );
 }
 
 #[test]
@@ -420,11 +458,17 @@ fn run_takes_set_as_sweep_does() {
         .args(["--set", "controller.impedance.repulsion_gain_n=0.3"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
-    let rho = summary["metrics"]["following"]["min_rho_m"].as_f64().unwrap();
+    let rho = summary["metrics"]["following"]["min_rho_m"]
+        .as_f64()
+        .unwrap();
     assert!((rho - 0.297).abs() < 0.005, "{rho}");
     // A path that leads nowhere is an error that names it.
     let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))

@@ -101,7 +101,12 @@ fn the_legend_covers_neither_the_arena_nor_a_shape_where_it_need_not() {
                 .collect();
             let exists = (0..((size[0] as f64 - w) / 8.0) as usize).any(|i| {
                 (0..((size[1] as f64 - h) / 8.0) as usize).any(|j| {
-                    let r = [i as f64 * 8.0, j as f64 * 8.0, i as f64 * 8.0 + w, j as f64 * 8.0 + h];
+                    let r = [
+                        i as f64 * 8.0,
+                        j as f64 * 8.0,
+                        i as f64 * 8.0 + w,
+                        j as f64 * 8.0 + h,
+                    ];
                     !furniture.iter().any(|f| overlaps(f, &r)) && shapes_under(&boxes, &r) == 0
                 })
             });
@@ -126,11 +131,19 @@ fn the_legend_covers_neither_the_arena_nor_a_shape_where_it_need_not() {
 fn no_two_meanings_share_a_colour_in_one_frame() {
     let mut wrong = Vec::new();
     for (name, frame) in frames() {
-        let rgb = |c: proxemic::render::Rgba| c.0[..3].iter().map(|v| (v * 255.0).round() as i32).collect::<Vec<_>>();
+        let rgb = |c: proxemic::render::Rgba| {
+            c.0[..3]
+                .iter()
+                .map(|v| (v * 255.0).round() as i32)
+                .collect::<Vec<_>>()
+        };
         for (i, a) in frame.legend.iter().enumerate() {
             for b in &frame.legend[i + 1..] {
                 if rgb(a.color) == rgb(b.color) {
-                    wrong.push(format!("{name}: {:?} and {:?} share a colour", a.text, b.text));
+                    wrong.push(format!(
+                        "{name}: {:?} and {:?} share a colour",
+                        a.text, b.text
+                    ));
                 }
             }
         }

@@ -356,7 +356,12 @@ pub fn arena_rect_px(frame: &Frame, view: &View) -> RectPx {
     let [x0, y0, x1, y1] = frame.bounds_in_world_m;
     let a = view.px_from_world([x0, y0]);
     let b = view.px_from_world([x1, y1]);
-    [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
+    [
+        a[0].min(b[0]),
+        a[1].min(b[1]),
+        a[0].max(b[0]),
+        a[1].max(b[1]),
+    ]
 }
 
 /// The bounding boxes of `frame`'s shapes in pixels: a disc's square, a line's, and a trace's
@@ -368,7 +373,12 @@ pub fn shape_boxes(frame: &Frame, view: &View) -> Vec<RectPx> {
             let q = view.px_from_world(p);
             r = Some(match r {
                 None => [q[0], q[1], q[0], q[1]],
-                Some(r) => [r[0].min(q[0]), r[1].min(q[1]), r[2].max(q[0]), r[3].max(q[1])],
+                Some(r) => [
+                    r[0].min(q[0]),
+                    r[1].min(q[1]),
+                    r[2].max(q[0]),
+                    r[3].max(q[1]),
+                ],
             });
         }
         r.map(|r| [r[0] - half, r[1] - half, r[2] + half, r[3] + half])
@@ -385,10 +395,13 @@ pub fn shape_boxes(frame: &Frame, view: &View) -> Vec<RectPx> {
         } else {
             l.width / 2.0
         };
-        out.extend(bbox(&mut [l.from_in_world_m, l.to_in_world_m].into_iter(), half));
+        out.extend(bbox(
+            &mut [l.from_in_world_m, l.to_in_world_m].into_iter(),
+            half,
+        ));
     }
     for p in &frame.polylines {
-        let half = p.width_px as f64 / 2.0;
+        let half = p.width_px / 2.0;
         for run in p.points_in_world_m.windows(5).step_by(4) {
             out.extend(bbox(&mut run.iter().copied(), half));
         }
@@ -539,7 +552,12 @@ pub fn layout(frame: &Frame, view: &View) -> Overlay {
             frame,
             view,
             [w, h],
-            [ox0 + margin_px, oy0 + margin_px, ox1 - margin_px, oy1 - margin_px],
+            [
+                ox0 + margin_px,
+                oy0 + margin_px,
+                ox1 - margin_px,
+                oy1 - margin_px,
+            ],
             &blocked,
         );
         let [x0, y0, _, _] = spot;

@@ -344,7 +344,9 @@ pub fn answer_key(
     };
     line(&format!("# {}: answers", s.title));
     line("");
-    line("For the teacher: the numbers are measured on the runs the lesson names, as `proxemic lesson` ran them.");
+    line(
+        "For the teacher: the numbers are measured on the runs the lesson names, as `proxemic lesson` ran them.",
+    );
     line("");
     if !s.pauses.is_empty() {
         line("## Pauses");

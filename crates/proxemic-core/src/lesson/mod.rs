@@ -31,7 +31,8 @@ pub mod plots;
 pub mod prose;
 
 pub use handout::{
-    KeyFrame, PAUSE_HOLD_S, answer_key, command, handout, significant, unit_of, with_unit, worksheet,
+    KeyFrame, PAUSE_HOLD_S, answer_key, command, handout, significant, unit_of, with_unit,
+    worksheet,
 };
 pub use prose::{Placeholder, Quantity, TraceTable};
 
@@ -125,7 +126,10 @@ fn placeholder_problems(
                 if names.is_empty() {
                     "define it in [lesson.runs] as name = { \"dotted.path\" = value }".into()
                 } else {
-                    format!("one of: {} (or define it in [lesson.runs])", names.join(", "))
+                    format!(
+                        "one of: {} (or define it in [lesson.runs])",
+                        names.join(", ")
+                    )
                 },
             ));
             continue;
@@ -142,7 +146,10 @@ fn placeholder_problems(
                     && !columns.iter().any(|c| c == column)
                 {
                     out.push(problem(
-                        format!("the placeholder {}: the trace has no column {column:?}", p.raw),
+                        format!(
+                            "the placeholder {}: the trace has no column {column:?}",
+                            p.raw
+                        ),
                         format!("one of: {}", columns.join(", ")),
                     ));
                 }
@@ -226,7 +233,10 @@ fn placeholder_text(m: &Measured, decimals: Option<usize>) -> String {
         (Measured::Number(v), Some(d)) => {
             let s = format!("{v:.d$}");
             // No "-0.00".
-            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            if s.trim_start_matches('-')
+                .chars()
+                .all(|c| c == '0' || c == '.')
+            {
                 s.trim_start_matches('-').to_string()
             } else {
                 s
@@ -482,7 +492,11 @@ impl Lesson {
         let mut sets: Vec<(String, &BTreeMap<String, toml::Value>)> = Vec::new();
         let empty = BTreeMap::new();
         let all = std::iter::once(("lesson".to_string(), &empty))
-            .chain(s.runs.iter().map(|(n, set)| (format!("lesson.runs.{n}"), set)))
+            .chain(
+                s.runs
+                    .iter()
+                    .map(|(n, set)| (format!("lesson.runs.{n}"), set)),
+            )
             .chain(
                 s.try_this
                     .iter()

@@ -163,9 +163,13 @@ fn plot(
         }
     }
     if let Some((v, text)) = level {
-        frame
-            .lines
-            .push(line([0.0, y(v)], [WIDTH, y(v)], 2.0, false, palette::SKY_BLUE));
+        frame.lines.push(line(
+            [0.0, y(v)],
+            [WIDTH, y(v)],
+            2.0,
+            false,
+            palette::SKY_BLUE,
+        ));
         frame.legend.push(LegendEntry {
             color: palette::SKY_BLUE,
             swatch: Swatch::Line,
@@ -191,9 +195,13 @@ fn plot(
     );
     // Axes: time along the bottom (at the value 0 where it is in view), the value up the left.
     let axis_y = y(0.0).clamp(0.0, HEIGHT);
-    frame
-        .lines
-        .push(line([0.0, axis_y], [WIDTH, axis_y], 1.5, false, palette::BLACK));
+    frame.lines.push(line(
+        [0.0, axis_y],
+        [WIDTH, axis_y],
+        1.5,
+        false,
+        palette::BLACK,
+    ));
     frame
         .lines
         .push(line([0.0, 0.0], [0.0, HEIGHT], 1.5, false, palette::BLACK));
@@ -206,9 +214,13 @@ fn plot(
     let step_t = tick_step(t_end);
     let mut t = 0.0;
     while t <= t_end + 1e-9 {
-        frame
-            .lines
-            .push(line([x(t), axis_y], [x(t), axis_y - 0.15], 1.5, false, palette::BLACK));
+        frame.lines.push(line(
+            [x(t), axis_y],
+            [x(t), axis_y - 0.15],
+            1.5,
+            false,
+            palette::BLACK,
+        ));
         frame
             .labels
             .push(label(format!("{t} s"), [x(t), axis_y - 0.2]));

@@ -238,7 +238,9 @@ fn parse_one(inner: &str) -> Result<Placeholder, String> {
         None => (inner, None),
     };
     if body.is_empty() {
-        return Err("the placeholder is empty: write a metric, e.g. {following.min_rho_m:.2f}".into());
+        return Err(
+            "the placeholder is empty: write a metric, e.g. {following.min_rho_m:.2f}".into(),
+        );
     }
     let (agg_word, expr) = match body.split_once(' ') {
         Some((a, e)) => (Some(a), e.trim()),
@@ -338,7 +340,10 @@ fn parse_when(w: &str) -> Result<When, String> {
     }
     match w.split_once("..") {
         Some((a, b)) => {
-            let (a, b) = (number(a, "the window's start")?, number(b, "the window's end")?);
+            let (a, b) = (
+                number(a, "the window's start")?,
+                number(b, "the window's end")?,
+            );
             if a > b {
                 return Err(format!("the window {a}..{b} runs backwards"));
             }
@@ -450,7 +455,10 @@ mod tests {
         assert_eq!(p[0].raw, "{slow/following.min_rho_m:.2f}");
         assert_eq!(p[0].offset, 5);
         assert_eq!(p[0].run.as_deref(), Some("slow"));
-        assert_eq!(p[0].quantity, Quantity::Metric("following.min_rho_m".into()));
+        assert_eq!(
+            p[0].quantity,
+            Quantity::Metric("following.min_rho_m".into())
+        );
         assert_eq!(p[0].decimals, Some(2));
         let t = &placeholders("{first trace.robot_contacts>0@10..20:.2f}").unwrap()[0];
         assert_eq!(
@@ -488,21 +496,43 @@ mod tests {
     fn trace_values_come_from_their_ticks_and_window() {
         let table = TraceTable {
             columns: vec!["time_s".into(), "rho_m".into()],
-            rows: [(0.0, 2.0), (0.5, 1.0), (1.0, 0.5), (1.5, 0.8), (2.0, f64::NAN)]
-                .iter()
-                .map(|&(t, v)| vec![t, v])
-                .collect(),
+            rows: [
+                (0.0, 2.0),
+                (0.5, 1.0),
+                (1.0, 0.5),
+                (1.5, 0.8),
+                (2.0, f64::NAN),
+            ]
+            .iter()
+            .map(|&(t, v)| vec![t, v])
+            .collect(),
         };
         let eval = |agg, cond, when| table.evaluate(agg, "rho_m", cond, when).unwrap();
         assert_eq!(eval(Aggregate::Value, None, When::At(0.4)), Some(1.0));
         assert_eq!(eval(Aggregate::Value, None, When::End), None);
         assert_eq!(eval(Aggregate::Min, None, When::All), Some(0.5));
         assert_eq!(eval(Aggregate::ArgMin, None, When::All), Some(1.0));
-        assert_eq!(eval(Aggregate::Max, None, When::Between(0.4, 2.0)), Some(1.0));
-        assert_eq!(eval(Aggregate::Mean, None, When::Between(1.0, 1.5)), Some(0.65));
-        assert_eq!(eval(Aggregate::First, Some((false, 0.9)), When::All), Some(1.0));
-        assert_eq!(eval(Aggregate::Last, Some((false, 0.9)), When::All), Some(1.5));
+        assert_eq!(
+            eval(Aggregate::Max, None, When::Between(0.4, 2.0)),
+            Some(1.0)
+        );
+        assert_eq!(
+            eval(Aggregate::Mean, None, When::Between(1.0, 1.5)),
+            Some(0.65)
+        );
+        assert_eq!(
+            eval(Aggregate::First, Some((false, 0.9)), When::All),
+            Some(1.0)
+        );
+        assert_eq!(
+            eval(Aggregate::Last, Some((false, 0.9)), When::All),
+            Some(1.5)
+        );
         assert_eq!(eval(Aggregate::First, Some((true, 5.0)), When::All), None);
-        assert!(table.evaluate(Aggregate::Min, "beta", None, When::All).is_err());
+        assert!(
+            table
+                .evaluate(Aggregate::Min, "beta", None, When::All)
+                .is_err()
+        );
     }
 }

@@ -285,7 +285,12 @@ pub fn question_metric_problems(spec: &WorldSpec, text: &str, names: &[String]) 
     let doc = SpannedDoc::parse(text);
     super::validate::problems_of(&doc, |c| {
         for (i, q) in lesson.questions.iter().enumerate() {
-            check_metric_name(c, &format!("lesson.questions[{i}].metric"), &q.metric, names);
+            check_metric_name(
+                c,
+                &format!("lesson.questions[{i}].metric"),
+                &q.metric,
+                names,
+            );
         }
         for (i, t) in lesson.try_this.iter().enumerate() {
             if let Some(m) = &t.metric {
