@@ -12,8 +12,8 @@ use proxemic::world::world_files;
 use rayon::prelude::*;
 use std::process::Command;
 
-/// The lessons, in order, as the issue lists them.
-const LESSONS: [&str; 7] = [
+/// The lessons, in order, as the issues list them (lesson 8 comes with losing the person).
+const LESSONS: [&str; 9] = [
     "01_halls_zones",
     "02_impedance_spring",
     "03_social_repulsion",
@@ -21,6 +21,8 @@ const LESSONS: [&str; 7] = [
     "05_obstacle_avoidance",
     "06_control_rate",
     "07_crowd_following",
+    "09_body_gap",
+    "10_bystanders_zones",
 ];
 
 #[test]
@@ -30,7 +32,7 @@ fn every_lesson_answers_its_questions_as_its_text_says() {
         .iter()
         .map(|f| f.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(stems, LESSONS, "lessons/ holds the seven lessons in order");
+    assert_eq!(stems, LESSONS, "lessons/ holds the lessons in order");
     let results: Vec<(String, Vec<String>)> = files
         .par_iter()
         .map(|file| {
