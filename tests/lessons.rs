@@ -541,3 +541,37 @@ fn a_lesson_run_checkpoints_and_resumes_like_any_world() {
     let trace = |d: &str| std::fs::read(format!("{d}/trace.csv")).unwrap();
     assert_eq!(trace(a), trace(b));
 }
+
+/// A highlighted force is a labelled black arrow: the spring's pull k e in lesson 2 (k =
+/// 0.2 N/m on a 2 m error: 0.40 N, pointing at the target), beta an arc labelled with its size.
+#[test]
+fn highlighted_forces_and_beta_are_drawn_and_labelled() {
+    use proxemic::runner::Runner;
+    use proxemic::sim::Sim;
+    let lesson = Lesson::load("lessons/02_impedance_spring.toml").unwrap();
+    let mut runner = Runner::new(Sim::new(lesson.world().clone()));
+    runner.run_until(0.01, &mut []).unwrap();
+    let frame = lesson.frame(runner.sim(), &Default::default(), None);
+    let spring = proxemic::lesson::spring_force_n(runner.sim()).unwrap();
+    assert!(
+        (spring[0] - 0.4).abs() < 0.01 && spring[1].abs() < 1e-6,
+        "{spring:?}"
+    );
+    assert!(
+        frame.labels.iter().any(|l| l.text == "spring k e 0.40 N"),
+        "{:?}",
+        frame.labels
+    );
+    let lesson = Lesson::load("lessons/04_heading_compensator.toml").unwrap();
+    let mut runner = Runner::new(Sim::new(lesson.world().clone()));
+    runner.run_until(7.0, &mut []).unwrap();
+    let frame = lesson.frame(runner.sim(), &Default::default(), None);
+    assert!(
+        frame
+            .labels
+            .iter()
+            .any(|l| l.text.starts_with("beta ") && l.text.ends_with(" rad")),
+        "{:?}",
+        frame.labels
+    );
+}

@@ -21,7 +21,7 @@ use crate::world::lesson::{
     QuestionSpec, prose_problems, unknown_metric, variant_text,
 };
 use crate::world::{World, WorldError, WorldSpec};
-use proxemic_frame::{Disc, Frame, Layers, Polyline, Rgba, palette};
+use proxemic_frame::{Disc, Frame, Label, Layers, Polyline, Rgba, palette};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -721,6 +721,9 @@ impl Lesson {
     }
 }
 
+/// The scale of a highlighted force's arrow, newtons per metre of arrow.
+pub const HIGHLIGHT_N_PER_M: f64 = 0.5;
+
 /// Draws `h` over `frame`: a dashed ring round a zone or a person, the force arrow drawn
 /// thick, or a trace redrawn thick.
 pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: &Highlight) {
@@ -749,13 +752,38 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
         let p = &sim.people()[i];
         ring(frame, p.motion.pose.position(), p.radius_m + 0.15);
     }
-    if h.force.is_some()
-        && let Some([fx, fy]) = sim.output().diagnostics.interaction_force_n
-    {
-        let from = sim.robot_state().pose.position();
-        // The scale the force layer draws at (`Layers::force_n_per_m`'s default).
-        let to = force_arrow_tip(from, [fx, fy], Layers::default().force_n_per_m);
+    let from = sim.robot_state().pose.position();
+    // The follower's forces are fractions of a newton: at the force layer's 50 N per metre
+    // they would hide under the robot, so a highlighted one is drawn at 0.5 N per metre.
+    let n_per_m = HIGHLIGHT_N_PER_M;
+    let labelled_arrow = |frame: &mut Frame, force: [f64; 2], name: &str| {
+        let to = force_arrow_tip(from, force, n_per_m);
         frame.arrow(from, to, 6.0, 0.25, HIGHLIGHT);
+        frame.labels.insert(
+            0,
+            Label {
+                text: format!("{name} {:.2} N", force[0].hypot(force[1])),
+                color: HIGHLIGHT,
+                anchors_in_world_m: vec![to],
+                clearance_m: 0.1,
+            },
+        );
+    };
+    let force = h.force.as_deref();
+    if matches!(force, Some("interaction" | "both"))
+        && let Some(f) = sim.output().diagnostics.interaction_force_n
+    {
+        labelled_arrow(frame, f, "repulsion F_i");
+    }
+    if matches!(force, Some("spring" | "both"))
+        && let Some(f) = spring_force_n(sim)
+    {
+        labelled_arrow(frame, f, "spring k e");
+    }
+    if h.angle.as_deref() == Some("beta")
+        && let Some(t) = sim.target_index()
+    {
+        push_beta(frame, sim, t);
     }
     if let (Some(who), Some(traces)) = (&h.trace, traces) {
         let trace = match who.as_str() {
@@ -771,6 +799,62 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
             });
         }
     }
+}
+
+/// The impedance spring's pull on the robot now, `k R(theta) e` in the world frame, N: the
+/// stiffness times the position error towards the place behind the person (the paper's
+/// followers only; `None` for others).
+pub fn spring_force_n(sim: &Sim) -> Option<[f64; 2]> {
+    use crate::control::ControllerKind;
+    let spec = sim.world().spec.controller_of(0);
+    let k = match spec.kind {
+        ControllerKind::Impedance => spec.impedance.clone().unwrap_or_default().stiffness_npm,
+        ControllerKind::ImpedancePlus => spec.impedance_plus.unwrap_or_default().stiffness_npm,
+        _ => return None,
+    };
+    let [ex, ey] = sim.output().diagnostics.position_error_in_robot_m?;
+    let theta = sim.robot_state().pose.theta_rad;
+    let (c, s) = (theta.cos(), theta.sin());
+    Some([k * (c * ex - s * ey), k * (s * ex + c * ey)])
+}
+
+/// Beta as an angle at the robot: the robot's heading (black) and the target's (blue, moved
+/// to the robot), an arc between them and a label with its size.
+fn push_beta(frame: &mut Frame, sim: &Sim, target: usize) {
+    let at = sim.robot_state().pose.position();
+    let robot = sim.robot_state().pose.theta_rad;
+    let person = sim.people()[target].motion.pose.theta_rad;
+    let beta = crate::math::wrap_angle(robot - person);
+    let ray = |theta: f64, len: f64| [at[0] + len * theta.cos(), at[1] + len * theta.sin()];
+    let line = |to: [f64; 2], color: Rgba| proxemic_frame::Line {
+        from_in_world_m: at,
+        to_in_world_m: to,
+        width: 3.0,
+        width_in_m: false,
+        color,
+        round: true,
+    };
+    frame.lines.push(line(ray(robot, 1.0), HIGHLIGHT));
+    frame.lines.push(line(ray(person, 1.0), palette::BLUE));
+    let n = 24;
+    let points: Vec<[f64; 2]> = (0..=n)
+        .map(|i| ray(person + beta * i as f64 / n as f64, 0.7))
+        .collect();
+    frame.polylines.push(Polyline {
+        alphas: vec![1.0; points.len()],
+        points_in_world_m: points,
+        color: HIGHLIGHT,
+        width_px: 3.0,
+    });
+    frame.labels.insert(
+        0,
+        Label {
+            text: format!("beta {beta:.2} rad"),
+            color: HIGHLIGHT,
+            anchors_in_world_m: vec![ray(person + beta / 2.0, 0.8)],
+            clearance_m: 0.1,
+        },
+    );
 }
 
 fn parse_measured(raw: &str) -> Measured {

@@ -67,9 +67,14 @@ pub struct Highlight {
     /// A person, by `id`.
     #[serde(default)]
     pub person: Option<String>,
-    /// A force: `interaction` (the follower's virtual force F_i).
+    /// A force, drawn as a labelled arrow from the robot: `interaction` (the repulsion F_i
+    /// the follower feels from its target), `spring` (the impedance spring's pull k e
+    /// towards the place behind the person) or `both`.
     #[serde(default)]
     pub force: Option<String>,
+    /// An angle, drawn at the robot: `beta` (its heading against the target's).
+    #[serde(default)]
+    pub angle: Option<String>,
     /// A trace: `robot`, or a person's `id`.
     #[serde(default)]
     pub trace: Option<String>,
@@ -78,7 +83,9 @@ pub struct Highlight {
 /// The zones a caption can highlight.
 pub const HIGHLIGHT_ZONES: [&str; 4] = ["intimate", "threshold", "personal", "social"];
 /// The forces a caption can highlight.
-pub const HIGHLIGHT_FORCES: [&str; 1] = ["interaction"];
+pub const HIGHLIGHT_FORCES: [&str; 3] = ["interaction", "spring", "both"];
+/// The angles a caption can highlight.
+pub const HIGHLIGHT_ANGLES: [&str; 1] = ["beta"];
 
 /// A pause: the run stops at `at_s` and asks the student to predict.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -302,7 +309,7 @@ pub fn question_metric_problems(spec: &WorldSpec, text: &str, names: &[String]) 
 
 fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Highlight) {
     let ids: Vec<&str> = spec.people.iter().map(|p| p.id.as_str()).collect();
-    let given = [&h.zone, &h.person, &h.force, &h.trace]
+    let given = [&h.zone, &h.person, &h.force, &h.trace, &h.angle]
         .iter()
         .filter(|f| f.is_some())
         .count();
@@ -310,7 +317,7 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
         c.fail(
             path,
             format!("a highlight names one thing, this one names {given}"),
-            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }",
+            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }, { angle = .. }",
         );
         return;
     }
@@ -339,6 +346,13 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
     }
     if let Some(t) = &h.trace {
         one_of("trace", t, std::iter::once("robot").chain(ids).collect());
+    }
+    if let Some(a) = &h.angle {
+        if has_target {
+            one_of("angle", a, HIGHLIGHT_ANGLES.to_vec());
+        } else {
+            one_of("angle", a, Vec::new());
+        }
     }
 }
 
