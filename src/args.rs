@@ -121,7 +121,7 @@ pub enum Command {
         /// OUT/answers.md (every question, pause and try-this with its measured answer).
         #[arg(long)]
         worksheet: bool,
-        /// Text size as a multiple of the default (1/30 of the image height): 1.5 for the
+        /// Text size as a multiple of the default (at least 2.1 % of the image height): 1.5 for the
         /// back of a large room.
         #[arg(long, default_value_t = 1.0, value_parser = font_scale)]
         font_scale: f64,

@@ -167,7 +167,7 @@ pub struct Frame {
     /// The legend box (colour -> meaning); none when empty. The renderer puts it in a
     /// corner where it covers neither the arena nor any shape, where there is one.
     pub legend: Vec<LegendEntry>,
-    /// Text size as a multiple of the default, 1/30 of the image (or overlay area) height
+    /// Text size as a multiple of the default, 2.1 % of the image (or overlay area) height
     /// (`--font-scale`); `None` is 1.
     pub font_scale: Option<f64>,
 }

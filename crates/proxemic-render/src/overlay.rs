@@ -75,15 +75,16 @@ pub struct Overlay {
 /// The colour of backing boxes: near-white, translucent enough to hint at what is beneath.
 pub const BACKING: Rgba = Rgba([1.0, 1.0, 1.0, 0.85]);
 
-/// The body text size for an overlay area `height_px` tall: 1/30 of it (36 px at 1080, so
-/// that a projected image reads from the back of a room), 11 px at the least.
+/// The body text size for an overlay area `height_px` tall: 1/30 of it from 11 to 20 px,
+/// and never under 2.1 % of it (23 px at 1080, 45 px at 2160), so that a projected image
+/// reads from the back of a room.
 pub fn text_size_px(height_px: f64) -> f32 {
     scaled_text_size_px(height_px, 1.0)
 }
 
 /// [`text_size_px`] times `scale` (`Frame::font_scale`), 8 px at the least.
 pub fn scaled_text_size_px(height_px: f64, scale: f64) -> f32 {
-    let base = (height_px / 30.0).max(11.0);
+    let base = (height_px / 30.0).clamp(11.0, 20.0).max(0.021 * height_px);
     (base * scale).max(8.0).round() as f32
 }
 
@@ -474,8 +475,8 @@ pub fn legend_spot(
         .unwrap_or(corners[0])
 }
 
-/// Lays out `frame`'s overlay for `view`: bands, stamp, scale bar, legend, then the labels
-/// in the space left.
+/// Lays out `frame`'s overlay for `view`: bands, stamp, scale bar, the labels in the space
+/// left, then the legend where it covers none of them ([`legend_spot`]).
 pub fn layout(frame: &Frame, view: &View) -> Overlay {
     let mut out = Overlay::default();
     let [ox0, mut oy0, ox1, mut oy1] =
@@ -538,6 +539,52 @@ pub fn layout(frame: &Frame, view: &View) -> Overlay {
         }
         out.runs.push(run);
     }
+    if !frame.labels.is_empty() {
+        let boxes: Vec<LabelBox> = frame
+            .labels
+            .iter()
+            .map(|l| LabelBox {
+                size_px: [
+                    text::width_px(&l.text, size) + 2.0 * block.pad_px,
+                    block.height_px(1),
+                ],
+                anchors_px: l
+                    .anchors_in_world_m
+                    .iter()
+                    .map(|&p| view.px_from_world(p))
+                    .collect(),
+                clearance_px: l.clearance_m * view.px_per_m,
+            })
+            .collect();
+        let keep_clear: Vec<([f64; 2], f64)> = frame
+            .keep_clear
+            .iter()
+            .map(|k| {
+                (
+                    view.px_from_world(k.center_in_world_m),
+                    k.radius_m * view.px_per_m,
+                )
+            })
+            .collect();
+        let blocked: Vec<RectPx> = out.boxes.iter().map(|(_, r)| *r).collect();
+        let spots = place(&boxes, &blocked, &keep_clear, [ox0, oy0, ox1, oy1]);
+        for (i, (label, spot)) in frame.labels.iter().zip(spots).enumerate() {
+            match spot {
+                Some(r) => {
+                    out.boxes.push((Item::Label(i), r));
+                    out.runs.push(block.run(
+                        &label.text,
+                        r[0] + block.pad_px,
+                        r[1],
+                        0,
+                        label.color,
+                    ));
+                }
+                None => out.dropped_labels.push(i),
+            }
+        }
+    }
+    // The legend last, where no label went: a label never gives way to it.
     if !frame.legend.is_empty() {
         let swatch_px = (block.line_px * 0.7).round();
         let text_w = frame
@@ -595,51 +642,6 @@ pub fn layout(frame: &Frame, view: &View) -> Overlay {
                 }
             }
             out.runs.push(run);
-        }
-    }
-    if !frame.labels.is_empty() {
-        let boxes: Vec<LabelBox> = frame
-            .labels
-            .iter()
-            .map(|l| LabelBox {
-                size_px: [
-                    text::width_px(&l.text, size) + 2.0 * block.pad_px,
-                    block.height_px(1),
-                ],
-                anchors_px: l
-                    .anchors_in_world_m
-                    .iter()
-                    .map(|&p| view.px_from_world(p))
-                    .collect(),
-                clearance_px: l.clearance_m * view.px_per_m,
-            })
-            .collect();
-        let keep_clear: Vec<([f64; 2], f64)> = frame
-            .keep_clear
-            .iter()
-            .map(|k| {
-                (
-                    view.px_from_world(k.center_in_world_m),
-                    k.radius_m * view.px_per_m,
-                )
-            })
-            .collect();
-        let blocked: Vec<RectPx> = out.boxes.iter().map(|(_, r)| *r).collect();
-        let spots = place(&boxes, &blocked, &keep_clear, [ox0, oy0, ox1, oy1]);
-        for (i, (label, spot)) in frame.labels.iter().zip(spots).enumerate() {
-            match spot {
-                Some(r) => {
-                    out.boxes.push((Item::Label(i), r));
-                    out.runs.push(block.run(
-                        &label.text,
-                        r[0] + block.pad_px,
-                        r[1],
-                        0,
-                        label.color,
-                    ));
-                }
-                None => out.dropped_labels.push(i),
-            }
         }
     }
     out
