@@ -73,6 +73,10 @@ pub enum Command {
         /// control tick (`proxemic resume` does not continue it).
         #[arg(long)]
         mcap: bool,
+        /// Change the world before the run: a dotted path of the world file and one value,
+        /// as `sweep --set` takes them (e.g. controller.impedance.rho_d_m=0.6); repeatable.
+        #[arg(long, value_name = "PATH=VALUE")]
+        set: Vec<String>,
         /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
@@ -108,6 +112,19 @@ pub enum Command {
         /// Animation frames per simulated second.
         #[arg(long, default_value_t = 10.0, value_parser = positive_fps)]
         fps: f64,
+        /// Render a variant: a dotted path of the world file and one value, as `sweep --set`
+        /// takes them (a "try this"); repeatable. The stated answers are the shipped
+        /// lesson's, so a disagreement is reported, not an error.
+        #[arg(long, value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Also write OUT/worksheet.md (the handout without answers, for students) and
+        /// OUT/answers.md (every question, pause and try-this with its measured answer).
+        #[arg(long)]
+        worksheet: bool,
+        /// Text size as a multiple of the default (at least 2.1 % of the image height): 1.5 for the
+        /// back of a large room.
+        #[arg(long, default_value_t = 1.0, value_parser = font_scale)]
+        font_scale: f64,
     },
     /// Draw a recorded run afterwards (also one driven from Python): frames and/or an
     /// animation, simulated again from its world, seed and recorded commands.
@@ -496,6 +513,13 @@ fn room_side_m(text: &str) -> Result<f64, String> {
 
 /// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
 /// 60 nothing plays them faster.
+fn font_scale(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.5..=4.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected a text scale from 0.5 to 4, got {s:?}")),
+    }
+}
+
 fn positive_fps(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),

@@ -16,7 +16,7 @@ pub use compare::{
 };
 pub use sweep::{
     JobError, JobRecord, Journal, Param, Shard, Sweep, SweepIdentity, SweepRow, job_values,
-    merge_csv,
+    merge_csv, parse_set,
 };
 
 /// Why an experiment could not run or write its results.

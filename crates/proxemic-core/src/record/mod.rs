@@ -368,6 +368,16 @@ pub fn run_metrics(world: World, options: RunOptions<'_>) -> Result<Summary, Rec
     run_metrics_with(world, options, &mut [])
 }
 
+/// [`run_metrics`], with `observer` shown every step and tick too (a lesson keeps the trace
+/// it quotes this way, without writing it to a file).
+pub fn run_metrics_observed(
+    world: World,
+    options: RunOptions<'_>,
+    observer: &mut dyn Observer,
+) -> Result<Summary, RecordError> {
+    run_metrics_with(world, options, &mut [observer])
+}
+
 /// [`run_metrics`] with `extra` observers after the metrics (the benchmark suite's episode
 /// metrics, say); an error from one ends the run with that error.
 pub fn run_metrics_with(

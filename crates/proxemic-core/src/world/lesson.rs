@@ -38,6 +38,10 @@ pub struct LessonSpec {
     /// Questions whose answers are measured.
     #[serde(default)]
     pub questions: Vec<QuestionSpec>,
+    /// Runs the prose quotes besides the lesson's own, by name: each a set of changes as a
+    /// question's `set` (`{name/metric}` in the text reads one, [`crate::lesson::prose`]).
+    #[serde(default)]
+    pub runs: BTreeMap<String, BTreeMap<String, toml::Value>>,
 }
 
 /// A caption shown from `at_s` until the next caption's `at_s` (or the end).
@@ -63,9 +67,14 @@ pub struct Highlight {
     /// A person, by `id`.
     #[serde(default)]
     pub person: Option<String>,
-    /// A force: `interaction` (the follower's virtual force F_i).
+    /// A force, drawn as a labelled arrow from the robot: `interaction` (the repulsion F_i
+    /// the follower feels from its target), `spring` (the impedance spring's pull k e
+    /// towards the place behind the person) or `both`.
     #[serde(default)]
     pub force: Option<String>,
+    /// An angle, drawn at the robot: `beta` (its heading against the target's).
+    #[serde(default)]
+    pub angle: Option<String>,
     /// A trace: `robot`, or a person's `id`.
     #[serde(default)]
     pub trace: Option<String>,
@@ -74,7 +83,9 @@ pub struct Highlight {
 /// The zones a caption can highlight.
 pub const HIGHLIGHT_ZONES: [&str; 4] = ["intimate", "threshold", "personal", "social"];
 /// The forces a caption can highlight.
-pub const HIGHLIGHT_FORCES: [&str; 1] = ["interaction"];
+pub const HIGHLIGHT_FORCES: [&str; 3] = ["interaction", "spring", "both"];
+/// The angles a caption can highlight.
+pub const HIGHLIGHT_ANGLES: [&str; 1] = ["beta"];
 
 /// A pause: the run stops at `at_s` and asks the student to predict.
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
@@ -84,6 +95,9 @@ pub struct PauseSpec {
     pub at_s: f64,
     /// The question put to the student.
     pub ask: String,
+    /// What happens next, for the teacher's key (placeholders give the measured numbers).
+    #[serde(default)]
+    pub answer: String,
 }
 
 /// A parameter change for the student to try.
@@ -94,6 +108,13 @@ pub struct TryThisSpec {
     pub text: String,
     /// Dotted paths into the world file and their new values, as `sweep --set` takes them.
     pub set: BTreeMap<String, toml::Value>,
+    /// The metric that answers it (a column as a question's `metric`), measured on the
+    /// change's run and on the lesson's for the key.
+    #[serde(default)]
+    pub metric: Option<String>,
+    /// What the change shows, for the teacher's key (placeholders give the measured numbers).
+    #[serde(default)]
+    pub answer: String,
 }
 
 /// How a question compares its metric with `value` (or `range`).
@@ -271,14 +292,24 @@ pub fn question_metric_problems(spec: &WorldSpec, text: &str, names: &[String]) 
     let doc = SpannedDoc::parse(text);
     super::validate::problems_of(&doc, |c| {
         for (i, q) in lesson.questions.iter().enumerate() {
-            check_question_metric(c, &format!("lesson.questions[{i}]"), q, names);
+            check_metric_name(
+                c,
+                &format!("lesson.questions[{i}].metric"),
+                &q.metric,
+                names,
+            );
+        }
+        for (i, t) in lesson.try_this.iter().enumerate() {
+            if let Some(m) = &t.metric {
+                check_metric_name(c, &format!("lesson.try_this[{i}].metric"), m, names);
+            }
         }
     })
 }
 
 fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Highlight) {
     let ids: Vec<&str> = spec.people.iter().map(|p| p.id.as_str()).collect();
-    let given = [&h.zone, &h.person, &h.force, &h.trace]
+    let given = [&h.zone, &h.person, &h.force, &h.trace, &h.angle]
         .iter()
         .filter(|f| f.is_some())
         .count();
@@ -286,7 +317,7 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
         c.fail(
             path,
             format!("a highlight names one thing, this one names {given}"),
-            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }",
+            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }, { angle = .. }",
         );
         return;
     }
@@ -315,6 +346,13 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
     }
     if let Some(t) = &h.trace {
         one_of("trace", t, std::iter::once("robot").chain(ids).collect());
+    }
+    if let Some(a) = &h.angle {
+        if has_target {
+            one_of("angle", a, HIGHLIGHT_ANGLES.to_vec());
+        } else {
+            one_of("angle", a, Vec::new());
+        }
     }
 }
 
@@ -392,35 +430,119 @@ fn check_question(c: &mut Checker<'_, '_>, path: &str, q: &QuestionSpec) {
     }
 }
 
-/// Whether a run of the world gives the question's metric (one of `names`).
-fn check_question_metric(c: &mut Checker<'_, '_>, path: &str, q: &QuestionSpec, names: &[String]) {
-    if !names.iter().any(|n| n == &q.metric) {
-        let root = q.metric.split('.').next().unwrap_or("");
+/// Whether a run of the world gives `metric` (one of `names`).
+fn check_metric_name(c: &mut Checker<'_, '_>, path: &str, metric: &str, names: &[String]) {
+    if let Some((why, help)) = unknown_metric(metric, names) {
+        c.fail(path, why, help);
+    }
+}
+
+/// Why `metric` is none of `names`, and what would be: `None` when it is one.
+pub fn unknown_metric(metric: &str, names: &[String]) -> Option<(String, String)> {
+    if !names.iter().any(|n| n == metric) {
+        let root = metric.split('.').next().unwrap_or("");
         let near: Vec<&str> = names
             .iter()
             .filter(|n| n.starts_with(root) && !root.is_empty())
             .map(String::as_str)
             .take(24)
             .collect();
-        c.fail(
-            &format!("{path}.metric"),
-            format!("runs of this world have no metric {:?}", q.metric),
+        return Some((
+            format!("runs of this world have no metric {metric:?}"),
             if near.is_empty() {
                 "use a column of summary.json's metrics as `proxemic sweep` names them, e.g. following.intimate_zone_entries".to_string()
             } else {
                 format!("one of: {}", near.join(", "))
             },
-        );
+        ));
     }
+    None
 }
 
-/// The world text with `set` applied (`[lesson]` left out), as a sweep job makes it. A
+/// Every field of the lesson that is prose a student reads (and so may hold placeholders),
+/// by its path, e.g. `lesson.captions[2].text`.
+pub fn prose_fields(lesson: &LessonSpec) -> Vec<(String, &str)> {
+    let mut out: Vec<(String, &str)> = vec![("lesson.title".into(), lesson.title.as_str())];
+    for (i, l) in lesson.learn.iter().enumerate() {
+        out.push((format!("lesson.learn[{i}]"), l));
+    }
+    out.push(("lesson.paper".into(), &lesson.paper));
+    out.push(("lesson.sandbox".into(), &lesson.sandbox));
+    for (i, k) in lesson.captions.iter().enumerate() {
+        out.push((format!("lesson.captions[{i}].text"), &k.text));
+    }
+    for (i, p) in lesson.pauses.iter().enumerate() {
+        out.push((format!("lesson.pauses[{i}].ask"), &p.ask));
+        out.push((format!("lesson.pauses[{i}].answer"), &p.answer));
+    }
+    for (i, t) in lesson.try_this.iter().enumerate() {
+        out.push((format!("lesson.try_this[{i}].text"), &t.text));
+        out.push((format!("lesson.try_this[{i}].answer"), &t.answer));
+    }
+    for (i, q) in lesson.questions.iter().enumerate() {
+        out.push((format!("lesson.questions[{i}].text"), &q.text));
+        out.push((format!("lesson.questions[{i}].explain"), &q.explain));
+    }
+    out
+}
+
+/// A problem inside a prose field: the piece of its text (`raw`, found in the field's source
+/// after the field's earlier problems), what is wrong and what would be valid.
+#[derive(Debug, Clone)]
+pub struct ProseProblem {
+    /// The offending text as it stands in the field.
+    pub raw: String,
+    /// What is wrong.
+    pub message: String,
+    /// What would be valid.
+    pub help: String,
+}
+
+/// The problems `check` finds in each prose field of the lesson ([`prose_fields`]), each
+/// placed at its own text in `text`, the world's source, so that it names line and column.
+pub fn prose_problems(
+    spec: &WorldSpec,
+    text: &str,
+    mut check: impl FnMut(&str) -> Vec<ProseProblem>,
+) -> Vec<Problem> {
+    let Some(lesson) = &spec.lesson else {
+        return Vec::new();
+    };
+    let doc = SpannedDoc::parse(text);
+    let mut out = Vec::new();
+    for (path, field) in prose_fields(lesson) {
+        let span = doc.span_of(&path);
+        let mut from = span.start;
+        for p in check(field) {
+            let source = doc.source();
+            // The piece as written; a field with escapes may not hold it verbatim, and then
+            // the problem points at the field.
+            let at = source
+                .get(from..span.end)
+                .and_then(|s| s.find(&p.raw))
+                .map(|i| from + i);
+            let place = match at {
+                Some(i) => {
+                    from = i + p.raw.len();
+                    i..i + p.raw.len()
+                }
+                None => span.clone(),
+            };
+            out.push(doc.problem(&path, place, p.message, Some(p.help)));
+        }
+    }
+    out
+}
+
+/// Changes of a world: dotted paths of its file and their new values, as `sweep --set`
+/// takes them.
+pub type Changes = BTreeMap<String, toml::Value>;
+
+/// The world text with `set` applied (`[lesson]` left out), as a sweep job makes it and
+/// `proxemic run --set` runs it. A
 /// change of `controller.kind` drops the parameter tables of the other kinds
 /// ([`super::set_path`]), so that a lesson can switch followers in one line.
-pub(crate) fn variant_text(
-    text: &str,
-    set: &BTreeMap<String, toml::Value>,
-) -> Result<String, VariantError> {
+pub fn variant_text(text: &str, set: &Changes) -> Result<String, VariantError> {
     let mut doc: toml::Table = toml::from_str(text).map_err(VariantError::Parse)?;
     doc.remove("lesson");
     for (path, value) in set {
@@ -456,6 +578,12 @@ pub(super) fn check_variants(c: &mut Checker<'_, '_>, text: &str, lesson: &Lesso
                 .iter()
                 .enumerate()
                 .map(|(i, q)| (format!("lesson.questions[{i}].set"), &q.set)),
+        )
+        .chain(
+            lesson
+                .runs
+                .iter()
+                .map(|(name, set)| (format!("lesson.runs.{name}"), set)),
         );
     for (path, set) in sets {
         if set.is_empty() {
