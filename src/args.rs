@@ -48,27 +48,13 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
-        /// Render a PNG every EVERY control ticks into OUT/frames/ (needs a GPU adapter; Mesa's
-        /// software ones do).
-        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
-        frames: Option<u64>,
-        /// Write OUT/animation.gif of the run, one frame every --frames ticks (5 without it).
-        #[arg(long)]
-        animation: bool,
-        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
-        /// arena.
-        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
-        follow: Option<f64>,
+        /// `--frames`, `--animation`, `--size`, `--follow`, `--no-labels`.
+        #[command(flatten)]
+        frames: FrameArgs,
         /// Write OUT/checkpoint.bin every S simulated seconds (and when stopped with Ctrl-C):
         /// the whole simulation state, from which `proxemic resume` continues the run.
         #[arg(long, value_name = "S", value_parser = positive_seconds)]
         checkpoint_every: Option<f64>,
-        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
-        #[arg(long)]
-        no_labels: bool,
         /// Also write OUT/run.mcap for Foxglove: the scene, transforms and trace rows at every
         /// control tick (`proxemic resume` does not continue it).
         #[arg(long)]
@@ -134,23 +120,10 @@ pub enum Command {
         /// Output folder (default: RUN_DIR).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Render a PNG every EVERY control ticks into OUT/frames/.
-        #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
-        frames: Option<u64>,
-        /// Write OUT/animation.gif, one frame every --frames ticks (5 without it); the default
-        /// without --frames.
-        #[arg(long)]
-        animation: bool,
-        /// Image size of frames and animation, WIDTHxHEIGHT pixels.
-        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
-        size: [u32; 2],
-        /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
-        /// arena.
-        #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
-        follow: Option<f64>,
-        /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
-        #[arg(long)]
-        no_labels: bool,
+        /// `--frames`, `--animation` (the default without `--frames`), `--size`, `--follow`,
+        /// `--no-labels`.
+        #[command(flatten)]
+        frames: FrameArgs,
     },
     /// Render one moment of a world to a PNG.
     Snapshot {
@@ -295,6 +268,28 @@ pub enum SuiteCommand {
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
     },
+}
+
+/// What a run draws besides its files: `run`'s and `render`'s frame options.
+#[derive(clap::Args, Debug, Clone)]
+pub struct FrameArgs {
+    /// Render a PNG every EVERY control ticks into OUT/frames/ (needs a GPU adapter; Mesa's
+    /// software ones do).
+    #[arg(long, value_name = "EVERY", value_parser = clap::value_parser!(u64).range(1..))]
+    pub frames: Option<u64>,
+    /// Write OUT/animation.gif of the run, one frame every --frames ticks (5 without it).
+    #[arg(long)]
+    pub animation: bool,
+    /// Image size of frames and animation, WIDTHxHEIGHT pixels.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    pub size: [u32; 2],
+    /// Centre frames on the robot at this zoom (pixels per metre) instead of fitting the
+    /// arena.
+    #[arg(long, value_name = "PX_PER_M", value_parser = positive_px_per_m)]
+    pub follow: Option<f64>,
+    /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
+    #[arg(long)]
+    pub no_labels: bool,
 }
 
 /// World settings that most subcommands let the command line override.

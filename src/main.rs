@@ -6,7 +6,7 @@ mod cli;
 
 use clap::Parser;
 use cli::run::{RunFrames, SnapshotView};
-use cli::{Bench, Cli, Command, SuiteCommand, SweepCommand};
+use cli::{Bench, Cli, Command, FrameArgs, SuiteCommand, SweepCommand};
 use miette::Result;
 use std::process::ExitCode;
 
@@ -47,23 +47,12 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             world,
             out,
             frames,
-            animation,
-            size,
-            follow,
             checkpoint_every,
-            no_labels,
             mcap,
             set,
             overrides,
         } => {
-            let frames = RunFrames {
-                every_ticks: frames,
-                animation,
-                size_px: size,
-                follow_px_per_m: follow,
-                labels: !no_labels,
-                mcap,
-            };
+            let frames = run_frames(frames, mcap);
             // The subcommands whose exit code says more than success or error.
             return cli::run::run(&world, &out, &frames, checkpoint_every, &set, &overrides);
         }
@@ -114,21 +103,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             run_dir,
             out,
             frames,
-            animation,
-            size,
-            follow,
-            no_labels,
-        } => {
-            let frames = RunFrames {
-                every_ticks: frames,
-                animation,
-                size_px: size,
-                follow_px_per_m: follow,
-                labels: !no_labels,
-                mcap: false,
-            };
-            cli::render::render(&run_dir, out, &frames)
-        }
+        } => cli::render::render(&run_dir, out, &run_frames(frames, false)),
         Command::Compare {
             world,
             controllers,
@@ -262,4 +237,16 @@ fn ensure_runtime_dir() -> Option<tempfile::TempDir> {
     // read the environment while it changes.
     unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir.path()) };
     Some(dir)
+}
+
+/// The frames a run draws, from the command line's frame options.
+fn run_frames(f: FrameArgs, mcap: bool) -> RunFrames {
+    RunFrames {
+        every_ticks: f.frames,
+        animation: f.animation,
+        size_px: f.size,
+        follow_px_per_m: f.follow,
+        labels: !f.no_labels,
+        mcap,
+    }
 }
