@@ -153,7 +153,9 @@ fn near_misses_count_entries_into_the_band() {
     assert!((m.near_miss_s - 4.0 * DT).abs() < 1e-12);
 }
 
-/// Metrics of a run with a target, `covered_s` long, with `person` contacts.
+/// Metrics of a run with a target, `covered_s` long, with `person` contacts; its
+/// `following.success` is what `Metrics::finish` gives such a run ending 2 m from the target
+/// (no contact: success), which the suite's `success` column reports.
 fn base(person_contacts: u64) -> Metrics {
     let mut b = Metrics::empty(&["target".to_string()], true, 1.0);
     b.covered_s = 10.0;
@@ -165,6 +167,7 @@ fn base(person_contacts: u64) -> Metrics {
     f.target_heading_change_rad = 1.0;
     f.min_rho_m = 0.9;
     f.rho_error_rms_run_m = Some(0.2);
+    f.success = person_contacts == 0;
     b.bystanders.closest_m = 0.7;
     b.collisions = vec![
         Collisions {
@@ -216,10 +219,18 @@ fn the_columns_combine_both_metrics() {
         value(&columns(&base(1), &e), "collisions_person"),
         Some(1.0)
     );
+    // Ending 3.6 m or more from the target is a timeout, and no success (which
+    // `Metrics::finish` decides: tests/sight.rs runs it).
     e.end_rho_m = Some(3.6);
-    let lost = columns(&base(0), &e);
+    let mut lost_base = base(0);
+    lost_base.following.as_mut().unwrap().success = false;
+    let lost = columns(&lost_base, &e);
     assert_eq!(
         (value(&lost, "success"), value(&lost, "timeout")),
         (Some(0.0), Some(1.0))
     );
+    // Without a target there is no success.
+    let mut alone = base(0);
+    alone.following = None;
+    assert_eq!(value(&columns(&alone, &e), "success"), Some(0.0));
 }
