@@ -217,7 +217,7 @@ def run_suite(
     controllers: Mapping[str, _Controller | None],
     suite: str = "follow-v1",
     seeds: int = 20,
-    out: str | PathLike[str] = "bench-out",
+    out: str | PathLike[str] = ...,
     shard: str = "0/1",
     resume: bool = False,
     jobs: int | None = None,
