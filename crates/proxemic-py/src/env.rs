@@ -236,6 +236,9 @@ pub struct FollowCore {
     pub(crate) layout: Layout,
     /// Bounds of the action, `[[v_lo, w_lo], [v_hi, w_hi]]`.
     bounds: [[f64; 2]; 2],
+    /// Actions are in [-1, 1] (0 stops, +-1 the bounds, linear on each side), else in the
+    /// bounds' own units.
+    pub(crate) normalize_actions: bool,
     /// Bounds of each observation entry, low then high; observations are clipped into them.
     pub(crate) observation_bounds: (Vec<f32>, Vec<f32>),
     /// The recent paths, kept only for an env that renders.
@@ -287,6 +290,7 @@ impl FollowCore {
             weights,
             layout,
             bounds,
+            normalize_actions: false,
         })
     }
 
@@ -323,7 +327,9 @@ impl FollowCore {
         Ok(())
     }
 
-    /// One control period with the command `action` (clipped to the bounds).
+    /// One control period with `action`: normalised (clipped to [-1, 1], then 0 stop and
+    /// +-1 the bounds, linear on each side) or a command clipped to the bounds; a non-finite
+    /// entry is 0.
     pub(crate) fn step(&mut self, action: [f64; 2]) -> StepOut {
         let clip = |k: usize| {
             let a = if action[k].is_finite() {
@@ -331,7 +337,13 @@ impl FollowCore {
             } else {
                 0.0
             };
-            a.clamp(self.bounds[0][k], self.bounds[1][k])
+            let (low, high) = (self.bounds[0][k], self.bounds[1][k]);
+            if self.normalize_actions {
+                let a = a.clamp(-1.0, 1.0);
+                if a >= 0.0 { a * high } else { -a * low }
+            } else {
+                a.clamp(low, high)
+            }
         };
         self.action.set(Command {
             v_ref: clip(0),
@@ -477,6 +489,7 @@ pub(crate) fn core_from_args(
     weights: &HashMap<String, f64>,
     action_low: [f64; 2],
     action_high: [f64; 2],
+    normalize_actions: bool,
 ) -> PyResult<FollowCore> {
     // NaN bounds fail too.
     if !(0..2).all(|k| action_low[k] < action_high[k]) {
@@ -493,6 +506,10 @@ pub(crate) fn core_from_args(
         },
         [action_low, action_high],
     )
+    .map(|core| FollowCore {
+        normalize_actions,
+        ..core
+    })
     .map_err(PyValueError::new_err)
 }
 
@@ -507,7 +524,7 @@ pub struct PyFollowCore {
 impl PyFollowCore {
     /// An environment on `world`; see `FollowEnv` for the arguments.
     #[new]
-    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high))]
+    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false))]
     fn new(
         world: PyRef<'_, PyWorld>,
         lidar_sectors: usize,
@@ -515,6 +532,7 @@ impl PyFollowCore {
         weights: HashMap<String, f64>,
         action_low: [f64; 2],
         action_high: [f64; 2],
+        normalize_actions: bool,
     ) -> PyResult<PyFollowCore> {
         Ok(PyFollowCore {
             core: core_from_args(
@@ -524,6 +542,7 @@ impl PyFollowCore {
                 &weights,
                 action_low,
                 action_high,
+                normalize_actions,
             )?,
             painter: Painter::default(),
         })
@@ -548,14 +567,11 @@ impl PyFollowCore {
     /// `[robot]`'s metrics of the episode so far, as `summary.json`'s `metrics` would hold
     /// them if the episode ended now (None before `keep_metrics`).
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let Some(m) = &self.core.metrics else {
-            return Ok(None);
-        };
-        let mut m = m.clone();
-        m.finish(self.core.runner.sim());
-        let json = serde_json::to_string(&m)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        Ok(Some(py.import("json")?.call_method1("loads", (json,))?))
+        self.core
+            .metrics
+            .as_ref()
+            .map(|m| crate::sim::metrics_now(py, m, self.core.runner.sim()))
+            .transpose()
     }
 
     /// Keeps the recent paths from the next reset on, for `render`.

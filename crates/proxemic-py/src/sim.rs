@@ -340,6 +340,18 @@ pub fn external_controllers(
     Ok(out)
 }
 
+/// Running `metrics` as `summary.json` would hold them if `sim`'s run ended now, as a dict.
+pub fn metrics_now<'py>(
+    py: Python<'py>,
+    metrics: &Metrics,
+    sim: &Sim,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut m = metrics.clone();
+    m.finish(sim);
+    let json = serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (json,))
+}
+
 /// Raises the error a Python controller raised, if one did.
 pub fn raise_controller_error(error: &ErrorSlot) -> PyResult<()> {
     match error.lock().expect("the error slot").take() {
@@ -447,10 +459,7 @@ impl PySim {
             Some(r) => self.robot_index(r)?,
             None => 0,
         };
-        let mut m = self.metrics[i].clone();
-        m.finish(self.runner.sim());
-        let json = serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        py.import("json")?.call_method1("loads", (json,))
+        metrics_now(py, &self.metrics[i], self.runner.sim())
     }
 
     /// The whole state of the run now (simulation, random generators, the metrics so far),

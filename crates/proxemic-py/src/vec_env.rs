@@ -108,7 +108,9 @@ impl PyFollowVecCore {
 impl PyFollowVecCore {
     /// `num_envs` environments on `world`; see `FollowEnv` for the other arguments.
     #[new]
-    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high))]
+    // The Python constructor's arguments, one for one.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false))]
     fn new(
         world: PyRef<'_, PyWorld>,
         num_envs: usize,
@@ -117,6 +119,7 @@ impl PyFollowVecCore {
         weights: HashMap<String, f64>,
         action_low: [f64; 2],
         action_high: [f64; 2],
+        normalize_actions: bool,
     ) -> PyResult<PyFollowVecCore> {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
@@ -130,6 +133,7 @@ impl PyFollowVecCore {
                     &weights,
                     action_low,
                     action_high,
+                    normalize_actions,
                 )?;
                 let obs = vec![0.0; core.layout.len()];
                 Ok(Mutex::new(Slot {

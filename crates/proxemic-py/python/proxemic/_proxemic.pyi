@@ -154,6 +154,7 @@ class FollowCore:
         weights: Mapping[str, float],
         action_low: Sequence[float],
         action_high: Sequence[float],
+        normalize_actions: bool = False,
     ) -> FollowCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(
@@ -185,6 +186,7 @@ class FollowVecCore:
         weights: Mapping[str, float],
         action_low: Sequence[float],
         action_high: Sequence[float],
+        normalize_actions: bool = False,
     ) -> FollowVecCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(

@@ -102,13 +102,6 @@ class EnvOptions:
         return spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
 
 
-def _commands(actions: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Normalised actions (clipped to [-1, 1]) as commands: 0 is stop, 1 ``high`` and -1
-    ``low``, linear on each side, so the policy's initial mean (0) is a robot at rest."""
-    a = np.clip(actions, -1.0, 1.0)
-    return np.where(a >= 0.0, a * high, -a * low)
-
-
 def _observation_space(bounds: tuple[np.ndarray, np.ndarray]) -> spaces.Box:
     low, high = bounds
     return spaces.Box(np.asarray(low, np.float32), np.asarray(high, np.float32),
@@ -167,13 +160,12 @@ class FollowEnv(gymnasium.Env):
         self.metadata = {**self.metadata, "render_fps": self.world.spec["run"]["control_hz"]}
         # None before the first reset, then whether the episode has ended.
         self._ended: bool | None = None
-        self._low, self._high = self.options.command_bounds(self.world)
-        self._normalize = self.options.normalize_actions
-        self._low_f, self._high_f = self._low.tolist(), self._high.tolist()
-        self.action_space = self.options.action_space(self._low, self._high)
+        low, high = self.options.command_bounds(self.world)
+        self.action_space = self.options.action_space(low, high)
         o = self.options
+        # The core scales normalised actions (for the vector env too).
         self._core = FollowCore(self.world, o.lidar_sectors, o.nearby_people, o.weights(),
-                                list(self._low), list(self._high))
+                                list(low), list(high), o.normalize_actions)
         self.observation_space = _observation_space(self._core.observation_bounds)
         if render_mode is not None:
             self._core.keep_traces()
@@ -241,12 +233,6 @@ class FollowEnv(gymnasium.Env):
             a, b = action.tolist()
         else:
             a, b = np.asarray(action, dtype=np.float64).reshape(2).tolist()
-        if self._normalize:
-            # Plain floats: numpy's clip and where on two entries would cost more than the
-            # rest of the step's Python.
-            a, b = min(max(a, -1.0), 1.0), min(max(b, -1.0), 1.0)
-            a = a * self._high_f[0] if a >= 0.0 else -a * self._low_f[0]
-            b = b * self._high_f[1] if b >= 0.0 else -b * self._low_f[1]
         out = self._core.step(a, b)
         self._ended = out[2] or out[3]
         return out
@@ -266,11 +252,11 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
         self.world = _world(world)
         self.num_envs = num_envs
         self.options = EnvOptions(**options)
-        self._low, self._high = self.options.command_bounds(self.world)
+        low, high = self.options.command_bounds(self.world)
         o = self.options
         self._core = FollowVecCore(self.world, num_envs, o.lidar_sectors, o.nearby_people,
-                                   o.weights(), list(self._low), list(self._high))
-        self.single_action_space = self.options.action_space(self._low, self._high)
+                                   o.weights(), list(low), list(high), o.normalize_actions)
+        self.single_action_space = self.options.action_space(low, high)
         self.single_observation_space = _observation_space(self._core.observation_bounds)
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
         self.observation_space = gymnasium.vector.utils.batch_space(
@@ -304,8 +290,6 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
 
     def step(self, actions):
         a = np.ascontiguousarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
-        if self.options.normalize_actions:
-            a = np.ascontiguousarray(_commands(a, self._low, self._high))
         obs, rewards, terminated, truncated = self._core.step(a)
         return obs, rewards, terminated, truncated, self._core.infos()
 
