@@ -2,7 +2,7 @@
 //! side (a table) and their robot paths drawn over the world in one image (`compare.png`).
 
 use super::Overrides;
-use super::shared::load;
+use super::shared::{load, read_columns};
 use miette::{IntoDiagnostic, Result};
 use proxemic::experiment::{self, CompareOptions, CompareRun};
 use proxemic::math::Pose2;
@@ -297,7 +297,8 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
         })
         .collect::<Result<Vec<_>>>()?;
     let size_px = [1280, 720];
-    let image = if experiment::people_react(world) {
+    let panels = experiment::people_react(world);
+    let image = if panels {
         let n = runs.len() as u32;
         let cols = (n as f64).sqrt().ceil() as u32;
         let rows = n.div_ceil(cols);
@@ -335,7 +336,7 @@ fn compare_image(world: &World, runs: &[CompareRun], file: &Path) -> Result<()> 
         .zip(PATH_COLORS.iter().cycle())
         .map(|(r, (_, name))| format!("{} = {name}", r.kind.as_str()))
         .collect();
-    let layout = if experiment::people_react(world) {
+    let layout = if panels {
         " (one panel each: people react to the robot, so each met its own)"
     } else {
         ""
@@ -356,26 +357,11 @@ fn at_end(world: &World) -> Result<(proxemic::sim::Sim, Traces)> {
 
 /// The robot's poses of a trace file, oldest first (NaN where a cell does not parse).
 fn robot_path(trace: &Path) -> Result<Vec<Pose2>> {
-    let mut reader = csv::Reader::from_path(trace).into_diagnostic()?;
-    let header = reader.headers().into_diagnostic()?.clone();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| miette::miette!("{}: no {name} column", trace.display()))
-    };
-    let (ix, iy, itheta) = (
-        col("robot_x_m")?,
-        col("robot_y_m")?,
-        col("robot_theta_rad")?,
-    );
-    let mut poses = Vec::new();
-    for r in reader.records() {
-        let r = r.into_diagnostic()?;
-        let value = |i: usize| r[i].parse::<f64>().unwrap_or(f64::NAN);
-        poses.push(Pose2::new(value(ix), value(iy), value(itheta)));
-    }
-    Ok(poses)
+    let rows = read_columns(trace, &["robot_x_m", "robot_y_m", "robot_theta_rad"])?;
+    Ok(rows
+        .into_iter()
+        .map(|v| Pose2::new(v[0], v[1], v[2]))
+        .collect())
 }
 
 /// Copies `panel` into `canvas` with its top-left corner at `at_px`, clipped to the canvas.

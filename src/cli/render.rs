@@ -10,14 +10,15 @@
 //! difference is reported (and a warning given past 1 cm).
 
 use super::run::{FrameCapture, RunFrames, layers};
-use super::shared::camera_for;
+use super::shared::{camera_for, load, read_columns};
+use super::{Overrides, PlantArg};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::control::{Command, Controller, Observation, Output};
 use proxemic::render::{AnimationFormat, AnimationOutputs, AnimationWriter, Capture, Offscreen};
 use proxemic::runner::{Observer, ObserverError, Runner};
 use proxemic::sim::{ExternalControllers, Sim};
 use proxemic::view::Traces;
-use proxemic::world::{PlantKind, World};
+use proxemic::world::World;
 use std::path::{Path, PathBuf};
 
 /// A past distance between a replayed and a recorded robot pose that is worth a warning, m.
@@ -31,51 +32,25 @@ struct Row {
     command: Command,
 }
 
-/// Reads the rows of a trace file.
+/// Reads the rows of a trace file, up to its first non-finite one (a diverged run's last row:
+/// nothing after it can be replayed).
 fn read_trace(path: &Path) -> Result<Vec<Row>> {
-    let mut reader = csv::Reader::from_path(path)
-        .into_diagnostic()
-        .wrap_err_with(|| format!("cannot read {}", path.display()))?;
-    let header = reader.headers().into_diagnostic()?.clone();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| miette::miette!("{}: no {name} column", path.display()))
-    };
-    let cols = [
-        col("time_s")?,
-        col("robot_x_m")?,
-        col("robot_y_m")?,
-        col("v_ref")?,
-        col("w_ref")?,
-    ];
-    let mut rows = Vec::new();
-    for (line, record) in reader.records().enumerate() {
-        let record = record.into_diagnostic()?;
-        let v: Vec<f64> = cols
-            .iter()
-            .map(|&i| record[i].parse::<f64>().unwrap_or(f64::NAN))
-            .collect();
-        if v.iter().any(|x| !x.is_finite()) {
-            // A diverged run's last row: nothing after it can be replayed.
-            tracing::info!(
-                "{}:{}: a non-finite row ends the replay",
-                path.display(),
-                line + 2
-            );
-            break;
-        }
-        rows.push(Row {
+    let rows = read_columns(
+        path,
+        &["time_s", "robot_x_m", "robot_y_m", "v_ref", "w_ref"],
+    )?;
+    Ok(rows
+        .into_iter()
+        .take_while(|v| v.iter().all(|x| x.is_finite()))
+        .map(|v| Row {
             time_s: v[0],
             pose: [v[1], v[2]],
             command: Command {
                 v_ref: v[3],
                 w_ref: v[4],
             },
-        });
-    }
-    Ok(rows)
+        })
+        .collect())
 }
 
 /// An external robot's controller in the replay: the command its trace holds for each tick.
@@ -139,7 +114,25 @@ fn world_of(run_dir: &Path, summary: &serde_json::Value) -> Result<World> {
     } else {
         PathBuf::from(summary["world"]["file"].as_str().unwrap_or_default())
     };
-    let mut world = World::load(&file).map_err(super::shared::world_report)?;
+    let number = |key: &str| {
+        summary[key]
+            .as_f64()
+            .ok_or_else(|| miette::miette!("summary.json has no {key}"))
+    };
+    // The run's seed, duration and plant, as the command line would override them.
+    let overrides = Overrides {
+        seed: Some(
+            summary["seed"]
+                .as_u64()
+                .ok_or_else(|| miette::miette!("summary.json has no seed"))?,
+        ),
+        duration: Some(number("requested_duration_s")?),
+        plant: Some(match summary["plant"].as_str() {
+            Some("model") => PlantArg::Model,
+            _ => PlantArg::Physics,
+        }),
+    };
+    let world = load(&file, &overrides)?;
     if world.sha256 != recorded {
         miette::bail!(
             "{} changed since the run (SHA-256 {}, the run's {recorded}): render needs the world \
@@ -148,19 +141,6 @@ fn world_of(run_dir: &Path, summary: &serde_json::Value) -> Result<World> {
             world.sha256
         );
     }
-    let number = |key: &str| {
-        summary[key]
-            .as_f64()
-            .ok_or_else(|| miette::miette!("summary.json has no {key}"))
-    };
-    world.spec.run.seed = summary["seed"]
-        .as_u64()
-        .ok_or_else(|| miette::miette!("summary.json has no seed"))?;
-    world.spec.run.duration_s = number("requested_duration_s")?;
-    world.spec.plant = match summary["plant"].as_str() {
-        Some("model") => PlantKind::Model,
-        _ => PlantKind::Physics,
-    };
     Ok(world)
 }
 

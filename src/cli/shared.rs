@@ -2,7 +2,7 @@
 //! rendering world errors, the camera of `--follow` and the report of a run.
 
 use super::{Overrides, PlantArg};
-use miette::Result;
+use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::metrics::Metrics;
 use proxemic::record::RunReport;
 use proxemic::render::Camera;
@@ -210,4 +210,32 @@ fn collisions_line(m: &Metrics) -> String {
     } else {
         hits.join(", ")
     }
+}
+
+/// The named columns of a CSV file (a trace), row by row, in the order of `names`; a cell
+/// that is empty or not a number reads NaN. A missing column is an error naming the file.
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>> {
+    let mut reader = csv::Reader::from_path(path)
+        .into_diagnostic()
+        .wrap_err_with(|| format!("cannot read {}", path.display()))?;
+    let header = reader.headers().into_diagnostic()?.clone();
+    let cols = names
+        .iter()
+        .map(|name| {
+            header
+                .iter()
+                .position(|h| h == *name)
+                .ok_or_else(|| miette::miette!("{}: no {name} column", path.display()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    reader
+        .records()
+        .map(|record| {
+            let record = record.into_diagnostic()?;
+            Ok(cols
+                .iter()
+                .map(|&i| record[i].parse::<f64>().unwrap_or(f64::NAN))
+                .collect())
+        })
+        .collect()
 }
