@@ -27,6 +27,23 @@ pub const HEADLINE: [(&str, &str); 6] = [
     ("stalled_s", "stalled time, s"),
 ];
 
+/// The headline metrics added where the suite's tracker can lose the target (all but the
+/// oracle, which always sees it).
+pub const PERCEPTION_HEADLINE: [(&str, &str); 2] = [
+    ("visible_fraction", "share of time the target is seen"),
+    ("losses", "times the target is lost"),
+];
+
+/// The headline metrics of `suite`: [`HEADLINE`], then [`PERCEPTION_HEADLINE`] unless its
+/// tracker is the oracle.
+pub fn headline(suite: &Suite) -> Vec<(&'static str, &'static str)> {
+    let mut h = HEADLINE.to_vec();
+    if suite.tracker != "oracle" {
+        h.extend(PERCEPTION_HEADLINE);
+    }
+    h
+}
+
 /// Why the report could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -181,7 +198,7 @@ pub fn write_report(
     );
     let path = dir.join("success_heatmap.png");
     heatmap(&path, suite, plan, cells)?;
-    for (metric, label) in HEADLINE {
+    for (metric, label) in headline(suite) {
         let file = format!("chart_{metric}.png");
         let _ = writeln!(md, "## {label}\n\n![{label}]({file})\n");
         table(&mut md, suite, plan, cells, metric);
@@ -217,7 +234,7 @@ pub fn family_sentences(suite: &Suite, plan: &Plan, cells: &[Cell]) -> Vec<Strin
     let mut out = Vec::new();
     for fam in families {
         let mut clauses = Vec::new();
-        for (metric, _) in HEADLINE {
+        for (metric, _) in headline(suite) {
             for (ai, a) in plan.controllers.iter().enumerate() {
                 for b in &plan.controllers[ai + 1..] {
                     let mut above = Vec::new();
@@ -503,13 +520,15 @@ pub fn check_episodes(suite: &Suite, plan: &Plan) -> Vec<u64> {
 }
 
 /// The metrics the results page lists for each checked episode.
-pub const CHECKED: [&str; 6] = [
+pub const CHECKED: [&str; 8] = [
     "success",
     "rho_error_rms_m",
     "min_person_distance_m",
     "jerk_mean_mps3",
     "path_m",
     "simulated_s",
+    "visible_fraction",
+    "losses",
 ];
 
 /// An episode's row in the results page: scenario, seed, controller, world SHA-256 (first 16
@@ -622,7 +641,7 @@ pub fn benchmark_page(
          success). The metrics are defined in [metrics.md](metrics.md#benchmark-metrics).\n",
         plan.seeds
     );
-    let heads: Vec<&str> = HEADLINE.iter().map(|(m, _)| *m).collect();
+    let heads: Vec<&str> = headline(suite).iter().map(|(m, _)| *m).collect();
     let _ = writeln!(md, "| scenario | controller | {} |", heads.join(" | "));
     let _ = writeln!(md, "|---|---|{}", "---|".repeat(heads.len()));
     for (i, s) in suite.scenarios.iter().enumerate() {

@@ -317,7 +317,13 @@ fn the_three_episodes_of_docs_benchmark_md_rerun_byte_for_byte() {
         .filter(|l| l.starts_with("| ") && !l.starts_with("| scenario"))
         .collect();
     assert_eq!(rows.len(), 3, "{section}");
-    let suite = Suite::find("follow-v1").unwrap();
+    // The page names its suite in its title.
+    let name = page
+        .lines()
+        .next()
+        .and_then(|l| l.strip_prefix("# Benchmark: "))
+        .expect("the page's title names its suite");
+    let suite = Suite::find(name).unwrap();
     let plan = Plan {
         controllers: suite.controllers.clone(),
         seeds: 100,

@@ -1,5 +1,5 @@
 """A Python controller in the benchmark table beside the built-in ones: a plain proportional
-follower (swap in a trained policy: any callable observation -> (v_d, w_d)) runs follow-v1
+follower (swap in a trained policy: any callable observation -> (v_d, w_d)) runs the default suite
 with impedance_plus and pid, and the success rates come back with their Wilson intervals.
 
     python examples/python/bench_policy.py [SEEDS] [OUT]

@@ -23,7 +23,7 @@ thread_local! {
 /// controller of the suite) and `seeds` seeds into `out`; returns `(episodes, failed)`.
 /// Python controllers run with the GIL, one at a time; the built-in ones run on every core.
 #[pyfunction]
-#[pyo3(signature = (controllers, suite = "follow-v1", seeds = 20, out = PathBuf::from("bench-out"), shard = "0/1", resume = false, jobs = None))]
+#[pyo3(signature = (controllers, suite = "follow-v2", seeds = 20, out = PathBuf::from("bench-out"), shard = "0/1", resume = false, jobs = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_suite(
     py: Python<'_>,

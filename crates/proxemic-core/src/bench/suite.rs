@@ -6,7 +6,11 @@
 //! A suite is a folder: `suite.toml` (the matrix), the templates it names, and
 //! `controllers.toml` (one parameter table per controller the suite runs). Its name and the
 //! SHA-256 of all its files go into every output, so that numbers from two versions are never
-//! mixed. The default suite, `follow-v1` (`benchmarks/follow-v1/`), is built into the binary.
+//! mixed. A suite may extend a built-in one (`extends = "follow-v1"`): it takes the base's
+//! templates, controllers and, unless it lists its own, its scenarios, and changes what it
+//! names (the tracker, say); its SHA-256 then covers the base's files too. The built-in suites
+//! are `follow-v1` (`benchmarks/follow-v1/`, the oracle tracker) and the default, `follow-v2`
+//! (`benchmarks/follow-v2/`: follow-v1's matrix with the line-of-sight tracker).
 
 use crate::world::{World, WorldError};
 use rand::{Rng, SeedableRng};
@@ -20,58 +24,67 @@ pub mod run;
 pub mod stats;
 
 /// The suites built into the binary, by name: each file of the suite's folder, as text.
-const BUILTIN: &[(&str, &[(&str, &str)])] = &[(
-    "follow-v1",
-    &[
-        (
+const BUILTIN: &[(&str, &[(&str, &str)])] = &[
+    (
+        "follow-v1",
+        &[
+            (
+                "suite.toml",
+                include_str!("../../../../benchmarks/follow-v1/suite.toml"),
+            ),
+            (
+                "controllers.toml",
+                include_str!("../../../../benchmarks/follow-v1/controllers.toml"),
+            ),
+            (
+                "corner.toml",
+                include_str!("../../../../benchmarks/follow-v1/corner.toml"),
+            ),
+            (
+                "corridor.toml",
+                include_str!("../../../../benchmarks/follow-v1/corridor.toml"),
+            ),
+            (
+                "doorway.toml",
+                include_str!("../../../../benchmarks/follow-v1/doorway.toml"),
+            ),
+            (
+                "formation.toml",
+                include_str!("../../../../benchmarks/follow-v1/formation.toml"),
+            ),
+            (
+                "intersection.toml",
+                include_str!("../../../../benchmarks/follow-v1/intersection.toml"),
+            ),
+            (
+                "open.toml",
+                include_str!("../../../../benchmarks/follow-v1/open.toml"),
+            ),
+            (
+                "open_empty.toml",
+                include_str!("../../../../benchmarks/follow-v1/open_empty.toml"),
+            ),
+            (
+                "pillars.toml",
+                include_str!("../../../../benchmarks/follow-v1/pillars.toml"),
+            ),
+            (
+                "stop_step_back.toml",
+                include_str!("../../../../benchmarks/follow-v1/stop_step_back.toml"),
+            ),
+        ],
+    ),
+    (
+        "follow-v2",
+        &[(
             "suite.toml",
-            include_str!("../../../../benchmarks/follow-v1/suite.toml"),
-        ),
-        (
-            "controllers.toml",
-            include_str!("../../../../benchmarks/follow-v1/controllers.toml"),
-        ),
-        (
-            "corner.toml",
-            include_str!("../../../../benchmarks/follow-v1/corner.toml"),
-        ),
-        (
-            "corridor.toml",
-            include_str!("../../../../benchmarks/follow-v1/corridor.toml"),
-        ),
-        (
-            "doorway.toml",
-            include_str!("../../../../benchmarks/follow-v1/doorway.toml"),
-        ),
-        (
-            "formation.toml",
-            include_str!("../../../../benchmarks/follow-v1/formation.toml"),
-        ),
-        (
-            "intersection.toml",
-            include_str!("../../../../benchmarks/follow-v1/intersection.toml"),
-        ),
-        (
-            "open.toml",
-            include_str!("../../../../benchmarks/follow-v1/open.toml"),
-        ),
-        (
-            "open_empty.toml",
-            include_str!("../../../../benchmarks/follow-v1/open_empty.toml"),
-        ),
-        (
-            "pillars.toml",
-            include_str!("../../../../benchmarks/follow-v1/pillars.toml"),
-        ),
-        (
-            "stop_step_back.toml",
-            include_str!("../../../../benchmarks/follow-v1/stop_step_back.toml"),
-        ),
-    ],
-)];
+            include_str!("../../../../benchmarks/follow-v2/suite.toml"),
+        )],
+    ),
+];
 
 /// The name of the default suite.
-pub const DEFAULT_SUITE: &str = "follow-v1";
+pub const DEFAULT_SUITE: &str = "follow-v2";
 
 /// The target trackers a suite may name, and the `[sensing.tracker]` text each puts into the
 /// worlds: `oracle` sees the target through walls and crowds (follow-v1's); `line_of_sight`
@@ -173,11 +186,14 @@ pub struct Suite {
 struct MatrixFile {
     name: String,
     #[serde(default)]
+    extends: Option<toml::Spanned<String>>,
+    #[serde(default)]
     description: String,
-    duration_s: f64,
-    tracker: toml::Spanned<String>,
+    duration_s: Option<toml::Spanned<f64>>,
+    tracker: Option<toml::Spanned<String>>,
     #[serde(default)]
     set: BTreeMap<String, toml::Value>,
+    #[serde(default)]
     scenario: Vec<ScenarioFile>,
 }
 
@@ -279,31 +295,97 @@ impl Suite {
         };
         let text = files
             .get("suite.toml")
-            .ok_or_else(|| missing("suite.toml"))?;
-        let m: MatrixFile = toml::from_str(text).map_err(|e| toml_error("suite.toml", text, &e))?;
-        let tracker = m.tracker.get_ref().clone();
+            .ok_or_else(|| missing("suite.toml"))?
+            .clone();
+        let text = text.as_str();
+        let mut m: MatrixFile =
+            toml::from_str(text).map_err(|e| toml_error("suite.toml", text, &e))?;
+        let mut files = files;
+        // Where the scenarios were written, for their errors' places.
+        let mut scenarios_in = ("suite.toml".to_string(), text.to_string());
+        if let Some(base_name) = m.extends.take() {
+            let base = BUILTIN
+                .iter()
+                .find(|(n, _)| *n == base_name.get_ref())
+                .ok_or_else(|| {
+                    at(
+                        "suite.toml",
+                        text,
+                        base_name.span().start,
+                        format!(
+                            "extends {:?}: a suite extends a built-in one: {}",
+                            base_name.get_ref(),
+                            builtin_names().join(", ")
+                        ),
+                    )
+                })?;
+            let base_files: BTreeMap<String, String> = base
+                .1
+                .iter()
+                .map(|(f, t)| (f.to_string(), t.to_string()))
+                .collect();
+            let base_text = &base_files["suite.toml"];
+            let b: MatrixFile = toml::from_str(base_text)
+                .map_err(|e| toml_error(&format!("{}/suite.toml", base.0), base_text, &e))?;
+            // The child's own values win; what it leaves out comes from the base.
+            m.duration_s = m.duration_s.or(b.duration_s);
+            m.tracker = m.tracker.or(b.tracker);
+            let mut set = b.set;
+            set.extend(std::mem::take(&mut m.set));
+            m.set = set;
+            if m.scenario.is_empty() {
+                m.scenario = b.scenario;
+                scenarios_in = (format!("{}/suite.toml", base.0), base_text.clone());
+            }
+            // The base's files join under the child's (which may replace any), its matrix
+            // under its own name, so that the digest covers all that the suite runs.
+            for (f, t) in base_files {
+                if f == "suite.toml" {
+                    files.insert(format!("{}/suite.toml", base.0), t);
+                } else {
+                    files.entry(f).or_insert(t);
+                }
+            }
+        }
+        let need = |what: &str| SuiteError::At {
+            file: "suite.toml".into(),
+            line: 1,
+            column: 1,
+            message: format!("the matrix gives no {what} (nor a suite it extends)"),
+        };
+        let duration_s = *m
+            .duration_s
+            .as_ref()
+            .ok_or_else(|| need("duration_s"))?
+            .get_ref();
+        let tracker_at = m.tracker.as_ref().ok_or_else(|| need("tracker"))?;
+        let tracker = tracker_at.get_ref().clone();
         if !TRACKERS.iter().any(|(t, _)| *t == tracker) {
             let known: Vec<&str> = TRACKERS.iter().map(|(t, _)| *t).collect();
             return Err(at(
                 "suite.toml",
                 text,
-                m.tracker.span().start,
+                tracker_at.span().start,
                 format!(
                     "unknown tracker {tracker:?}: known are {}",
                     known.join(", ")
                 ),
             ));
         }
+        if m.scenario.is_empty() {
+            return Err(need("[[scenario]]"));
+        }
         let controllers_text = files
             .get("controllers.toml")
             .ok_or_else(|| missing("controllers.toml"))?;
         let controllers = controller_names(controllers_text)?;
         let mut scenarios: Vec<Scenario> = Vec::new();
+        let (file, text) = (scenarios_in.0.as_str(), scenarios_in.1.as_str());
         for s in m.scenario {
             let name = s.name.get_ref().clone();
             if scenarios.iter().any(|o| o.name == name) {
                 return Err(at(
-                    "suite.toml",
+                    file,
                     text,
                     s.name.span().start,
                     format!("scenario {name:?} is named twice"),
@@ -312,7 +394,7 @@ impl Suite {
             let template = s.template.get_ref().clone();
             if !files.contains_key(&template) || template == "suite.toml" {
                 return Err(at(
-                    "suite.toml",
+                    file,
                     text,
                     s.template.span().start,
                     format!("no template {template:?} in the suite's folder"),
@@ -323,7 +405,7 @@ impl Suite {
                 let [lo, hi] = *v.get_ref();
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
                     return Err(at(
-                        "suite.toml",
+                        file,
                         text,
                         v.span().start,
                         format!("draw {k} = [{lo}, {hi}]: give [low, high] with low <= high"),
@@ -337,7 +419,7 @@ impl Suite {
                 name,
                 family: s.family,
                 template,
-                duration_s: s.duration_s.unwrap_or(m.duration_s),
+                duration_s: s.duration_s.unwrap_or(duration_s),
                 set,
                 draw,
             });

@@ -217,7 +217,7 @@ def run_world(
 def control_tick_cost_s(world: World) -> float: ...
 def run_suite(
     controllers: Mapping[str, _Controller | None],
-    suite: str = "follow-v1",
+    suite: str = "follow-v2",
     seeds: int = 20,
     out: str | PathLike[str] = ...,
     shard: str = "0/1",

@@ -1,4 +1,4 @@
-"""Benchmark suites from Python: ``run_suite`` runs a suite (``follow-v1`` by default) with
+"""Benchmark suites from Python: ``run_suite`` runs a suite (``follow-v2`` by default) with
 Python controllers, or trained policies, beside the built-in ones, as ``proxemic bench suite``
 runs it: the same episodes, every controller meeting the same seeds, and the same
 ``episodes.jsonl``, ``episodes.csv`` and ``summary.csv`` (means with 95% intervals). The
@@ -55,7 +55,7 @@ class SuiteResult:
 
 def run_suite(
     controllers: Mapping[str, Any],
-    suite: str = "follow-v1",
+    suite: str = "follow-v2",
     seeds: int = 20,
     out: str | pathlib.Path = "bench-out",
     shard: str = "0/1",

@@ -3,12 +3,15 @@
 use super::*;
 
 fn follow() -> Suite {
-    Suite::find(DEFAULT_SUITE).unwrap()
+    Suite::find("follow-v1").unwrap()
 }
 
 /// follow-v1's SHA-256. A suite is versioned: when this test fails, the suite's files
 /// changed, and the changed suite needs a new name (`follow-v2`), not a new digest here.
 const FOLLOW_V1_SHA256: &str = "ffce4e36fe720876d17277840757e1cd6acdcd7ab957e7922151bb6a4f334fb0";
+
+/// follow-v2's: over its `suite.toml` and all of follow-v1's files.
+const FOLLOW_V2_SHA256: &str = "a25c7d29baf0119b61b0b940a92308922852dc1ff222e78ad23963262c290151";
 
 #[test]
 fn follow_v1_has_its_families_and_controllers() {
@@ -47,6 +50,69 @@ fn follow_v1_is_the_version_it_says() {
     // The folder in the repository is the built-in suite.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/follow-v1");
     assert_eq!(Suite::load_dir(&dir).unwrap().sha256, s.sha256);
+}
+
+#[test]
+fn follow_v2_is_follow_v1_with_the_line_of_sight_tracker() {
+    let (v1, v2) = (follow(), Suite::find(DEFAULT_SUITE).unwrap());
+    assert_eq!(v2.name, "follow-v2");
+    assert_eq!(
+        (v1.tracker.as_str(), v2.tracker.as_str()),
+        ("oracle", "line_of_sight")
+    );
+    assert_eq!(v2.scenarios, v1.scenarios);
+    assert_eq!(v2.controllers, v1.controllers);
+    assert_eq!(
+        v2.sha256, FOLLOW_V2_SHA256,
+        "the suite's files (or follow-v1's) changed: give it a new name"
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../benchmarks/follow-v2");
+    assert_eq!(Suite::load_dir(&dir).unwrap().sha256, v2.sha256);
+    // Its worlds see the target through the line-of-sight tracker; follow-v1's through none.
+    let (a, b) = (
+        v1.world_text(0, 1, "pid").unwrap(),
+        v2.world_text(0, 1, "pid").unwrap(),
+    );
+    assert!(!a.contains("[sensing.tracker]"));
+    assert!(b.contains("[sensing.tracker]") && b.contains("line_of_sight = true"));
+}
+
+#[test]
+fn an_extending_suite_inherits_and_its_digest_covers_the_base() {
+    let own = |text: &str| BTreeMap::from([("suite.toml".to_string(), text.to_string())]);
+    let a = Suite::from_files(own(
+        "name = \"mine-v1\"\nextends = \"follow-v1\"\ntracker = \"line_of_sight\"\n",
+    ))
+    .unwrap();
+    assert_eq!(a.scenarios.len(), follow().scenarios.len());
+    assert!(a.file("corridor.toml").is_some() && a.file("follow-v1/suite.toml").is_some());
+    // Its own scenarios, set and duration replace the base's; its digest differs from a
+    // suite that only names itself differently.
+    let b = Suite::from_files(own(concat!(
+        "name = \"mine-v2\"\nextends = \"follow-v1\"\nduration_s = 5.0\n",
+        "[set]\nrho_d_m = 1.5\n",
+        "[[scenario]]\nname = \"only\"\nfamily = \"open\"\ntemplate = \"open_empty.toml\"\n",
+        "draw = { turn_y_m = [6.0, 14.0], end_y_m = [4.0, 16.0] }\n",
+    )))
+    .unwrap();
+    assert_eq!(b.scenarios.len(), 1);
+    assert_eq!(b.scenarios[0].duration_s, 5.0);
+    assert_eq!(b.scenarios[0].set["rho_d_m"], toml::Value::Float(1.5));
+    assert_eq!(b.tracker, "oracle");
+    assert_ne!(a.sha256, b.sha256);
+    // A base that is no built-in suite is an error at its place.
+    let e = Suite::from_files(own("name = \"x\"\nextends = \"follow-v9\"\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("suite.toml:2:11:") && e.contains("follow-v1, follow-v2"),
+        "{e}"
+    );
+    // Without a base, a matrix must give its tracker, duration and scenarios.
+    let e = Suite::from_files(own("name = \"x\"\n"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("gives no duration_s"), "{e}");
 }
 
 #[test]
