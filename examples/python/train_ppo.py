@@ -6,11 +6,13 @@
 It trains on four environments of the default world (`crowd_follow`) with the environment's
 default reward, writes the learning curve (`learning_curve.csv` and `.png`: the mean return
 and length of the latest training episodes against environment steps) and the model
-(`ppo_follow.zip`), then scores the trained policy beside the built-in controllers on the
+(`ppo_follow.zip`, with `vecnormalize.pkl`: the observation is scaled by SB3's
+`VecNormalize`, as its docs advise, unless `--raw-observations`), then scores the trained policy beside the built-in controllers on the
 same world seeds with the metrics of `summary.json` (`evaluation.csv`, and a table on
 stdout). The policy is scored in episodes that run to the world's duration, as
 `proxemic run` does (a collision is counted, not an end), so its numbers and the built-in
-controllers' mean the same. `--evaluate MODEL` scores a saved model without training.
+controllers' mean the same. `--evaluate MODEL` scores a saved model (and the `vecnormalize.pkl` beside it) without
+training.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import proxemic
 from proxemic.gym import DEFAULT_WORLD, FollowEnv
@@ -83,26 +86,36 @@ class Curve(BaseCallback):
                 csv.writer(f).writerow(row)
         if self.num_timesteps - self.saved_at >= 100_000:
             self.model.save(self.out / "ppo_follow.zip")
+            normalized = self.model.get_vec_normalize_env()
+            if normalized is not None:
+                normalized.save(str(self.out / "vecnormalize.pkl"))
             self.saved_at = self.num_timesteps
 
 
-def train(steps: int, envs: int, out: pathlib.Path) -> PPO:
+def train(steps: int, envs: int, out: pathlib.Path, normalize: bool) -> tuple[PPO, VecNormalize | None]:
     import torch
 
     # A small MLP: one thread is fastest, and leaves the other cores to the environments.
     torch.set_num_threads(1)
     vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0)
-    model = PPO("MlpPolicy", vec, seed=0, verbose=0)
+    # The lidar's ranges (up to 8 m in 36 entries) outweigh the target's position (about 1 m)
+    # and saturate the default MLP's tanh units; VecNormalize scales each entry by its running
+    # mean and deviation (and the reward by its running return's), as SB3's docs advise for
+    # unnormalised observations. PPO's own hyperparameters stay the defaults.
+    normalized = VecNormalize(vec) if normalize else None
+    model = PPO("MlpPolicy", normalized or vec, seed=0, verbose=0)
     curve = Curve(out)
     model.learn(total_timesteps=steps, callback=curve)
     wall_s = time.perf_counter() - curve.started
     model.save(out / "ppo_follow.zip")
-    plot_curve(curve.rows, envs, wall_s, out)
+    if normalized is not None:
+        normalized.save(str(out / "vecnormalize.pkl"))
+    plot_curve(curve.rows, envs, wall_s, out, normalize)
     print(f"trained {steps} steps in {wall_s:.0f} s wall ({steps / wall_s:.0f} steps/s)")
-    return model
+    return model, normalized
 
 
-def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path) -> None:
+def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path, normalize: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -115,20 +128,24 @@ def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path) -> None:
     b.plot(steps_axis, [r[2] for r in rows])
     b.set_ylabel("mean episode length, steps")
     b.set_xlabel("environment steps")
-    a.set_title(f"PPO (SB3 defaults) on proxemic/Follow-v0, {envs} envs, {wall_s / 60:.0f} min")
+    wrapped = ", VecNormalize" if normalize else ""
+    a.set_title(f"PPO (SB3 defaults{wrapped}) on proxemic/Follow-v0, {envs} envs, {wall_s / 60:.0f} min")
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=100)
 
 
-def evaluate(model: PPO, seeds: list[int], out: pathlib.Path) -> None:
+def evaluate(model: PPO, normalized: VecNormalize | None, seeds: list[int], out: pathlib.Path) -> None:
     world = proxemic.shipped_world(DEFAULT_WORLD)
     env = FollowEnv(world, metrics=True, terminate_on_collision=False)
+    if normalized is not None:
+        normalized.training = False  # score with the statistics training ended with
     rows = []
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
         ended = False
         while not ended:
-            action, _ = model.predict(obs, deterministic=True)
+            seen = obs if normalized is None else normalized.normalize_obs(obs)
+            action, _ = model.predict(seen, deterministic=True)
             obs, _, terminated, truncated, _ = env.step(action)
             ended = terminated or truncated
         rows.append(("ppo", seed, env.metrics()))
@@ -154,11 +171,20 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="evaluation seeds (from 1000)")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/ppo"))
     parser.add_argument("--evaluate", type=pathlib.Path, help="score this saved model only")
+    parser.add_argument("--raw-observations", action="store_true",
+                        help="train without VecNormalize (the observation as the env gives it)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     gymnasium.make("proxemic/Follow-v0")  # fails early if the package is missing
-    model = PPO.load(args.evaluate) if args.evaluate else train(args.steps, args.envs, args.out)
-    evaluate(model, list(range(1000, 1000 + args.seeds)), args.out)
+    if args.evaluate:
+        model, normalized = PPO.load(args.evaluate), None
+        stats = args.evaluate.parent / "vecnormalize.pkl"
+        if stats.exists():
+            dummy = DummyVecEnv([lambda: FollowEnv()])
+            normalized = VecNormalize.load(str(stats), dummy)
+    else:
+        model, normalized = train(args.steps, args.envs, args.out, not args.raw_observations)
+    evaluate(model, normalized, list(range(1000, 1000 + args.seeds)), args.out)
 
 
 if __name__ == "__main__":

@@ -80,13 +80,17 @@ pub struct Weights {
     pub follow: f64,
     /// How far from rho_d the following reward reaches, m.
     pub follow_band_m: f64,
+    /// Reward per metre by which a control period closes the distance error |rho - rho_d|
+    /// (negative when it opens it): a potential-based shaping term, its sum over an episode
+    /// the first sample's error less the last's.
+    pub approach: f64,
     /// Whether a collision ends the episode (terminated); else it is only penalised.
     pub terminate_on_collision: bool,
 }
 
 impl Weights {
     /// The names `FollowEnv` gives the weights (`w_<name>`), in this struct's order.
-    const NAMES: [&'static str; 8] = [
+    const NAMES: [&'static str; 9] = [
         "distance",
         "bearing",
         "intimate",
@@ -94,6 +98,7 @@ impl Weights {
         "collision",
         "follow",
         "follow_band_m",
+        "approach",
         "terminate_on_collision",
     ];
 
@@ -119,6 +124,7 @@ impl Weights {
             collision: get("collision")?,
             follow: get("follow")?,
             follow_band_m: get("follow_band_m")?,
+            approach: get("approach")?,
             terminate_on_collision: get("terminate_on_collision")? != 0.0,
         };
         if w.follow_band_m <= 0.0 {
@@ -197,6 +203,8 @@ pub(crate) struct Tally {
     intimate_s: f64,
     entries: u64,
     in_threshold: bool,
+    /// |rho - rho_d| at the latest sample (none before the episode's first).
+    error_m: Option<f64>,
 }
 
 impl Observer for Tally {
@@ -212,6 +220,7 @@ impl Observer for Tally {
             (target.y_m - robot.y_m).atan2(target.x_m - robot.x_m) - robot.theta_rad,
         );
         let error_m = (rho - self.rho_d_m).abs();
+        self.error_m = Some(error_m);
         self.distance_m_s += error_m * dt;
         self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
         self.bearing_rad_s += bearing.abs() * dt;
@@ -355,6 +364,7 @@ impl FollowCore {
             self.tally.intimate_s,
             self.tally.entries,
             self.tally.follow_s,
+            self.tally.error_m,
         );
         // The tally cannot fail, so neither can the period.
         let mut observers: Vec<&mut dyn Observer> = vec![&mut self.tally];
@@ -374,7 +384,12 @@ impl FollowCore {
         let w = &self.weights;
         let intimate_s = t.intimate_s - before.2;
         let entries = t.entries - before.3;
-        let reward = w.follow * (t.follow_s - before.4)
+        // From the episode's first sample on, so that the sum telescopes.
+        let closed_m = match (before.5, t.error_m) {
+            (Some(b), Some(a)) => b - a,
+            _ => 0.0,
+        };
+        let reward = w.follow * (t.follow_s - before.4) + w.approach * closed_m
             - (w.distance * (t.distance_m_s - before.0)
                 + w.bearing * (t.bearing_rad_s - before.1)
                 + w.intimate * intimate_s

@@ -262,7 +262,7 @@ def test_a_seeded_episode_repeats_exactly_and_seeds_differ():
 
 
 def test_a_collision_terminates_with_the_collision_penalty():
-    env = FollowEnv(short("crowd_follow", 20.0), w_collision=100.0)
+    env = FollowEnv(short("crowd_follow", 20.0), w_collision=100.0, terminate_on_collision=True)
     env.reset(seed=0)
     # Full speed ahead along y = 1.8 m ends at the east wall (x = 16 m) at the latest.
     ahead = np.array([env.action_space.high[0], 0.0])
@@ -272,6 +272,103 @@ def test_a_collision_terminates_with_the_collision_penalty():
             break
     assert terminated and info["collisions"] >= 1
     assert reward <= -100.0
+
+
+def test_by_default_a_collision_is_counted_and_the_episode_runs_on():
+    env = FollowEnv(short("crowd_follow", 20.0))
+    env.reset(seed=0)
+    ahead = np.array([env.action_space.high[0], 0.0])
+    steps, hit = 0, None
+    while True:
+        _, reward, terminated, truncated, info = env.step(ahead)
+        steps += 1
+        if info["collisions"] and hit is None:
+            hit = reward
+        if terminated or truncated:
+            break
+    # The wall is met, charged, and the episode still lasts the world's 20 s at 50 Hz.
+    assert hit is not None and hit <= -env.options.w_collision + env.options.w_follow * info_period(env)
+    assert truncated and not terminated and steps == 1000
+
+
+class ObsPid:
+    """The `pid` follower's law on the env's observation (target in the robot frame, odometry),
+    giving the model's references [v_d, w_d] (``normalize_actions=False``)."""
+
+    def __init__(self, model, rho_d_m=1.0, dt_s=0.02):
+        self.model, self.rho_d_m, self.dt_s = model, rho_d_m, dt_s
+        self.last, self.integral = None, 0.0
+
+    def __call__(self, obs):
+        x, y = float(obs[0]), float(obs[1])
+        if obs[4] == 0.0 and x == 0.0 and y == 0.0:
+            return np.zeros(2)
+        e = (np.hypot(x, y) - self.rho_d_m, np.arctan2(y, x))
+        self.integral = float(np.clip(self.integral + e[0] * self.dt_s, -5.0, 5.0))
+        rate = (0.0, 0.0) if self.last is None else (
+            (e[0] - self.last[0]) / self.dt_s, (e[1] - self.last[1]) / self.dt_s)
+        self.last = e
+        push = e[0] + 0.1 * self.integral + 0.1 * rate[0]
+        v = float(np.clip(np.cos(e[1]) * push + float(obs[2]), -0.5, 1.5))
+        w = float(np.clip(2.0 * e[1] + 0.1 * rate[1], -2.0, 2.0))
+        m = self.model
+        return np.array([m["psi2"] * v + m["psi1"] * (v - float(obs[6])) / 0.2,
+                         m["psi4"] * w + m["psi3"] * (w - float(obs[7])) / 0.2])
+
+
+def test_the_default_reward_ranks_following_above_standing_still_and_random_actions():
+    # The issue's requirement: a default reward that rewards following. A follower must earn
+    # more than a robot that stands (and so falls behind) and than random actions.
+    world = short("crowd_follow", 10.0)
+    env = FollowEnv(world, normalize_actions=False)
+    model = world.spec["robot"]["model"]
+    rng = np.random.default_rng(3)
+    policies = {
+        "follow": lambda: ObsPid(model),
+        "stand": lambda: (lambda obs: np.zeros(2)),
+        "random": lambda: (lambda obs: rng.uniform(env.action_space.low, env.action_space.high)),
+    }
+    returns = {}
+    for name, make in policies.items():
+        total = 0.0
+        for seed in (0, 1):
+            policy, (obs, _) = make(), env.reset(seed=seed)
+            while True:
+                obs, reward, terminated, truncated, _ = env.step(policy(obs))
+                total += reward
+                if terminated or truncated:
+                    break
+        returns[name] = total / 2
+    assert returns["follow"] > max(returns["stand"], returns["random"]) + 1.0, returns
+    # Following earns: more than half the perfect following reward of the 10 s.
+    assert returns["follow"] > 0.5 * env.options.w_follow * 10.0, returns
+
+
+def test_the_approach_term_is_the_change_in_the_distance_error():
+    # Only the approach term, on a robot that stands while the target of straight_follow
+    # walks straight away from it at 0.8 m/s for the run's 20 s. The term's per-step values
+    # are the error's decrease, so their sum telescopes to the first error less the last:
+    # -(rho_last - rho_first), about -0.8 m per second walked, where a term that charged the
+    # error itself (its integral) would sum to about -170.
+    only = dict(w_follow=0.0, w_distance=0.0, w_bearing=0.0, w_intimate=0.0, w_entry=0.0,
+                w_collision=0.0, w_approach=1.0)
+    env = FollowEnv("straight_follow", metrics=True, **only)
+    env.reset(seed=1)
+    rewards = []
+    while True:
+        _, reward, terminated, truncated, _ = env.step(np.zeros(2))
+        rewards.append(reward)
+        if terminated or truncated:
+            break
+    # The distance only grows: no step closes it.
+    assert max(rewards) <= 1e-9
+    rho_first = env.metrics()["following"]["min_rho_m"]
+    assert rho_first == pytest.approx(np.hypot(3.0 - 1.0, 3.0 - 2.2), abs=1e-6)
+    # The target starts at (3, 3) and the robot stands at (1, 2.2): after 20 s at 0.8 m/s the
+    # target is at x = 19 m. The last sample comes before the last 1/240 s physics step, so
+    # within two steps' walk (0.8 m/s x 2/240 s) of that.
+    rho_last = np.hypot(3.0 + 0.8 * 20.0 - 1.0, 3.0 - 2.2)
+    assert sum(rewards) == pytest.approx(-(rho_last - rho_first), abs=0.8 * 2.0 / 240.0)
 
 
 def test_the_vector_env_matches_single_envs():

@@ -49,6 +49,9 @@ class EnvOptions:
         w_follow: reward per second of following: 1 at rho = rho_d, falling linearly to 0
             at ``follow_band_m`` from it.
         follow_band_m: how far from rho_d the following reward reaches, m.
+        w_approach: reward per metre by which a step closes |rho - rho_d| (negative when
+            it opens it); potential-based shaping, so its episode sum is the first error
+            less the last.
         w_distance: penalty per metre of |rho - rho_d| per second.
         w_bearing: penalty per radian of the target's bearing off the heading per second.
         w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
@@ -65,13 +68,14 @@ class EnvOptions:
     nearby_people: int = 0
     normalize_actions: bool = True
     w_follow: float = 2.0
-    follow_band_m: float = 1.0
-    w_distance: float = 1.0
-    w_bearing: float = 0.5
+    follow_band_m: float = 1.5
+    w_approach: float = 2.0
+    w_distance: float = 0.2
+    w_bearing: float = 0.2
     w_intimate: float = 5.0
-    w_entry: float = 2.0
-    w_collision: float = 20.0
-    terminate_on_collision: bool = True
+    w_entry: float = 0.5
+    w_collision: float = 10.0
+    terminate_on_collision: bool = False
     max_speed_mps: float = 1.5
     max_reverse_mps: float = 0.5
     max_turn_rate_radps: float = 2.0
@@ -80,6 +84,7 @@ class EnvOptions:
         """The reward's weights as the Rust core takes them."""
         return {
             "follow": self.w_follow, "follow_band_m": self.follow_band_m,
+            "approach": self.w_approach,
             "distance": self.w_distance, "bearing": self.w_bearing,
             "intimate": self.w_intimate, "entry": self.w_entry,
             "collision": self.w_collision,
