@@ -2,105 +2,29 @@
 //! also of a run whose robot was driven from Python (`kind = "external"`), which `proxemic
 //! run` cannot draw because it has no such controller.
 //!
-//! The run is simulated again from its world and seed: runs are deterministic, so built-in
+//! The run is simulated again from its world and seed by the core's
+//! [`proxemic::record::replay`] (which the Python package's `RunResult` uses too): built-in
 //! controllers give the recorded run bit for bit, and each external robot is driven by the
-//! commands of its trace (`v_ref`, `w_ref` at every control tick). A trace holds its numbers
-//! to 6 decimals, so an external robot's replay can drift from its recording by the
-//! rounding's effect; every tick's robot pose is compared with the trace's, and the largest
-//! difference is reported (and a warning given past 1 cm).
+//! commands of its trace. Every tick's robot pose is compared with the trace's, and the
+//! largest difference is reported (and a warning given past 1 cm).
 
 use super::run::{FrameCapture, RunFrames, layers};
 use super::shared::{camera_for, load, read_columns};
 use super::{Overrides, PlantArg};
 use miette::{IntoDiagnostic, Result, WrapErr};
-use proxemic::control::{Command, Controller, Observation, Output};
+use proxemic::record::replay::{DRIFT_WARNING_M, REPLAY_COLUMNS, RecordedTick, Replay};
 use proxemic::render::{AnimationFormat, AnimationOutputs, AnimationWriter, Capture, Offscreen};
-use proxemic::runner::{Observer, ObserverError, Runner};
-use proxemic::sim::{ExternalControllers, Sim};
 use proxemic::view::Traces;
 use proxemic::world::World;
 use std::path::{Path, PathBuf};
 
-/// A past distance between a replayed and a recorded robot pose that is worth a warning, m.
-const DRIFT_WARNING_M: f64 = 0.01;
-
-/// One recorded tick of a robot: time, pose and the command it held.
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    time_s: f64,
-    pose: [f64; 2],
-    command: Command,
-}
-
-/// Reads the rows of a trace file, up to its first non-finite one (a diverged run's last row:
-/// nothing after it can be replayed).
-fn read_trace(path: &Path) -> Result<Vec<Row>> {
-    let rows = read_columns(
-        path,
-        &["time_s", "robot_x_m", "robot_y_m", "v_ref", "w_ref"],
-    )?;
-    Ok(rows
-        .into_iter()
-        .take_while(|v| v.iter().all(|x| x.is_finite()))
-        .map(|v| Row {
-            time_s: v[0],
-            pose: [v[1], v[2]],
-            command: Command {
-                v_ref: v[3],
-                w_ref: v[4],
-            },
-        })
-        .collect())
-}
-
-/// An external robot's controller in the replay: the command its trace holds for each tick.
-struct Replay {
-    rows: Vec<Row>,
-    next: usize,
-}
-
-impl Controller for Replay {
-    fn name(&self) -> &'static str {
-        "replay"
-    }
-
-    fn tick(&mut self, obs: &Observation) -> Output {
-        // Past the recording (it ended early), the robot stops.
-        let command = match self.rows.get(self.next) {
-            Some(r) if (r.time_s - obs.time_s).abs() < 1e-5 => r.command,
-            _ => Command::default(),
-        };
-        self.next += 1;
-        Output {
-            command,
-            diagnostics: Default::default(),
-        }
-    }
-}
-
-/// Compares each robot's pose at every tick with its recorded row.
-struct Drift {
-    recorded: Vec<Vec<Row>>,
-    ticks: usize,
-    worst_m: f64,
-    worst_at_s: f64,
-}
-
-impl Observer for Drift {
-    fn on_tick(&mut self, sim: &Sim) -> std::result::Result<(), ObserverError> {
-        for (i, rows) in self.recorded.iter().enumerate() {
-            if let Some(r) = rows.get(self.ticks) {
-                let p = sim.robot_state_of(i).pose;
-                let d = (p.x_m - r.pose[0]).hypot(p.y_m - r.pose[1]);
-                if d > self.worst_m {
-                    self.worst_m = d;
-                    self.worst_at_s = sim.time_s();
-                }
-            }
-        }
-        self.ticks += 1;
-        Ok(())
-    }
+/// Reads the ticks of a trace file, up to its first non-finite row (a diverged run's last
+/// row: nothing after it can be replayed).
+fn read_trace(path: &Path) -> Result<Vec<RecordedTick>> {
+    let rows = read_columns(path, &REPLAY_COLUMNS)?;
+    Ok(RecordedTick::from_rows(
+        rows.into_iter().map(|v| [v[0], v[1], v[2], v[3], v[4]]),
+    ))
 }
 
 /// The world a run in `run_dir` ran: `run_dir/world.toml` (what `proxemic.run(..., out=)`
@@ -168,14 +92,6 @@ pub fn render(run_dir: &Path, out: Option<PathBuf>, frames: &RunFrames) -> Resul
         .iter()
         .map(|f| read_trace(f))
         .collect::<Result<Vec<_>>>()?;
-    let mut external = ExternalControllers::new();
-    for id in world.spec.external_robots() {
-        let i = (0..world.spec.robot_count())
-            .find(|&i| world.spec.robot_id(i) == id)
-            .expect("an external robot is a robot");
-        let rows = recorded.get(i).cloned().unwrap_or_default();
-        external.insert(id.to_string(), Box::new(Replay { rows, next: 0 }));
-    }
     let end_s = summary["duration_s"]
         .as_f64()
         .unwrap_or(world.spec.run.duration_s);
@@ -197,18 +113,12 @@ pub fn render(run_dir: &Path, out: Option<PathBuf>, frames: &RunFrames) -> Resul
         layers: layers(frames.labels),
         traces: Traces::default(),
     };
-    let mut drift = Drift {
-        recorded,
-        ticks: 0,
-        worst_m: 0.0,
-        worst_at_s: 0.0,
-    };
     let name = world.name();
-    let sim = Sim::with_controllers(world, external).map_err(|e| miette::miette!("{e}"))?;
-    let mut runner = Runner::new(sim);
-    runner
-        .run_until(end_s, &mut [&mut capture, &mut drift])
+    let mut replay = Replay::new(world, recorded).map_err(|e| miette::miette!("{e}"))?;
+    replay
+        .run_until(end_s, &mut [&mut capture])
         .map_err(|e| miette::miette!("{e}"))?;
+    let drift = replay.drift();
     let written = capture.finish().into_diagnostic()?;
     outln!(
         "{name}: replayed {} ticks of {}; the robots stayed within {:.2e} m of their recorded \

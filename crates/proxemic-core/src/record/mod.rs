@@ -8,6 +8,7 @@ mod crowd_csv;
 pub mod foxglove;
 mod output_size;
 mod recorder;
+pub mod replay;
 mod summary;
 mod trace;
 
