@@ -1,11 +1,14 @@
 //! The interactive viewer (`proxemic view`): a winit window stepping the simulation on a
 //! fixed-step accumulator, drawn with the same renderer as the headless path, with egui panels
 //! on top. State changes are [`session::UiCommand`]s, applied between steps by
-//! [`session::Session`], which needs no window and is what the tests drive.
+//! [`session::Session`], which needs no window and is what the tests drive. [`pumped`] is the
+//! other way in: a bare window that a loop outside winit's (Python's) draws into when it
+//! likes, on the same surface set-up and renderer.
 
 #![warn(missing_docs)]
 
 pub mod panels;
+pub mod pumped;
 pub mod session;
 pub mod window;
 

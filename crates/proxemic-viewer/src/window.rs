@@ -15,7 +15,8 @@
 
 mod frame;
 mod gfx;
-mod screenshot;
+pub(crate) mod screenshot;
+pub(crate) mod surface;
 
 use super::panels::{ControlsPanel, LessonPanel, Panels};
 use super::session::{Session, UiCommand};

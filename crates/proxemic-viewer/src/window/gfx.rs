@@ -1,7 +1,9 @@
-//! The window's GPU resources: the surface on the shared [`Gpu`] set-up, the scene's
-//! [`Renderer`], egui's renderer and state, and the panel cache.
+//! The window's GPU resources: the surface on the shared [`Gpu`] set-up (`surface.rs`, which
+//! the pumped window shares), the scene's [`Renderer`], egui's renderer and state, and the
+//! panel cache.
 
-use crate::{AppError, GpuError, WindowError};
+use super::surface::WindowSurface;
+use crate::AppError;
 use proxemic_render::{Gpu, Renderer};
 use std::sync::Arc;
 use std::time::Instant;
@@ -95,43 +97,13 @@ impl PanelCache {
 
 impl Gfx {
     pub(super) fn new(event_loop: &ActiveEventLoop, size_px: [u32; 2]) -> Result<Gfx, AppError> {
-        let attrs = Window::default_attributes()
-            .with_title("proxemic")
-            .with_inner_size(winit::dpi::PhysicalSize::new(size_px[0], size_px[1]));
-        let window = Arc::new(event_loop.create_window(attrs).map_err(WindowError::from)?);
-        let desc = wgpu::InstanceDescriptor::new_with_display_handle_from_env(Box::new(
-            event_loop.owned_display_handle(),
-        ));
-        let backends = desc.backends;
-        let instance = wgpu::Instance::new(desc);
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(GpuError::from)?;
-        // The same adapter and device set-up as the offscreen images, for this surface.
-        let gpu = Gpu::open(&instance, backends, Some(&surface)).map_err(GpuError::from)?;
-        let size = window.inner_size();
-        let mut config = surface
-            .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
-            .ok_or(GpuError::SurfaceUnsuited)?;
-        let caps = surface.get_capabilities(&gpu.adapter);
-        // A non-sRGB format blends in sRGB space, as the offscreen PNGs do, and is what egui
-        // expects; its bytes read back straight into a PNG.
-        if let Some(f) = caps.formats.iter().find(|f| {
-            matches!(
-                f,
-                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
-            )
-        }) {
-            config.format = *f;
-        }
-        if caps.usages.contains(wgpu::TextureUsages::COPY_SRC) {
-            config.usage |= wgpu::TextureUsages::COPY_SRC;
-        }
-        let can_copy_into_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
-        if can_copy_into_surface {
-            config.usage |= wgpu::TextureUsages::COPY_DST;
-        }
-        surface.configure(&gpu.device, &config);
+        let WindowSurface {
+            window,
+            surface,
+            gpu,
+            config,
+            can_copy_into_surface,
+        } = WindowSurface::open(event_loop, size_px, "proxemic")?;
         let renderer = Renderer::new(&gpu.device, config.format);
         let egui_renderer = egui_wgpu::Renderer::new(
             &gpu.device,

@@ -15,7 +15,7 @@ pub(super) fn save(image: &Image, path: &Path) -> Result<(), ScreenshotError> {
 }
 
 /// Maps the copied surface texture and unpads its rows into RGBA (BGRA surfaces swizzled).
-pub(super) fn read_back(
+pub(crate) fn read_back(
     device: &wgpu::Device,
     buffer: &wgpu::Buffer,
     size_px: [u32; 2],
