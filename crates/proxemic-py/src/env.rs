@@ -17,9 +17,10 @@ use proxemic_core::proxemics::INTIMATE_M;
 use proxemic_core::runner::divergence::{FASTEST_SHOVE_MPS, speed_bounds};
 use proxemic_core::runner::{Observer, ObserverError, Runner};
 use proxemic_core::sim::{ExternalControllers, Sim, relative_state};
-use proxemic_core::view::Traces;
+use proxemic_core::view::{self, Traces};
 use proxemic_core::world::limits::EXTENT_M;
 use proxemic_core::world::{ControllerKind, PRIMARY_ROBOT_ID, World};
+use proxemic_render::Frame;
 use pyo3::exceptions::PyValueError;
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -518,6 +519,18 @@ pub(crate) fn core_from_args(
 pub struct PyFollowCore {
     core: FollowCore,
     painter: Painter,
+}
+
+impl PyFollowCore {
+    /// The episode now as `render` draws it (with its recent paths once `keep_traces` is
+    /// on), for the human-mode window.
+    pub(crate) fn frame(&self, labels: bool) -> Frame {
+        view::build_frame(
+            self.core.runner.sim(),
+            &crate::render::layers(labels),
+            self.core.traces.as_ref(),
+        )
+    }
 }
 
 #[pymethods]

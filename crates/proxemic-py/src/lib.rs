@@ -1,7 +1,8 @@
 //! `proxemic._proxemic`: the native half of the Python package `proxemic`.
 //!
 //! Worlds (`world`), simulations stepped from Python with Python controllers (`sim`),
-//! recorded runs (`run`), the Gymnasium environment's Rust core (`env`) and benchmark suites
+//! recorded runs (`run`) and their pictures drawn afterwards (`replay`), the Gymnasium
+//! environment's Rust core (`env`) and its human-mode window (`show`), and benchmark suites
 //! with Python controllers (`bench`). The pure
 //! Python half (`python/proxemic/`) wraps these in Python habits: result objects, numpy
 //! structured traces, the Gymnasium classes. `docs/python.md` documents the API.
@@ -9,7 +10,9 @@
 mod bench;
 mod env;
 mod render;
+mod replay;
 mod run;
+mod show;
 mod sim;
 mod vec_env;
 mod world;
@@ -36,8 +39,12 @@ fn _proxemic(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyTarget>()?;
     m.add_function(wrap_pyfunction!(run::run_world, m)?)?;
     m.add_function(wrap_pyfunction!(run::control_tick_cost_s, m)?)?;
+    m.add_function(wrap_pyfunction!(replay::replay_snapshot, m)?)?;
+    m.add_function(wrap_pyfunction!(replay::replay_animation, m)?)?;
     m.add_function(wrap_pyfunction!(bench::run_suite, m)?)?;
     m.add_class::<env::PyFollowCore>()?;
     m.add_class::<vec_env::PyFollowVecCore>()?;
+    m.add_class::<show::PyHumanWindow>()?;
+    m.add_function(wrap_pyfunction!(show::display_problem, m)?)?;
     Ok(())
 }

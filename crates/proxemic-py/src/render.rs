@@ -1,6 +1,7 @@
 //! Frames of a running simulation as numpy images: the core's view of a `Sim` drawn by the
 //! project's offscreen renderer (the same path as `proxemic snapshot`, so it works headless
-//! on a software adapter).
+//! on a software adapter). The layers, size check and array conversion here are shared with
+//! the human-mode window (`show.rs`) and the replayed pictures of a run (`replay.rs`).
 
 use numpy::IntoPyArray;
 use numpy::PyArray3;
@@ -9,7 +10,7 @@ use proxemic_core::runner::{Observer, ObserverError};
 use proxemic_core::sim::Sim;
 use proxemic_core::view::{self, Traces};
 use proxemic_render::{
-    AnimationFormat, AnimationOutputs, AnimationWriter, Camera, Capture, Layers, Offscreen,
+    AnimationFormat, AnimationOutputs, AnimationWriter, Camera, Capture, Image, Layers, Offscreen,
     RenderError,
 };
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -37,40 +38,61 @@ impl Painter {
         size_px: [u32; 2],
         labels: bool,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let [w, h] = size_px;
-        if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
-            return Err(PyValueError::new_err(format!(
-                "size=({w}, {h}): each side must be 16 to 8192 pixels"
-            )));
-        }
+        let size_px = checked_size(size_px)?;
         let offscreen = match &mut self.offscreen {
             Some(o) if o.size_px() == size_px => o,
-            slot => slot.insert(
-                Offscreen::new(size_px).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-            ),
+            slot => slot.insert(Offscreen::new(size_px).map_err(render_error)?),
         };
-        let layers = Layers {
-            labels,
-            legend: labels,
-            ..Layers::default()
-        };
-        let frame = view::build_frame(sim, &layers, traces);
+        let frame = view::build_frame(sim, &layers(labels), traces);
         let image = offscreen
             .render(&frame, &Camera::default())
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let rgb: Vec<u8> = image
-            .rgba
-            .chunks_exact(4)
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect();
-        let array = Array3::from_shape_vec((h as usize, w as usize, 3), rgb)
-            .expect("three bytes per pixel");
-        Ok(array.into_pyarray(py))
+            .map_err(render_error)?;
+        Ok(rgb_array(py, &image))
     }
 }
 
-/// The animation of a run as it goes (`proxemic.run(..., animation=)`): every `every_ticks`
-/// control ticks, the run as `proxemic run --animation` draws it.
+/// The layers of every picture the package draws: all of them, the labels and legend as asked
+/// (`proxemic snapshot`'s and `proxemic render`'s, `--no-labels` being `labels=False`).
+pub fn layers(labels: bool) -> Layers {
+    Layers {
+        labels,
+        legend: labels,
+        ..Layers::default()
+    }
+}
+
+/// `size_px` when each side is 16 to 8192 pixels, else the error that says so.
+pub fn checked_size(size_px: [u32; 2]) -> PyResult<[u32; 2]> {
+    let [w, h] = size_px;
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        return Err(PyValueError::new_err(format!(
+            "size=({w}, {h}): each side must be 16 to 8192 pixels"
+        )));
+    }
+    Ok(size_px)
+}
+
+/// A renderer error as Python's RuntimeError.
+pub fn render_error(e: RenderError) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+/// `image` as an `(H, W, 3)` uint8 array (the alpha dropped: every frame is opaque).
+pub fn rgb_array<'py>(py: Python<'py>, image: &Image) -> Bound<'py, PyArray3<u8>> {
+    let [w, h] = image.size_px;
+    let rgb: Vec<u8> = image
+        .rgba
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    Array3::from_shape_vec((h as usize, w as usize, 3), rgb)
+        .expect("three bytes per pixel")
+        .into_pyarray(py)
+}
+
+/// The animation of a run as it goes (`proxemic.run(..., animation=)`) or as it is replayed
+/// (`RunResult.animation`): every `every_ticks` control ticks, the run as `proxemic run
+/// --animation` and `proxemic render` draw it.
 pub struct RunAnimation {
     capture: Capture,
     traces: Traces,
@@ -79,12 +101,13 @@ pub struct RunAnimation {
 
 impl RunAnimation {
     /// An animation into `file` (`.gif`, or `.mp4` through ffmpeg) of `size_px` pixels, a
-    /// frame every `every_ticks` ticks at `control_hz`.
+    /// frame every `every_ticks` ticks at `control_hz`, with the labels layer when `labels`.
     pub fn create(
         file: &Path,
         size_px: [u32; 2],
         every_ticks: u64,
         control_hz: f64,
+        labels: bool,
     ) -> PyResult<RunAnimation> {
         let format = match file.extension().and_then(|e| e.to_str()) {
             Some("gif") => AnimationFormat::Gif,
@@ -96,23 +119,19 @@ impl RunAnimation {
                 )));
             }
         };
+        let size_px = checked_size(size_px)?;
         let every_ticks = every_ticks.max(1);
-        let render = |e: RenderError| PyRuntimeError::new_err(e.to_string());
-        let offscreen = Offscreen::new(size_px).map_err(render)?;
+        let offscreen = Offscreen::new(size_px).map_err(render_error)?;
         let outputs = AnimationOutputs {
             png_dir: None,
             animation: Some((file.to_path_buf(), format)),
             fps: control_hz / every_ticks as f64,
         };
-        let writer = AnimationWriter::create(outputs, size_px).map_err(render)?;
+        let writer = AnimationWriter::create(outputs, size_px).map_err(render_error)?;
         Ok(RunAnimation {
             capture: Capture::new(offscreen, Camera::default(), writer, every_ticks),
             traces: Traces::new(TRACE_S),
-            layers: Layers {
-                labels: true,
-                legend: true,
-                ..Layers::default()
-            },
+            layers: layers(labels),
         })
     }
 

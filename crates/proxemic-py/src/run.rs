@@ -74,6 +74,7 @@ pub fn run_world<'py>(
             [size.0, size.1],
             every_ticks,
             world.world.spec.run.control_hz,
+            true,
         )?),
         None => None,
     };

@@ -206,6 +206,10 @@ pub fn observation(
 /// The first error a Python controller raised in a run, re-raised when the run returns.
 pub type ErrorSlot = Arc<Mutex<Option<PyErr>>>;
 
+/// What a run's pictures call a Python controller (the legend's "robot (python)"); a
+/// replayed Python run is drawn with it too.
+pub const PYTHON_CONTROLLER_NAME: &str = "python";
+
 /// A Python controller: `tick(observation) -> (v_d, w_d)` on an object, or a callable.
 struct PyController {
     /// The robot it drives, for its errors.
@@ -258,7 +262,7 @@ impl PyController {
 
 impl Controller for PyController {
     fn name(&self) -> &'static str {
-        "python"
+        PYTHON_CONTROLLER_NAME
     }
 
     // The Python object keeps whatever state it has; `Sim.save_state` saves the simulation

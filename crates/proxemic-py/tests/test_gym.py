@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import proxemic
-from conftest import ROOT
+from conftest import GOLDEN_LEVELS, ROOT, mean_level_difference, read_png_rgb
 from proxemic.gym import FollowEnv, FollowVecEnv
 
 
@@ -29,13 +29,16 @@ def info_period(env):
     return np.ceil(1.0 / (run["control_hz"] * run["dt_s"]) - 1e-9) * run["dt_s"]
 
 
-def test_check_env_passes_with_warnings_as_errors():
+def test_check_env_passes_with_warnings_as_errors(x_display, monkeypatch):
     import warnings
 
+    # The checker makes an env in every declared mode, "human" too, which needs a display.
+    monkeypatch.setenv("DISPLAY", x_display)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # Through make, so that the checker can try the other render modes from the spec.
-        for render_mode in (None, "rgb_array"):
+        for render_mode in (None, "rgb_array", "human"):
             env = gymnasium.make("proxemic/Follow-v0", world=short(), nearby_people=3,
                                  render_mode=render_mode, render_size=(64, 48))
             check_env(env.unwrapped)
@@ -146,61 +149,9 @@ def test_rgb_array_frames_are_the_cli_snapshots(tmp_path):
     subprocess.run([str(binary), "snapshot", str(path), "--at", "1.0", "--size", "320x240",
                     "--out", str(out)], check=True, capture_output=True,
                    env={**os.environ, "NO_COLOR": "1"})
-    snap = _read_png_rgb(out)
-    # The same renderer on the same adapter: within the golden images' tolerance (the
-    # mean of |difference| per channel below 1 level of 255).
+    snap = read_png_rgb(out)
     assert snap.shape == frame.shape
-    assert np.mean(np.abs(snap.astype(int) - frame.astype(int))) < 1.0
-
-
-def _read_png_rgb(path):
-    """An 8-bit RGBA or RGB PNG (as the renderer writes them) as an (H, W, 3) array."""
-    import struct
-    import zlib
-
-    data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n"
-    pos, chunks = 8, {}
-    idat = b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IDAT":
-            idat += body
-        else:
-            chunks[kind] = body
-        pos += 12 + n
-    w, h, depth, color = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
-    assert depth == 8 and color in (2, 6)
-    bpp = 4 if color == 6 else 3
-    raw = zlib.decompress(idat)
-    stride = w * bpp
-    out = np.zeros((h, stride), dtype=np.uint8)
-    prev = np.zeros(stride, dtype=np.int32)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = np.frombuffer(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)], np.uint8)
-        line = line.astype(np.int32)
-        cur = np.zeros(stride, dtype=np.int32)
-        for x in range(stride):
-            a = cur[x - bpp] if x >= bpp else 0
-            b = prev[x]
-            c = prev[x - bpp] if x >= bpp else 0
-            if f == 0:
-                p = 0
-            elif f == 1:
-                p = a
-            elif f == 2:
-                p = b
-            elif f == 3:
-                p = (a + b) // 2
-            else:
-                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-            cur[x] = (line[x] + p) & 0xFF
-        out[y] = cur
-        prev = cur
-    return out.reshape(h, w, bpp)[:, :, :3]
+    assert mean_level_difference(snap, frame) < GOLDEN_LEVELS
 
 
 def test_observations_are_finite_in_the_space_and_of_the_documented_shape():
@@ -388,3 +339,85 @@ def test_an_episodes_metrics_are_those_of_proxemic_run_with_the_same_commands():
     external = world.with_controller("external")
     ran = proxemic.run(external, controllers={"robot": lambda obs: (0.05, 0.01)}, seed=4)
     assert env.metrics() == ran.metrics
+
+
+# Run under Xvfb in a process of its own (winit makes one event loop per process): a few
+# steps in human mode, the window's own picture read back from its surface, then close.
+_HUMAN_SCRIPT = r"""
+import json, sys, time
+import numpy as np
+import proxemic
+from proxemic.gym import FollowEnv
+
+def world():
+    w = proxemic.shipped_world("straight_follow")
+    w.set("run.duration_s", 3.0)
+    return w
+
+env = FollowEnv(world(), render_mode="human", render_size=(320, 240))
+twin = FollowEnv(world(), render_mode="rgb_array", render_size=(320, 240))
+env.reset(seed=1)
+twin.reset(seed=1)
+opened = env._window.is_open
+size = env._window.size
+start = time.perf_counter()
+for _ in range(10):
+    env.step(np.array([0.5, 0.1]))
+    twin.step(np.array([0.5, 0.1]))
+stepped_s = time.perf_counter() - start
+returned = env.render()
+shown = env._window.draw_and_read_back(env._core)
+expected = twin.render()
+env.close()
+print(json.dumps({
+    "opened": opened, "size": size, "returned_none": returned is None,
+    "difference": float(np.mean(np.abs(shown.astype(int) - expected.astype(int)))),
+    "colours": int(len(np.unique(shown.reshape(-1, 3), axis=0))),
+    "stepped_s": stepped_s, "fps": env.metadata["render_fps"],
+    "closed": env._window is None,
+}))
+"""
+
+
+def test_human_mode_shows_the_episode_in_a_window_under_xvfb(tmp_path):
+    import json
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    # As the viewer's window test: CI installs xvfb and xauth; without them this fails.
+    assert shutil.which("xvfb-run"), (
+        "xvfb-run is missing: install the apt packages `xvfb xauth` (CI must); this test "
+        "needs a real X server"
+    )
+    script = tmp_path / "human.py"
+    script.write_text(_HUMAN_SCRIPT)
+    runtime = tmp_path / "runtime"
+    runtime.mkdir(mode=0o700)
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run(
+        ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24", sys.executable, str(script)],
+        capture_output=True, text=True, timeout=300,
+        env={**env, "XDG_RUNTIME_DIR": str(runtime)},
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert got["opened"] and got["size"] == [320, 240]
+    assert got["returned_none"] and got["closed"]
+    assert got["colours"] > 10
+    # The window shows what rgb_array returns for the same episode, within the golden
+    # tolerance (the same renderer on the same adapter, drawn into the window's surface).
+    assert got["difference"] < GOLDEN_LEVELS, got
+    # Ten steps paced to render_fps take at least nine frame periods.
+    assert got["stepped_s"] >= 9 / got["fps"], got
+
+
+def test_human_mode_without_a_display_says_so_and_points_to_rgb_array(monkeypatch):
+    for name in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"):
+        monkeypatch.delenv(name, raising=False)
+    with pytest.raises(RuntimeError, match=r"DISPLAY.*render_mode=\"rgb_array\""):
+        FollowEnv(short(), render_mode="human")
+    with pytest.raises(RuntimeError, match="no display"):
+        gymnasium.make("proxemic/Follow-v0", render_mode="human")
+    assert "human" in FollowEnv.metadata["render_modes"]

@@ -249,3 +249,102 @@ def test_the_cli_renders_a_python_controllers_run_from_its_folder(tmp_path):
     within = float(done.stdout.split("within ")[1].split(" ")[0])
     # Commands recorded to 6 decimals move a 2 s run by far less than a millimetre.
     assert within < 1e-3, done.stdout
+
+
+def _pid_run(duration_s, out=None):
+    """straight_follow with its robot driven by the Python PID port, run to `duration_s`."""
+    world = proxemic.shipped_world("straight_follow").with_controller("external")
+    world.set("run.duration_s", duration_s)
+    model = world.spec["robot"]["model"]
+    result = proxemic.run(world, controllers={"robot": PidFollower(model)}, out=out)
+    return world, result
+
+
+def _sim_frame(world, t_s, size):
+    """The world run live to `t_s` with a fresh Python PID port, drawn by `Sim.render`."""
+    sim = proxemic.Sim(world, controllers={"robot": PidFollower(world.spec["robot"]["model"])})
+    sim.run_until(t_s)
+    return sim.time_s, sim.render(size=size)
+
+
+def test_a_runs_snapshot_is_the_live_run_drawn_at_that_time(tmp_path):
+    from conftest import GOLDEN_LEVELS, mean_level_difference, read_png_rgb
+
+    world, result = _pid_run(3.0)
+    assert result.out is None
+    # Edits after the run do not reach its replay.
+    world.set("run.seed", 99)
+    png = tmp_path / "t.png"
+    drawn_s = result.snapshot(png, at_s=1.5, size=(320, 240))
+    world.set("run.seed", result.summary["seed"])
+    live_s, live = _sim_frame(world, 1.5, (320, 240))
+    assert drawn_s == pytest.approx(live_s, abs=1e-12)
+    snap = read_png_rgb(png)
+    assert snap.shape == (240, 320, 3)
+    assert len(np.unique(snap.reshape(-1, 3), axis=0)) > 10
+    # The replay follows the recorded commands (6 decimals) within far less than a pixel, so
+    # the two drawings agree as two drawings of one frame do.
+    assert mean_level_difference(snap, live) < GOLDEN_LEVELS
+    # At the end by default.
+    assert result.snapshot(tmp_path / "end.png", size=(64, 48)) == pytest.approx(3.0, abs=0.01)
+
+
+def test_a_runs_animation_shows_its_ticks_as_the_live_run_drew_them(tmp_path):
+    from conftest import GOLDEN_LEVELS, in_gif_palette, mean_level_difference, read_gif_frames
+
+    world, result = _pid_run(2.0)
+    gif = tmp_path / "run.gif"
+    frames = result.animation(gif, size=(160, 120))
+    # A frame at t = 0 and every 5th control tick after it (the trace has a row per tick).
+    ticks = len(result.trace)
+    assert world.spec["run"]["control_hz"] == 240.0 and ticks == 481
+    assert frames == (ticks - 1) // 5 + 1
+    shown, palette = read_gif_frames(gif)
+    assert len(shown) == frames and shown[0].shape == (120, 160, 3)
+    assert len(np.unique(shown[-1].reshape(-1, 3), axis=0)) > 10
+    # Its first and last frames are the live run's at 0 and 2 s, within the golden tolerance
+    # once the live frames are put in the GIF's palette as its writer puts them.
+    for index, t_s in [(0, 0.0), (-1, 2.0)]:
+        _, live = _sim_frame(world, t_s, (160, 120))
+        live = in_gif_palette(live, palette)
+        assert mean_level_difference(shown[index], live) < GOLDEN_LEVELS, index
+    # fps=24 at 240 Hz: every 10th tick.
+    assert result.animation(tmp_path / "slow.gif", fps=24, size=(64, 48)) == (ticks - 1) // 10 + 1
+    # Commands the trace holds exactly (6 decimals) replay bit for bit: the same file as the
+    # run drew as it went.
+    world.set("run.duration_s", 1.0)
+    live_gif = tmp_path / "live.gif"
+    exact = proxemic.run(world, controllers={"robot": lambda obs: (0.05, 0.0)},
+                         animation=str(live_gif), every_ticks=5, size=(160, 120))
+    exact.animation(tmp_path / "replayed.gif", size=(160, 120))
+    assert (tmp_path / "replayed.gif").read_bytes() == live_gif.read_bytes()
+
+
+def test_a_runs_animation_is_what_proxemic_render_writes_of_its_folder(tmp_path):
+    import subprocess
+
+    from conftest import ROOT
+
+    binary = ROOT / "target" / "debug" / "proxemic"
+    if not binary.exists():
+        pytest.skip("no target/debug/proxemic to compare with (cargo build first)")
+    world = proxemic.shipped_world("straight_follow")
+    world.set("run.duration_s", 2.0)
+    result = proxemic.run(world, out=str(tmp_path / "run"))
+    gif = tmp_path / "run.gif"
+    result.animation(gif, size=(160, 120))
+    subprocess.run([str(binary), "render", str(tmp_path / "run"), "--size", "160x120",
+                    "--out", str(tmp_path / "cli")], check=True, capture_output=True)
+    assert (tmp_path / "cli" / "animation.gif").read_bytes() == gif.read_bytes()
+
+
+def test_snapshot_and_animation_refuse_times_and_rates_outside_the_run(tmp_path):
+    _, result = _pid_run(1.0)
+    with pytest.raises(ValueError, match=r"at_s=1.5: the run lasted 1.0 s"):
+        result.snapshot(tmp_path / "t.png", at_s=1.5)
+    with pytest.raises(ValueError, match=r"fps=500: at most one frame per control tick"):
+        result.animation(tmp_path / "a.gif", fps=500)
+    with pytest.raises(ValueError, match=r"\.gif or \.mp4"):
+        result.animation(tmp_path / "a.avi")
+    with pytest.raises(ValueError, match="each side must be 16 to 8192"):
+        result.snapshot(tmp_path / "t.png", size=(8, 8))

@@ -27,6 +27,10 @@ __all__ = [
     "run_suite",
     "FollowCore",
     "FollowVecCore",
+    "HumanWindow",
+    "display_problem",
+    "replay_snapshot",
+    "replay_animation",
 ]
 
 class WorldError(ValueError):
@@ -174,6 +178,19 @@ class FollowCore:
     def time_s(self) -> float: ...
 
 @final
+class HumanWindow:
+    """`FollowEnv(render_mode="human")`'s window, drawn at each step."""
+
+    def __new__(cls, size: tuple[int, int], title: str) -> HumanWindow: ...
+    def draw(self, env: FollowCore) -> bool: ...
+    def draw_and_read_back(self, env: FollowCore) -> npt.NDArray[np.uint8] | None: ...
+    @property
+    def is_open(self) -> bool: ...
+    @property
+    def size(self) -> tuple[int, int] | None: ...
+    def close(self) -> None: ...
+
+@final
 class FollowVecCore:
     """The Rust core of `proxemic.gym.FollowVecEnv`."""
 
@@ -215,6 +232,24 @@ def run_world(
     size: tuple[int, int] = ...,
 ) -> tuple[str, dict[str, list[tuple[str, Any]]]]: ...
 def control_tick_cost_s(world: World) -> float: ...
+def replay_snapshot(
+    world: World,
+    traces: Sequence[npt.NDArray[np.float64]],
+    path: str | PathLike[str],
+    at_s: float,
+    size: tuple[int, int] = ...,
+    labels: bool = True,
+) -> tuple[float, float, str | None]: ...
+def replay_animation(
+    world: World,
+    traces: Sequence[npt.NDArray[np.float64]],
+    path: str | PathLike[str],
+    end_s: float,
+    every_ticks: int = 5,
+    size: tuple[int, int] = ...,
+    labels: bool = True,
+) -> tuple[int, float, str | None]: ...
+def display_problem() -> str | None: ...
 def run_suite(
     controllers: Mapping[str, _Controller | None],
     suite: str = "follow-v1",

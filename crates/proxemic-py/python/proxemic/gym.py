@@ -11,13 +11,22 @@ observation vector's entries and the reward's terms, with the reason for each we
 from __future__ import annotations
 
 import dataclasses
+import time
 from typing import Any
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ._proxemic import FollowCore, FollowVecCore, World, load_world, shipped_world
+from ._proxemic import (
+    FollowCore,
+    FollowVecCore,
+    HumanWindow,
+    World,
+    display_problem,
+    load_world,
+    shipped_world,
+)
 
 __all__ = ["DEFAULT_WORLD", "EnvOptions", "FollowEnv", "FollowVecEnv", "register_envs"]
 
@@ -134,16 +143,21 @@ class FollowEnv(gymnasium.Env):
     Args:
         world: a ``proxemic.World``, the name of a shipped world, or a world file's path
             (default: ``crowd_follow``, twenty walkers). ``[robot]`` is driven by the agent.
-        render_mode: None, or ``"rgb_array"``: ``render()`` returns the episode now as an
-            ``(H, W, 3)`` uint8 frame of the project's renderer (``render_size``).
-        render_size: ``(width, height)`` of rendered frames, pixels.
+        render_mode: None; ``"rgb_array"``: ``render()`` returns the episode now as an
+            ``(H, W, 3)`` uint8 frame of the project's renderer (``render_size``); or
+            ``"human"``: a window (``render_size``, opened at the first ``reset()``) shows the
+            episode as it steps, every ``reset()`` and ``step()`` drawing a frame, paced to
+            ``metadata["render_fps"]`` (no faster than real time); ``render()`` returns None
+            and ``close()`` closes the window. ``"human"`` needs a display (``DISPLAY`` or
+            ``WAYLAND_DISPLAY``): without one, making the env raises RuntimeError.
+        render_size: ``(width, height)`` of rendered frames and of the window, pixels.
         metrics: keep ``[robot]``'s metrics through each episode, for :meth:`metrics` (off by
             default: they cost time at every physics step).
         **options: the fields of :class:`EnvOptions` (observation layout, action scaling,
             reward weights, speed limits).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
 
     def __init__(self, world: World | str | None = None, *, render_mode: str | None = None,
                  render_size: tuple[int, int] = (800, 600), metrics: bool = False,
@@ -155,8 +169,18 @@ class FollowEnv(gymnasium.Env):
                 f"render_mode={render_mode!r}: the modes are {self.metadata['render_modes']} "
                 "or None"
             )
+        if render_mode == "human":
+            problem = display_problem()
+            if problem is not None:
+                raise RuntimeError(
+                    f"render_mode=\"human\" opens a window, but {problem}; "
+                    "render_mode=\"rgb_array\" draws the same frames without a display"
+                )
         self.render_mode = render_mode
         self.render_size = tuple(render_size)
+        # The human-mode window (opened at the first frame) and when it last drew, for pacing.
+        self._window: HumanWindow | None = None
+        self._shown_at: float | None = None
         self.metadata = {**self.metadata, "render_fps": self.world.spec["run"]["control_hz"]}
         # None before the first reset, then whether the episode has ended.
         self._ended: bool | None = None
@@ -195,6 +219,8 @@ class FollowEnv(gymnasium.Env):
             world_seed = seed if seed is not None else int(self.np_random.integers(0, 2**63 - 1))
         obs = self._core.reset(world_seed)
         self._ended = False
+        if self.render_mode == "human":
+            self._show()
         return obs, {"seed": world_seed}
 
     def __getstate__(self):
@@ -213,13 +239,42 @@ class FollowEnv(gymnasium.Env):
     def render(self):
         """The episode now as an ``(H, W, 3)`` uint8 frame (``render_mode="rgb_array"``), as
         ``proxemic snapshot`` draws it: the arena fitted, the last 10 s of paths, labels and
-        legend. None without a render mode, as Gymnasium's API asks."""
+        legend. None without a render mode, and None in ``"human"`` mode (whose window
+        ``reset()`` and ``step()`` draw; this draws it once more), as Gymnasium's API asks."""
         if self.render_mode is None:
             gymnasium.logger.warn(
                 "render() without a render_mode: make the env with render_mode=\"rgb_array\""
             )
             return None
+        if self.render_mode == "human":
+            if self._ended is not None:
+                self._show()
+            return None
         return self._core.render(self.render_size)
+
+    def _show(self) -> None:
+        """Draws the episode now into the window (opened at the first frame), then waits out
+        the rest of a frame period so that the episode plays no faster than real time. A
+        window the user closed stays closed: the episode goes on undrawn."""
+        if self._window is None:
+            w, h = self.render_size
+            self._window = HumanWindow((w, h), f"proxemic: {self.world.name}")
+        if not self._window.draw(self._core):
+            return
+        period_s = 1.0 / self.metadata["render_fps"]
+        now = time.perf_counter()
+        if self._shown_at is not None and now - self._shown_at < period_s:
+            time.sleep(period_s - (now - self._shown_at))
+            now = time.perf_counter()
+        self._shown_at = now
+
+    def close(self):
+        """Closes the human-mode window, if one is open."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+            self._shown_at = None
+        super().close()
 
     def step(self, action):
         # The common case (a numpy array of two, as policies and action_space.sample() give)
@@ -235,6 +290,8 @@ class FollowEnv(gymnasium.Env):
             a, b = np.asarray(action, dtype=np.float64).reshape(2).tolist()
         out = self._core.step(a, b)
         self._ended = out[2] or out[3]
+        if self.render_mode == "human":
+            self._show()
         return out
 
 
