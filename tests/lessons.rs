@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use std::process::Command;
 
 /// The lessons, in order, as the issues list them.
-const LESSONS: [&str; 10] = [
+const LESSONS: [&str; 11] = [
     "01_halls_zones",
     "02_impedance_spring",
     "03_social_repulsion",
@@ -24,6 +24,7 @@ const LESSONS: [&str; 10] = [
     "08_losing_the_person",
     "09_body_gap",
     "10_bystanders_zones",
+    "11_f_formations",
 ];
 
 #[test]

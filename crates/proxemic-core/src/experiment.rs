@@ -85,7 +85,8 @@ pub fn metric_names(spec: &WorldSpec) -> Vec<String> {
     let of_robot = |prefix: &str, index: usize, out: &mut Vec<(String, String)>| {
         let sight = index == 0 && has_target && spec.sensing.tracker.line_of_sight;
         let m = Metrics::empty(&ids, has_target, spec.controller_of(index).rho_d_m())
-            .with_perception(sight);
+            .with_perception(sight)
+            .with_formations(&spec.o_spaces());
         let value = serde_json::to_value(&m).expect("metrics serialise");
         flatten(prefix, &value, out);
         // Contacts are listed once the run has begun; the kinds are fixed.

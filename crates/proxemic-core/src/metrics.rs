@@ -9,7 +9,9 @@ use serde::Serialize;
 pub use crate::proxemics::Zone;
 
 pub mod episode;
+mod formations;
 mod perception;
+pub use formations::{FormationIntrusions, FormationWork};
 pub use perception::{Perception, PerceptionSample, PerceptionWork};
 
 /// Seconds the robot spent in each of the target's zones.
@@ -185,17 +187,27 @@ pub struct Metrics {
     /// only then in `summary.json` (other worlds' summaries stay as they were).
     #[serde(default)]
     pub perception: Option<Perception>,
+    /// The robot against each formation's o-space, in file order: only in worlds with
+    /// `[[formations]]`, and only then in `summary.json`.
+    #[serde(default)]
+    pub formations: Vec<FormationIntrusions>,
     #[serde(skip)]
     work: Work,
 }
 
 impl Serialize for Metrics {
-    /// Every field in order; `perception` left out of human-readable forms (JSON) when
-    /// absent, always present in binary ones (postcard checkpoints read it by position).
+    /// Every field in order; `perception` (when absent) and `formations` (when empty) left
+    /// out of human-readable forms (JSON), always present in binary ones (postcard
+    /// checkpoints read them by position).
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let with_perception = self.perception.is_some() || !s.is_human_readable();
-        let mut st = s.serialize_struct("Metrics", 7 + with_perception as usize)?;
+        let binary = !s.is_human_readable();
+        let with_perception = self.perception.is_some() || binary;
+        let with_formations = !self.formations.is_empty() || binary;
+        let mut st = s.serialize_struct(
+            "Metrics",
+            7 + with_perception as usize + with_formations as usize,
+        )?;
         st.serialize_field("min_distance", &self.min_distance)?;
         st.serialize_field("target_zone_time", &self.target_zone_time)?;
         st.serialize_field("following", &self.following)?;
@@ -207,6 +219,11 @@ impl Serialize for Metrics {
             st.serialize_field("perception", &self.perception)?;
         } else {
             st.skip_field("perception")?;
+        }
+        if with_formations {
+            st.serialize_field("formations", &self.formations)?;
+        } else {
+            st.skip_field("formations")?;
         }
         st.end()
     }
@@ -238,6 +255,8 @@ struct Work {
     met: std::collections::BTreeMap<String, f64>,
     /// The perception fold, with a line-of-sight tracker on `[robot]`.
     perception: Option<PerceptionWork>,
+    /// Each formation's fold, in file order.
+    formations: Vec<FormationWork>,
 }
 
 impl Metrics {
@@ -285,16 +304,29 @@ impl Metrics {
         let spec = &sim.world().spec;
         let ids: Vec<String> = sim.people().iter().map(|p| p.id.clone()).collect();
         let sight = index == 0 && sim.target_index().is_some() && sim.sight().is_some();
+        let o_spaces = spec.o_spaces();
         let mut m = Metrics::empty(&ids, sim.target_index().is_some(), desired_distance_m)
-            .with_perception(sight);
+            .with_perception(sight)
+            .with_formations(&o_spaces);
         m.work = Work {
             robot: index,
             surfaces: Surfaces::from_arena(&spec.arena),
             footprint_m: spec.robot.footprint.bounding_radius_m(),
             perception: sight.then(PerceptionWork::default),
+            formations: o_spaces.iter().map(FormationWork::new).collect(),
             ..Work::default()
         };
         m
+    }
+
+    /// These metrics with an empty `formations` entry for each of `o_spaces` (a world's
+    /// [`crate::world::WorldSpec::o_spaces`]).
+    pub fn with_formations(mut self, o_spaces: &[crate::world::OSpace]) -> Metrics {
+        self.formations = o_spaces
+            .iter()
+            .map(|o| FormationWork::new(o).metrics().clone())
+            .collect();
+        self
     }
 
     /// These metrics with an empty `perception` block when `on` (the line-of-sight tracker
@@ -364,6 +396,7 @@ impl Metrics {
             collisions: Vec::new(),
             covered_s: 0.0,
             perception: None,
+            formations: Vec::new(),
             work: Work::default(),
         }
     }
@@ -406,6 +439,9 @@ impl Metrics {
         w.last_robot = Some((robot, now));
         let clearance = w.surfaces.nearest_distance(robot.position()) - w.footprint_m;
         mo.min_obstacle_clearance_m = mo.min_obstacle_clearance_m.min(clearance);
+        for f in &mut w.formations {
+            f.observe(now, dt, robot.position(), w.footprint_m);
+        }
 
         if let (Some(t), Some(f)) = (sim.target_index(), self.following.as_mut()) {
             let target = sim.people()[t].motion.pose;
@@ -554,6 +590,7 @@ impl Metrics {
         b.intimate_intruded = w.met.values().filter(|&&d| d < Zone::INTIMATE_M).count() as u64;
         b.personal_intruded = w.met.values().filter(|&&d| d < Zone::PERSONAL_M).count() as u64;
         self.perception = w.perception.as_ref().map(|p| p.metrics(sim.time_s()));
+        self.formations = w.formations.iter().map(|f| f.metrics().clone()).collect();
         if let (Some(f), Some(t)) = (self.following.as_mut(), sim.target_index()) {
             let robot = sim.robot_state_of(w.robot).pose;
             let (rho, _, _) = relative_state(&robot, &sim.people()[t].motion.pose);

@@ -121,6 +121,9 @@ pub fn build_frame(sim: &Sim, layers: &Layers, traces: Option<&Traces>) -> Frame
     if layers.walls {
         shapes::push_walls(&mut frame, spec);
     }
+    if layers.o_spaces {
+        shapes::push_o_spaces(&mut frame, spec);
+    }
     if layers.target_zones || layers.proxemic_rings {
         shapes::push_target_zones(&mut frame, sim, layers);
     }

@@ -49,6 +49,9 @@ pub mod palette {
     /// Indigo (Paul Tol's), outside the eight: Hall's personal and social rings, so that
     /// they do not read as the target's blue.
     pub const INDIGO: Rgba = Rgba::rgb8(68, 51, 136);
+    /// Olive (Paul Tol's), outside the eight: the o-space of a standing conversation (an
+    /// F-formation), a meaning no other colour has in a frame.
+    pub const OLIVE: Rgba = Rgba::rgb8(153, 153, 51);
     /// Robot `index`'s colour: orange for `[robot]`, then brown, grey and wine, none of
     /// which means anything else in a frame (the intimate zone is vermilion, the threshold
     /// sky blue, the heading marks yellow).
@@ -288,6 +291,8 @@ pub struct Layers {
     /// With a line-of-sight tracker: the line of sight to the target (one colour clear,
     /// another blocked), the last-seen pose and the prediction, and a "lost" label.
     pub perception: bool,
+    /// Each standing conversation's o-space (`[[formations]]`), a faint disc with a ring.
+    pub o_spaces: bool,
 }
 
 impl Default for Layers {
@@ -309,6 +314,7 @@ impl Default for Layers {
             labels: true,
             legend: true,
             perception: true,
+            o_spaces: true,
         }
     }
 }

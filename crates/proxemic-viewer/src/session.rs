@@ -38,7 +38,7 @@ pub const MAX_CATCH_UP_S: f64 = 0.1;
 /// Which of the viewer's layers are shown.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ViewLayers {
-    /// Zones and rings round the target.
+    /// Zones and rings round the target, and the formations' o-spaces.
     pub zones: bool,
     /// The interaction force arrow.
     pub forces: bool,

@@ -724,7 +724,7 @@ impl Lesson {
 /// The scale of a highlighted force's arrow, newtons per metre of arrow.
 pub const HIGHLIGHT_N_PER_M: f64 = 0.5;
 
-/// Draws `h` over `frame`: a dashed ring round a zone or a person, the force arrow drawn
+/// Draws `h` over `frame`: a dashed ring round a zone, a person or an o-space, the force arrow drawn
 /// thick, or a trace redrawn thick.
 pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: &Highlight) {
     let ring = |frame: &mut Frame, c: [f64; 2], r: f64| {
@@ -751,6 +751,16 @@ pub fn push_highlight(frame: &mut Frame, sim: &Sim, traces: Option<&Traces>, h: 
     if let Some(i) = h.person.as_deref().and_then(person) {
         let p = &sim.people()[i];
         ring(frame, p.motion.pose.position(), p.radius_m + 0.15);
+    }
+    if let Some(id) = &h.formation
+        && let Some(o) = sim
+            .world()
+            .spec
+            .o_spaces()
+            .into_iter()
+            .find(|o| &o.id == id)
+    {
+        ring(frame, o.center_in_world_m, o.radius_m);
     }
     let from = sim.robot_state().pose.position();
     // The follower's forces are fractions of a newton: at the force layer's 50 N per metre

@@ -31,8 +31,9 @@ const MAGIC: &[u8] = b"proxemic checkpoint\n";
 /// The layout version; a checkpoint of another version is refused, not misread. 2: the
 /// metrics gained the whole-run following errors and the bystanders. 3: the tracker carries
 /// its line-of-sight state (its detection stream, who is in flight, its track), the metrics
-/// `following.success` and the perception fold, the improved follower its search.
-const VERSION: u32 = 3;
+/// `following.success` and the perception fold, the improved follower its search. 4: the
+/// metrics carry the formations' o-space folds.
+const VERSION: u32 = 4;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -11,6 +11,9 @@ use proxemic_frame::{Frame, Label, Layers, LegendEntry, Rgba, Swatch, palette};
 /// Dark enough on the labels' white boxes: the force arrow's bluish green, darkened.
 const FORCE_INK: Rgba = Rgba::rgb8(0, 110, 80);
 
+/// The o-space's olive, darkened for the same white boxes.
+const OLIVE_INK: Rgba = Rgba::rgb8(100, 100, 20);
+
 /// `n` points round a circle, starting at `start_deg` (counter-clockwise from +x) and going
 /// round in eighths: the anchors of a ring's label.
 fn ring_anchors(center: [f64; 2], radius_m: f64, start_deg: f64) -> Vec<[f64; 2]> {
@@ -53,7 +56,8 @@ pub fn person_label(person: &Person) -> Label {
 /// The labels layer, most important first (the renderer drops from the end of the list
 /// when space runs out): robot ids, people's ids (all of them, or only the target's beyond
 /// [`LABELLED_PEOPLE_MAX`]), force values, the target's threshold and
-/// intimate zone, the personal and social rings, the obstacles' d_s rings.
+/// intimate zone, the personal and social rings, the formations' o-spaces, the obstacles'
+/// d_s rings.
 pub(super) fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     let spec = &sim.world().spec;
     let label = |text: String, color: Rgba, anchors: Vec<[f64; 2]>, clearance_m: f64| Label {
@@ -139,6 +143,16 @@ pub(super) fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
             ));
         }
     }
+    if layers.o_spaces {
+        for o in spec.o_spaces() {
+            labels.push(label(
+                format!("o-space {} {:.2} m", o.id, o.radius_m),
+                OLIVE_INK,
+                ring_anchors(o.center_in_world_m, o.radius_m, 90.0),
+                0.0,
+            ));
+        }
+    }
     if layers.obstacles && layers.obstacle_safe_range {
         // One label per distinct d_s, on the obstacle nearest the robot (the one that
         // matters now).
@@ -200,6 +214,13 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     }
     if sim.target_index().is_some() && layers.proxemic_rings {
         row(palette::INDIGO, Swatch::Ring, "personal, social".into());
+    }
+    if layers.o_spaces && !spec.formations.is_empty() {
+        row(
+            palette::OLIVE,
+            Swatch::Fill,
+            "o-space of a conversation".into(),
+        );
     }
     let forces = layers.forces
         && layers.force_n_per_m > 0.0

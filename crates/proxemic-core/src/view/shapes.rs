@@ -1,5 +1,5 @@
-//! The shapes of a frame, layer by layer, in drawing order: walls and boxes, the target's
-//! zones and rings, obstacles (with their safe ranges), traces, people, robots, force arrows,
+//! The shapes of a frame, layer by layer, in drawing order: walls and boxes, the formations'
+//! o-spaces, the target's zones and rings, obstacles (with their safe ranges), traces, people, robots, force arrows,
 //! and the discs no label may cover.
 
 use super::{Traces, distinct_desc};
@@ -37,6 +37,23 @@ pub(super) fn push_walls(frame: &mut Frame, spec: &WorldSpec) {
             width_in_m: true,
             color: palette::WALL,
             round: false,
+        });
+    }
+}
+
+/// Each formation's o-space (`[[formations]]`): a faint olive disc with a solid ring, under
+/// everything but the walls, so that the people standing round it and the robot crossing it
+/// stay on top.
+pub(super) fn push_o_spaces(frame: &mut Frame, spec: &WorldSpec) {
+    for o in spec.o_spaces() {
+        frame.discs.push(Disc {
+            center_in_world_m: o.center_in_world_m,
+            radius_m: o.radius_m,
+            fill: palette::OLIVE.with_alpha(0.2),
+            stroke: palette::OLIVE,
+            stroke_px: 1.5,
+            dashes: 0,
+            mark: None,
         });
     }
 }

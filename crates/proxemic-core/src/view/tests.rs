@@ -176,6 +176,7 @@ fn layers_switch_their_shapes_off() {
         labels: false,
         legend: false,
         perception: false,
+        o_spaces: false,
     };
     let empty = build_frame(&s, &none, None);
     assert!(empty.discs.is_empty() && empty.lines.is_empty());
@@ -485,4 +486,60 @@ open_loop = { v_mps = 0.0 }
     );
     let quiet = build_frame(s, &off, None);
     assert!(!quiet.labels.iter().any(|l| l.text.starts_with("lost")));
+}
+
+#[test]
+fn a_formations_o_space_is_an_olive_disc_under_its_members_with_its_legend_row() {
+    // A pair 2 m apart (centres) face to face across (5, 4): their bodies (0.25 m) leave
+    // an o-space of 1 - 0.25 = 0.75 m round the midpoint.
+    let text = format!(
+        "{WORLD}
+[[people]]
+id = \"ana\"
+start = {{ x_m = 5.0, y_m = 3.0, theta_rad = 1.5707963267948966 }}
+
+[[people]]
+id = \"ben\"
+start = {{ x_m = 5.0, y_m = 5.0, theta_rad = -1.5707963267948966 }}
+
+[[formations]]
+id = \"pair\"
+members = [\"ana\", \"ben\"]
+"
+    );
+    let s = Sim::new(World::from_source("pair.toml", &text).unwrap());
+    let frame = build_frame(&s, &Layers::default(), None);
+    let o_space: Vec<&Disc> = frame
+        .discs
+        .iter()
+        .filter(|d| d.stroke == palette::OLIVE)
+        .collect();
+    assert_eq!(o_space.len(), 1);
+    assert_eq!(o_space[0].center_in_world_m, [5.0, 4.0]);
+    assert!((o_space[0].radius_m - 0.75).abs() < 1e-12);
+    // Faint, so the people and the robot drawn over it stay readable, and drawn before them.
+    assert!(o_space[0].fill.0[3] <= 0.25);
+    let at = |pred: &dyn Fn(&Disc) -> bool| frame.discs.iter().position(pred).unwrap();
+    assert!(at(&|d| d.stroke == palette::OLIVE) < at(&|d| d.fill == palette::REDDISH_PURPLE));
+    assert!(
+        frame
+            .legend
+            .iter()
+            .any(|e| e.color == palette::OLIVE && e.text.contains("o-space"))
+    );
+    assert!(frame.labels.iter().any(|l| l.text == "o-space pair 0.75 m"));
+    // The layer off: no disc, no row, no label; and a world without formations has none.
+    let off = build_frame(
+        &s,
+        &Layers {
+            o_spaces: false,
+            ..Layers::default()
+        },
+        None,
+    );
+    assert!(!off.discs.iter().any(|d| d.stroke == palette::OLIVE));
+    assert!(!off.legend.iter().any(|e| e.color == palette::OLIVE));
+    assert!(!off.labels.iter().any(|l| l.text.contains("o-space")));
+    let plain = build_frame(&sim(), &Layers::default(), None);
+    assert!(!plain.discs.iter().any(|d| d.stroke == palette::OLIVE));
 }

@@ -78,6 +78,9 @@ pub struct Highlight {
     /// A trace: `robot`, or a person's `id`.
     #[serde(default)]
     pub trace: Option<String>,
+    /// A formation's o-space, by the formation's `id` (`[[formations]]`).
+    #[serde(default)]
+    pub formation: Option<String>,
 }
 
 /// The zones a caption can highlight.
@@ -309,15 +312,22 @@ pub fn question_metric_problems(spec: &WorldSpec, text: &str, names: &[String]) 
 
 fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Highlight) {
     let ids: Vec<&str> = spec.people.iter().map(|p| p.id.as_str()).collect();
-    let given = [&h.zone, &h.person, &h.force, &h.trace, &h.angle]
-        .iter()
-        .filter(|f| f.is_some())
-        .count();
+    let given = [
+        &h.zone,
+        &h.person,
+        &h.force,
+        &h.trace,
+        &h.angle,
+        &h.formation,
+    ]
+    .iter()
+    .filter(|f| f.is_some())
+    .count();
     if given != 1 {
         c.fail(
             path,
             format!("a highlight names one thing, this one names {given}"),
-            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }, { angle = .. }",
+            "write one of { zone = .. }, { person = .. }, { force = .. }, { trace = .. }, { angle = .. }, { formation = .. }",
         );
         return;
     }
@@ -327,7 +337,11 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
             c.fail(
                 &format!("{path}.{field}"),
                 format!("the world has no {field} {value:?}"),
-                format!("one of: {}", allowed.join(", ")),
+                if allowed.is_empty() {
+                    format!("this world has nothing of the kind: remove the highlight or add the {field}")
+                } else {
+                    format!("one of: {}", allowed.join(", "))
+                },
             );
         }
     };
@@ -346,6 +360,13 @@ fn check_highlight(c: &mut Checker<'_, '_>, path: &str, spec: &WorldSpec, h: &Hi
     }
     if let Some(t) = &h.trace {
         one_of("trace", t, std::iter::once("robot").chain(ids).collect());
+    }
+    if let Some(f) = &h.formation {
+        one_of(
+            "formation",
+            f,
+            spec.formations.iter().map(|f| f.id.as_str()).collect(),
+        );
     }
     if let Some(a) = &h.angle {
         if has_target {

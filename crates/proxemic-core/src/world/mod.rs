@@ -6,9 +6,10 @@
 //! names the file, line, column and field path, and says what would be valid.
 //!
 //! The schema is split by TOML table, each table's type beside its checks: `run` (`plant`,
-//! `[run]`), `arena`, `people`, `crowd`, `sensing`, `robot` (`[robot]`, `[[robots]]`) and
-//! `controller`, and `lesson` (a world that teaches); `validate` holds the `Checker` and the order in which the tables are checked, and `limits`
-//! the bounds on every count, size, rate, duration and coordinate.
+//! `[run]`), `arena`, `people`, `formations` (standing conversational groups), `crowd`,
+//! `sensing`, `robot` (`[robot]`, `[[robots]]`) and `controller`, and `lesson` (a world that
+//! teaches); `validate` holds the `Checker` and the order in which the tables are checked, and
+//! `limits` the bounds on every count, size, rate, duration and coordinate.
 
 mod arena;
 mod controller;
@@ -18,6 +19,7 @@ mod crowd_check;
 pub(crate) mod crowd_spots;
 mod dotted;
 mod error;
+mod formations;
 pub mod lesson;
 pub mod limits;
 mod people;
@@ -39,6 +41,9 @@ pub use crowd::{
 };
 pub use dotted::{SetPathError, set_path, unset_path};
 pub use error::{Problem, WorldError, line_column, render_report};
+pub use formations::{
+    FACING_TOLERANCE_RAD, FormationSpec, MAX_FORMATION_MEMBERS, OSpace, P_SPACE_GAP_MAX_M,
+};
 pub use people::{Leg, MotionKind, PersonSpec, Role, replay_person_id};
 pub use robot::{ExtraRobotSpec, Footprint, ModelSpec, PRIMARY_ROBOT_ID, RobotSpec};
 pub use route::{PersonMotion, Route, RouteError};
@@ -76,6 +81,10 @@ pub struct WorldSpec {
     /// entry that replays a whole trajectory file is replaced by one entry per id of it.
     #[serde(default)]
     pub people: Vec<PersonSpec>,
+    /// Standing conversational groups (F-formations) of named people, whose o-spaces the
+    /// metrics watch and the frames draw.
+    #[serde(default)]
+    pub formations: Vec<FormationSpec>,
     /// Crowd groups and flows moved by the social force model.
     #[serde(default)]
     pub crowd: CrowdSpec,

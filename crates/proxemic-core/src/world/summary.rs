@@ -71,6 +71,17 @@ pub fn describe(world: &World) -> String {
             p.radius_m
         );
     }
+    for (f, space) in s.formations.iter().zip(s.o_spaces()) {
+        let _ = writeln!(
+            o,
+            "  formation {:<7} {}: o-space at ({:.2}, {:.2}), r {:.2} m",
+            f.id,
+            f.members.join(", "),
+            space.center_in_world_m[0],
+            space.center_in_world_m[1],
+            space.radius_m
+        );
+    }
     let r = &s.robot;
     let footprint = match r.footprint {
         Footprint::Disc { radius_m } => format!("disc r {radius_m} m"),

@@ -4,7 +4,9 @@
 use super::error::{Problem, SpannedDoc};
 use super::people::People;
 use super::trajectory::FileSource;
-use super::{WorldSpec, arena, controller, crowd, lesson, limits, people, robot, run, sensing};
+use super::{
+    WorldSpec, arena, controller, crowd, formations, lesson, limits, people, robot, run, sensing,
+};
 
 /// Collects problems with their spans.
 pub(super) struct Checker<'a, 'i> {
@@ -156,6 +158,7 @@ pub(super) fn validate(
         .map(|(p, r)| (r.sample(0.0).pose.position(), p.radius_m))
         .collect();
     crowd::check(&mut c, spec, starts);
+    formations::check(&mut c, spec, &people.specs);
     sensing::check(&mut c, &spec.sensing, spec.run.dt_s);
     robot::check_robot(&mut c, &spec.robot);
 

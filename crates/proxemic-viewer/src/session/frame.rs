@@ -15,6 +15,7 @@ impl Session {
         let layers = Layers {
             target_zones: l.zones,
             proxemic_rings: l.zones,
+            o_spaces: l.zones,
             forces: l.forces,
             traces: l.traces,
             labels: l.labels,
