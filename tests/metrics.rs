@@ -147,3 +147,102 @@ open_loop = { v_mps = 0.0 }
     assert_eq!(f.rho_error_rms_after_approach_m, None);
     assert_eq!(f.rho_error_rms_m, None, "never settled");
 }
+
+#[test]
+fn a_robot_driving_through_a_pairs_o_space_intrudes_for_the_chord_over_its_speed() {
+    // Open loop at 0.5 m/s on the model plant along y = 0: v follows a first-order lag of
+    // tau = psi1 / psi2 = 0.3 s, so x(t) = 0.5 (t - tau) once the lag has died out (after a
+    // second or so). The pair stands face to face across the path at x = 5, 2.4 m apart:
+    // an o-space of radius 1.2 - 0.25 = 0.95 m round (5, 0). The robot's body (0.35 m)
+    // overlaps it while |x - 5| < 1.30 m: from x = 3.70 m (t = 7.70 s) for 2.60 m, 5.20 s,
+    // with its centre through the middle (clearance -1.30 m). A second pair, round (5, 4)
+    // (o-space 0.75 m), is never reached: its clearance is 4 - 0.35 - 0.75 = 2.90 m.
+    let text = r#"
+plant = "model"
+[run]
+duration_s = 20.0
+[[people]]
+id = "ana"
+start = { x_m = 5.0, y_m = -1.2, theta_rad = 1.5707963267948966 }
+[[people]]
+id = "ben"
+start = { x_m = 5.0, y_m = 1.2, theta_rad = -1.5707963267948966 }
+[[people]]
+id = "cai"
+start = { x_m = 5.0, y_m = 3.0, theta_rad = 1.5707963267948966 }
+[[people]]
+id = "dee"
+start = { x_m = 5.0, y_m = 5.0, theta_rad = -1.5707963267948966 }
+[[formations]]
+id = "across"
+members = ["ana", "ben"]
+[[formations]]
+id = "aside"
+members = ["cai", "dee"]
+[robot]
+start = { x_m = 0.0, y_m = 0.0 }
+footprint = { disc = { radius_m = 0.35 } }
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.5 }
+"#;
+    let m = run(text);
+    let dt = 1.0 / 240.0;
+    let [across, aside] = &m.formations[..] else {
+        panic!("two formations: {:?}", m.formations)
+    };
+    assert_eq!((across.id.as_str(), aside.id.as_str()), ("across", "aside"));
+    assert!((across.o_space_radius_m - 0.95).abs() < 1e-12);
+    assert_eq!(across.entries, 1);
+    assert!(
+        (across.intrusion_s - 5.2).abs() < 2.0 * dt,
+        "{}",
+        across.intrusion_s
+    );
+    let first = across.first_entry_s.unwrap();
+    assert!((first - 7.7).abs() < 2.0 * dt, "{first}");
+    // The closest sample lies within half a step's travel (0.5 m/s / 240 / 2) of x = 5.
+    assert!(
+        (across.min_clearance_m + 1.30).abs() < 1e-3,
+        "{}",
+        across.min_clearance_m
+    );
+    assert_eq!(
+        (aside.entries, aside.intrusion_s, aside.first_entry_s),
+        (0, 0.0, None)
+    );
+    assert!(
+        (aside.min_clearance_m - 2.90).abs() < 1e-3,
+        "{}",
+        aside.min_clearance_m
+    );
+
+    // summary.json has the block only in worlds with formations, and `sweep` names its
+    // columns by the formation's id.
+    let json = serde_json::to_value(&m).unwrap();
+    assert!(json["formations"].is_array());
+    let plain = run(r#"
+[run]
+duration_s = 1.0
+[robot]
+start = { x_m = 0.0, y_m = 0.0 }
+[controller]
+kind = "open_loop"
+open_loop = { v_mps = 0.5 }
+"#);
+    assert!(
+        serde_json::to_value(&plain)
+            .unwrap()
+            .get("formations")
+            .is_none()
+    );
+    let names = proxemic::experiment::metric_names(&world("metrics.toml", text).spec);
+    for n in [
+        "formations.across.intrusion_s",
+        "formations.across.entries",
+        "formations.aside.min_clearance_m",
+        "formations.aside.first_entry_s",
+    ] {
+        assert!(names.iter().any(|x| x == n), "{n} in {names:?}");
+    }
+}
