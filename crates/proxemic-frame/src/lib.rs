@@ -49,6 +49,14 @@ pub mod palette {
     /// Indigo (Paul Tol's), outside the eight: Hall's personal and social rings, so that
     /// they do not read as the target's blue.
     pub const INDIGO: Rgba = Rgba::rgb8(68, 51, 136);
+    /// Olive (Paul Tol's muted scheme), outside the eight: the tracker's line of sight to
+    /// the target, which no other mark of a frame uses.
+    pub const SIGHT: Rgba = Rgba::rgb8(153, 153, 51);
+    /// Purple (Paul Tol's muted scheme): the target's pose where the tracker last saw it.
+    pub const LAST_SEEN: Rgba = Rgba::rgb8(170, 68, 153);
+    /// Green (Paul Tol's muted scheme): the tracker's prediction of a target it has lost, and
+    /// how long it has been lost.
+    pub const PREDICTION: Rgba = Rgba::rgb8(17, 119, 51);
     /// Robot `index`'s colour: orange for `[robot]`, then brown, grey and wine, none of
     /// which means anything else in a frame (the intimate zone is vermilion, the threshold
     /// sky blue, the heading marks yellow).

@@ -219,5 +219,25 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         };
         row(palette::WALL, Swatch::Fill, text.into());
     }
+    // The perception layer's marks, as `push_perception` draws them: each while it is drawn.
+    if layers.perception
+        && let (Some(sight), Some(_)) = (sim.sight(), sim.target_index())
+    {
+        row(
+            palette::SIGHT,
+            Swatch::Line,
+            "line of sight, dashed: hidden".into(),
+        );
+        if sight.last_seen.is_some() {
+            row(palette::LAST_SEEN, Swatch::Ring, "last seen".into());
+            if !sight.visible && sim.observe().target.is_some() {
+                row(
+                    palette::PREDICTION,
+                    Swatch::Ring,
+                    "prediction; lost: time unseen".into(),
+                );
+            }
+        }
+    }
     frame.legend = rows;
 }

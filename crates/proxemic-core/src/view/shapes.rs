@@ -330,9 +330,10 @@ pub fn push_robot_at(frame: &mut Frame, spec: &RobotSpec, pose: crate::math::Pos
 }
 
 /// With a line-of-sight tracker (nothing otherwise): the line of sight from the sensor to the
-/// target, bluish green while the target counts as visible and vermillion while hidden; the
-/// last-seen pose as a dashed ring; while unseen, the prediction the controller follows as a
-/// dashed ring joined to it, and a "lost" label.
+/// target, solid while the target counts as visible and dashed while hidden; the last-seen
+/// pose as a dashed ring; while unseen, the prediction the controller follows as a dashed
+/// ring joined to it, and a "lost" label. Each in a colour of its own ([`palette::SIGHT`],
+/// [`palette::LAST_SEEN`], [`palette::PREDICTION`]), which the legend names.
 pub(super) fn push_perception(frame: &mut Frame, sim: &Sim) {
     let (Some(sight), Some(t)) = (sim.sight(), sim.target_index()) else {
         return;
@@ -340,18 +341,33 @@ pub(super) fn push_perception(frame: &mut Frame, sim: &Sim) {
     let target = &sim.people()[t];
     let from = sim.sight_origin_in_world_m();
     let to = target.motion.pose.position();
-    frame.lines.push(Line {
-        from_in_world_m: from,
-        to_in_world_m: to,
+    let segment = |a: [f64; 2], b: [f64; 2]| Line {
+        from_in_world_m: a,
+        to_in_world_m: b,
         width: 2.0,
         width_in_m: false,
-        color: if sight.target_in_sight {
-            palette::BLUISH_GREEN
-        } else {
-            palette::VERMILLION
-        },
+        color: palette::SIGHT,
         round: true,
-    });
+    };
+    if sight.target_in_sight {
+        frame.lines.push(segment(from, to));
+    } else {
+        // Dashes of SIGHT_DASH_M with gaps as long: a colour of its own is the line, the
+        // dashes say it is blocked.
+        let length = (to[0] - from[0]).hypot(to[1] - from[1]);
+        let dashes = (length / (2.0 * SIGHT_DASH_M)).ceil().max(1.0) as usize;
+        let at = |f: f64| {
+            [
+                from[0] + f * (to[0] - from[0]),
+                from[1] + f * (to[1] - from[1]),
+            ]
+        };
+        for i in 0..dashes {
+            let f0 = i as f64 / dashes as f64;
+            let f1 = f0 + 0.5 / dashes as f64;
+            frame.lines.push(segment(at(f0), at(f1)));
+        }
+    }
     let ring = |center: [f64; 2], color: Rgba| Disc {
         center_in_world_m: center,
         radius_m: target.radius_m,
@@ -364,25 +380,28 @@ pub(super) fn push_perception(frame: &mut Frame, sim: &Sim) {
     let Some((_, seen)) = sight.last_seen else {
         return;
     };
-    frame.discs.push(ring(seen.position(), palette::BLUE));
+    frame.discs.push(ring(seen.position(), palette::LAST_SEEN));
     if !sight.visible
         && let Some(predicted) = sim.observe().target
     {
         let p = predicted.pose.position();
-        frame.discs.push(ring(p, palette::ORANGE));
+        frame.discs.push(ring(p, palette::PREDICTION));
         frame.lines.push(Line {
             from_in_world_m: seen.position(),
             to_in_world_m: p,
             width: 1.5,
             width_in_m: false,
-            color: palette::ORANGE,
+            color: palette::PREDICTION,
             round: true,
         });
         frame.labels.push(proxemic_frame::Label {
             text: format!("lost {:.1} s", predicted.age_s),
-            color: palette::VERMILLION,
+            color: palette::PREDICTION,
             anchors_in_world_m: vec![p],
             clearance_m: target.radius_m,
         });
     }
 }
+
+/// The length of a dash (and of a gap) of a blocked line of sight, m.
+const SIGHT_DASH_M: f64 = 0.15;

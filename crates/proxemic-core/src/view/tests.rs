@@ -457,13 +457,27 @@ open_loop = { v_mps = 0.0 }
 "#;
     let mut s = Sim::new(World::from_source("sight.toml", text).unwrap());
     let seen = build_frame(&s, &Layers::default(), None);
-    let sight_line = |f: &Frame| {
+    // The line of sight's pieces: one solid line while in sight, dashes while hidden.
+    let sight_lines = |f: &Frame| -> Vec<proxemic_frame::Line> {
         f.lines
             .iter()
-            .find(|l| l.from_in_world_m == [0.0, 0.0] && l.width == 2.0)
-            .map(|l| l.color)
+            .filter(|l| l.color == palette::SIGHT)
+            .copied()
+            .collect()
     };
-    assert_eq!(sight_line(&seen), Some(palette::BLUISH_GREEN));
+    let legend = |f: &Frame| -> Vec<(Rgba, String)> {
+        f.legend.iter().map(|e| (e.color, e.text.clone())).collect()
+    };
+    let solid = sight_lines(&seen);
+    assert_eq!(solid.len(), 1);
+    assert_eq!(solid[0].from_in_world_m, [0.0, 0.0]);
+    assert_eq!(solid[0].to_in_world_m, [6.0, -1.5]);
+    assert!(
+        legend(&seen)
+            .iter()
+            .any(|(c, t)| *c == palette::SIGHT && t.starts_with("line of sight"))
+    );
+    assert!(!legend(&seen).iter().any(|(c, _)| *c == palette::PREDICTION));
     assert!(!seen.labels.iter().any(|l| l.text.starts_with("lost")));
     let mut runner = Runner::new(&mut s);
     // At 1.5 s the target stands behind the pillar (y = 0).
@@ -472,17 +486,31 @@ open_loop = { v_mps = 0.0 }
     }
     let s = runner.sim();
     let lost = build_frame(s, &Layers::default(), None);
-    assert_eq!(sight_line(&lost), Some(palette::VERMILLION));
+    // Dashed: pieces along the line from the robot to the target, with gaps between them.
+    let dashes = sight_lines(&lost);
+    assert!(dashes.len() > 1, "{dashes:?}");
+    assert_eq!(dashes[0].from_in_world_m, [0.0, 0.0]);
+    for w in dashes.windows(2) {
+        assert!(w[0].to_in_world_m != w[1].from_in_world_m);
+    }
+    // The legend names the last-seen ring and the prediction, in the colours drawn.
+    for colour in [palette::LAST_SEEN, palette::PREDICTION] {
+        assert!(
+            legend(&lost).iter().any(|(c, _)| *c == colour),
+            "{colour:?}"
+        );
+        assert!(
+            lost.discs
+                .iter()
+                .any(|d| d.stroke == colour && d.dashes > 0)
+        );
+    }
     assert!(
         lost.labels.iter().any(|l| l.text.starts_with("lost")),
         "{:?}",
         lost.labels
     );
-    assert!(
-        lost.discs
-            .iter()
-            .any(|d| d.stroke == palette::ORANGE && d.dashes > 0)
-    );
     let quiet = build_frame(s, &off, None);
     assert!(!quiet.labels.iter().any(|l| l.text.starts_with("lost")));
+    assert!(!legend(&quiet).iter().any(|(c, _)| *c == palette::SIGHT));
 }
