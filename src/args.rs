@@ -147,6 +147,10 @@ pub enum Command {
         /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
         #[arg(long)]
         no_labels: bool,
+        /// Text size as a multiple of the default (at least 2.1 % of the image height): 1.5 for the
+        /// back of a large room.
+        #[arg(long, default_value_t = 1.0, value_parser = font_scale)]
+        font_scale: f64,
         /// `--seed`, `--duration`, `--plant`.
         #[command(flatten)]
         overrides: Overrides,
@@ -290,6 +294,10 @@ pub struct FrameArgs {
     /// Leave out the labels layer (zone names and radii, ids, force values, the legend).
     #[arg(long)]
     pub no_labels: bool,
+    /// Text size as a multiple of the default (at least 2.1 % of the image height): 1.5 for the
+    /// back of a large room.
+    #[arg(long, default_value_t = 1.0, value_parser = font_scale)]
+    pub font_scale: f64,
 }
 
 /// World settings that most subcommands let the command line override.
@@ -506,8 +514,8 @@ fn room_side_m(text: &str) -> Result<f64, String> {
     }
 }
 
-/// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
-/// 60 nothing plays them faster.
+/// A text scale from 0.5 (text below 8 px is unreadable) to 4 (beyond it a caption's two
+/// lines no longer fit the image).
 fn font_scale(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (0.5..=4.0).contains(&v) => Ok(v),
@@ -515,6 +523,8 @@ fn font_scale(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
+/// A frame rate from 1 to 60 per second: below 1 a lesson's captions flash by unseen, above
+/// 60 nothing plays them faster.
 fn positive_fps(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (1.0..=60.0).contains(&v) => Ok(v),

@@ -69,6 +69,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             follow,
             trace_s,
             no_labels,
+            font_scale,
             overrides,
         } => {
             let shot = SnapshotView {
@@ -77,6 +78,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 follow_px_per_m: follow,
                 trace_s,
                 labels: !no_labels,
+                font_scale,
             };
             cli::run::snapshot(&world, &out, &shot, &overrides)
         }
@@ -247,6 +249,7 @@ fn run_frames(f: FrameArgs, mcap: bool) -> RunFrames {
         size_px: f.size,
         follow_px_per_m: f.follow,
         labels: !f.no_labels,
+        font_scale: f.font_scale,
         mcap,
     }
 }

@@ -155,3 +155,103 @@ fn headless_rendering_without_a_runtime_dir_prints_no_driver_noise() {
         assert_eq!(png_size(&png), [64, 36]);
     }
 }
+
+/// The height in pixel rows of the time stamp's text in the top left corner of `path`: the
+/// first run of consecutive rows from the top with dark pixels (every channel under 128) in
+/// the left quarter. The stamp is the first thing there; the wall below it is a later run.
+fn stamp_ink_rows(path: &Path) -> u32 {
+    let image = proxemic::render::Image::load_png(path).unwrap_or_else(|e| panic!("{e}"));
+    let [w, h] = image.size_px;
+    let dark = |y: u32| (0..w / 4).any(|x| image.pixel(x, y)[..3].iter().all(|&c| c < 128));
+    let first = (0..h / 2)
+        .find(|&y| dark(y))
+        .unwrap_or_else(|| panic!("no ink in the top left of {}", path.display()));
+    (first..h).take_while(|&y| dark(y)).count() as u32
+}
+
+#[test]
+fn font_scale_makes_the_text_of_snapshot_run_and_render_bigger() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ok = |out: std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    // The text is 12 px at 360 px high (1/30 of it); twice that at --font-scale 2. A glyph's
+    // ink rounds to whole pixels at each size, so the ratio holds to about a pixel of each.
+    let grew = |small: u32, big: u32, what: &str| {
+        let ratio = big as f64 / small as f64;
+        assert!(
+            (1.6..=2.4).contains(&ratio),
+            "{what}: ink {small} px tall, {big} px at --font-scale 2"
+        );
+    };
+    let snapshot = |scale: &str, png: &Path| {
+        ok(proxemic()
+            .args(["snapshot", "worlds/straight.toml", "--at", "1"])
+            .args([
+                "--size",
+                "640x360",
+                "--no-labels",
+                "--font-scale",
+                scale,
+                "--out",
+            ])
+            .arg(png)
+            .output()
+            .unwrap());
+        stamp_ink_rows(png)
+    };
+    let (one, two) = (
+        snapshot("1", &d.join("1.png")),
+        snapshot("2", &d.join("2.png")),
+    );
+    grew(one, two, "snapshot");
+    // `run --frames` and `render --frames` of that run, at both scales.
+    let run = |scale: &str, out: &Path| {
+        ok(proxemic()
+            .args(["run", "worlds/straight.toml", "--duration", "0.2"])
+            .args(["--frames", "100", "--size", "640x360", "--no-labels"])
+            .args(["--font-scale", scale])
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap());
+        stamp_ink_rows(&out.join("frames/frame_000000.png"))
+    };
+    grew(run("1", &d.join("r1")), run("2", &d.join("r2")), "run");
+    let render = |scale: &str, out: &Path| {
+        ok(proxemic()
+            .arg("render")
+            .arg(d.join("r1"))
+            .args(["--frames", "100", "--size", "640x360", "--no-labels"])
+            .args(["--font-scale", scale])
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap());
+        stamp_ink_rows(&out.join("frames/frame_000000.png"))
+    };
+    grew(
+        render("1", &d.join("p1")),
+        render("2", &d.join("p2")),
+        "render",
+    );
+    // Out of range is a usage error that says the range.
+    let bad = proxemic()
+        .args([
+            "snapshot",
+            "worlds/straight.toml",
+            "--font-scale",
+            "9",
+            "--out",
+        ])
+        .arg(d.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("from 0.5 to 4"));
+}

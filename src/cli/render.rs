@@ -196,6 +196,7 @@ pub fn render(run_dir: &Path, out: Option<PathBuf>, frames: &RunFrames) -> Resul
         capture: Capture::new(offscreen, camera_for(frames.follow_px_per_m), writer, every),
         layers: layers(frames.labels),
         traces: Traces::default(),
+        font_scale: frames.font_scale,
     };
     let mut drift = Drift {
         recorded,

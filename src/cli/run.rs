@@ -33,6 +33,8 @@ pub struct RunFrames {
     pub follow_px_per_m: Option<f64>,
     /// Draw the labels layer and the legend.
     pub labels: bool,
+    /// Text size as a multiple of the default (`Frame::font_scale`).
+    pub font_scale: f64,
     /// Also write `OUT/run.mcap` for Foxglove.
     pub mcap: bool,
 }
@@ -115,6 +117,7 @@ pub fn run(
         capture: Capture::new(offscreen, camera, writer, every),
         layers: layers(frames.labels),
         traces: Traces::default(),
+        font_scale: frames.font_scale,
     };
     let report = run_headless_with(world, out, options, &mut [&mut recorder]).into_diagnostic()?;
     let written = recorder.finish().into_diagnostic()?;
@@ -190,6 +193,8 @@ pub struct SnapshotView {
     pub trace_s: f64,
     /// Draw the labels layer and the legend.
     pub labels: bool,
+    /// Text size as a multiple of the default (`Frame::font_scale`).
+    pub font_scale: f64,
 }
 
 /// Simulates the world at `path` up to `shot.at_s` and writes that moment to the PNG `out`.
@@ -198,7 +203,8 @@ pub fn snapshot(path: &Path, out: &Path, shot: &SnapshotView, overrides: &Overri
     let mut traces = Traces::new(shot.trace_s);
     let sim = runner::simulate_to(world, shot.at_s, &mut [&mut traces])
         .map_err(|e| miette::miette!("{e}"))?;
-    let frame = view::build_frame(&sim, &layers(shot.labels), Some(&traces));
+    let mut frame = view::build_frame(&sim, &layers(shot.labels), Some(&traces));
+    frame.font_scale = Some(shot.font_scale);
     let camera = camera_for(shot.follow_px_per_m);
     let mut offscreen = Offscreen::new(shot.size_px).into_diagnostic()?;
     let image = offscreen.render(&frame, &camera).into_diagnostic()?;
@@ -221,6 +227,8 @@ pub(super) struct FrameCapture {
     pub(super) capture: Capture,
     pub(super) layers: Layers,
     pub(super) traces: Traces,
+    /// Text size as a multiple of the default.
+    pub(super) font_scale: f64,
 }
 
 impl FrameCapture {
@@ -228,7 +236,8 @@ impl FrameCapture {
     fn tick(&mut self, sim: &Sim) -> std::result::Result<(), RenderError> {
         self.traces.record(sim);
         if self.capture.due() {
-            let frame = view::build_frame(sim, &self.layers, Some(&self.traces));
+            let mut frame = view::build_frame(sim, &self.layers, Some(&self.traces));
+            frame.font_scale = Some(self.font_scale);
             self.capture.push(&frame)?;
         }
         Ok(())
