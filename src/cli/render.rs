@@ -112,6 +112,7 @@ pub fn render(run_dir: &Path, out: Option<PathBuf>, frames: &RunFrames) -> Resul
         capture: Capture::new(offscreen, camera_for(frames.follow_px_per_m), writer, every),
         layers: layers(frames.labels),
         traces: Traces::default(),
+        font_scale: frames.font_scale,
     };
     let name = world.name();
     let mut replay = Replay::new(world, recorded).map_err(|e| miette::miette!("{e}"))?;

@@ -11,8 +11,8 @@ use proxemic_frame::{Frame, Label, Layers, LegendEntry, Rgba, Swatch, palette};
 /// Dark enough on the labels' white boxes: the force arrow's bluish green, darkened.
 const FORCE_INK: Rgba = Rgba::rgb8(0, 110, 80);
 
-/// The o-space's olive, darkened for the same white boxes.
-const OLIVE_INK: Rgba = Rgba::rgb8(100, 100, 20);
+/// The o-space's sand, darkened for the same white boxes.
+const SAND_INK: Rgba = Rgba::rgb8(125, 105, 30);
 
 /// `n` points round a circle, starting at `start_deg` (counter-clockwise from +x) and going
 /// round in eighths: the anchors of a ring's label.
@@ -147,7 +147,7 @@ pub(super) fn push_labels(frame: &mut Frame, sim: &Sim, layers: &Layers) {
         for o in spec.o_spaces() {
             labels.push(label(
                 format!("o-space {} {:.2} m", o.id, o.radius_m),
-                OLIVE_INK,
+                SAND_INK,
                 ring_anchors(o.center_in_world_m, o.radius_m, 90.0),
                 0.0,
             ));
@@ -217,7 +217,7 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
     }
     if layers.o_spaces && !spec.formations.is_empty() {
         row(
-            palette::OLIVE,
+            palette::SAND,
             Swatch::Fill,
             "o-space of a conversation".into(),
         );
@@ -239,6 +239,26 @@ pub(super) fn push_legend(frame: &mut Frame, sim: &Sim, layers: &Layers) {
             "obstacle"
         };
         row(palette::WALL, Swatch::Fill, text.into());
+    }
+    // The perception layer's marks, as `push_perception` draws them: each while it is drawn.
+    if layers.perception
+        && let (Some(sight), Some(_)) = (sim.sight(), sim.target_index())
+    {
+        row(
+            palette::SIGHT,
+            Swatch::Line,
+            "line of sight, dashed: hidden".into(),
+        );
+        if sight.last_seen.is_some() {
+            row(palette::LAST_SEEN, Swatch::Ring, "last seen".into());
+            if !sight.visible && sim.observe().target.is_some() {
+                row(
+                    palette::PREDICTION,
+                    Swatch::Ring,
+                    "prediction; lost: time unseen".into(),
+                );
+            }
+        }
     }
     frame.legend = rows;
 }

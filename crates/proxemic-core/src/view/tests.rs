@@ -458,13 +458,27 @@ open_loop = { v_mps = 0.0 }
 "#;
     let mut s = Sim::new(World::from_source("sight.toml", text).unwrap());
     let seen = build_frame(&s, &Layers::default(), None);
-    let sight_line = |f: &Frame| {
+    // The line of sight's pieces: one solid line while in sight, dashes while hidden.
+    let sight_lines = |f: &Frame| -> Vec<proxemic_frame::Line> {
         f.lines
             .iter()
-            .find(|l| l.from_in_world_m == [0.0, 0.0] && l.width == 2.0)
-            .map(|l| l.color)
+            .filter(|l| l.color == palette::SIGHT)
+            .copied()
+            .collect()
     };
-    assert_eq!(sight_line(&seen), Some(palette::BLUISH_GREEN));
+    let legend = |f: &Frame| -> Vec<(Rgba, String)> {
+        f.legend.iter().map(|e| (e.color, e.text.clone())).collect()
+    };
+    let solid = sight_lines(&seen);
+    assert_eq!(solid.len(), 1);
+    assert_eq!(solid[0].from_in_world_m, [0.0, 0.0]);
+    assert_eq!(solid[0].to_in_world_m, [6.0, -1.5]);
+    assert!(
+        legend(&seen)
+            .iter()
+            .any(|(c, t)| *c == palette::SIGHT && t.starts_with("line of sight"))
+    );
+    assert!(!legend(&seen).iter().any(|(c, _)| *c == palette::PREDICTION));
     assert!(!seen.labels.iter().any(|l| l.text.starts_with("lost")));
     let mut runner = Runner::new(&mut s);
     // At 1.5 s the target stands behind the pillar (y = 0).
@@ -473,23 +487,37 @@ open_loop = { v_mps = 0.0 }
     }
     let s = runner.sim();
     let lost = build_frame(s, &Layers::default(), None);
-    assert_eq!(sight_line(&lost), Some(palette::VERMILLION));
+    // Dashed: pieces along the line from the robot to the target, with gaps between them.
+    let dashes = sight_lines(&lost);
+    assert!(dashes.len() > 1, "{dashes:?}");
+    assert_eq!(dashes[0].from_in_world_m, [0.0, 0.0]);
+    for w in dashes.windows(2) {
+        assert!(w[0].to_in_world_m != w[1].from_in_world_m);
+    }
+    // The legend names the last-seen ring and the prediction, in the colours drawn.
+    for colour in [palette::LAST_SEEN, palette::PREDICTION] {
+        assert!(
+            legend(&lost).iter().any(|(c, _)| *c == colour),
+            "{colour:?}"
+        );
+        assert!(
+            lost.discs
+                .iter()
+                .any(|d| d.stroke == colour && d.dashes > 0)
+        );
+    }
     assert!(
         lost.labels.iter().any(|l| l.text.starts_with("lost")),
         "{:?}",
         lost.labels
     );
-    assert!(
-        lost.discs
-            .iter()
-            .any(|d| d.stroke == palette::ORANGE && d.dashes > 0)
-    );
     let quiet = build_frame(s, &off, None);
     assert!(!quiet.labels.iter().any(|l| l.text.starts_with("lost")));
+    assert!(!legend(&quiet).iter().any(|(c, _)| *c == palette::SIGHT));
 }
 
 #[test]
-fn a_formations_o_space_is_an_olive_disc_under_its_members_with_its_legend_row() {
+fn a_formations_o_space_is_a_sand_disc_under_its_members_with_its_legend_row() {
     // A pair 2 m apart (centres) face to face across (5, 4): their bodies (0.25 m) leave
     // an o-space of 1 - 0.25 = 0.75 m round the midpoint.
     let text = format!(
@@ -512,7 +540,7 @@ members = [\"ana\", \"ben\"]
     let o_space: Vec<&Disc> = frame
         .discs
         .iter()
-        .filter(|d| d.stroke == palette::OLIVE)
+        .filter(|d| d.stroke == palette::SAND)
         .collect();
     assert_eq!(o_space.len(), 1);
     assert_eq!(o_space[0].center_in_world_m, [5.0, 4.0]);
@@ -520,12 +548,12 @@ members = [\"ana\", \"ben\"]
     // Faint, so the people and the robot drawn over it stay readable, and drawn before them.
     assert!(o_space[0].fill.0[3] <= 0.25);
     let at = |pred: &dyn Fn(&Disc) -> bool| frame.discs.iter().position(pred).unwrap();
-    assert!(at(&|d| d.stroke == palette::OLIVE) < at(&|d| d.fill == palette::REDDISH_PURPLE));
+    assert!(at(&|d| d.stroke == palette::SAND) < at(&|d| d.fill == palette::REDDISH_PURPLE));
     assert!(
         frame
             .legend
             .iter()
-            .any(|e| e.color == palette::OLIVE && e.text.contains("o-space"))
+            .any(|e| e.color == palette::SAND && e.text.contains("o-space"))
     );
     assert!(frame.labels.iter().any(|l| l.text == "o-space pair 0.75 m"));
     // The layer off: no disc, no row, no label; and a world without formations has none.
@@ -537,9 +565,9 @@ members = [\"ana\", \"ben\"]
         },
         None,
     );
-    assert!(!off.discs.iter().any(|d| d.stroke == palette::OLIVE));
-    assert!(!off.legend.iter().any(|e| e.color == palette::OLIVE));
+    assert!(!off.discs.iter().any(|d| d.stroke == palette::SAND));
+    assert!(!off.legend.iter().any(|e| e.color == palette::SAND));
     assert!(!off.labels.iter().any(|l| l.text.contains("o-space")));
     let plain = build_frame(&sim(), &Layers::default(), None);
-    assert!(!plain.discs.iter().any(|d| d.stroke == palette::OLIVE));
+    assert!(!plain.discs.iter().any(|d| d.stroke == palette::SAND));
 }
