@@ -107,6 +107,11 @@ pub enum Command {
         /// OUT/answers.md (every question, pause and try-this with its measured answer).
         #[arg(long)]
         worksheet: bool,
+        /// Add a strip of the run's plots under the arena of the animation and key frames
+        /// (rho with the zones, beta, v and w, each drawn up to the frame's time): the images
+        /// are a third taller.
+        #[arg(long)]
+        plots: bool,
         /// Text size as a multiple of the default (at least 2.1 % of the image height): 1.5 for the
         /// back of a large room.
         #[arg(long, default_value_t = 1.0, value_parser = font_scale)]

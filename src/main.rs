@@ -89,6 +89,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
             fps,
             set,
             worksheet,
+            plots,
             font_scale,
         } => cli::lesson::lesson(
             &lesson,
@@ -98,6 +99,7 @@ fn dispatch(cli: Cli) -> Result<ExitCode> {
                 fps,
                 set,
                 worksheet,
+                plots,
                 font_scale,
             },
         ),

@@ -577,3 +577,109 @@ fn highlighted_forces_and_beta_are_drawn_and_labelled() {
         frame.labels
     );
 }
+
+/// The share of pixels of `image` in columns `x0..x1`, rows `y0..y1`, within 40 per channel of
+/// `rgb` (antialiased edges blend towards the background).
+fn share_near(image: &proxemic::render::Image, [x0, x1, y0, y1]: [u32; 4], rgb: [u8; 3]) -> f64 {
+    let mut n = 0;
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = image.pixel(x, y);
+            if (0..3).all(|i| p[i].abs_diff(rgb[i]) <= 40) {
+                n += 1;
+            }
+        }
+    }
+    n as f64 / ((x1 - x0) * (y1 - y0)) as f64
+}
+
+#[test]
+fn lesson_6_shows_the_diverging_run_frozen_beside_the_stable_one_with_plots_under_them() {
+    use proxemic::lesson::{BesideRun, divergence_banner};
+    use proxemic::render::{Image, Layers};
+    let file = "lessons/06_control_rate.toml";
+    let lesson = Lesson::load(file).unwrap();
+    let measured = lesson.measure().unwrap();
+    let filled = lesson.filled(&measured).unwrap();
+    // The model-plant run as the prose measured it.
+    let beside = filled
+        .spec()
+        .beside
+        .as_ref()
+        .expect("lesson 6 has [lesson.beside]");
+    let model = &measured
+        .of(&filled.spec().runs[&beside.run])
+        .unwrap()
+        .summary;
+    let diverged = model
+        .divergence
+        .as_ref()
+        .expect("the model plant diverges at 20 Hz");
+    let control_period_s = 1.0 / lesson.world().spec.run.control_hz;
+
+    // Stepped beside the lesson's run to 1 s, the panel stays on the last tick before the
+    // divergence, at most one control period before it, under the run's own banner.
+    let mut run = BesideRun::new(&filled, Layers::default()).unwrap().unwrap();
+    run.advance_to(diverged.at_s / 2.0).unwrap();
+    assert!(run.divergence().is_none() && run.frame().caption.is_none());
+    run.advance_to(1.0).unwrap();
+    let d = run.divergence().unwrap();
+    assert_eq!(d, diverged);
+    let shown = run.shown_at_s();
+    assert!(
+        shown < d.at_s && d.at_s - shown <= control_period_s + 1e-9,
+        "{shown}"
+    );
+    let banner = divergence_banner(d);
+    assert_eq!(run.frame().caption.as_deref(), Some(banner.as_str()));
+    assert!(banner.contains(&format!("{:.3} s", d.at_s)) && banner.contains(d.quantity.as_str()));
+    assert_eq!(run.frame().time_s, Some(shown));
+
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("lesson6");
+    let out = Command::new(env!("CARGO_BIN_EXE_proxemic"))
+        .args(["lesson", file, "--out"])
+        .arg(&out_dir)
+        .args(["--size", "640x360", "--fps", "2", "--plots"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let key = |name: &str| Image::load_png(&out_dir.join("keyframes").join(name)).unwrap();
+    let at_1s = key("02_caption_1.0s.png");
+    // The strip of plots makes the frame a third taller.
+    assert_eq!(at_1s.size_px, [640, 360 + 120]);
+    // Two panels of the whole arena: the robot (orange) starts 1 m from the left wall of a
+    // 24 m arena, so one panel of the arena would show it only in its left half; each panel
+    // shows its own robot near its own left wall.
+    let orange = [230, 159, 0];
+    let near_left_wall = |x0: u32| [x0, x0 + 80, 0, 360];
+    assert!(share_near(&at_1s, near_left_wall(0), orange) > 0.0);
+    assert!(share_near(&at_1s, near_left_wall(320), orange) > 0.0);
+    // They differ: the right one stopped within its first ticks, the left one ran on.
+    let differ = (0..360)
+        .flat_map(|y| (0..320).map(move |x| (x, y)))
+        .filter(|&(x, y)| at_1s.pixel(x, y) != at_1s.pixel(x + 320, y))
+        .count();
+    assert!(differ > 320 * 360 / 50, "{differ} pixels differ");
+    // The handout names what the right panel shows, with the run's banner once it diverged.
+    let handout = std::fs::read_to_string(out_dir.join("handout.md")).unwrap();
+    let note = format!("Right panel: {}. {banner}.", beside.title);
+    assert!(handout.contains(&note), "{handout}");
+    assert!(handout.contains(&format!("Right panel: {}.\n", beside.title)));
+    // The strip's curves (orange) grow with the time of the frame.
+    let strip = [0, 640, 360, 480];
+    let curve: Vec<f64> = [
+        "00_caption_0.0s.png",
+        "02_caption_1.0s.png",
+        "03_caption_4.0s.png",
+    ]
+    .iter()
+    .map(|k| share_near(&key(k), strip, orange))
+    .collect();
+    assert!(curve[0] < curve[1] && curve[1] < curve[2], "{curve:?}");
+}

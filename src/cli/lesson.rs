@@ -5,12 +5,12 @@ use super::shared::{parse_sets, print_run, world_report};
 use miette::{IntoDiagnostic, Result, WrapErr};
 use proxemic::frame::{Camera, Frame, Layers};
 use proxemic::lesson::{
-    KeyFrame, KeyMoment, Lesson, LessonError, PAUSE_HOLD_S, answer_key, handout, with_unit,
-    worksheet,
+    BesideRun, KeyFrame, KeyMoment, Lesson, LessonError, PAUSE_HOLD_S, TraceTable, answer_key,
+    handout, plots, with_unit, worksheet,
 };
 use proxemic::record::{RunOptions, run_headless_with};
 use proxemic::render::{
-    AnimationFormat, AnimationOutputs, AnimationWriter, Offscreen, RenderError,
+    AnimationFormat, AnimationOutputs, AnimationWriter, Gpu, Image, Offscreen, RenderError,
 };
 use proxemic::runner::{Observer, ObserverError};
 use proxemic::sim::Sim;
@@ -35,6 +35,8 @@ pub struct LessonArgs {
     pub set: Vec<String>,
     /// Also write `worksheet.md` and `answers.md`.
     pub worksheet: bool,
+    /// Add the strip of plots under the arena.
+    pub plots: bool,
     /// Text size as a multiple of the default.
     pub font_scale: f64,
 }
@@ -72,6 +74,7 @@ pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
         fps: args.fps,
         format,
         font_scale: args.font_scale,
+        plots: args.plots,
     };
     outln!(
         "{}: {} s simulated, {} question(s); animation as {}{}",
@@ -88,7 +91,12 @@ pub fn lesson(path: &Path, out: &Path, args: &LessonArgs) -> Result<()> {
     // drawn into the animation carry their measured numbers.
     let measured = lesson.measure().map_err(lesson_report)?;
     let filled = lesson.filled(&measured).map_err(lesson_report)?;
-    let mut capture = LessonCapture::new(&filled, out, &options).into_diagnostic()?;
+    let beside = BesideRun::new(&filled, Layers::default()).map_err(lesson_report)?;
+    // The strip plots the lesson's own run, measured above: the same world and seed as the
+    // run drawn, so the curve is that run's.
+    let strip = args.plots.then(|| measured.base().trace.clone());
+    let mut capture =
+        LessonCapture::new(&filled, beside, strip, out, &options).into_diagnostic()?;
     let report = run_headless_with(
         filled.world().clone(),
         &out.join("run"),
@@ -183,7 +191,7 @@ fn write_plots(
     size_px: [u32; 2],
     font_scale: f64,
 ) -> Result<Vec<String>> {
-    let plots = proxemic::lesson::plots::plots(
+    let plots = plots::plots(
         &measured.base().trace,
         lesson.world().spec.controller.rho_d_m(),
         lesson.title(),
@@ -217,13 +225,71 @@ pub struct LessonOptions {
     pub format: AnimationFormat,
     /// Text size as a multiple of the default (`Frame::font_scale`).
     pub font_scale: f64,
+    /// With a strip of plots under the arena (see [`strip_height_px`]).
+    pub plots: bool,
+}
+
+/// The height of the strip of plots under an arena `arena_height_px` tall: a third of it,
+/// even (H.264 wants even sides).
+pub fn strip_height_px(arena_height_px: u32) -> u32 {
+    (arena_height_px / 3) & !1
+}
+
+/// The strip of plots under the arena (`--plots`): the lesson run's trace, plotted up to
+/// each frame's time, one panel per plot.
+struct Strip {
+    trace: TraceTable,
+    rho_d_m: f64,
+    panels: Vec<Offscreen>,
+}
+
+impl Strip {
+    /// A strip `width_px` wide and `height_px` tall of `trace`'s plots, drawn on `gpu`.
+    fn new(trace: TraceTable, rho_d_m: f64, gpu: &Gpu, [width_px, height_px]: [u32; 2]) -> Strip {
+        let n = plots::strip(&trace, rho_d_m, 0.0).len().max(1) as u32;
+        let panels = (0..n)
+            .map(|i| {
+                // The last panel takes what the division leaves.
+                let w = if i + 1 == n {
+                    width_px - (n - 1) * (width_px / n)
+                } else {
+                    width_px / n
+                };
+                Offscreen::with_gpu(gpu.clone(), [w, height_px])
+            })
+            .collect();
+        Strip {
+            trace,
+            rho_d_m,
+            panels,
+        }
+    }
+
+    /// The strip at `t_s`: each plot drawn up to it, the panels side by side.
+    fn image(&mut self, t_s: f64, font_scale: f64) -> Result<Image, RenderError> {
+        let mut row: Option<Image> = None;
+        let plots = plots::strip(&self.trace, self.rho_d_m, t_s);
+        for (mut p, offscreen) in plots.into_iter().zip(&mut self.panels) {
+            p.frame.font_scale = Some(font_scale);
+            let image = offscreen.render(&p.frame, &Camera::default())?;
+            row = Some(match row {
+                None => image,
+                Some(r) => r.beside(&image),
+            });
+        }
+        Ok(row.expect("a strip has a panel"))
+    }
 }
 
 /// Renders the lesson's run as it goes: every n-th tick into the animation, and the first
-/// tick at or after each key moment into a PNG.
+/// tick at or after each key moment into a PNG. With a run beside the lesson's
+/// (`[lesson.beside]`) each image is two panels, the lesson's run on the left and the other
+/// on the right, stepped to the same time.
 pub struct LessonCapture<'a> {
     lesson: &'a Lesson,
     offscreen: Offscreen,
+    beside: Option<(BesideRun, Offscreen)>,
+    strip: Option<Strip>,
     camera: Camera,
     layers: Layers,
     traces: Traces,
@@ -242,9 +308,13 @@ pub struct LessonCapture<'a> {
 }
 
 impl<'a> LessonCapture<'a> {
-    /// A capture of `lesson` into `dir` (`keyframes/` is made there).
+    /// A capture of `lesson` into `dir` (`keyframes/` is made there), with `beside` (the run
+    /// of its `[lesson.beside]`) in a right-hand panel when given: then each panel takes half
+    /// the width; with `options.plots`, `strip` (the lesson run's trace) plotted under them.
     pub fn new(
         lesson: &'a Lesson,
+        beside: Option<BesideRun>,
+        strip: Option<TraceTable>,
         dir: &Path,
         options: &LessonOptions,
     ) -> Result<LessonCapture<'a>, RenderError> {
@@ -253,17 +323,36 @@ impl<'a> LessonCapture<'a> {
             path: keys.clone(),
             source,
         })?;
-        let offscreen = Offscreen::new(options.size_px)?;
+        let [w, h] = options.size_px;
+        let (offscreen, beside) = match beside {
+            None => (Offscreen::new(options.size_px)?, None),
+            Some(run) => {
+                let left = Offscreen::new([w / 2, h])?;
+                let right = Offscreen::with_gpu(left.gpu().clone(), [w - w / 2, h]);
+                (left, Some((run, right)))
+            }
+        };
+        let rho_d_m = lesson.world().spec.controller.rho_d_m();
+        let strip_px = [w, strip_height_px(h)];
+        let strip = strip
+            .filter(|_| options.plots)
+            .map(|trace| Strip::new(trace, rho_d_m, offscreen.gpu(), strip_px));
+        let image_px = match strip {
+            Some(_) => [w, h + strip_px[1]],
+            None => options.size_px,
+        };
         let outputs = AnimationOutputs {
             png_dir: None,
             animation: Some((dir.join(options.format.file_name()), options.format)),
             fps: options.fps,
         };
-        let animation = AnimationWriter::create(outputs, options.size_px)?;
+        let animation = AnimationWriter::create(outputs, image_px)?;
         let control_hz = lesson.world().spec.run.control_hz;
         Ok(LessonCapture {
             lesson,
             offscreen,
+            beside,
+            strip,
             camera: Camera::default(),
             layers: Layers::default(),
             traces: Traces::new(30.0),
@@ -286,12 +375,48 @@ impl<'a> LessonCapture<'a> {
         if let Some(ask) = pause {
             frame.caption = Some(format!("Pause - predict: {ask}"));
         }
+        // Beside another run, the panel's title says which run it is.
+        if let (Some(_), Some(b)) = (&self.beside, &self.lesson.spec().beside) {
+            frame.title = Some(b.main_title.clone());
+        }
         frame
     }
 
-    /// Renders the tick of `sim`: the animation frame when due, key frames when reached.
-    pub fn tick(&mut self, sim: &Sim) -> Result<(), RenderError> {
+    /// The image of `sim` now: the lesson's panel, the panel beside it when there is one,
+    /// and the strip of plots under them with `--plots`.
+    fn image(&mut self, sim: &Sim, pause: Option<&str>) -> Result<Image, RenderError> {
+        let frame = self.frame(sim, pause);
+        let mut image = self.offscreen.render(&frame, &self.camera)?;
+        if let Some((run, offscreen)) = &mut self.beside {
+            let mut right = run.frame();
+            right.font_scale = Some(self.font_scale);
+            image = image.beside(&offscreen.render(&right, &self.camera)?);
+        }
+        if let Some(strip) = &mut self.strip {
+            image = image.above(&strip.image(sim.time_s(), self.font_scale)?);
+        }
+        Ok(image)
+    }
+
+    /// What the panel beside shows now, for the handout: its title, and its banner once its
+    /// run has diverged.
+    fn beside_text(&self) -> Option<String> {
+        let (run, _) = self.beside.as_ref()?;
+        let frame = run.frame();
+        let title = frame.title.unwrap_or_default();
+        Some(match frame.caption {
+            Some(banner) => format!("{title}. {banner}."),
+            None => format!("{title}."),
+        })
+    }
+
+    /// Renders the tick of `sim`: the animation frame when due, key frames when reached (the
+    /// run beside, if any, first stepped to its time).
+    pub fn tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
         self.traces.record(sim);
+        if let Some((run, _)) = &mut self.beside {
+            run.advance_to(sim.time_s())?;
+        }
         let due = self.ticks.is_multiple_of(self.every_ticks);
         self.ticks += 1;
         let now = sim.time_s();
@@ -301,8 +426,7 @@ impl<'a> LessonCapture<'a> {
             && m.at_s <= now + 1e-9
         {
             self.next_moment += 1;
-            let frame = self.frame(sim, m.pause.then_some(m.text.as_str()));
-            let image = self.offscreen.render(&frame, &self.camera)?;
+            let image = self.image(sim, m.pause.then_some(m.text.as_str()))?;
             let n = self.key_frames.len();
             let file = format!(
                 "keyframes/{n:02}_{}_{:.1}s.png",
@@ -318,11 +442,11 @@ impl<'a> LessonCapture<'a> {
                 moment: m,
                 file,
                 at_s: now,
+                beside: self.beside_text(),
             });
         }
         if due {
-            let frame = self.frame(sim, None);
-            let image = self.offscreen.render(&frame, &self.camera)?;
+            let image = self.image(sim, None)?;
             self.animation.push(&image, 1)?;
             self.frames += 1;
         }
@@ -343,6 +467,6 @@ impl<'a> LessonCapture<'a> {
 
 impl Observer for LessonCapture<'_> {
     fn on_tick(&mut self, sim: &Sim) -> Result<(), ObserverError> {
-        Ok(self.tick(sim)?)
+        self.tick(sim)
     }
 }

@@ -32,6 +32,47 @@ impl Image {
         ]
     }
 
+    /// `self` and `right` side by side, as one image (two panels of one animation frame).
+    ///
+    /// # Panics
+    /// If their heights differ: panels are rendered to one height.
+    pub fn beside(&self, right: &Image) -> Image {
+        let [lw, h] = self.size_px;
+        let [rw, rh] = right.size_px;
+        assert_eq!(h, rh, "panels side by side have one height");
+        let (l_row, r_row) = (lw as usize * 4, rw as usize * 4);
+        let mut rgba = Vec::with_capacity(self.rgba.len() + right.rgba.len());
+        for (l, r) in self
+            .rgba
+            .chunks_exact(l_row)
+            .zip(right.rgba.chunks_exact(r_row))
+        {
+            rgba.extend_from_slice(l);
+            rgba.extend_from_slice(r);
+        }
+        Image {
+            size_px: [lw + rw, h],
+            rgba,
+        }
+    }
+
+    /// `self` with `below` under it, as one image (a strip of plots under the arena).
+    ///
+    /// # Panics
+    /// If their widths differ.
+    pub fn above(&self, below: &Image) -> Image {
+        assert_eq!(
+            self.size_px[0], below.size_px[0],
+            "images stacked have one width"
+        );
+        let mut rgba = self.rgba.clone();
+        rgba.extend_from_slice(&below.rgba);
+        Image {
+            size_px: [self.size_px[0], self.size_px[1] + below.size_px[1]],
+            rgba,
+        }
+    }
+
     /// Encodes the image as a PNG.
     pub fn encode_png(&self) -> Result<Vec<u8>, RenderError> {
         let mut bytes = Vec::new();
@@ -299,5 +340,26 @@ mod tests {
         image.save_png(&path).unwrap();
         assert_eq!(Image::load_png(&path).unwrap(), image);
         assert_eq!(image.pixel(1, 1), [160, 170, 180, 190]);
+    }
+
+    #[test]
+    fn images_join_side_by_side_and_stacked() {
+        let solid = |size_px: [u32; 2], v: u8| Image {
+            size_px,
+            rgba: vec![v; (size_px[0] * size_px[1] * 4) as usize],
+        };
+        let (a, b) = (solid([2, 3], 10), solid([5, 3], 200));
+        let ab = a.beside(&b);
+        assert_eq!(ab.size_px, [7, 3]);
+        for y in 0..3 {
+            assert_eq!(ab.pixel(1, y), [10; 4]);
+            assert_eq!(ab.pixel(2, y), [200; 4]);
+            assert_eq!(ab.pixel(6, y), [200; 4]);
+        }
+        let stacked = ab.above(&solid([7, 2], 99));
+        assert_eq!(stacked.size_px, [7, 5]);
+        assert_eq!(stacked.pixel(0, 2), [10; 4]);
+        assert_eq!(stacked.pixel(0, 3), [99; 4]);
+        assert_eq!(stacked.pixel(6, 4), [99; 4]);
     }
 }

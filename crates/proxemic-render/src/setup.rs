@@ -3,7 +3,9 @@
 
 use super::RenderError;
 
-/// A device and queue, with the adapter they were opened on.
+/// A device and queue, with the adapter they were opened on (cheap to clone: wgpu's handles
+/// are shared, so several offscreen targets can draw on one device).
+#[derive(Clone)]
 pub struct Gpu {
     /// The adapter (a window configures its surface from it).
     pub adapter: wgpu::Adapter,

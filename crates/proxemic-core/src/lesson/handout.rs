@@ -19,6 +19,9 @@ pub struct KeyFrame {
     pub file: String,
     /// The time of the frame, s (the first control tick at or after the moment).
     pub at_s: f64,
+    /// What the panel beside the lesson's run shows (`[lesson.beside]`): its title, and its
+    /// run's divergence banner once it has diverged.
+    pub beside: Option<String>,
 }
 
 /// The unit of a metric, from its name's suffix (docs/metrics.md): `""` for a count or a
@@ -224,6 +227,10 @@ pub fn handout(
         };
         line(&label);
         line("");
+        if let Some(beside) = &k.beside {
+            line(&format!("Right panel: {beside}"));
+            line("");
+        }
         line(&format!("![t = {:.2} s]({})", k.at_s, k.file));
         line("");
     }

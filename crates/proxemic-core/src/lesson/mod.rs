@@ -26,10 +26,12 @@ use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+mod beside;
 mod handout;
 pub mod plots;
 pub mod prose;
 
+pub use beside::{BesideRun, divergence_banner};
 pub use handout::{
     KeyFrame, PAUSE_HOLD_S, answer_key, command, handout, significant, unit_of, with_unit,
     worksheet,
@@ -592,6 +594,10 @@ impl Lesson {
         for q in &mut spec.questions {
             done(&mut q.text);
             done(&mut q.explain);
+        }
+        if let Some(b) = &mut spec.beside {
+            done(&mut b.title);
+            done(&mut b.main_title);
         }
         Ok(lesson)
     }

@@ -32,54 +32,10 @@ struct Band {
 /// The plots of `trace` (the lesson's run): rho with the intimate, personal and social zones
 /// and rho_d; beta; v; w. A plot whose column the trace lacks is left out.
 pub fn plots(trace: &TraceTable, rho_d_m: f64, title: &str) -> Vec<Plot> {
-    let mut out = Vec::new();
-    if let Some(rho) = trace.series("rho_m") {
-        let bands = vec![
-            Band {
-                lo: 0.0,
-                hi: proxemics::INTIMATE_M,
-                color: palette::VERMILLION.with_alpha(0.3),
-                text: format!("intimate zone < {:.2} m", proxemics::INTIMATE_M),
-            },
-            Band {
-                lo: proxemics::PERSONAL_M,
-                hi: proxemics::SOCIAL_M,
-                color: palette::INDIGO.with_alpha(0.12),
-                text: format!(
-                    "social zone {:.2}-{:.2} m",
-                    proxemics::PERSONAL_M,
-                    proxemics::SOCIAL_M
-                ),
-            },
-        ];
-        out.push(plot(
-            "rho",
-            &format!("{title}: distance rho to the target"),
-            "rho, m (orange); bands: intimate zone (vermilion), social zone (indigo); rho_d (sky-blue line)",
-            &rho,
-            "m",
-            &bands,
-            Some((rho_d_m, "rho_d")),
-        ));
-    }
-    for (name, column, unit, what) in [
-        ("beta", "beta_rad", "rad", "heading error beta"),
-        ("v", "robot_v_mps", "m/s", "speed v"),
-        ("w", "robot_w_radps", "rad/s", "turn rate w"),
-    ] {
-        if let Some(series) = trace.series(column) {
-            out.push(plot(
-                name,
-                &format!("{title}: {what}"),
-                &format!("{name}, {unit} (orange) against time, s"),
-                &series,
-                unit,
-                &[],
-                None,
-            ));
-        }
-    }
-    out
+    specs(trace, rho_d_m, title)
+        .iter()
+        .map(|s| plot(s, f64::INFINITY))
+        .collect()
 }
 
 /// A "nice" step for about four ticks over `span`.
@@ -104,15 +60,101 @@ fn line(from: [f64; 2], to: [f64; 2], width: f64, in_m: bool, color: Rgba) -> Li
     }
 }
 
-fn plot(
-    name: &str,
-    title: &str,
-    caption: &str,
-    series: &[(f64, f64)],
-    unit: &str,
-    bands: &[Band],
-    level: Option<(f64, &str)>,
-) -> Plot {
+/// What one plot shows: its name, title and caption, the series with its unit, the bands
+/// and the level.
+struct Spec<'a> {
+    name: &'a str,
+    title: String,
+    caption: String,
+    series: Vec<(f64, f64)>,
+    unit: &'a str,
+    bands: Vec<Band>,
+    level: Option<(f64, &'a str)>,
+}
+
+/// The plots' specs from `trace` (see [`plots`]).
+fn specs<'a>(trace: &TraceTable, rho_d_m: f64, title: &str) -> Vec<Spec<'a>> {
+    let mut out = Vec::new();
+    if let Some(rho) = trace.series("rho_m") {
+        let bands = vec![
+            Band {
+                lo: 0.0,
+                hi: proxemics::INTIMATE_M,
+                color: palette::VERMILLION.with_alpha(0.3),
+                text: format!("intimate zone < {:.2} m", proxemics::INTIMATE_M),
+            },
+            Band {
+                lo: proxemics::PERSONAL_M,
+                hi: proxemics::SOCIAL_M,
+                color: palette::INDIGO.with_alpha(0.12),
+                text: format!(
+                    "social zone {:.2}-{:.2} m",
+                    proxemics::PERSONAL_M,
+                    proxemics::SOCIAL_M
+                ),
+            },
+        ];
+        out.push(Spec {
+            name: "rho",
+            title: format!("{title}: distance rho to the target"),
+            caption: "rho, m (orange); bands: intimate zone (vermillion), social zone (indigo); rho_d (sky-blue line)".into(),
+            series: rho,
+            unit: "m",
+            bands,
+            level: Some((rho_d_m, "rho_d")),
+        });
+    }
+    for (name, column, unit, what) in [
+        ("beta", "beta_rad", "rad", "heading error beta"),
+        ("v", "robot_v_mps", "m/s", "speed v"),
+        ("w", "robot_w_radps", "rad/s", "turn rate w"),
+    ] {
+        if let Some(series) = trace.series(column) {
+            out.push(Spec {
+                name,
+                title: format!("{title}: {what}"),
+                caption: format!("{name}, {unit} (orange) against time, s"),
+                series,
+                unit,
+                bands: Vec::new(),
+                level: None,
+            });
+        }
+    }
+    out
+}
+
+/// The plots of `trace` as a strip under a lesson's animation: the same four, scaled to the
+/// whole run, with the data drawn up to `until_s` only, so that the curve grows as the
+/// animation plays. A strip's panels are small: each is titled with what it shows and its
+/// colours, without the handout plot's caption and legend.
+pub fn strip(trace: &TraceTable, rho_d_m: f64, until_s: f64) -> Vec<Plot> {
+    specs(trace, rho_d_m, "")
+        .into_iter()
+        .map(|s| {
+            let title = match s.name {
+                "rho" => "rho, m; bands: intimate, social; sky-blue line: rho_d".to_string(),
+                name => format!("{name}, {}", s.unit),
+            };
+            let mut p = plot(&s, until_s);
+            p.frame.title = Some(title);
+            p.frame.caption = None;
+            p.frame.legend.clear();
+            p
+        })
+        .collect()
+}
+
+fn plot(spec: &Spec<'_>, until_s: f64) -> Plot {
+    let Spec {
+        name,
+        ref title,
+        ref caption,
+        ref series,
+        unit,
+        ref bands,
+        level,
+    } = *spec;
     let finite: Vec<(f64, f64)> = series
         .iter()
         .copied()
@@ -176,7 +218,8 @@ fn plot(
             text: format!("{text} = {v:.2} {unit}"),
         });
     }
-    for w in finite.windows(2) {
+    // Up to `until_s`: the strip's curve as far as the animation has played.
+    for w in finite.windows(2).filter(|w| w[1].0 <= until_s + 1e-9) {
         frame.lines.push(line(
             [x(w[0].0), y(w[0].1)],
             [x(w[1].0), y(w[1].1)],
@@ -268,5 +311,33 @@ mod tests {
         assert!(rho.caption.as_deref().unwrap().contains("orange"));
         assert_eq!(tick_step(20.0), 5.0);
         assert_eq!(tick_step(0.9), 0.5);
+    }
+
+    #[test]
+    fn a_strip_draws_the_curve_up_to_its_time_on_the_whole_run_s_axes() {
+        let table = TraceTable {
+            columns: vec!["time_s".into(), "rho_m".into()],
+            rows: (0..=50)
+                .map(|i| vec![i as f64 * 0.1, 2.0 - i as f64 * 0.02])
+                .collect(),
+        };
+        let data = |p: &Plot| {
+            p.frame
+                .lines
+                .iter()
+                .filter(|l| l.color == palette::ORANGE)
+                .count()
+        };
+        let early = &strip(&table, 1.0, 1.0)[0];
+        let late = &strip(&table, 1.0, 4.0)[0];
+        let whole = &plots(&table, 1.0, "L")[0];
+        // Segments end every 0.1 s: 10 of them by 1 s, 40 by 4 s, all 50 in the handout's.
+        assert_eq!((data(early), data(late), data(whole)), (10, 40, 50));
+        // The same axes and ticks at every time: only the curve grows.
+        assert_eq!(early.frame.bounds_in_world_m, late.frame.bounds_in_world_m);
+        assert_eq!(early.frame.labels, late.frame.labels);
+        assert_eq!(early.frame.lines.len() + 30, late.frame.lines.len());
+        assert!(early.frame.caption.is_none() && early.frame.legend.is_empty());
+        assert!(early.frame.title.as_deref().unwrap().contains("rho_d"));
     }
 }

@@ -42,6 +42,24 @@ pub struct LessonSpec {
     /// question's `set` (`{name/metric}` in the text reads one, [`crate::lesson::prose`]).
     #[serde(default)]
     pub runs: BTreeMap<String, BTreeMap<String, toml::Value>>,
+    /// One of `runs` drawn beside the lesson's own in its animation and key frames (lesson
+    /// 6: the diverging model plant beside the stable physics run).
+    #[serde(default)]
+    pub beside: Option<BesideSpec>,
+}
+
+/// `[lesson.beside]`: a run of `[lesson.runs]` shown in a panel of its own beside the
+/// lesson's run, stepped to the same time, frozen after its last step where it diverges or
+/// ends (a banner says when, from the run).
+#[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BesideSpec {
+    /// The run's name in `[lesson.runs]`.
+    pub run: String,
+    /// The title of its panel.
+    pub title: String,
+    /// The title of the lesson run's panel.
+    pub main_title: String,
 }
 
 /// A caption shown from `at_s` until the next caption's `at_s` (or the end).
@@ -283,6 +301,29 @@ pub(super) fn check(c: &mut Checker<'_, '_>, spec: &WorldSpec, lesson: &LessonSp
     for (i, q) in lesson.questions.iter().enumerate() {
         check_question(c, &format!("lesson.questions[{i}]"), q);
     }
+    if let Some(b) = &lesson.beside {
+        if !lesson.runs.contains_key(&b.run) {
+            let names: Vec<&str> = lesson.runs.keys().map(String::as_str).collect();
+            c.fail(
+                "lesson.beside.run",
+                format!("[lesson.runs] has no run {:?}", b.run),
+                if names.is_empty() {
+                    "define it in [lesson.runs] as name = { \"dotted.path\" = value }".into()
+                } else {
+                    format!("one of: {}", names.join(", "))
+                },
+            );
+        }
+        for (field, text) in [("title", &b.title), ("main_title", &b.main_title)] {
+            if text.trim().is_empty() {
+                c.fail(
+                    &format!("lesson.beside.{field}"),
+                    "the panel has no title",
+                    "say which run the panel shows",
+                );
+            }
+        }
+    }
 }
 
 /// The problems of a lesson's questions that ask about a metric no run of the world gives:
@@ -503,6 +544,10 @@ pub fn prose_fields(lesson: &LessonSpec) -> Vec<(String, &str)> {
     for (i, q) in lesson.questions.iter().enumerate() {
         out.push((format!("lesson.questions[{i}].text"), &q.text));
         out.push((format!("lesson.questions[{i}].explain"), &q.explain));
+    }
+    if let Some(b) = &lesson.beside {
+        out.push(("lesson.beside.title".into(), &b.title));
+        out.push(("lesson.beside.main_title".into(), &b.main_title));
     }
     out
 }
