@@ -85,9 +85,10 @@ pub struct Following {
     pub rho_error_rms_m: Option<f64>,
     /// Largest |rho - rho_d| after settling, m.
     pub rho_error_max_m: Option<f64>,
-    /// RMS of alpha - pi (bearing off straight behind) after settling, rad.
+    /// RMS of alpha - alpha_d (the bearing off the controller's place: pi, straight behind,
+    /// unless it keeps another) after settling, rad.
     pub alpha_error_rms_rad: Option<f64>,
-    /// Largest |alpha - pi| after settling, rad.
+    /// Largest |alpha - alpha_d| after settling, rad.
     pub alpha_error_max_rad: Option<f64>,
     /// RMS of beta after settling, rad.
     pub beta_error_rms_rad: Option<f64>,
@@ -110,13 +111,13 @@ pub struct Following {
     /// RMS of rho - rho_d over the whole run, m (the settled one is empty in a crowd, where
     /// the robot seldom holds the band for 2 s).
     pub rho_error_rms_run_m: Option<f64>,
-    /// RMS of alpha - pi over the whole run, rad.
+    /// RMS of alpha - alpha_d over the whole run, rad.
     pub alpha_error_rms_run_rad: Option<f64>,
     /// First time |rho - rho_d| < 0.05 m (the settling band, without the hold), s.
     pub first_approach_s: Option<f64>,
     /// RMS of rho - rho_d from the first approach on, m.
     pub rho_error_rms_after_approach_m: Option<f64>,
-    /// RMS of alpha - pi from the first approach on, rad.
+    /// RMS of alpha - alpha_d from the first approach on, rad.
     pub alpha_error_rms_after_approach_rad: Option<f64>,
     /// Whether the run succeeded: no collision with a person, wall, box or obstacle, and at
     /// the end the target seen (always, without a line-of-sight tracker) and within the
@@ -236,6 +237,8 @@ struct Work {
     robot: usize,
     surfaces: Surfaces,
     footprint_m: f64,
+    /// The bearing alpha_d of the place the controller keeps (pi: behind), rad.
+    alpha_d_rad: f64,
     in_band_since: Option<f64>,
     /// Squared errors and maxima since settling: (n, rho, alpha, beta sums; maxima).
     sums: [f64; 4],
@@ -312,6 +315,7 @@ impl Metrics {
             robot: index,
             surfaces: Surfaces::from_arena(&spec.arena),
             footprint_m: spec.robot.footprint.bounding_radius_m(),
+            alpha_d_rad: spec.controller_of(index).alpha_d_rad(),
             perception: sight.then(PerceptionWork::default),
             formations: o_spaces.iter().map(FormationWork::new).collect(),
             ..Work::default()
@@ -464,7 +468,7 @@ impl Metrics {
 
             let errors = [
                 rho - f.desired_distance_m,
-                wrap_angle(alpha - std::f64::consts::PI),
+                wrap_angle(alpha - w.alpha_d_rad),
                 beta,
             ];
             let near = errors[0].abs() < SETTLED_RHO_M;

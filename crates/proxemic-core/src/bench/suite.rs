@@ -76,10 +76,16 @@ const BUILTIN: &[(&str, &[(&str, &str)])] = &[
     ),
     (
         "follow-v2",
-        &[(
-            "suite.toml",
-            include_str!("../../../../benchmarks/follow-v2/suite.toml"),
-        )],
+        &[
+            (
+                "suite.toml",
+                include_str!("../../../../benchmarks/follow-v2/suite.toml"),
+            ),
+            (
+                "controllers.toml",
+                include_str!("../../../../benchmarks/follow-v2/controllers.toml"),
+            ),
+        ],
     ),
 ];
 
@@ -90,13 +96,21 @@ pub const DEFAULT_SUITE: &str = "follow-v2";
 /// worlds: `oracle` sees the target through walls and crowds (follow-v1's); `line_of_sight`
 /// sees them as a forward camera would (20 Hz, 10 m, a 120-degree field of view, half the
 /// person's disc in sight, taking the nearest person within 1 m of the prediction while the
-/// target is unseen), so that episodes can lose the person and the perception metrics count.
+/// target is unseen), so that episodes can lose the person and the perception metrics count;
+/// `line_of_sight_360` is the same all round (a lidar's person tracker), for a robot that
+/// keeps its person beside it, outside a forward camera's view.
 pub const TRACKERS: &[(&str, &str)] = &[
     ("oracle", ""),
     (
         "line_of_sight",
         "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n\
          fov_rad = 2.0944\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\n\
+         gate_m = 1.0\n",
+    ),
+    (
+        "line_of_sight_360",
+        "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n\
+         fov_rad = 6.283185307179586\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\n\
          gate_m = 1.0\n",
     ),
 ];
@@ -161,6 +175,9 @@ pub struct Scenario {
     pub set: BTreeMap<String, toml::Value>,
     /// Values drawn per episode, uniform in `[low, high]`, by placeholder name.
     pub draw: BTreeMap<String, [f64; 2]>,
+    /// The tracker its worlds use ([`TRACKERS`]): the suite's, unless its values name
+    /// another (`tracker = "line_of_sight_360"`).
+    pub tracker: String,
 }
 
 /// A loaded suite.
@@ -193,6 +210,9 @@ struct MatrixFile {
     tracker: Option<toml::Spanned<String>>,
     #[serde(default)]
     set: BTreeMap<String, toml::Value>,
+    /// Values for named scenarios (of this suite or the one it extends), over their own.
+    #[serde(default)]
+    scenario_set: BTreeMap<String, toml::Spanned<BTreeMap<String, toml::Value>>>,
     #[serde(default)]
     scenario: Vec<ScenarioFile>,
 }
@@ -333,6 +353,9 @@ impl Suite {
             let mut set = b.set;
             set.extend(std::mem::take(&mut m.set));
             m.set = set;
+            let mut scenario_set = b.scenario_set;
+            scenario_set.extend(std::mem::take(&mut m.scenario_set));
+            m.scenario_set = scenario_set;
             if m.scenario.is_empty() {
                 m.scenario = b.scenario;
                 scenarios_in = (format!("{}/suite.toml", base.0), base_text.clone());
@@ -379,7 +402,26 @@ impl Suite {
             .get("controllers.toml")
             .ok_or_else(|| missing("controllers.toml"))?;
         let controllers = controller_names(controllers_text)?;
+        for (name, values) in &m.scenario_set {
+            if !m.scenario.iter().any(|s| s.name.get_ref() == name) {
+                let known: Vec<&str> = m
+                    .scenario
+                    .iter()
+                    .map(|s| s.name.get_ref().as_str())
+                    .collect();
+                return Err(at(
+                    "suite.toml",
+                    text,
+                    values.span().start,
+                    format!(
+                        "scenario_set names {name:?}, which is no scenario of the suite: {}",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
         let mut scenarios: Vec<Scenario> = Vec::new();
+        let text_of_matrix = text;
         let (file, text) = (scenarios_in.0.as_str(), scenarios_in.1.as_str());
         for s in m.scenario {
             let name = s.name.get_ref().clone();
@@ -415,6 +457,28 @@ impl Suite {
             }
             let mut set = m.set.clone();
             set.extend(s.set);
+            // Where the scenario's values were written, for an error in them.
+            let mut values_at = (file, text, s.name.span().start);
+            if let Some(values) = m.scenario_set.get(&name) {
+                set.extend(values.get_ref().clone());
+                values_at = ("suite.toml", text_of_matrix, values.span().start);
+            }
+            let scenario_tracker = match set.remove("tracker") {
+                None => tracker.clone(),
+                Some(toml::Value::String(t)) if TRACKERS.iter().any(|(k, _)| *k == t) => t,
+                Some(other) => {
+                    let known: Vec<&str> = TRACKERS.iter().map(|(t, _)| *t).collect();
+                    return Err(at(
+                        values_at.0,
+                        values_at.1,
+                        values_at.2,
+                        format!(
+                            "scenario {name:?}: tracker = {other}: name a tracker: {}",
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            };
             scenarios.push(Scenario {
                 name,
                 family: s.family,
@@ -422,6 +486,7 @@ impl Suite {
                 duration_s: s.duration_s.unwrap_or(duration_s),
                 set,
                 draw,
+                tracker: scenario_tracker,
             });
         }
         let sha256 = digest(&files);
@@ -500,7 +565,7 @@ impl Suite {
         values.insert("duration_s".into(), format_float(s.duration_s));
         let tracker = TRACKERS
             .iter()
-            .find(|(t, _)| *t == self.tracker)
+            .find(|(t, _)| *t == s.tracker)
             .map_or("", |(_, text)| text);
         values.insert("tracker".into(), tracker.to_string());
         values

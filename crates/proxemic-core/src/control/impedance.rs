@@ -18,8 +18,8 @@ use std::f64::consts::PI;
 mod spec;
 pub use spec::ImpedanceSpec;
 
-/// Bearing alpha_d of the desired position seen from the person, relative to their heading:
-/// pi puts the robot straight behind.
+/// The paper's bearing alpha_d of the desired position seen from the person, relative to
+/// their heading: pi puts the robot straight behind (the default of `alpha_d_rad`).
 pub const ALPHA_D_RAD: f64 = PI;
 
 /// How long the paper's follower keeps following the tracker's prediction after the person
@@ -39,11 +39,12 @@ pub fn repulsion_magnitude_n(rho_m: f64, rho_d_m: f64, gamma_n: f64, exponent: f
 
 /// The Cartesian repulsion `F_i = f (X_r - X_h) / rho` in the world frame (erratum 6): it
 /// points from the person to the robot. At `rho = 0` the direction is undefined; the force
-/// then points to where the robot should be, behind the person.
+/// then points to where the robot should be, `desired_bearing_in_world_rad` (alpha_d +
+/// theta_h) from the person.
 pub fn repulsion_force_in_world_n(
     robot_in_world_m: [f64; 2],
     person_in_world_m: [f64; 2],
-    person_heading_rad: f64,
+    desired_bearing_in_world_rad: f64,
     magnitude_n: f64,
 ) -> [f64; 2] {
     let dx = robot_in_world_m[0] - person_in_world_m[0];
@@ -52,8 +53,8 @@ pub fn repulsion_force_in_world_n(
     if rho > 1e-9 {
         [magnitude_n * dx / rho, magnitude_n * dy / rho]
     } else {
-        let back = person_heading_rad + ALPHA_D_RAD;
-        [magnitude_n * back.cos(), magnitude_n * back.sin()]
+        let (s, c) = desired_bearing_in_world_rad.sin_cos();
+        [magnitude_n * c, magnitude_n * s]
     }
 }
 
@@ -142,8 +143,8 @@ pub struct PersonKinematics {
 }
 
 /// `X_d = X_h + rho_d [cos, sin](alpha_d + theta_h)` and its first two derivatives.
-pub fn desired_motion(person: &PersonKinematics, rho_d_m: f64) -> DesiredMotion {
-    let phi = ALPHA_D_RAD + person.heading_rad;
+pub fn desired_motion(person: &PersonKinematics, rho_d_m: f64, alpha_d_rad: f64) -> DesiredMotion {
+    let phi = alpha_d_rad + person.heading_rad;
     let (s, c) = phi.sin_cos();
     let (w, w_dot) = (person.w_radps, person.w_dot_radps2);
     DesiredMotion {
@@ -375,7 +376,7 @@ impl Controller for Impedance {
         let robot = obs.robot;
         let theta = robot.pose.theta_rad;
         let x_r = robot.pose.position();
-        let desired = desired_motion(&person, spec.rho_d_m);
+        let desired = desired_motion(&person, spec.rho_d_m, spec.alpha_d_rad);
 
         // X_e = X_r - X_d and its rate, with X_r' = A [v, w] from odometry.
         let x_r_dot = mat_vec(a_matrix(theta, self.d_m), [robot.v_mps, robot.w_radps]);
@@ -400,7 +401,12 @@ impl Controller for Impedance {
         } else {
             0.0
         };
-        let f_i = repulsion_force_in_world_n(x_r, person.pos_in_world_m, person.heading_rad, f_n);
+        let f_i = repulsion_force_in_world_n(
+            x_r,
+            person.pos_in_world_m,
+            person.heading_rad + spec.alpha_d_rad,
+            f_n,
+        );
 
         // Impedance law: u = I^-1 (F_i - B X_e' - K X_e) + X_d''.
         let u: [f64; 2] = std::array::from_fn(|j| {

@@ -19,7 +19,7 @@
 //! Frames: world frame throughout; `h` is the robot's heading unit vector.
 
 use super::ModelSpec;
-use super::impedance::{ALPHA_D_RAD, repulsion_force_in_world_n, repulsion_magnitude_n};
+use super::impedance::{repulsion_force_in_world_n, repulsion_magnitude_n};
 use super::{Command, Controller, Diagnostics, Observation, ObstacleEstimate, Output};
 use crate::math::wrap_angle;
 use std::f64::consts::FRAC_PI_2;
@@ -226,10 +226,10 @@ impl ImpedancePlus {
             bearing_rad: went,
         });
         if lost.sweep_from_s.is_none() {
-            let behind = lost.bearing_rad + std::f64::consts::PI;
+            let place = lost.bearing_rad + s.alpha_d_rad;
             let x_d = [
-                lost.goal_in_world_m[0] + s.rho_d_m * behind.cos(),
-                lost.goal_in_world_m[1] + s.rho_d_m * behind.sin(),
+                lost.goal_in_world_m[0] + s.rho_d_m * place.cos(),
+                lost.goal_in_world_m[1] + s.rho_d_m * place.sin(),
             ];
             let arrived = (x_d[0] - x_r[0]).hypot(x_d[1] - x_r[1]) < SEARCH_ARRIVE_M;
             if !arrived && obs.time_s - lost.since_s <= SEARCH_GO_MAX_S {
@@ -297,7 +297,7 @@ impl ImpedancePlus {
         let s = &self.spec;
         let rho = (x_c[0] - person_m[0]).hypot(x_c[1] - person_m[1]);
         let f = repulsion_magnitude_n(rho, s.rho_d_m, s.repulsion_gain_n, s.repulsion_exponent);
-        let f_i = repulsion_force_in_world_n(x_c, person_m, person_heading_rad, f);
+        let f_i = repulsion_force_in_world_n(x_c, person_m, person_heading_rad + s.alpha_d_rad, f);
         let mut f_ob = [0.0, 0.0];
         for o in obstacles {
             let g = obstacle_force_in_world_n(x_c, motion, o, s);
@@ -326,7 +326,7 @@ impl ImpedancePlus {
         let w_h = target.w_radps;
 
         // Desired point (6) and its velocity (erratum 8).
-        let phi_d = ALPHA_D_RAD + theta_h;
+        let phi_d = s.alpha_d_rad + theta_h;
         let x_d = [
             x_h[0] + s.rho_d_m * phi_d.cos(),
             x_h[1] + s.rho_d_m * phi_d.sin(),

@@ -10,8 +10,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct PotentialFieldSpec {
-    /// Distance of the follow point behind the person, m.
+    /// Distance of the follow point from the person, m.
     pub desired_distance_m: f64,
+    /// Bearing of the follow point seen from the person, relative to their heading, rad in
+    /// [-pi, pi]: pi (the default) straight behind, pi/2 beside them on their left, -pi/2
+    /// on their right.
+    pub alpha_d_rad: f64,
     /// Attraction to the follow point, 1/s (velocity per metre of error).
     pub attraction_per_s: f64,
     /// Obstacle repulsion gain, m^3/s.
@@ -38,6 +42,7 @@ impl Default for PotentialFieldSpec {
     fn default() -> Self {
         Self {
             desired_distance_m: crate::proxemics::DEFAULT_RHO_D_M,
+            alpha_d_rad: std::f64::consts::PI,
             attraction_per_s: 1.0,
             obstacle_gain: 0.3,
             obstacle_range_m: 1.0,
@@ -54,7 +59,8 @@ impl Default for PotentialFieldSpec {
 
 /// An APF follower. The desired velocity is
 /// `u = k_att (X_d - X_r) + sum_obs k_obs (1/d - 1/d0) / d^2 n + k_p (1/rho - 1/rho0) / rho^2 n_p`
-/// (plus the person's velocity as feedforward), with `X_d` at rho_d straight behind the person,
+/// (plus the person's velocity as feedforward), with `X_d` at rho_d from the person at the
+/// bearing alpha_d off their heading (straight behind by default),
 /// `d` the distance from the centroid to a sensed obstacle's surface and `n` the unit vector
 /// away from it. The robot heads along `u`: `v = |u| cos(e)`, `w = k_h e` with `e` the heading
 /// error, both clamped.
@@ -76,10 +82,10 @@ impl PotentialField {
         let s = &self.spec;
         let target = obs.target?;
         let r = obs.robot.pose;
-        let behind = target.pose.theta_rad + std::f64::consts::PI;
+        let place = target.pose.theta_rad + s.alpha_d_rad;
         let goal = [
-            target.pose.x_m + s.desired_distance_m * behind.cos(),
-            target.pose.y_m + s.desired_distance_m * behind.sin(),
+            target.pose.x_m + s.desired_distance_m * place.cos(),
+            target.pose.y_m + s.desired_distance_m * place.sin(),
         ];
         let mut u = [
             s.attraction_per_s * (goal[0] - r.x_m),

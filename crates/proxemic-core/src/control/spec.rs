@@ -62,6 +62,18 @@ impl ControllerSpec {
         }
     }
 
+    /// The bearing alpha_d of the place this controller keeps, seen from the person relative
+    /// to their heading, which the metrics measure the bearing error against: pi (behind)
+    /// for controllers that keep no other (pid follows behind the person it faces).
+    pub fn alpha_d_rad(&self) -> f64 {
+        match self.kind {
+            ControllerKind::Impedance => self.impedance.clone().unwrap_or_default().alpha_d_rad,
+            ControllerKind::ImpedancePlus => self.impedance_plus.unwrap_or_default().alpha_d_rad,
+            ControllerKind::PotentialField => self.potential_field.unwrap_or_default().alpha_d_rad,
+            _ => super::impedance::ALPHA_D_RAD,
+        }
+    }
+
     /// The safe range d_s this controller keeps round obstacles, for controllers that have
     /// one (drawn round each obstacle).
     pub fn safe_range_m(&self) -> Option<f64> {

@@ -32,8 +32,9 @@ const MAGIC: &[u8] = b"proxemic checkpoint\n";
 /// metrics gained the whole-run following errors and the bystanders. 3: the tracker carries
 /// its line-of-sight state (its detection stream, who is in flight, its track), the metrics
 /// `following.success` and the perception fold, the improved follower its search. 4: the
-/// metrics carry the formations' o-space folds.
-const VERSION: u32 = 4;
+/// metrics carry the formations' o-space folds. 5: the impedance, improved and
+/// potential-field tables carry alpha_d, and the metrics the bearing they measure against.
+const VERSION: u32 = 5;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]

@@ -121,6 +121,11 @@ pub(super) fn check(
         }
         ControllerKind::PotentialField => {
             let p = ctrl.potential_field.unwrap_or_default();
+            check_alpha_d(
+                c,
+                &format!("{at}.potential_field.alpha_d_rad"),
+                p.alpha_d_rad,
+            );
             for (name, v) in [
                 ("desired_distance_m", p.desired_distance_m),
                 ("attraction_per_s", p.attraction_per_s),
@@ -215,9 +220,22 @@ pub(super) fn check(
     }
 }
 
+/// Checks a desired relative bearing alpha_d: a finite angle in [-pi, pi].
+fn check_alpha_d(c: &mut Checker, path: &str, alpha_d_rad: f64) {
+    use std::f64::consts::PI;
+    if c.finite(path, alpha_d_rad) && alpha_d_rad.abs() > PI {
+        c.fail(
+            path,
+            format!("alpha_d = {alpha_d_rad} rad lies outside [-pi, pi]"),
+            "give the bearing from the person's heading in [-pi, pi]: pi behind, pi/2 on their left, -pi/2 on their right",
+        );
+    }
+}
+
 /// Checks the values of `[controller.impedance]`.
 fn check_impedance(c: &mut Checker, at: &str, imp: &ImpedanceSpec) {
     let p = |field: &str| format!("{at}.impedance.{field}");
+    check_alpha_d(c, &p("alpha_d_rad"), imp.alpha_d_rad);
     // rho_d is both the following distance and the edge of the repulsion zone; at or inside
     // the intimate zone (0.45 m, Hall) the follower would be told to intrude by design.
     if c.finite(&p("rho_d_m"), imp.rho_d_m) && imp.rho_d_m <= INTIMATE_ZONE_M {
@@ -315,6 +333,7 @@ fn check_impedance(c: &mut Checker, at: &str, imp: &ImpedanceSpec) {
 /// Checks the values of `[controller.impedance_plus]`.
 fn check_impedance_plus(c: &mut Checker, at: &str, plus: &ImpedancePlusSpec) {
     let p = |field: &str| format!("{at}.impedance_plus.{field}");
+    check_alpha_d(c, &p("alpha_d_rad"), plus.alpha_d_rad);
     if c.finite(&p("rho_d_m"), plus.rho_d_m) && plus.rho_d_m <= INTIMATE_ZONE_M {
         c.fail(
             &p("rho_d_m"),

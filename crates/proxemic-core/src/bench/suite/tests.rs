@@ -1,6 +1,7 @@
 //! The suite's matrix, templates and episodes.
 
 use super::*;
+use std::f64::consts::PI;
 
 fn follow() -> Suite {
     Suite::find("follow-v1").unwrap()
@@ -10,8 +11,8 @@ fn follow() -> Suite {
 /// changed, and the changed suite needs a new name (`follow-v2`), not a new digest here.
 const FOLLOW_V1_SHA256: &str = "ffce4e36fe720876d17277840757e1cd6acdcd7ab957e7922151bb6a4f334fb0";
 
-/// follow-v2's: over its `suite.toml` and all of follow-v1's files.
-const FOLLOW_V2_SHA256: &str = "a25c7d29baf0119b61b0b940a92308922852dc1ff222e78ad23963262c290151";
+/// follow-v2's: over its `suite.toml` and `controllers.toml` and follow-v1's other files.
+const FOLLOW_V2_SHA256: &str = "3667539ebe46f0eff92e642fcb71a46d40da55c4530890304323cb0c120e77bb";
 
 #[test]
 fn follow_v1_has_its_families_and_controllers() {
@@ -60,7 +61,29 @@ fn follow_v2_is_follow_v1_with_the_line_of_sight_tracker() {
         (v1.tracker.as_str(), v2.tracker.as_str()),
         ("oracle", "line_of_sight")
     );
-    assert_eq!(v2.scenarios, v1.scenarios);
+    // follow-v1's scenarios, each keeping its place: behind, or beside (alpha_d = pi/2)
+    // with an all-round tracker, as the beside scenarios start.
+    assert_eq!(v2.scenarios.len(), v1.scenarios.len());
+    for (a, b) in v1.scenarios.iter().zip(&v2.scenarios) {
+        assert_eq!((&a.name, &a.family, &a.draw), (&b.name, &b.family, &b.draw));
+        let beside = a.name.starts_with("beside");
+        let alpha = if beside { PI / 2.0 } else { PI };
+        assert_eq!(
+            b.set["alpha_d_rad"],
+            toml::Value::Float(alpha),
+            "{}",
+            b.name
+        );
+        let tracker = if beside {
+            "line_of_sight_360"
+        } else {
+            "line_of_sight"
+        };
+        assert_eq!(b.tracker, tracker, "{}", b.name);
+        let mut set = b.set.clone();
+        set.remove("alpha_d_rad");
+        assert_eq!(set, a.set);
+    }
     assert_eq!(v2.controllers, v1.controllers);
     assert_eq!(
         v2.sha256, FOLLOW_V2_SHA256,
@@ -75,6 +98,49 @@ fn follow_v2_is_follow_v1_with_the_line_of_sight_tracker() {
     );
     assert!(!a.contains("[sensing.tracker]"));
     assert!(b.contains("[sensing.tracker]") && b.contains("line_of_sight = true"));
+    // Beside, the followers with a bearing setpoint keep it; pid faces its person behind.
+    let beside = v2.scenario_index("beside-1.5").unwrap();
+    let w = v2.world(beside, 1, "impedance", false).unwrap();
+    assert_eq!(w.spec.controller.alpha_d_rad(), PI / 2.0);
+    assert_eq!(w.spec.sensing.tracker.fov_rad, 2.0 * PI);
+    let w = v2.world(beside, 1, "pid", false).unwrap();
+    assert_eq!(w.spec.controller.alpha_d_rad(), PI);
+    let behind = v2.scenario_index("behind-1.5").unwrap();
+    let w = v2.world(behind, 1, "potential_field", false).unwrap();
+    assert_eq!(w.spec.controller.alpha_d_rad(), PI);
+    assert!(w.spec.sensing.tracker.fov_rad < PI);
+}
+
+#[test]
+fn scenario_set_gives_named_scenarios_values_and_a_tracker() {
+    let own = |text: &str| BTreeMap::from([("suite.toml".to_string(), text.to_string())]);
+    let head = "name = \"mine-v1\"\nextends = \"follow-v1\"\ntracker = \"line_of_sight\"\n";
+    let s = Suite::from_files(own(&format!(
+        "{head}[scenario_set.open-10]\ntracker = \"line_of_sight_360\"\n"
+    )))
+    .unwrap();
+    let open = s.scenario_index("open-10").unwrap();
+    assert_eq!(s.scenarios[open].tracker, "line_of_sight_360");
+    assert!(!s.scenarios[open].set.contains_key("tracker"));
+    assert_eq!(s.scenarios[open + 1].tracker, "line_of_sight");
+    // A scenario the suite does not have, or a tracker it does not know, is an error at its
+    // place that lists what there is.
+    let e = Suite::from_files(own(&format!("{head}[scenario_set.open-11]\nx = 1\n")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("suite.toml:4:") && e.contains("\"open-11\"") && e.contains("open-10"),
+        "{e}"
+    );
+    let e = Suite::from_files(own(&format!(
+        "{head}[scenario_set.open-10]\ntracker = \"sonar\"\n"
+    )))
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("suite.toml:4:") && e.contains("sonar") && e.contains("line_of_sight_360"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -12,6 +12,12 @@ pub struct ImpedanceSpec {
     /// threshold zone where the repulsion acts (Table I: 1.00).
     #[serde(default = "default_rho_d_m")]
     pub rho_d_m: f64,
+    /// Desired relative bearing alpha_d of (6): the bearing of the desired position seen from
+    /// the person, relative to their heading, radians in [-pi, pi]. The paper's pi keeps the
+    /// robot straight behind; pi/2 keeps it beside the person on their left, -pi/2 on their
+    /// right (the heading compensator still aligns it with the person's heading).
+    #[serde(default = "default_alpha_d_rad")]
+    pub alpha_d_rad: f64,
     /// Impedance inertia i of `i e'' + b e' + k e = F_i`, kilograms (Table I: 0.008).
     #[serde(default = "default_inertia_kg")]
     pub inertia_kg: f64,
@@ -82,6 +88,9 @@ fn default_true() -> bool {
 fn default_rho_d_m() -> f64 {
     crate::proxemics::DEFAULT_RHO_D_M
 }
+fn default_alpha_d_rad() -> f64 {
+    super::ALPHA_D_RAD
+}
 fn default_inertia_kg() -> f64 {
     0.008
 }
@@ -120,6 +129,7 @@ impl Default for ImpedanceSpec {
     fn default() -> Self {
         Self {
             rho_d_m: default_rho_d_m(),
+            alpha_d_rad: default_alpha_d_rad(),
             inertia_kg: default_inertia_kg(),
             damping_nspm: default_damping_nspm(),
             stiffness_npm: default_stiffness_npm(),

@@ -40,7 +40,7 @@ fn repulsion_is_bounded_and_vanishes_at_rho_d() {
 fn repulsion_points_away_from_the_person() {
     let person = [3.0, 3.0];
     for &(x, y) in &[(2.5, 3.0), (3.0, 3.6), (3.4, 2.7), (2.8, 2.9)] {
-        let f = repulsion_force_in_world_n([x, y], person, 0.0, 0.7);
+        let f = repulsion_force_in_world_n([x, y], person, PI, 0.7);
         let away = [x - person[0], y - person[1]];
         let dot = f[0] * away[0] + f[1] * away[1];
         let cross = f[0] * away[1] - f[1] * away[0];
@@ -48,9 +48,12 @@ fn repulsion_points_away_from_the_person() {
         assert!(close(cross, 0.0, 1e-12));
         assert!(close(f[0].hypot(f[1]), 0.7, 1e-12));
     }
-    // Coincident: pushed to behind the person (heading 0: towards -x).
-    let f = repulsion_force_in_world_n(person, person, 0.0, 1.0);
+    // Coincident: pushed to where the robot should be (behind a person heading 0: towards
+    // -x; beside on their left: towards +y).
+    let f = repulsion_force_in_world_n(person, person, PI, 1.0);
     assert!(close(f[0], -1.0, 1e-12) && close(f[1], 0.0, 1e-12));
+    let f = repulsion_force_in_world_n(person, person, PI / 2.0, 1.0);
+    assert!(close(f[0], 0.0, 1e-12) && close(f[1], 1.0, 1e-12));
 }
 
 #[test]
@@ -106,7 +109,7 @@ fn desired_motion_differentiates_the_desired_position() {
         }
     };
     let (t, h) = (1.3, 1e-4);
-    let dm = |t| desired_motion(&at(t), 1.0);
+    let dm = |t| desired_motion(&at(t), 1.0, PI / 2.0);
     let (p, m, c) = (dm(t + h), dm(t - h), dm(t));
     for j in 0..2 {
         let vel = (p.pos_in_world_m[j] - m.pos_in_world_m[j]) / (2.0 * h);

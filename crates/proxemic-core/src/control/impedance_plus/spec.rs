@@ -9,6 +9,10 @@ use serde::{Deserialize, Serialize};
 pub struct ImpedancePlusSpec {
     /// Desired following distance rho_d, centre to centre, m; also the edge of the repulsion.
     pub rho_d_m: f64,
+    /// Desired relative bearing alpha_d: the bearing of the desired position seen from the
+    /// person, relative to their heading, rad in [-pi, pi] (pi: behind, the paper's; pi/2:
+    /// beside them on their left; -pi/2: on their right).
+    pub alpha_d_rad: f64,
     /// Impedance inertia i of the compliant reference, kg (Table I: 0.008).
     pub inertia_kg: f64,
     /// Impedance damping b, N s/m (Table I: 0.05).
@@ -71,6 +75,7 @@ impl Default for ImpedancePlusSpec {
     fn default() -> Self {
         Self {
             rho_d_m: crate::proxemics::DEFAULT_RHO_D_M,
+            alpha_d_rad: crate::control::impedance::ALPHA_D_RAD,
             inertia_kg: 0.008,
             damping_nspm: 0.05,
             stiffness_npm: 0.2,
