@@ -3,8 +3,8 @@
     pip install ./crates/proxemic-py stable-baselines3 matplotlib
     python examples/python/train_ppo.py --steps 1000000 --out runs/ppo
 
-It trains on four environments of the default world (`crowd_follow`) with the environment's
-default reward, writes the learning curve (`learning_curve.csv` and `.png`: the mean return
+It trains on four environments (`--envs`) of a shipped world (`--world`, by default the env's,
+`crowd_follow`) with the environment's default reward, writes the learning curve (`learning_curve.csv` and `.png`: the mean return
 and length of the latest training episodes against environment steps) and the model
 (`ppo_follow.zip`, with `vecnormalize.pkl`: the observation is scaled by SB3's
 `VecNormalize`, as its docs advise, unless `--raw-observations`), then scores the trained policy beside the built-in controllers on the
@@ -92,12 +92,13 @@ class Curve(BaseCallback):
             self.saved_at = self.num_timesteps
 
 
-def train(steps: int, envs: int, out: pathlib.Path, normalize: bool) -> tuple[PPO, VecNormalize | None]:
+def train(world: str, steps: int, envs: int, out: pathlib.Path,
+          normalize: bool) -> tuple[PPO, VecNormalize | None]:
     import torch
 
     # A small MLP: one thread is fastest, and leaves the other cores to the environments.
     torch.set_num_threads(1)
-    vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0)
+    vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0, env_kwargs={"world": world})
     # The lidar's ranges (up to 8 m in 36 entries) outweigh the target's position (about 1 m)
     # and saturate the default MLP's tanh units; VecNormalize scales each entry by its running
     # mean and deviation (and the reward by its running return's), as SB3's docs advise for
@@ -110,12 +111,13 @@ def train(steps: int, envs: int, out: pathlib.Path, normalize: bool) -> tuple[PP
     model.save(out / "ppo_follow.zip")
     if normalized is not None:
         normalized.save(str(out / "vecnormalize.pkl"))
-    plot_curve(curve.rows, envs, wall_s, out, normalize)
+    plot_curve(curve.rows, world, envs, wall_s, out, normalize)
     print(f"trained {steps} steps in {wall_s:.0f} s wall ({steps / wall_s:.0f} steps/s)")
     return model, normalized
 
 
-def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path, normalize: bool) -> None:
+def plot_curve(rows, world: str, envs: int, wall_s: float, out: pathlib.Path,
+               normalize: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -129,13 +131,14 @@ def plot_curve(rows, envs: int, wall_s: float, out: pathlib.Path, normalize: boo
     b.set_ylabel("mean episode length, steps")
     b.set_xlabel("environment steps")
     wrapped = ", VecNormalize" if normalize else ""
-    a.set_title(f"PPO (SB3 defaults{wrapped}) on proxemic/Follow-v0, {envs} envs, {wall_s / 60:.0f} min")
+    a.set_title(f"PPO (SB3 defaults{wrapped}) on {world}, {envs} envs, {wall_s / 60:.0f} min")
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=100)
 
 
-def evaluate(model: PPO, normalized: VecNormalize | None, seeds: list[int], out: pathlib.Path) -> None:
-    world = proxemic.shipped_world(DEFAULT_WORLD)
+def evaluate(model: PPO, normalized: VecNormalize | None, name: str, seeds: list[int],
+             out: pathlib.Path) -> None:
+    world = proxemic.shipped_world(name)
     env = FollowEnv(world, metrics=True, terminate_on_collision=False)
     if normalized is not None:
         normalized.training = False  # score with the statistics training ended with
@@ -156,7 +159,7 @@ def evaluate(model: PPO, normalized: VecNormalize | None, seeds: list[int], out:
         w.writerow(["controller", "seed"] + [c for c, _, _ in COLUMNS])
         for name, seed, m in rows:
             w.writerow([name, seed] + [value(m, c, p) for c, p, _ in COLUMNS])
-    print(f"{len(seeds)} seeds of {DEFAULT_WORLD}, mean over seeds:")
+    print(f"{len(seeds)} seeds of {name}, mean over seeds:")
     print("controller".ljust(16) + "".join(f"{c} ({u})".rjust(28) for c, _, u in COLUMNS))
     for name in ["ppo"] + BUILTIN:
         means = [np.nanmean([value(m, c, p) for n, _, m in rows if n == name])
@@ -166,6 +169,7 @@ def evaluate(model: PPO, normalized: VecNormalize | None, seeds: list[int], out:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--world", default=DEFAULT_WORLD, help="a shipped world's name")
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--envs", type=int, default=4)
     parser.add_argument("--seeds", type=int, default=10, help="evaluation seeds (from 1000)")
@@ -180,11 +184,12 @@ def main() -> None:
         model, normalized = PPO.load(args.evaluate), None
         stats = args.evaluate.parent / "vecnormalize.pkl"
         if stats.exists():
-            dummy = DummyVecEnv([lambda: FollowEnv()])
+            dummy = DummyVecEnv([lambda: FollowEnv(args.world)])
             normalized = VecNormalize.load(str(stats), dummy)
     else:
-        model, normalized = train(args.steps, args.envs, args.out, not args.raw_observations)
-    evaluate(model, normalized, list(range(1000, 1000 + args.seeds)), args.out)
+        model, normalized = train(args.world, args.steps, args.envs, args.out,
+                                  not args.raw_observations)
+    evaluate(model, normalized, args.world, list(range(1000, 1000 + args.seeds)), args.out)
 
 
 if __name__ == "__main__":
