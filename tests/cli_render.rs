@@ -211,9 +211,10 @@ fn font_scale_makes_the_text_of_snapshot_run_and_render_bigger() {
     );
     grew(one, two, "snapshot");
     // `run --frames` and `render --frames` of that run, at both scales.
-    let run = |scale: &str, out: &Path| {
+    // The first frame of `command` (`run WORLD ...` or `render RUN_DIR`) at `scale`.
+    let first_frame = |command: &[&std::ffi::OsStr], scale: &str, out: &Path| {
         ok(proxemic()
-            .args(["run", "worlds/straight.toml", "--duration", "0.2"])
+            .args(command)
             .args(["--frames", "100", "--size", "640x360", "--no-labels"])
             .args(["--font-scale", scale])
             .arg("--out")
@@ -222,19 +223,12 @@ fn font_scale_makes_the_text_of_snapshot_run_and_render_bigger() {
             .unwrap());
         stamp_ink_rows(&out.join("frames/frame_000000.png"))
     };
+    let run_args = ["run", "worlds/straight.toml", "--duration", "0.2"].map(std::ffi::OsStr::new);
+    let run = |scale: &str, out: &Path| first_frame(&run_args, scale, out);
     grew(run("1", &d.join("r1")), run("2", &d.join("r2")), "run");
-    let render = |scale: &str, out: &Path| {
-        ok(proxemic()
-            .arg("render")
-            .arg(d.join("r1"))
-            .args(["--frames", "100", "--size", "640x360", "--no-labels"])
-            .args(["--font-scale", scale])
-            .arg("--out")
-            .arg(out)
-            .output()
-            .unwrap());
-        stamp_ink_rows(&out.join("frames/frame_000000.png"))
-    };
+    let recorded = d.join("r1");
+    let render_args = [std::ffi::OsStr::new("render"), recorded.as_os_str()];
+    let render = |scale: &str, out: &Path| first_frame(&render_args, scale, out);
     grew(
         render("1", &d.join("p1")),
         render("2", &d.join("p2")),
