@@ -136,9 +136,9 @@ def plot_curve(rows, world: str, envs: int, wall_s: float, out: pathlib.Path,
     fig.savefig(out / "learning_curve.png", dpi=100)
 
 
-def evaluate(model: PPO, normalized: VecNormalize | None, name: str, seeds: list[int],
+def evaluate(model: PPO, normalized: VecNormalize | None, world_name: str, seeds: list[int],
              out: pathlib.Path) -> None:
-    world = proxemic.shipped_world(name)
+    world = proxemic.shipped_world(world_name)
     env = FollowEnv(world, metrics=True, terminate_on_collision=False)
     if normalized is not None:
         normalized.training = False  # score with the statistics training ended with
@@ -159,7 +159,7 @@ def evaluate(model: PPO, normalized: VecNormalize | None, name: str, seeds: list
         w.writerow(["controller", "seed"] + [c for c, _, _ in COLUMNS])
         for name, seed, m in rows:
             w.writerow([name, seed] + [value(m, c, p) for c, p, _ in COLUMNS])
-    print(f"{len(seeds)} seeds of {name}, mean over seeds:")
+    print(f"{len(seeds)} seeds of {world_name}, mean over seeds:")
     print("controller".ljust(16) + "".join(f"{c} ({u})".rjust(28) for c, _, u in COLUMNS))
     for name in ["ppo"] + BUILTIN:
         means = [np.nanmean([value(m, c, p) for n, _, m in rows if n == name])

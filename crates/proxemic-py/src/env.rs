@@ -10,7 +10,7 @@ use crate::render::{Painter, TRACE_S};
 use crate::world::PyWorld;
 use numpy::PyArray3;
 use numpy::{PyArray1, PyArrayMethods};
-use proxemic_core::control::{Command, Controller, Observation, Output};
+use proxemic_core::control::{Command, Controller, ModelSpec, Observation, Output};
 use proxemic_core::experiment::with_controller;
 use proxemic_core::metrics::Metrics;
 use proxemic_core::proxemics::INTIMATE_M;
@@ -30,33 +30,51 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
 use std::sync::atomic::Ordering;
 
-/// The agent's command, written by `step` and read by the tick (two f64 as bits).
+/// The agent's action, written by `step` and read by the tick (f64s as bits): the clipped
+/// pair, and the response time of velocity actions (0: the pair is model (2)'s references).
 #[derive(Default)]
-struct Action([AtomicU64; 2]);
+struct Action {
+    pair: [AtomicU64; 2],
+    response_s: AtomicU64,
+}
 
 impl Action {
-    fn set(&self, c: Command) {
-        self.0[0].store(c.v_ref.to_bits(), Ordering::Relaxed);
-        self.0[1].store(c.w_ref.to_bits(), Ordering::Relaxed);
-    }
-    fn get(&self) -> Command {
-        Command {
-            v_ref: f64::from_bits(self.0[0].load(Ordering::Relaxed)),
-            w_ref: f64::from_bits(self.0[1].load(Ordering::Relaxed)),
+    fn set(&self, pair: [f64; 2]) {
+        for (slot, x) in self.pair.iter().zip(pair) {
+            slot.store(x.to_bits(), Ordering::Relaxed);
         }
+    }
+    fn get(&self) -> [f64; 2] {
+        self.pair
+            .each_ref()
+            .map(|slot| f64::from_bits(slot.load(Ordering::Relaxed)))
+    }
+    fn response_s(&self) -> Option<f64> {
+        let r = f64::from_bits(self.response_s.load(Ordering::Relaxed));
+        (r > 0.0).then_some(r)
     }
 }
 
-/// `[robot]`'s controller in the environment: whatever the agent chose for this tick.
-struct Agent(Arc<Action>);
+/// `[robot]`'s controller in the environment: whatever the agent chose for this tick, as
+/// references, or as velocities reached through `Command::tracking` as the pid and
+/// potential-field followers reach theirs.
+struct Agent {
+    action: Arc<Action>,
+    model: ModelSpec,
+}
 
 impl Controller for Agent {
     fn name(&self) -> &'static str {
         "agent"
     }
-    fn tick(&mut self, _: &Observation) -> Output {
+    fn tick(&mut self, obs: &Observation) -> Output {
+        let [a, b] = self.action.get();
+        let command = match self.action.response_s() {
+            Some(r) => Command::tracking(a, b, &obs.robot, &self.model, r),
+            None => Command { v_ref: a, w_ref: b },
+        };
         Output {
-            command: self.0.get(),
+            command,
             diagnostics: Default::default(),
         }
     }
@@ -307,7 +325,10 @@ impl FollowCore {
     fn build(world: &World, action: &Arc<Action>, seed: u64) -> Result<Runner, String> {
         let mut w = world.clone();
         w.spec.run.seed = seed;
-        let agent: Box<dyn Controller> = Box::new(Agent(action.clone()));
+        let agent: Box<dyn Controller> = Box::new(Agent {
+            action: action.clone(),
+            model: world.spec.robot.model,
+        });
         let controllers: ExternalControllers = [(PRIMARY_ROBOT_ID.to_string(), agent)].into();
         let mut sim = Sim::with_controllers(w, controllers).map_err(|e| e.to_string())?;
         sim.scan_for_tick();
@@ -355,10 +376,7 @@ impl FollowCore {
                 a.clamp(low, high)
             }
         };
-        self.action.set(Command {
-            v_ref: clip(0),
-            w_ref: clip(1),
-        });
+        self.action.set([clip(0), clip(1)]);
         let before = (
             self.tally.distance_m_s,
             self.tally.bearing_rad_s,
@@ -497,16 +515,38 @@ impl FollowCore {
     }
 }
 
+/// The action arguments both Python classes share.
+pub(crate) struct ActionArgs {
+    /// Bounds of the action in its own units.
+    pub(crate) low: [f64; 2],
+    pub(crate) high: [f64; 2],
+    /// Actions in [-1, 1], scaled to the bounds.
+    pub(crate) normalize: bool,
+    /// Velocity actions reached with this response time, s; `None`: references.
+    pub(crate) velocity_response_s: Option<f64>,
+}
+
 /// The constructor arguments both Python classes share.
 pub(crate) fn core_from_args(
     world: &PyWorld,
     lidar_sectors: usize,
     nearby_people: usize,
     weights: &HashMap<String, f64>,
-    action_low: [f64; 2],
-    action_high: [f64; 2],
-    normalize_actions: bool,
+    actions: ActionArgs,
 ) -> PyResult<FollowCore> {
+    let ActionArgs {
+        low: action_low,
+        high: action_high,
+        normalize: normalize_actions,
+        velocity_response_s,
+    } = actions;
+    if let Some(r) = velocity_response_s
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(PyValueError::new_err(format!(
+            "velocity_response_s is {r}: give a time above 0 s"
+        )));
+    }
     // NaN bounds fail too.
     if !(0..2).all(|k| action_low[k] < action_high[k]) {
         return Err(PyValueError::new_err(
@@ -522,9 +562,15 @@ pub(crate) fn core_from_args(
         },
         [action_low, action_high],
     )
-    .map(|core| FollowCore {
-        normalize_actions,
-        ..core
+    .map(|core| {
+        core.action.response_s.store(
+            velocity_response_s.unwrap_or(0.0).to_bits(),
+            Ordering::Relaxed,
+        );
+        FollowCore {
+            normalize_actions,
+            ..core
+        }
     })
     .map_err(PyValueError::new_err)
 }
@@ -552,7 +598,9 @@ impl PyFollowCore {
 impl PyFollowCore {
     /// An environment on `world`; see `FollowEnv` for the arguments.
     #[new]
-    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false))]
+    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None))]
+    // The Python constructor's arguments, one for one.
+    #[allow(clippy::too_many_arguments)]
     fn new(
         world: PyRef<'_, PyWorld>,
         lidar_sectors: usize,
@@ -561,6 +609,7 @@ impl PyFollowCore {
         action_low: [f64; 2],
         action_high: [f64; 2],
         normalize_actions: bool,
+        velocity_response_s: Option<f64>,
     ) -> PyResult<PyFollowCore> {
         Ok(PyFollowCore {
             core: core_from_args(
@@ -568,9 +617,12 @@ impl PyFollowCore {
                 lidar_sectors,
                 nearby_people,
                 &weights,
-                action_low,
-                action_high,
-                normalize_actions,
+                ActionArgs {
+                    low: action_low,
+                    high: action_high,
+                    normalize: normalize_actions,
+                    velocity_response_s,
+                },
             )?,
             painter: Painter::default(),
         })

@@ -110,7 +110,7 @@ impl PyFollowVecCore {
     #[new]
     // The Python constructor's arguments, one for one.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false))]
+    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None))]
     fn new(
         world: PyRef<'_, PyWorld>,
         num_envs: usize,
@@ -120,6 +120,7 @@ impl PyFollowVecCore {
         action_low: [f64; 2],
         action_high: [f64; 2],
         normalize_actions: bool,
+        velocity_response_s: Option<f64>,
     ) -> PyResult<PyFollowVecCore> {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
@@ -131,9 +132,12 @@ impl PyFollowVecCore {
                     lidar_sectors,
                     nearby_people,
                     &weights,
-                    action_low,
-                    action_high,
-                    normalize_actions,
+                    ActionArgs {
+                        low: action_low,
+                        high: action_high,
+                        normalize: normalize_actions,
+                        velocity_response_s,
+                    },
                 )?;
                 let obs = vec![0.0; core.layout.len()];
                 Ok(Mutex::new(Slot {

@@ -58,9 +58,16 @@ def test_normalised_actions_reach_the_limits_and_zero_stops():
     assert env.action_space.low.tolist() == [-1.0, -1.0]
     assert env.action_space.high.tolist() == [1.0, 1.0]
     raw = FollowEnv(short(), normalize_actions=False)
+    # References by default: the limits as model (2)'s steady references.
     model = env.world.spec["robot"]["model"]
     assert raw.action_space.low == pytest.approx([-model["psi2"] * 0.5, -model["psi4"] * 2.0])
     assert raw.action_space.high == pytest.approx([model["psi2"] * 1.5, model["psi4"] * 2.0])
+    # Velocities: the limits themselves, m/s and rad/s.
+    fast = FollowEnv(short(), normalize_actions=False, actions="velocity")
+    assert fast.action_space.low == pytest.approx([-0.5, -2.0])
+    assert fast.action_space.high == pytest.approx([1.5, 2.0])
+    with pytest.raises(ValueError, match="actions='torque'"):
+        FollowEnv(short(), actions="torque")
     # The same episode through both: a normalised action is the raw one scaled, side by side.
     for action in ([1.0, 0.0], [-1.0, -1.0], [0.5, 0.25], [0.0, 0.0], [3.0, -7.0]):
         a = np.clip(action, -1, 1)
@@ -213,7 +220,10 @@ def test_a_seeded_episode_repeats_exactly_and_seeds_differ():
 
 
 def test_a_collision_terminates_with_the_collision_penalty():
-    env = FollowEnv(short("crowd_follow", 20.0), w_collision=100.0, terminate_on_collision=True)
+    # References (the default): velocity actions at full speed bring the robot to rest
+    # against the wall without a counted contact (docs/python.md).
+    env = FollowEnv(short("crowd_follow", 20.0), w_collision=100.0, terminate_on_collision=True,
+                    actions="reference")
     env.reset(seed=0)
     # Full speed ahead along y = 1.8 m ends at the east wall (x = 16 m) at the latest.
     ahead = np.array([env.action_space.high[0], 0.0])
@@ -226,7 +236,7 @@ def test_a_collision_terminates_with_the_collision_penalty():
 
 
 def test_by_default_a_collision_is_counted_and_the_episode_runs_on():
-    env = FollowEnv(short("crowd_follow", 20.0))
+    env = FollowEnv(short("crowd_follow", 20.0), actions="reference")
     env.reset(seed=0)
     ahead = np.array([env.action_space.high[0], 0.0])
     steps, hit = 0, None
@@ -271,7 +281,7 @@ def test_the_default_reward_ranks_following_above_standing_still_and_random_acti
     # The issue's requirement: a default reward that rewards following. A follower must earn
     # more than a robot that stands (and so falls behind) and than random actions.
     world = short("crowd_follow", 10.0)
-    env = FollowEnv(world, normalize_actions=False)
+    env = FollowEnv(world, normalize_actions=False, actions="reference")
     model = world.spec["robot"]["model"]
     rng = np.random.default_rng(3)
     policies = {
@@ -422,10 +432,34 @@ def test_stepping_a_finished_episode_or_before_reset_raises():
     env.step(np.zeros(2))
 
 
+def test_velocity_actions_are_reached_within_the_response_time_and_references_lag():
+    # On the model plant, a velocity action is reached as a first-order response of time
+    # constant 1 / (psi2/psi1 + 1/0.2 s) for v (0.12 s) and 1 / (psi4/psi3 + 1/0.2 s) for w
+    # (0.17 s): after 2 s (12 time constants, 100 ticks of 50 Hz) within 1e-3 of the action.
+    # As references the same numbers go through the model's own lags (0.3 s and 1 s): w is
+    # still under half its steady value 0.5 s in (1 - e^-0.5 = 0.39 of it).
+    world = short("crowd_follow", 4.0)
+    world.set("plant", "model")
+    fast = FollowEnv(world, normalize_actions=False, actions="velocity")
+    obs, _ = fast.reset(seed=1)
+    for _ in range(100):
+        obs, *_ = fast.step(np.array([0.8, 0.5]))
+    assert obs[6] == pytest.approx(0.8, abs=1e-3) and obs[7] == pytest.approx(0.5, abs=1e-3)
+    model = world.spec["robot"]["model"]
+    lagging = FollowEnv(world, normalize_actions=False, actions="reference")
+    lagging.reset(seed=1)
+    fast.reset(seed=1)
+    for _ in range(25):
+        slow_obs, *_ = lagging.step(np.array([model["psi2"] * 0.8, model["psi4"] * 0.5]))
+        fast_obs, *_ = fast.step(np.array([0.8, 0.5]))
+    assert slow_obs[7] < 0.5 * 0.5 < 0.9 * 0.5 < fast_obs[7]
+
+
 def test_an_episodes_metrics_are_those_of_proxemic_run_with_the_same_commands():
     # The issue's fairness: a policy is scored with the metrics the built-in controllers get.
     world = short("crowd_follow", 2.0)
-    env = FollowEnv(world, metrics=True, normalize_actions=False, terminate_on_collision=False)
+    env = FollowEnv(world, metrics=True, normalize_actions=False, terminate_on_collision=False,
+                    actions="reference")
     with pytest.raises(RuntimeError, match="metrics=True"):
         FollowEnv(world).metrics()
     env.reset(seed=4)

@@ -159,6 +159,7 @@ class FollowCore:
         action_low: Sequence[float],
         action_high: Sequence[float],
         normalize_actions: bool = False,
+        velocity_response_s: float | None = None,
     ) -> FollowCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(
@@ -204,6 +205,7 @@ class FollowVecCore:
         action_low: Sequence[float],
         action_high: Sequence[float],
         normalize_actions: bool = False,
+        velocity_response_s: float | None = None,
     ) -> FollowVecCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(

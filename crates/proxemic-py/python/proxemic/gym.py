@@ -53,8 +53,14 @@ class EnvOptions:
     Attributes:
         lidar_sectors: lidar ranges in the observation, each the nearest of its beams.
         nearby_people: nearest people (target excluded) listed in the observation.
+        actions: ``"reference"`` (the default): the action is ``[v_d, w_d]`` in the model's
+            reference units, behind its own lags of 0.3 s and 1 s; ``"velocity"``: the
+            velocities ``[v, w]`` (m/s, rad/s) the robot is to reach, turned into model (2)'s
+            references each tick as the pid and potential-field followers turn theirs (a
+            first-order response of ``response_time_s``).
+        response_time_s: the time constant velocity actions are reached with, s.
         normalize_actions: actions in [-1, 1]^2, 0 meaning stop and 1 the limit below in
-            each direction; False takes ``[v_d, w_d]`` in the model's reference units.
+            each direction; False takes them in their own units (``actions``).
         w_follow: reward per second of following: 1 at rho = rho_d, falling linearly to 0
             at ``follow_band_m`` from it.
         follow_band_m: how far from rho_d the following reward reaches, m.
@@ -69,12 +75,15 @@ class EnvOptions:
         terminate_on_collision: a collision ends the episode (terminated); False runs on to
             the world's duration, as ``proxemic run`` does (for evaluating a policy beside
             the built-in controllers).
-        max_speed_mps, max_reverse_mps, max_turn_rate_radps: the steady velocities the
-            actions reach (v_d = psi2 v, w_d = psi4 w).
+        max_speed_mps, max_reverse_mps, max_turn_rate_radps: the bounds of the actions'
+            velocities (as references: the steady velocities they reach, v_d = psi2 v,
+            w_d = psi4 w).
     """
 
     lidar_sectors: int = 36
     nearby_people: int = 0
+    actions: str = "reference"
+    response_time_s: float = 0.2
     normalize_actions: bool = True
     w_follow: float = 2.0
     follow_band_m: float = 1.5
@@ -89,6 +98,16 @@ class EnvOptions:
     max_reverse_mps: float = 0.5
     max_turn_rate_radps: float = 2.0
 
+    def __post_init__(self) -> None:
+        if self.actions not in ("velocity", "reference"):
+            raise ValueError(f"actions={self.actions!r}: give \"velocity\" or \"reference\"")
+        if not self.response_time_s > 0.0:
+            raise ValueError(f"response_time_s={self.response_time_s}: give a time above 0 s")
+
+    def velocity_response_s(self) -> float | None:
+        """The response time the core reaches velocity actions with; None for references."""
+        return self.response_time_s if self.actions == "velocity" else None
+
     def weights(self) -> dict[str, float]:
         """The reward's weights as the Rust core takes them."""
         return {
@@ -101,7 +120,11 @@ class EnvOptions:
         }
 
     def command_bounds(self, world: World) -> tuple[np.ndarray, np.ndarray]:
-        """The bounds of ``[v_d, w_d]`` in the model's reference units for ``world``'s robot."""
+        """The bounds of the action in its own units: ``[v, w]`` in m/s and rad/s, or
+        ``[v_d, w_d]`` in the model's reference units for ``world``'s robot."""
+        if self.actions == "velocity":
+            return (np.array([-self.max_reverse_mps, -self.max_turn_rate_radps]),
+                    np.array([self.max_speed_mps, self.max_turn_rate_radps]))
         model = world.spec["robot"]["model"]
         low = np.array([-model["psi2"] * self.max_reverse_mps,
                         -model["psi4"] * self.max_turn_rate_radps])
@@ -194,7 +217,8 @@ class FollowEnv(gymnasium.Env):
         o = self.options
         # The core scales normalised actions (for the vector env too).
         self._core = FollowCore(self.world, o.lidar_sectors, o.nearby_people, o.weights(),
-                                list(low), list(high), o.normalize_actions)
+                                list(low), list(high), o.normalize_actions,
+                                o.velocity_response_s())
         self.observation_space = _observation_space(self._core.observation_bounds)
         if render_mode is not None:
             self._core.keep_traces()
@@ -317,7 +341,8 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
         low, high = self.options.command_bounds(self.world)
         o = self.options
         self._core = FollowVecCore(self.world, num_envs, o.lidar_sectors, o.nearby_people,
-                                   o.weights(), list(low), list(high), o.normalize_actions)
+                                   o.weights(), list(low), list(high), o.normalize_actions,
+                                   o.velocity_response_s())
         self.single_action_space = self.options.action_space(low, high)
         self.single_observation_space = _observation_space(self._core.observation_bounds)
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
