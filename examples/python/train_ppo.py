@@ -30,7 +30,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import proxemic
-from proxemic.gym import DEFAULT_WORLD, FollowEnv
+from proxemic.gym import DEFAULT_WORLD, EnvOptions, FollowEnv
 
 BUILTIN = ["impedance", "impedance_plus", "pid", "potential_field"]
 
@@ -92,13 +92,13 @@ class Curve(BaseCallback):
             self.saved_at = self.num_timesteps
 
 
-def train(world: str, steps: int, envs: int, out: pathlib.Path,
+def train(world: str, options: dict, steps: int, envs: int, out: pathlib.Path,
           normalize: bool) -> tuple[PPO, VecNormalize | None]:
     import torch
 
     # A small MLP: one thread is fastest, and leaves the other cores to the environments.
     torch.set_num_threads(1)
-    vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0, env_kwargs={"world": world})
+    vec = make_vec_env("proxemic/Follow-v0", n_envs=envs, seed=0, env_kwargs={"world": world, **options})
     # The lidar's ranges (up to 8 m in 36 entries) outweigh the target's position (about 1 m)
     # and saturate the default MLP's tanh units; VecNormalize scales each entry by its running
     # mean and deviation (and the reward by its running return's), as SB3's docs advise for
@@ -136,10 +136,11 @@ def plot_curve(rows, world: str, envs: int, wall_s: float, out: pathlib.Path,
     fig.savefig(out / "learning_curve.png", dpi=100)
 
 
-def evaluate(model: PPO, normalized: VecNormalize | None, world_name: str, seeds: list[int],
-             out: pathlib.Path) -> None:
+def evaluate(model: PPO, normalized: VecNormalize | None, world_name: str, options: dict,
+             seeds: list[int], out: pathlib.Path) -> None:
     world = proxemic.shipped_world(world_name)
-    env = FollowEnv(world, metrics=True, terminate_on_collision=False)
+    options = {**options, "terminate_on_collision": False}
+    env = FollowEnv(world, metrics=True, **options)
     if normalized is not None:
         normalized.training = False  # score with the statistics training ended with
     rows = []
@@ -175,21 +176,31 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10, help="evaluation seeds (from 1000)")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/ppo"))
     parser.add_argument("--evaluate", type=pathlib.Path, help="score this saved model only")
+    parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
+                        help="an EnvOptions field for training and evaluation (w_place=2.0)")
     parser.add_argument("--raw-observations", action="store_true",
                         help="train without VecNormalize (the observation as the env gives it)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
+    options = {}
+    for item in args.option:
+        name, _, text = item.partition("=")
+        kind = type(getattr(EnvOptions, name, None))
+        if kind not in (int, float, bool, str):
+            parser.error(f"--option {item}: {name!r} is no EnvOptions field")
+        options[name] = text.lower() in ("1", "true") if kind is bool else kind(text)
     gymnasium.make("proxemic/Follow-v0")  # fails early if the package is missing
     if args.evaluate:
         model, normalized = PPO.load(args.evaluate), None
         stats = args.evaluate.parent / "vecnormalize.pkl"
         if stats.exists():
-            dummy = DummyVecEnv([lambda: FollowEnv(args.world)])
+            dummy = DummyVecEnv([lambda: FollowEnv(args.world, **options)])
             normalized = VecNormalize.load(str(stats), dummy)
     else:
-        model, normalized = train(args.world, args.steps, args.envs, args.out,
+        model, normalized = train(args.world, options, args.steps, args.envs, args.out,
                                   not args.raw_observations)
-    evaluate(model, normalized, args.world, list(range(1000, 1000 + args.seeds)), args.out)
+    evaluate(model, normalized, args.world, options, list(range(1000, 1000 + args.seeds)),
+             args.out)
 
 
 if __name__ == "__main__":

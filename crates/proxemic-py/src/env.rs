@@ -103,13 +103,17 @@ pub struct Weights {
     /// (negative when it opens it): a potential-based shaping term, its sum over an episode
     /// the first sample's error less the last's.
     pub approach: f64,
+    /// Reward per metre by which a control period closes the place error |X_r - X_d|, the
+    /// distance from the robot to the point rho_d straight behind the target (potential-based
+    /// shaping, as `approach`).
+    pub place: f64,
     /// Whether a collision ends the episode (terminated); else it is only penalised.
     pub terminate_on_collision: bool,
 }
 
 impl Weights {
     /// The names `FollowEnv` gives the weights (`w_<name>`), in this struct's order.
-    const NAMES: [&'static str; 9] = [
+    const NAMES: [&'static str; 10] = [
         "distance",
         "bearing",
         "intimate",
@@ -118,6 +122,7 @@ impl Weights {
         "follow",
         "follow_band_m",
         "approach",
+        "place",
         "terminate_on_collision",
     ];
 
@@ -144,6 +149,7 @@ impl Weights {
             follow: get("follow")?,
             follow_band_m: get("follow_band_m")?,
             approach: get("approach")?,
+            place: get("place")?,
             terminate_on_collision: get("terminate_on_collision")? != 0.0,
         };
         if w.follow_band_m <= 0.0 {
@@ -224,6 +230,8 @@ pub(crate) struct Tally {
     in_threshold: bool,
     /// |rho - rho_d| at the latest sample (none before the episode's first).
     error_m: Option<f64>,
+    /// |X_r - X_d| at the latest sample, X_d rho_d straight behind the target.
+    place_error_m: Option<f64>,
 }
 
 impl Observer for Tally {
@@ -240,6 +248,11 @@ impl Observer for Tally {
         );
         let error_m = (rho - self.rho_d_m).abs();
         self.error_m = Some(error_m);
+        let (s, c) = target.theta_rad.sin_cos();
+        self.place_error_m = Some(
+            (robot.x_m - (target.x_m - self.rho_d_m * c))
+                .hypot(robot.y_m - (target.y_m - self.rho_d_m * s)),
+        );
         self.distance_m_s += error_m * dt;
         self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
         self.bearing_rad_s += bearing.abs() * dt;
@@ -384,6 +397,7 @@ impl FollowCore {
             self.tally.entries,
             self.tally.follow_s,
             self.tally.error_m,
+            self.tally.place_error_m,
         );
         // The tally cannot fail, so neither can the period.
         let mut observers: Vec<&mut dyn Observer> = vec![&mut self.tally];
@@ -408,12 +422,17 @@ impl FollowCore {
             (Some(b), Some(a)) => b - a,
             _ => 0.0,
         };
-        let reward = w.follow * (t.follow_s - before.4) + w.approach * closed_m
-            - (w.distance * (t.distance_m_s - before.0)
-                + w.bearing * (t.bearing_rad_s - before.1)
-                + w.intimate * intimate_s
-                + w.entry * entries as f64
-                + w.collision * collisions as f64);
+        let placed_m = match (before.6, t.place_error_m) {
+            (Some(b), Some(a)) => b - a,
+            _ => 0.0,
+        };
+        let reward =
+            w.follow * (t.follow_s - before.4) + w.approach * closed_m + w.place * placed_m
+                - (w.distance * (t.distance_m_s - before.0)
+                    + w.bearing * (t.bearing_rad_s - before.1)
+                    + w.intimate * intimate_s
+                    + w.entry * entries as f64
+                    + w.collision * collisions as f64);
         let terminated =
             (collisions > 0 && w.terminate_on_collision) || self.runner.divergence().is_some();
         StepOut {

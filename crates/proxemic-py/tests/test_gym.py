@@ -7,7 +7,7 @@ from gymnasium.utils.env_checker import check_env
 
 import proxemic
 from conftest import GOLDEN_LEVELS, ROOT, mean_level_difference, read_png_rgb
-from proxemic.gym import FollowEnv, FollowVecEnv
+from proxemic.gym import EnvOptions, FollowEnv, FollowVecEnv
 
 
 def short(world="crowd_follow", duration_s=3.0):
@@ -330,6 +330,27 @@ def test_the_approach_term_is_the_change_in_the_distance_error():
     # within two steps' walk (0.8 m/s x 2/240 s) of that.
     rho_last = np.hypot(3.0 + 0.8 * 20.0 - 1.0, 3.0 - 2.2)
     assert sum(rewards) == pytest.approx(-(rho_last - rho_first), abs=0.8 * 2.0 / 240.0)
+
+
+def test_the_place_term_is_the_change_in_the_distance_to_the_point_behind():
+    # As the approach term, on the place rho_d = 1 m straight behind the target: the robot
+    # stands at (1, 2.2) while the target walks from (3, 3) along +x, so the point behind it
+    # goes from (2, 3) to (18, 3) in the 20 s, and the sum is the first distance to it less
+    # the last (within two physics steps' walk, as above). Off by default.
+    assert EnvOptions().w_place == 0.0
+    only = dict(w_follow=0.0, w_distance=0.0, w_bearing=0.0, w_intimate=0.0, w_entry=0.0,
+                w_collision=0.0, w_approach=0.0, w_place=1.0)
+    env = FollowEnv("straight_follow", **only)
+    env.reset(seed=1)
+    total = 0.0
+    while True:
+        _, reward, terminated, truncated, _ = env.step(np.zeros(2))
+        total += reward
+        if terminated or truncated:
+            break
+    first = np.hypot(2.0 - 1.0, 3.0 - 2.2)
+    last = np.hypot(18.0 - 1.0, 3.0 - 2.2)
+    assert total == pytest.approx(-(last - first), abs=0.8 * 2.0 / 240.0)
 
 
 def test_the_vector_env_matches_single_envs():

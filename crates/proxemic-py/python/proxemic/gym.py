@@ -67,6 +67,9 @@ class EnvOptions:
         w_approach: reward per metre by which a step closes |rho - rho_d| (negative when
             it opens it); potential-based shaping, so its episode sum is the first error
             less the last.
+        w_place: reward per metre by which a step closes |X_r - X_d|, the distance to the
+            point rho_d straight behind the target (potential-based shaping; 0, off, by
+            default).
         w_distance: penalty per metre of |rho - rho_d| per second.
         w_bearing: penalty per radian of the target's bearing off the heading per second.
         w_intimate: penalty per second in the target's intimate zone (rho < 0.45 m).
@@ -88,6 +91,7 @@ class EnvOptions:
     w_follow: float = 2.0
     follow_band_m: float = 1.5
     w_approach: float = 2.0
+    w_place: float = 0.0
     w_distance: float = 0.2
     w_bearing: float = 0.2
     w_intimate: float = 5.0
@@ -112,7 +116,7 @@ class EnvOptions:
         """The reward's weights as the Rust core takes them."""
         return {
             "follow": self.w_follow, "follow_band_m": self.follow_band_m,
-            "approach": self.w_approach,
+            "approach": self.w_approach, "place": self.w_place,
             "distance": self.w_distance, "bearing": self.w_bearing,
             "intimate": self.w_intimate, "entry": self.w_entry,
             "collision": self.w_collision,
