@@ -10,6 +10,7 @@ use crate::render::{Painter, TRACE_S};
 use crate::world::PyWorld;
 use numpy::PyArray3;
 use numpy::{PyArray1, PyArrayMethods};
+use proxemic_core::control::impedance::ALPHA_D_RAD;
 use proxemic_core::control::{Command, Controller, ModelSpec, Observation, Output};
 use proxemic_core::experiment::with_controller;
 use proxemic_core::metrics::Metrics;
@@ -30,28 +31,20 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicU64;
 use std::sync::atomic::Ordering;
 
-/// The agent's action, written by `step` and read by the tick (f64s as bits): the clipped
-/// pair, and the response time of velocity actions (0: the pair is model (2)'s references).
+/// The agent's clipped action, written by `step` and read by the tick (two f64 as bits).
 #[derive(Default)]
-struct Action {
-    pair: [AtomicU64; 2],
-    response_s: AtomicU64,
-}
+struct Action([AtomicU64; 2]);
 
 impl Action {
     fn set(&self, pair: [f64; 2]) {
-        for (slot, x) in self.pair.iter().zip(pair) {
+        for (slot, x) in self.0.iter().zip(pair) {
             slot.store(x.to_bits(), Ordering::Relaxed);
         }
     }
     fn get(&self) -> [f64; 2] {
-        self.pair
+        self.0
             .each_ref()
             .map(|slot| f64::from_bits(slot.load(Ordering::Relaxed)))
-    }
-    fn response_s(&self) -> Option<f64> {
-        let r = f64::from_bits(self.response_s.load(Ordering::Relaxed));
-        (r > 0.0).then_some(r)
     }
 }
 
@@ -61,6 +54,8 @@ impl Action {
 struct Agent {
     action: Arc<Action>,
     model: ModelSpec,
+    /// The response time of velocity actions; `None`: the action is model (2)'s references.
+    velocity_response_s: Option<f64>,
 }
 
 impl Controller for Agent {
@@ -69,7 +64,7 @@ impl Controller for Agent {
     }
     fn tick(&mut self, obs: &Observation) -> Output {
         let [a, b] = self.action.get();
-        let command = match self.action.response_s() {
+        let command = match self.velocity_response_s {
             Some(r) => Command::tracking(a, b, &obs.robot, &self.model, r),
             None => Command { v_ref: a, w_ref: b },
         };
@@ -218,7 +213,7 @@ impl Layout {
 }
 
 /// Sums over one control period's physics steps (taken before each step, as the metrics do).
-#[derive(Default)]
+#[derive(Default, Clone, Copy)]
 pub(crate) struct Tally {
     pub(crate) rho_d_m: f64,
     follow_band_m: f64,
@@ -248,10 +243,11 @@ impl Observer for Tally {
         );
         let error_m = (rho - self.rho_d_m).abs();
         self.error_m = Some(error_m);
-        let (s, c) = target.theta_rad.sin_cos();
+        // X_d of the paper's (6), straight behind.
+        let (s, c) = (target.theta_rad + ALPHA_D_RAD).sin_cos();
         self.place_error_m = Some(
-            (robot.x_m - (target.x_m - self.rho_d_m * c))
-                .hypot(robot.y_m - (target.y_m - self.rho_d_m * s)),
+            (robot.x_m - (target.x_m + self.rho_d_m * c))
+                .hypot(robot.y_m - (target.y_m + self.rho_d_m * s)),
         );
         self.distance_m_s += error_m * dt;
         self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
@@ -280,6 +276,8 @@ pub struct FollowCore {
     /// Actions are in [-1, 1] (0 stops, +-1 the bounds, linear on each side), else in the
     /// bounds' own units.
     pub(crate) normalize_actions: bool,
+    /// The response time of velocity actions; `None`: references.
+    velocity_response_s: Option<f64>,
     /// Bounds of each observation entry, low then high; observations are clipped into them.
     pub(crate) observation_bounds: (Vec<f32>, Vec<f32>),
     /// The recent paths, kept only for an env that renders.
@@ -303,7 +301,7 @@ impl FollowCore {
         world: &World,
         weights: Weights,
         layout: Layout,
-        bounds: [[f64; 2]; 2],
+        actions: ActionArgs,
     ) -> Result<FollowCore, String> {
         let world = with_controller(world, ControllerKind::External);
         if world.target_index().is_none() {
@@ -313,7 +311,12 @@ impl FollowCore {
             ));
         }
         let action = Arc::new(Action::default());
-        let runner = Self::build(&world, &action, world.spec.run.seed)?;
+        let runner = Self::build(
+            &world,
+            &action,
+            actions.velocity_response_s,
+            world.spec.run.seed,
+        )?;
         let observation_bounds = layout.bounds(runner.sim());
         Ok(FollowCore {
             observation_bounds,
@@ -330,17 +333,24 @@ impl FollowCore {
             contacts: 0,
             weights,
             layout,
-            bounds,
-            normalize_actions: false,
+            bounds: [actions.low, actions.high],
+            normalize_actions: actions.normalize,
+            velocity_response_s: actions.velocity_response_s,
         })
     }
 
-    fn build(world: &World, action: &Arc<Action>, seed: u64) -> Result<Runner, String> {
+    fn build(
+        world: &World,
+        action: &Arc<Action>,
+        velocity_response_s: Option<f64>,
+        seed: u64,
+    ) -> Result<Runner, String> {
         let mut w = world.clone();
         w.spec.run.seed = seed;
         let agent: Box<dyn Controller> = Box::new(Agent {
             action: action.clone(),
             model: world.spec.robot.model,
+            velocity_response_s,
         });
         let controllers: ExternalControllers = [(PRIMARY_ROBOT_ID.to_string(), agent)].into();
         let mut sim = Sim::with_controllers(w, controllers).map_err(|e| e.to_string())?;
@@ -353,6 +363,7 @@ impl FollowCore {
         self.runner = Self::build(
             &self.world,
             &self.action,
+            self.velocity_response_s,
             seed.unwrap_or(self.world.spec.run.seed),
         )?;
         self.tally = Tally {
@@ -390,15 +401,7 @@ impl FollowCore {
             }
         };
         self.action.set([clip(0), clip(1)]);
-        let before = (
-            self.tally.distance_m_s,
-            self.tally.bearing_rad_s,
-            self.tally.intimate_s,
-            self.tally.entries,
-            self.tally.follow_s,
-            self.tally.error_m,
-            self.tally.place_error_m,
-        );
+        let before = self.tally;
         // The tally cannot fail, so neither can the period.
         let mut observers: Vec<&mut dyn Observer> = vec![&mut self.tally];
         if let Some(traces) = &mut self.traces {
@@ -415,21 +418,17 @@ impl FollowCore {
         self.contacts = contacts;
         let t = &self.tally;
         let w = &self.weights;
-        let intimate_s = t.intimate_s - before.2;
-        let entries = t.entries - before.3;
-        // From the episode's first sample on, so that the sum telescopes.
-        let closed_m = match (before.5, t.error_m) {
-            (Some(b), Some(a)) => b - a,
-            _ => 0.0,
-        };
-        let placed_m = match (before.6, t.place_error_m) {
-            (Some(b), Some(a)) => b - a,
-            _ => 0.0,
-        };
+        let intimate_s = t.intimate_s - before.intimate_s;
+        let entries = t.entries - before.entries;
+        // How much an error fell over the period, from the episode's first sample on, so
+        // that the shaping terms' sums telescope.
+        let fell = |b: Option<f64>, a: Option<f64>| b.zip(a).map_or(0.0, |(b, a)| b - a);
+        let closed_m = fell(before.error_m, t.error_m);
+        let placed_m = fell(before.place_error_m, t.place_error_m);
         let reward =
-            w.follow * (t.follow_s - before.4) + w.approach * closed_m + w.place * placed_m
-                - (w.distance * (t.distance_m_s - before.0)
-                    + w.bearing * (t.bearing_rad_s - before.1)
+            w.follow * (t.follow_s - before.follow_s) + w.approach * closed_m + w.place * placed_m
+                - (w.distance * (t.distance_m_s - before.distance_m_s)
+                    + w.bearing * (t.bearing_rad_s - before.bearing_rad_s)
                     + w.intimate * intimate_s
                     + w.entry * entries as f64
                     + w.collision * collisions as f64);
@@ -553,13 +552,7 @@ pub(crate) fn core_from_args(
     weights: &HashMap<String, f64>,
     actions: ActionArgs,
 ) -> PyResult<FollowCore> {
-    let ActionArgs {
-        low: action_low,
-        high: action_high,
-        normalize: normalize_actions,
-        velocity_response_s,
-    } = actions;
-    if let Some(r) = velocity_response_s
+    if let Some(r) = actions.velocity_response_s
         && !(r.is_finite() && r > 0.0)
     {
         return Err(PyValueError::new_err(format!(
@@ -567,7 +560,7 @@ pub(crate) fn core_from_args(
         )));
     }
     // NaN bounds fail too.
-    if !(0..2).all(|k| action_low[k] < action_high[k]) {
+    if !(0..2).all(|k| actions.low[k] < actions.high[k]) {
         return Err(PyValueError::new_err(
             "action_low must be below action_high in both entries",
         ));
@@ -579,18 +572,8 @@ pub(crate) fn core_from_args(
             lidar_sectors,
             nearby_people,
         },
-        [action_low, action_high],
+        actions,
     )
-    .map(|core| {
-        core.action.response_s.store(
-            velocity_response_s.unwrap_or(0.0).to_bits(),
-            Ordering::Relaxed,
-        );
-        FollowCore {
-            normalize_actions,
-            ..core
-        }
-    })
     .map_err(PyValueError::new_err)
 }
 

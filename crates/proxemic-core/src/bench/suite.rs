@@ -92,6 +92,18 @@ const BUILTIN: &[(&str, &[(&str, &str)])] = &[
 /// The name of the default suite.
 pub const DEFAULT_SUITE: &str = "follow-v2";
 
+/// The line-of-sight tracker's `[sensing.tracker]` with field of view `$fov_rad`.
+macro_rules! line_of_sight_tracker {
+    ($fov_rad:literal) => {
+        concat!(
+            "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n",
+            "fov_rad = ",
+            $fov_rad,
+            "\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\ngate_m = 1.0\n"
+        )
+    };
+}
+
 /// The target trackers a suite may name, and the `[sensing.tracker]` text each puts into the
 /// worlds: `oracle` sees the target through walls and crowds (follow-v1's); `line_of_sight`
 /// sees them as a forward camera would (20 Hz, 10 m, a 120-degree field of view, half the
@@ -101,19 +113,26 @@ pub const DEFAULT_SUITE: &str = "follow-v2";
 /// keeps its person beside it, outside a forward camera's view.
 pub const TRACKERS: &[(&str, &str)] = &[
     ("oracle", ""),
-    (
-        "line_of_sight",
-        "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n\
-         fov_rad = 2.0944\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\n\
-         gate_m = 1.0\n",
-    ),
+    ("line_of_sight", line_of_sight_tracker!("2.0944")),
     (
         "line_of_sight_360",
-        "[sensing.tracker]\nrate_hz = 20.0\nline_of_sight = true\nrange_m = 10.0\n\
-         fov_rad = 6.283185307179586\nmin_visible_fraction = 0.5\nassociation = \"nearest\"\n\
-         gate_m = 1.0\n",
+        line_of_sight_tracker!("6.283185307179586"),
     ),
 ];
+
+/// Whether [`TRACKERS`] has `name`.
+fn is_tracker(name: &str) -> bool {
+    TRACKERS.iter().any(|(t, _)| *t == name)
+}
+
+/// The names of [`TRACKERS`], for an error that lists them.
+fn tracker_names() -> String {
+    TRACKERS
+        .iter()
+        .map(|(t, _)| *t)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// Why a suite could not be loaded or an episode's world could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -383,16 +402,12 @@ impl Suite {
             .get_ref();
         let tracker_at = m.tracker.as_ref().ok_or_else(|| need("tracker"))?;
         let tracker = tracker_at.get_ref().clone();
-        if !TRACKERS.iter().any(|(t, _)| *t == tracker) {
-            let known: Vec<&str> = TRACKERS.iter().map(|(t, _)| *t).collect();
+        if !is_tracker(&tracker) {
             return Err(at(
                 "suite.toml",
                 text,
                 tracker_at.span().start,
-                format!(
-                    "unknown tracker {tracker:?}: known are {}",
-                    known.join(", ")
-                ),
+                format!("unknown tracker {tracker:?}: known are {}", tracker_names()),
             ));
         }
         if m.scenario.is_empty() {
@@ -465,16 +480,15 @@ impl Suite {
             }
             let scenario_tracker = match set.remove("tracker") {
                 None => tracker.clone(),
-                Some(toml::Value::String(t)) if TRACKERS.iter().any(|(k, _)| *k == t) => t,
+                Some(toml::Value::String(t)) if is_tracker(&t) => t,
                 Some(other) => {
-                    let known: Vec<&str> = TRACKERS.iter().map(|(t, _)| *t).collect();
                     return Err(at(
                         values_at.0,
                         values_at.1,
                         values_at.2,
                         format!(
                             "scenario {name:?}: tracker = {other}: name a tracker: {}",
-                            known.join(", ")
+                            tracker_names()
                         ),
                     ));
                 }
