@@ -30,6 +30,11 @@ import numpy as np
 import proxemic
 from proxemic.gym import FollowEnv, FollowVecEnv
 
+# A step of one control period with the model's references: the unit the goals (a step
+# against a headless tick) are stated in, and the one the earlier numbers were measured in
+# (the env's default step is five periods of velocity actions).
+ONE_PERIOD = {"action_repeat": 1, "actions": "reference"}
+
 
 def rate_single(env, seconds: float) -> float:
     """Env steps per second of a single env with random actions (resets included)."""
@@ -66,7 +71,7 @@ def rate_vector(env, seconds: float) -> float:
 def lockstep_bound(world, n: int, seconds: float) -> float:
     """The most n envs on n threads can give over one env when every call waits for the
     slowest: n mean(t) / mean(max t), from the step times of n FollowEnvs stepped in turn."""
-    envs = [FollowEnv(world) for _ in range(n)]
+    envs = [FollowEnv(world, **ONE_PERIOD) for _ in range(n)]
     for i, env in enumerate(envs):
         env.reset(seed=i)
     rng = np.random.default_rng(0)
@@ -88,7 +93,7 @@ def lockstep_bound(world, n: int, seconds: float) -> float:
 
 def _process_loop(world_name: str, conn) -> None:
     """A FollowEnv in its own process: one rate_single(seconds) per request, until None."""
-    env = FollowEnv(proxemic.shipped_world(world_name))
+    env = FollowEnv(proxemic.shipped_world(world_name), **ONE_PERIOD)
     conn.send("ready")
     while (seconds := conn.recv()) is not None:
         conn.send(rate_single(env, seconds))
@@ -142,8 +147,8 @@ def main() -> None:
     world = proxemic.shipped_world(args.world)
     spec = world.spec
     people = len(spec["people"]) + sum(g["count"] for g in spec["crowd"]["groups"])
-    follow = FollowEnv(world)
-    vecs = [FollowVecEnv(n, world) for n in sizes]
+    follow = FollowEnv(world, **ONE_PERIOD)
+    vecs = [FollowVecEnv(n, world, **ONE_PERIOD) for n in sizes]
     cartpole = gymnasium.make("CartPole-v1")
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     processes = Processes(args.world, cores)

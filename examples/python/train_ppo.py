@@ -58,7 +58,10 @@ def value(metrics: dict, column: str, path) -> float:
 class Curve(BaseCallback):
     """The mean return and length of the latest 20 training episodes after every rollout,
     appended to `learning_curve.csv` as it goes (a long run can be watched, and a killed one
-    keeps its curve), with the model saved every 100 000 steps."""
+    keeps its curve). Every 100 000 steps the model is saved under `checkpoints/` (with its
+    `VecNormalize` statistics), and whenever the mean return of the latest 20 episodes is the
+    best yet, under `best/`: PPO with default hyperparameters can collapse late in a run, and
+    the best policy seen in training is the one a user would keep."""
 
     def __init__(self, out: pathlib.Path):
         super().__init__()
@@ -66,11 +69,20 @@ class Curve(BaseCallback):
         self.rows: list[tuple[int, float, float, float]] = []
         self.started = time.perf_counter()
         self.saved_at = 0
+        self.best_return = -np.inf
+        self.best_at = 0
         with open(out / "learning_curve.csv", "w", newline="") as f:
             csv.writer(f).writerow(["env_steps", "mean_return", "mean_episode_steps", "wall_s"])
 
     def _on_step(self) -> bool:
         return True
+
+    def save(self, folder: pathlib.Path) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        self.model.save(folder / "ppo_follow.zip")
+        normalized = self.model.get_vec_normalize_env()
+        if normalized is not None:
+            normalized.save(str(folder / "vecnormalize.pkl"))
 
     def _on_rollout_end(self) -> None:
         episodes = list(self.model.ep_info_buffer)[-20:]
@@ -84,12 +96,12 @@ class Curve(BaseCallback):
             self.rows.append(row)
             with open(self.out / "learning_curve.csv", "a", newline="") as f:
                 csv.writer(f).writerow(row)
+            if len(episodes) == 20 and row[1] > self.best_return:
+                self.best_return, self.best_at = row[1], self.num_timesteps
+                self.save(self.out / "best")
         if self.num_timesteps - self.saved_at >= 100_000:
-            self.model.save(self.out / "ppo_follow.zip")
-            normalized = self.model.get_vec_normalize_env()
-            if normalized is not None:
-                normalized.save(str(self.out / "vecnormalize.pkl"))
             self.saved_at = self.num_timesteps
+            self.save(self.out / "checkpoints" / f"{self.num_timesteps // 1000}k")
 
 
 def train(world: str, options: dict, steps: int, envs: int, out: pathlib.Path,
@@ -108,11 +120,10 @@ def train(world: str, options: dict, steps: int, envs: int, out: pathlib.Path,
     curve = Curve(out)
     model.learn(total_timesteps=steps, callback=curve)
     wall_s = time.perf_counter() - curve.started
-    model.save(out / "ppo_follow.zip")
-    if normalized is not None:
-        normalized.save(str(out / "vecnormalize.pkl"))
+    curve.save(out)
     plot_curve(curve.rows, world, envs, wall_s, out, normalize)
-    print(f"trained {steps} steps in {wall_s:.0f} s wall ({steps / wall_s:.0f} steps/s)")
+    print(f"trained {steps} steps in {wall_s:.0f} s wall ({steps / wall_s:.0f} steps/s); "
+          f"best mean return {curve.best_return:.1f} at {curve.best_at} steps (best/)")
     return model, normalized
 
 
@@ -136,23 +147,34 @@ def plot_curve(rows, world: str, envs: int, wall_s: float, out: pathlib.Path,
     fig.savefig(out / "learning_curve.png", dpi=100)
 
 
-def evaluate(model: PPO, normalized: VecNormalize | None, world_name: str, options: dict,
-             seeds: list[int], out: pathlib.Path) -> None:
+def load(path: pathlib.Path, world: str, options: dict) -> tuple[PPO, VecNormalize | None]:
+    """A saved model and the `vecnormalize.pkl` beside it, if there is one."""
+    model, normalized = PPO.load(path), None
+    stats = path.parent / "vecnormalize.pkl"
+    if stats.exists():
+        dummy = DummyVecEnv([lambda: FollowEnv(world, **options)])
+        normalized = VecNormalize.load(str(stats), dummy)
+    return model, normalized
+
+
+def evaluate(policies: dict[str, tuple[PPO, VecNormalize | None]], world_name: str,
+             options: dict, seeds: list[int], out: pathlib.Path) -> None:
     world = proxemic.shipped_world(world_name)
     options = {**options, "terminate_on_collision": False}
     env = FollowEnv(world, metrics=True, **options)
-    if normalized is not None:
-        normalized.training = False  # score with the statistics training ended with
     rows = []
     for seed in seeds:
-        obs, _ = env.reset(seed=seed)
-        ended = False
-        while not ended:
-            seen = obs if normalized is None else normalized.normalize_obs(obs)
-            action, _ = model.predict(seen, deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
-            ended = terminated or truncated
-        rows.append(("ppo", seed, env.metrics()))
+        for name, (model, normalized) in policies.items():
+            if normalized is not None:
+                normalized.training = False  # score with the statistics training ended with
+            obs, _ = env.reset(seed=seed)
+            ended = False
+            while not ended:
+                seen = obs if normalized is None else normalized.normalize_obs(obs)
+                action, _ = model.predict(seen, deterministic=True)
+                obs, _, terminated, truncated, _ = env.step(action)
+                ended = terminated or truncated
+            rows.append((name, seed, env.metrics()))
         for kind in BUILTIN:
             rows.append((kind, seed, proxemic.run(world.with_controller(kind), seed=seed).metrics))
     with open(out / "evaluation.csv", "w", newline="") as f:
@@ -162,7 +184,7 @@ def evaluate(model: PPO, normalized: VecNormalize | None, world_name: str, optio
             w.writerow([name, seed] + [value(m, c, p) for c, p, _ in COLUMNS])
     print(f"{len(seeds)} seeds of {world_name}, mean over seeds:")
     print("controller".ljust(16) + "".join(f"{c} ({u})".rjust(28) for c, _, u in COLUMNS))
-    for name in ["ppo"] + BUILTIN:
+    for name in list(policies) + BUILTIN:
         means = [np.nanmean([value(m, c, p) for n, _, m in rows if n == name])
                  for c, p, _ in COLUMNS]
         print(name.ljust(16) + "".join(f"{v:28.3f}" for v in means))
@@ -172,10 +194,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--world", default=DEFAULT_WORLD, help="a shipped world's name")
     parser.add_argument("--steps", type=int, default=1_000_000)
-    parser.add_argument("--envs", type=int, default=4)
+    parser.add_argument("--envs", type=int, default=1)
     parser.add_argument("--seeds", type=int, default=10, help="evaluation seeds (from 1000)")
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/ppo"))
-    parser.add_argument("--evaluate", type=pathlib.Path, help="score this saved model only")
+    parser.add_argument("--evaluate", type=pathlib.Path,
+                        help="score this saved model only (ppo_follow.zip, with the "
+                             "vecnormalize.pkl beside it)")
     parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
                         help="an EnvOptions field for training and evaluation (w_place=2.0)")
     parser.add_argument("--raw-observations", action="store_true",
@@ -191,16 +215,14 @@ def main() -> None:
         options[name] = text.lower() in ("1", "true") if kind is bool else kind(text)
     gymnasium.make("proxemic/Follow-v0")  # fails early if the package is missing
     if args.evaluate:
-        model, normalized = PPO.load(args.evaluate), None
-        stats = args.evaluate.parent / "vecnormalize.pkl"
-        if stats.exists():
-            dummy = DummyVecEnv([lambda: FollowEnv(args.world, **options)])
-            normalized = VecNormalize.load(str(stats), dummy)
+        policies = {"ppo": load(args.evaluate, args.world, options)}
     else:
-        model, normalized = train(args.world, options, args.steps, args.envs, args.out,
-                                  not args.raw_observations)
-    evaluate(model, normalized, args.world, options, list(range(1000, 1000 + args.seeds)),
-             args.out)
+        policies = {"ppo": train(args.world, options, args.steps, args.envs, args.out,
+                                 not args.raw_observations)}
+        best = args.out / "best" / "ppo_follow.zip"
+        if best.exists():
+            policies["ppo_best"] = load(best, args.world, options)
+    evaluate(policies, args.world, options, list(range(1000, 1000 + args.seeds)), args.out)
 
 
 if __name__ == "__main__":

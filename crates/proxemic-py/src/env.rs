@@ -94,6 +94,9 @@ pub struct Weights {
     pub follow: f64,
     /// How far from rho_d the following reward reaches, m.
     pub follow_band_m: f64,
+    /// Reward per second at the place X_d (rho_d straight behind the target): 1 there,
+    /// falling linearly to 0 at `follow_band_m` from it.
+    pub follow_place: f64,
     /// Reward per metre by which a control period closes the distance error |rho - rho_d|
     /// (negative when it opens it): a potential-based shaping term, its sum over an episode
     /// the first sample's error less the last's.
@@ -108,7 +111,7 @@ pub struct Weights {
 
 impl Weights {
     /// The names `FollowEnv` gives the weights (`w_<name>`), in this struct's order.
-    const NAMES: [&'static str; 10] = [
+    const NAMES: [&'static str; 11] = [
         "distance",
         "bearing",
         "intimate",
@@ -116,6 +119,7 @@ impl Weights {
         "collision",
         "follow",
         "follow_band_m",
+        "follow_place",
         "approach",
         "place",
         "terminate_on_collision",
@@ -143,6 +147,7 @@ impl Weights {
             collision: get("collision")?,
             follow: get("follow")?,
             follow_band_m: get("follow_band_m")?,
+            follow_place: get("follow_place")?,
             approach: get("approach")?,
             place: get("place")?,
             terminate_on_collision: get("terminate_on_collision")? != 0.0,
@@ -218,6 +223,7 @@ pub(crate) struct Tally {
     pub(crate) rho_d_m: f64,
     follow_band_m: f64,
     follow_s: f64,
+    follow_place_s: f64,
     distance_m_s: f64,
     bearing_rad_s: f64,
     intimate_s: f64,
@@ -227,6 +233,8 @@ pub(crate) struct Tally {
     error_m: Option<f64>,
     /// |X_r - X_d| at the latest sample, X_d rho_d straight behind the target.
     place_error_m: Option<f64>,
+    /// Both errors at the episode's first sample, `(distance, place)`.
+    first_errors_m: Option<(f64, f64)>,
 }
 
 impl Observer for Tally {
@@ -245,10 +253,11 @@ impl Observer for Tally {
         self.error_m = Some(error_m);
         // X_d of the paper's (6), straight behind.
         let (s, c) = (target.theta_rad + ALPHA_D_RAD).sin_cos();
-        self.place_error_m = Some(
-            (robot.x_m - (target.x_m + self.rho_d_m * c))
-                .hypot(robot.y_m - (target.y_m + self.rho_d_m * s)),
-        );
+        let place_error_m = (robot.x_m - (target.x_m + self.rho_d_m * c))
+            .hypot(robot.y_m - (target.y_m + self.rho_d_m * s));
+        self.place_error_m = Some(place_error_m);
+        self.first_errors_m.get_or_insert((error_m, place_error_m));
+        self.follow_place_s += (1.0 - place_error_m / self.follow_band_m).max(0.0) * dt;
         self.distance_m_s += error_m * dt;
         self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
         self.bearing_rad_s += bearing.abs() * dt;
@@ -278,6 +287,8 @@ pub struct FollowCore {
     pub(crate) normalize_actions: bool,
     /// The response time of velocity actions; `None`: references.
     velocity_response_s: Option<f64>,
+    /// Control periods each step holds its action for.
+    repeat: u32,
     /// Bounds of each observation entry, low then high; observations are clipped into them.
     pub(crate) observation_bounds: (Vec<f32>, Vec<f32>),
     /// The recent paths, kept only for an env that renders.
@@ -336,6 +347,7 @@ impl FollowCore {
             bounds: [actions.low, actions.high],
             normalize_actions: actions.normalize,
             velocity_response_s: actions.velocity_response_s,
+            repeat: actions.repeat,
         })
     }
 
@@ -410,7 +422,14 @@ impl FollowCore {
         if let Some(metrics) = &mut self.metrics {
             observers.push(metrics);
         }
-        let _ = self.runner.control_period(&mut observers);
+        // The action is held through `repeat` periods, or to the end of the run or a
+        // divergence, whichever comes first.
+        for _ in 0..self.repeat {
+            let _ = self.runner.control_period(&mut observers);
+            if self.runner.finished() {
+                break;
+            }
+        }
         self.runner.sim_mut().scan_for_tick();
         let sim = self.runner.sim();
         let contacts = sim.contacts_of(0).total();
@@ -420,18 +439,21 @@ impl FollowCore {
         let w = &self.weights;
         let intimate_s = t.intimate_s - before.intimate_s;
         let entries = t.entries - before.entries;
-        // How much an error fell over the period, from the episode's first sample on, so
-        // that the shaping terms' sums telescope.
+        // How much an error fell over the step, from the episode's first sample on (the
+        // first step starts there), so that the shaping terms' sums telescope.
         let fell = |b: Option<f64>, a: Option<f64>| b.zip(a).map_or(0.0, |(b, a)| b - a);
-        let closed_m = fell(before.error_m, t.error_m);
-        let placed_m = fell(before.place_error_m, t.place_error_m);
-        let reward =
-            w.follow * (t.follow_s - before.follow_s) + w.approach * closed_m + w.place * placed_m
-                - (w.distance * (t.distance_m_s - before.distance_m_s)
-                    + w.bearing * (t.bearing_rad_s - before.bearing_rad_s)
-                    + w.intimate * intimate_s
-                    + w.entry * entries as f64
-                    + w.collision * collisions as f64);
+        let first = t.first_errors_m;
+        let closed_m = fell(before.error_m.or(first.map(|f| f.0)), t.error_m);
+        let placed_m = fell(before.place_error_m.or(first.map(|f| f.1)), t.place_error_m);
+        let reward = w.follow * (t.follow_s - before.follow_s)
+            + w.follow_place * (t.follow_place_s - before.follow_place_s)
+            + w.approach * closed_m
+            + w.place * placed_m
+            - (w.distance * (t.distance_m_s - before.distance_m_s)
+                + w.bearing * (t.bearing_rad_s - before.bearing_rad_s)
+                + w.intimate * intimate_s
+                + w.entry * entries as f64
+                + w.collision * collisions as f64);
         let terminated =
             (collisions > 0 && w.terminate_on_collision) || self.runner.divergence().is_some();
         StepOut {
@@ -542,6 +564,8 @@ pub(crate) struct ActionArgs {
     pub(crate) normalize: bool,
     /// Velocity actions reached with this response time, s; `None`: references.
     pub(crate) velocity_response_s: Option<f64>,
+    /// Control periods each action is held for (at least 1).
+    pub(crate) repeat: u32,
 }
 
 /// The constructor arguments both Python classes share.
@@ -558,6 +582,11 @@ pub(crate) fn core_from_args(
         return Err(PyValueError::new_err(format!(
             "velocity_response_s is {r}: give a time above 0 s"
         )));
+    }
+    if actions.repeat == 0 {
+        return Err(PyValueError::new_err(
+            "action_repeat is 0: give at least 1 control period per step",
+        ));
     }
     // NaN bounds fail too.
     if !(0..2).all(|k| actions.low[k] < actions.high[k]) {
@@ -600,7 +629,7 @@ impl PyFollowCore {
 impl PyFollowCore {
     /// An environment on `world`; see `FollowEnv` for the arguments.
     #[new]
-    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None))]
+    #[pyo3(signature = (world, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None, action_repeat = 1))]
     // The Python constructor's arguments, one for one.
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -612,6 +641,7 @@ impl PyFollowCore {
         action_high: [f64; 2],
         normalize_actions: bool,
         velocity_response_s: Option<f64>,
+        action_repeat: u32,
     ) -> PyResult<PyFollowCore> {
         Ok(PyFollowCore {
             core: core_from_args(
@@ -624,6 +654,7 @@ impl PyFollowCore {
                     high: action_high,
                     normalize: normalize_actions,
                     velocity_response_s,
+                    repeat: action_repeat,
                 },
             )?,
             painter: Painter::default(),

@@ -110,7 +110,7 @@ impl PyFollowVecCore {
     #[new]
     // The Python constructor's arguments, one for one.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None))]
+    #[pyo3(signature = (world, num_envs, lidar_sectors, nearby_people, weights, action_low, action_high, normalize_actions = false, velocity_response_s = None, action_repeat = 1))]
     fn new(
         world: PyRef<'_, PyWorld>,
         num_envs: usize,
@@ -121,6 +121,7 @@ impl PyFollowVecCore {
         action_high: [f64; 2],
         normalize_actions: bool,
         velocity_response_s: Option<f64>,
+        action_repeat: u32,
     ) -> PyResult<PyFollowVecCore> {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
@@ -137,6 +138,7 @@ impl PyFollowVecCore {
                         high: action_high,
                         normalize: normalize_actions,
                         velocity_response_s,
+                        repeat: action_repeat,
                     },
                 )?;
                 let obs = vec![0.0; core.layout.len()];

@@ -24,9 +24,10 @@ def test_make_uses_the_default_crowd_world():
 
 
 def info_period(env):
-    """The longest control period of env's world: ceil(physics steps per period) steps."""
+    """The longest step of env: ceil(physics steps per `action_repeat` control periods)."""
     run = env.world.spec["run"]
-    return np.ceil(1.0 / (run["control_hz"] * run["dt_s"]) - 1e-9) * run["dt_s"]
+    periods = env.options.action_repeat
+    return np.ceil(periods / (run["control_hz"] * run["dt_s"]) - 1e-9) * run["dt_s"]
 
 
 def test_check_env_passes_with_warnings_as_errors(x_display, monkeypatch):
@@ -58,14 +59,14 @@ def test_normalised_actions_reach_the_limits_and_zero_stops():
     assert env.action_space.low.tolist() == [-1.0, -1.0]
     assert env.action_space.high.tolist() == [1.0, 1.0]
     raw = FollowEnv(short(), normalize_actions=False)
-    # References by default: the limits as model (2)'s steady references.
+    # Velocities by default: the limits themselves, m/s and rad/s.
+    assert raw.action_space.low == pytest.approx([-0.5, -2.0])
+    assert raw.action_space.high == pytest.approx([1.5, 2.0])
+    # References: the limits as model (2)'s steady references.
     model = env.world.spec["robot"]["model"]
-    assert raw.action_space.low == pytest.approx([-model["psi2"] * 0.5, -model["psi4"] * 2.0])
-    assert raw.action_space.high == pytest.approx([model["psi2"] * 1.5, model["psi4"] * 2.0])
-    # Velocities: the limits themselves, m/s and rad/s.
-    fast = FollowEnv(short(), normalize_actions=False, actions="velocity")
-    assert fast.action_space.low == pytest.approx([-0.5, -2.0])
-    assert fast.action_space.high == pytest.approx([1.5, 2.0])
+    refs = FollowEnv(short(), normalize_actions=False, actions="reference")
+    assert refs.action_space.low == pytest.approx([-model["psi2"] * 0.5, -model["psi4"] * 2.0])
+    assert refs.action_space.high == pytest.approx([model["psi2"] * 1.5, model["psi4"] * 2.0])
     with pytest.raises(ValueError, match="actions='torque'"):
         FollowEnv(short(), actions="torque")
     # The same episode through both: a normalised action is the raw one scaled, side by side.
@@ -101,31 +102,31 @@ def test_observation_bounds_are_finite_and_hold_every_observation():
         ended = terminated or truncated
 
 
-def test_the_control_period_jitter_is_as_documented_and_gone_at_250_hz():
-    # 50 Hz control on 240 Hz physics: 4 or 5 steps a period, within half a step of k / 50.
-    env = FollowEnv(short(duration_s=1.0))
-    env.reset(seed=0)
-    times = [0.0]
-    ended = False
-    while not ended:
-        _, _, terminated, truncated, info = env.step(np.zeros(2))
-        times.append(info["time_s"])
-        ended = terminated or truncated
-    periods = np.diff(times)
-    assert set(np.round(periods * 240).astype(int)) == {4, 5}
+def test_a_step_is_0_1_s_by_default_and_one_period_jitters_as_documented():
+    def step_times(world, **options):
+        env = FollowEnv(world, **options)
+        env.reset(seed=0)
+        times = [0.0]
+        ended = False
+        while not ended:
+            _, _, terminated, truncated, info = env.step(np.zeros(2))
+            times.append(info["time_s"])
+            ended = terminated or truncated
+        return np.array(times)
+
+    # By default a step is five 50 Hz periods: 24 physics steps of 1/240 s, exactly 0.1 s.
+    times = step_times(short(duration_s=1.0))
+    np.testing.assert_allclose(np.diff(times), 0.1, rtol=0, atol=1e-12)
+    # One period, 50 Hz control on 240 Hz physics: 4 or 5 steps, within half a step of k / 50.
+    times = step_times(short(duration_s=1.0), action_repeat=1)
+    assert set(np.round(np.diff(times) * 240).astype(int)) == {4, 5}
     k = np.arange(len(times))
-    assert np.max(np.abs(np.array(times) - k / 50)) <= 0.5 / 240 + 1e-12
+    assert np.max(np.abs(times - k / 50)) <= 0.5 / 240 + 1e-12
+    # At 250 Hz physics one period is exactly 0.02 s.
     world = short(duration_s=1.0)
     world.set("run.dt_s", 0.004)
-    env = FollowEnv(world)
-    env.reset(seed=0)
-    times = [0.0]
-    ended = False
-    while not ended:
-        _, _, terminated, truncated, info = env.step(np.zeros(2))
-        times.append(info["time_s"])
-        ended = terminated or truncated
-    np.testing.assert_allclose(np.diff(times), 0.02, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.diff(step_times(world, action_repeat=1)), 0.02, rtol=0,
+                               atol=1e-12)
 
 
 def test_rgb_array_frames_are_the_cli_snapshots(tmp_path):
@@ -190,8 +191,8 @@ def test_truncated_at_the_worlds_duration():
         if terminated or truncated:
             break
     assert truncated and not terminated
-    # 50 Hz control over 1 s: 50 periods.
-    assert steps == 50
+    # Five periods of 50 Hz control a step, over 1 s: 10 steps.
+    assert steps == 10
     assert info["time_s"] == pytest.approx(1.0, abs=1e-9)
 
 
@@ -247,9 +248,9 @@ def test_by_default_a_collision_is_counted_and_the_episode_runs_on():
             hit = reward
         if terminated or truncated:
             break
-    # The wall is met, charged, and the episode still lasts the world's 20 s at 50 Hz.
+    # The wall is met, charged, and the episode still lasts the world's 20 s, in 0.1 s steps.
     assert hit is not None and hit <= -env.options.w_collision + env.options.w_follow * info_period(env)
-    assert truncated and not terminated and steps == 1000
+    assert truncated and not terminated and steps == 200
 
 
 class ObsPid:
@@ -281,7 +282,7 @@ def test_the_default_reward_ranks_following_above_standing_still_and_random_acti
     # The issue's requirement: a default reward that rewards following. A follower must earn
     # more than a robot that stands (and so falls behind) and than random actions.
     world = short("crowd_follow", 10.0)
-    env = FollowEnv(world, normalize_actions=False, actions="reference")
+    env = FollowEnv(world, normalize_actions=False, actions="reference", action_repeat=1)
     model = world.spec["robot"]["model"]
     rng = np.random.default_rng(3)
     policies = {
@@ -351,6 +352,64 @@ def test_the_place_term_is_the_change_in_the_distance_to_the_point_behind():
     first = np.hypot(2.0 - 1.0, 3.0 - 2.2)
     last = np.hypot(18.0 - 1.0, 3.0 - 2.2)
     assert total == pytest.approx(-(last - first), abs=0.8 * 2.0 / 240.0)
+
+
+def test_the_place_following_reward_pays_for_seconds_near_the_point_behind():
+    # Only the place-following term, on the standing robot of straight_follow: the point
+    # rho_d = 1 m behind the target starts at (2, 3), 1.28 m from the robot at (1, 2.2), and
+    # leaves the 1.5 m band after 0.34 s, so the term sums 1 - d(t)/1.5 over those seconds
+    # (the target walks +x at 0.8 m/s): about half of 0.15 x 0.34 s. Within two physics steps
+    # of that integrand (at most 0.15 per second). Off by default.
+    assert EnvOptions().w_follow_place == 0.0
+    only = dict(w_follow=0.0, w_distance=0.0, w_bearing=0.0, w_intimate=0.0, w_entry=0.0,
+                w_collision=0.0, w_approach=0.0, w_follow_place=1.0)
+    env = FollowEnv("straight_follow", **only)
+    env.reset(seed=1)
+    total = 0.0
+    while True:
+        _, reward, terminated, truncated, _ = env.step(np.zeros(2))
+        total += reward
+        if terminated or truncated:
+            break
+    dt = 1.0 / 240.0
+    t = np.arange(0.0, 1.0, dt)
+    distance = np.hypot(1.0 + 0.8 * t, 0.8)
+    expected = float(np.sum(np.clip(1.0 - distance / 1.5, 0.0, None)) * dt)
+    assert 0.02 < expected < 0.03
+    assert total == pytest.approx(expected, abs=2 * dt * 0.15)
+
+
+def test_action_repeat_holds_an_action_for_that_many_control_periods():
+    # Five 50 Hz periods are 24 physics steps of 1/240 s: one step of the repeating env is
+    # exactly 0.1 s, five steps of the single-period env with the same action, its reward
+    # their sum, and its episode a fifth as many steps.
+    rng = np.random.default_rng(3)
+    actions = rng.uniform(-1.0, 1.0, size=(400, 2)).astype(np.float32)
+    five = FollowEnv(short(duration_s=2.0), action_repeat=5, actions="velocity")
+    one = FollowEnv(short(duration_s=2.0), actions="velocity", action_repeat=1)
+    assert five.metadata["render_fps"] == pytest.approx(10.0)
+    obs5, _ = five.reset(seed=4)
+    obs1, _ = one.reset(seed=4)
+    steps = 0
+    for k, action in enumerate(actions):
+        obs5, r5, term5, trunc5, info5 = five.step(action)
+        total = 0.0
+        for _ in range(5):
+            obs1, r1, term1, trunc1, info1 = one.step(action)
+            total += r1
+            if term1 or trunc1:
+                break
+        steps += 1
+        np.testing.assert_array_equal(obs5, obs1)
+        assert r5 == pytest.approx(total, abs=1e-9)
+        assert info5["time_s"] == pytest.approx(0.1 * (k + 1), abs=1e-9)
+        assert (term5, trunc5) == (term1, trunc1)
+        if term5 or trunc5:
+            break
+    assert steps == 20
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="action_repeat"):
+            FollowEnv(short(), action_repeat=bad)
 
 
 def test_the_vector_env_matches_single_envs():
@@ -461,13 +520,13 @@ def test_velocity_actions_are_reached_within_the_response_time_and_references_la
     # still under half its steady value 0.5 s in (1 - e^-0.5 = 0.39 of it).
     world = short("crowd_follow", 4.0)
     world.set("plant", "model")
-    fast = FollowEnv(world, normalize_actions=False, actions="velocity")
+    fast = FollowEnv(world, normalize_actions=False, actions="velocity", action_repeat=1)
     obs, _ = fast.reset(seed=1)
     for _ in range(100):
         obs, *_ = fast.step(np.array([0.8, 0.5]))
     assert obs[6] == pytest.approx(0.8, abs=1e-3) and obs[7] == pytest.approx(0.5, abs=1e-3)
     model = world.spec["robot"]["model"]
-    lagging = FollowEnv(world, normalize_actions=False, actions="reference")
+    lagging = FollowEnv(world, normalize_actions=False, actions="reference", action_repeat=1)
     lagging.reset(seed=1)
     fast.reset(seed=1)
     for _ in range(25):

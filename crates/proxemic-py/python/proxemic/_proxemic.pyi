@@ -160,6 +160,7 @@ class FollowCore:
         action_high: Sequence[float],
         normalize_actions: bool = False,
         velocity_response_s: float | None = None,
+        action_repeat: int = 1,
     ) -> FollowCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(
@@ -206,6 +207,7 @@ class FollowVecCore:
         action_high: Sequence[float],
         normalize_actions: bool = False,
         velocity_response_s: float | None = None,
+        action_repeat: int = 1,
     ) -> FollowVecCore: ...
     def reset(self, seed: int | None = None) -> npt.NDArray[np.float32]: ...
     def step(

@@ -1,11 +1,12 @@
 """Gymnasium environments: ``FollowEnv`` (registered as ``proxemic/Follow-v0``) and its
 vector version ``FollowVecEnv``, which steps N worlds in Rust on all cores.
 
-The agent drives ``[robot]`` of a world with an action in [-1, 1]^2 (scaled to the robot's
-speed and turn-rate limits, then given to the robot's model as the references ``[v_d, w_d]``,
-held for one control period) and is rewarded for following the target at the world's
-distance without entering their intimate zone or colliding. ``docs/python.md`` lists the
-observation vector's entries and the reward's terms, with the reason for each weight.
+The agent drives ``[robot]`` of a world with an action in [-1, 1]^2, scaled to the robot's
+speed and turn-rate limits: by default the velocities ``[v, w]`` the robot is to reach, held
+for five control periods (0.1 s in the shipped worlds). It is rewarded for following the
+target at the world's distance without entering their intimate zone or colliding.
+``docs/python.md`` lists the observation vector's entries and the reward's terms, with the
+reason for each weight and each default.
 """
 
 from __future__ import annotations
@@ -53,17 +54,21 @@ class EnvOptions:
     Attributes:
         lidar_sectors: lidar ranges in the observation, each the nearest of its beams.
         nearby_people: nearest people (target excluded) listed in the observation.
-        actions: ``"reference"`` (the default): the action is ``[v_d, w_d]`` in the model's
-            reference units, behind its own lags of 0.3 s and 1 s; ``"velocity"``: the
-            velocities ``[v, w]`` (m/s, rad/s) the robot is to reach, turned into model (2)'s
-            references each tick as the pid and potential-field followers turn theirs (a
-            first-order response of ``response_time_s``).
+        actions: ``"velocity"`` (the default): the velocities ``[v, w]`` (m/s, rad/s) the
+            robot is to reach, turned into model (2)'s references each tick as the pid and
+            potential-field followers turn theirs (a first-order response of
+            ``response_time_s``); ``"reference"``: the action is ``[v_d, w_d]`` in the
+            model's reference units, behind its own lags of 0.3 s and 1 s.
         response_time_s: the time constant velocity actions are reached with, s.
+        action_repeat: control periods each action is held for (a step is that many
+            periods of the world's ``control_hz``, its reward their sum; 5, 0.1 s at 50 Hz).
         normalize_actions: actions in [-1, 1]^2, 0 meaning stop and 1 the limit below in
             each direction; False takes them in their own units (``actions``).
         w_follow: reward per second of following: 1 at rho = rho_d, falling linearly to 0
             at ``follow_band_m`` from it.
         follow_band_m: how far from rho_d the following reward reaches, m.
+        w_follow_place: reward per second at the place X_d rho_d straight behind the
+            target: 1 there, falling linearly to 0 at ``follow_band_m`` from it.
         w_approach: reward per metre by which a step closes |rho - rho_d| (negative when
             it opens it); potential-based shaping, so its episode sum is the first error
             less the last.
@@ -85,11 +90,13 @@ class EnvOptions:
 
     lidar_sectors: int = 36
     nearby_people: int = 0
-    actions: str = "reference"
+    actions: str = "velocity"
     response_time_s: float = 0.2
+    action_repeat: int = 5
     normalize_actions: bool = True
     w_follow: float = 2.0
     follow_band_m: float = 1.5
+    w_follow_place: float = 0.0
     w_approach: float = 2.0
     w_place: float = 0.0
     w_distance: float = 0.2
@@ -107,6 +114,12 @@ class EnvOptions:
             raise ValueError(f"actions={self.actions!r}: give \"velocity\" or \"reference\"")
         if not self.response_time_s > 0.0:
             raise ValueError(f"response_time_s={self.response_time_s}: give a time above 0 s")
+        if isinstance(self.action_repeat, bool) or not isinstance(self.action_repeat, int) \
+                or self.action_repeat < 1:
+            raise ValueError(
+                f"action_repeat={self.action_repeat!r}: give a whole number of control "
+                "periods, at least 1"
+            )
 
     def velocity_response_s(self) -> float | None:
         """The response time the core reaches velocity actions with; None for references."""
@@ -116,6 +129,7 @@ class EnvOptions:
         """The reward's weights as the Rust core takes them."""
         return {
             "follow": self.w_follow, "follow_band_m": self.follow_band_m,
+            "follow_place": self.w_follow_place,
             "approach": self.w_approach, "place": self.w_place,
             "distance": self.w_distance, "bearing": self.w_bearing,
             "intimate": self.w_intimate, "entry": self.w_entry,
@@ -213,7 +227,8 @@ class FollowEnv(gymnasium.Env):
         # The human-mode window (opened at the first frame) and when it last drew, for pacing.
         self._window: HumanWindow | None = None
         self._shown_at: float | None = None
-        self.metadata = {**self.metadata, "render_fps": self.world.spec["run"]["control_hz"]}
+        self.metadata = {**self.metadata, "render_fps":
+                         self.world.spec["run"]["control_hz"] / self.options.action_repeat}
         # None before the first reset, then whether the episode has ended.
         self._ended: bool | None = None
         low, high = self.options.command_bounds(self.world)
@@ -222,7 +237,7 @@ class FollowEnv(gymnasium.Env):
         # The core scales normalised actions (for the vector env too).
         self._core = FollowCore(self.world, o.lidar_sectors, o.nearby_people, o.weights(),
                                 list(low), list(high), o.normalize_actions,
-                                o.velocity_response_s())
+                                o.velocity_response_s(), o.action_repeat)
         self.observation_space = _observation_space(self._core.observation_bounds)
         if render_mode is not None:
             self._core.keep_traces()
@@ -346,7 +361,7 @@ class FollowVecEnv(gymnasium.vector.VectorEnv):
         o = self.options
         self._core = FollowVecCore(self.world, num_envs, o.lidar_sectors, o.nearby_people,
                                    o.weights(), list(low), list(high), o.normalize_actions,
-                                   o.velocity_response_s())
+                                   o.velocity_response_s(), o.action_repeat)
         self.single_action_space = self.options.action_space(low, high)
         self.single_observation_space = _observation_space(self._core.observation_bounds)
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
