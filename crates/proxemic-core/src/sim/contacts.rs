@@ -3,6 +3,7 @@
 
 use super::rig::Rigs;
 use crate::scene::{Partner, Scene};
+use rapier2d::prelude::ColliderHandle;
 
 /// Surfaces closer than this count as touching. Rapier keeps a resting body a few
 /// millimetres off a surface it pushes against (CCD stops it just before impact), so an exact
@@ -73,27 +74,41 @@ impl Rigs {
     }
 }
 
-/// The partners robot `index` touches after the latest physics step, sorted, no repeats.
+/// The partners robot `index` touches after the latest physics step, sorted, no repeats: the
+/// pairs Rapier reports in contact, and the pairs whose shapes are within the solver's
+/// prediction distance although the pair's contacts say otherwise. Rapier recycles a pair's
+/// contacts while its bodies moved less than a drift bound since its last full update, so a
+/// robot that CCD stopped at a wall (updated short of it, clamped onto it, then creeping in by
+/// micrometres) keeps the stale contacts of its approach while it presses on the wall.
 fn touching_partners(scene: &Scene, index: usize) -> Vec<Partner> {
     let physics = &scene.physics;
     let me = scene.robot_colliders[index];
+    let prediction_m = physics.integration_parameters.prediction_distance();
+    let within_prediction = |other: ColliderHandle| {
+        let (Some(a), Some(b)) = (physics.colliders.get(me), physics.colliders.get(other)) else {
+            return false;
+        };
+        parry2d::query::distance(a.position(), a.shape(), b.position(), b.shape())
+            .is_ok_and(|d| d.distance <= prediction_m)
+    };
     let mut partners: Vec<Partner> = physics
         .narrow_phase
         .contact_pairs_with(me)
-        .filter(|pair| {
-            pair.has_any_active_contact()
-                && pair.manifolds().iter().any(|m| {
-                    m.points
-                        .iter()
-                        .any(|p| (p.dist as f64) < CONTACT_TOLERANCE_M)
-                })
-        })
         .filter_map(|pair| {
             let other = if pair.collider1 == me {
                 pair.collider2
             } else {
                 pair.collider1
             };
+            let reported = pair.has_any_active_contact()
+                && pair.manifolds().iter().any(|m| {
+                    m.points
+                        .iter()
+                        .any(|p| (p.dist as f64) < CONTACT_TOLERANCE_M)
+                });
+            (reported || within_prediction(other)).then_some(other)
+        })
+        .filter_map(|other| {
             physics
                 .colliders
                 .get(other)
