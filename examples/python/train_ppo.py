@@ -142,7 +142,9 @@ def plot_curve(rows, world: str, envs: int, wall_s: float, out: pathlib.Path,
     b.set_ylabel("mean episode length, steps")
     b.set_xlabel("environment steps")
     wrapped = ", VecNormalize" if normalize else ""
-    a.set_title(f"PPO (SB3 defaults{wrapped}) on {world}, {envs} envs, {wall_s / 60:.0f} min")
+    plural = "s" if envs > 1 else ""
+    a.set_title(f"PPO (SB3 defaults{wrapped}) on {world}, {envs} env{plural}, "
+                f"{wall_s / 60:.0f} min")
     fig.tight_layout()
     fig.savefig(out / "learning_curve.png", dpi=100)
 
