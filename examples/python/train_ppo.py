@@ -1,18 +1,21 @@
 """PPO on `proxemic/Follow-v0` with stable-baselines3's default hyperparameters (not run by CI).
 
     pip install ./crates/proxemic-py stable-baselines3 matplotlib
-    python examples/python/train_ppo.py --steps 1000000 --out runs/ppo
+    python examples/python/train_ppo.py --world s_curve --steps 1000000 --out runs/ppo-s_curve
 
-It trains on four environments (`--envs`) of a shipped world (`--world`, by default the env's,
-`crowd_follow`) with the environment's default reward, writes the learning curve (`learning_curve.csv` and `.png`: the mean return
-and length of the latest training episodes against environment steps) and the model
-(`ppo_follow.zip`, with `vecnormalize.pkl`: the observation is scaled by SB3's
-`VecNormalize`, as its docs advise, unless `--raw-observations`), then scores the trained policy beside the built-in controllers on the
-same world seeds with the metrics of `summary.json` (`evaluation.csv`, and a table on
-stdout). The policy is scored in episodes that run to the world's duration, as
-`proxemic run` does (a collision is counted, not an end), so its numbers and the built-in
-controllers' mean the same. `--evaluate MODEL` scores a saved model (and the `vecnormalize.pkl` beside it) without
-training.
+It trains on one environment (`--envs`) of a shipped world (`--world`, by default the env's,
+`crowd_follow`) with the environment's defaults (`--option NAME=VALUE` changes one), and
+writes the learning curve (`learning_curve.csv` and `.png`: the mean return and length of the
+latest training episodes against environment steps) and the model (`ppo_follow.zip`, with
+`vecnormalize.pkl`: the observation is scaled by SB3's `VecNormalize`, as its docs advise,
+unless `--raw-observations`), with a checkpoint every 100 000 steps (`checkpoints/`) and the
+policy of the best training return (`best/`). Then it scores the final and the best policy
+beside the built-in controllers on the same world seeds with the metrics of `summary.json`
+(`evaluation.csv`, and a table on stdout). The policies are scored in episodes that run to the
+world's duration, as `proxemic run` does (a collision is counted, not an end), so their
+numbers and the built-in controllers' mean the same. `--evaluate MODEL` scores a saved model
+(and the `vecnormalize.pkl` beside it) without training; `--snapshot S` also draws each
+policy's first evaluation episode at S s.
 """
 
 from __future__ import annotations
@@ -160,22 +163,29 @@ def load(path: pathlib.Path, world: str, options: dict) -> tuple[PPO, VecNormali
 
 
 def evaluate(policies: dict[str, tuple[PPO, VecNormalize | None]], world_name: str,
-             options: dict, seeds: list[int], out: pathlib.Path) -> None:
+             options: dict, seeds: list[int], out: pathlib.Path,
+             snapshot_s: float | None = None) -> None:
     world = proxemic.shipped_world(world_name)
     options = {**options, "terminate_on_collision": False}
-    env = FollowEnv(world, metrics=True, **options)
+    drawn = {"render_mode": "rgb_array", "render_size": (900, 450)} if snapshot_s else {}
+    env = FollowEnv(world, metrics=True, **drawn, **options)
     rows = []
     for seed in seeds:
         for name, (model, normalized) in policies.items():
             if normalized is not None:
                 normalized.training = False  # score with the statistics training ended with
-            obs, _ = env.reset(seed=seed)
+            obs, info = env.reset(seed=seed)
             ended = False
             while not ended:
                 seen = obs if normalized is None else normalized.normalize_obs(obs)
                 action, _ = model.predict(seen, deterministic=True)
-                obs, _, terminated, truncated, _ = env.step(action)
+                obs, _, terminated, truncated, info = env.step(action)
                 ended = terminated or truncated
+                if snapshot_s is not None and seed == seeds[0] \
+                        and abs(info["time_s"] - snapshot_s) < 1e-6:
+                    import matplotlib.image
+
+                    matplotlib.image.imsave(out / f"{name}_at_{snapshot_s:g}s.png", env.render())
             rows.append((name, seed, env.metrics()))
         for kind in BUILTIN:
             rows.append((kind, seed, proxemic.run(world.with_controller(kind), seed=seed).metrics))
@@ -204,6 +214,9 @@ def main() -> None:
                              "vecnormalize.pkl beside it)")
     parser.add_argument("--option", action="append", default=[], metavar="NAME=VALUE",
                         help="an EnvOptions field for training and evaluation (w_place=2.0)")
+    parser.add_argument("--snapshot", type=float, metavar="S",
+                        help="also draw each policy's first evaluation episode at S s "
+                             "(NAME_at_Ss.png; S a multiple of the step, 0.1 s by default)")
     parser.add_argument("--raw-observations", action="store_true",
                         help="train without VecNormalize (the observation as the env gives it)")
     args = parser.parse_args()
@@ -224,7 +237,8 @@ def main() -> None:
         best = args.out / "best" / "ppo_follow.zip"
         if best.exists():
             policies["ppo_best"] = load(best, args.world, options)
-    evaluate(policies, args.world, options, list(range(1000, 1000 + args.seeds)), args.out)
+    evaluate(policies, args.world, options, list(range(1000, 1000 + args.seeds)), args.out,
+             args.snapshot)
 
 
 if __name__ == "__main__":
