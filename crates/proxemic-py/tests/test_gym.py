@@ -333,14 +333,11 @@ def test_the_approach_term_is_the_change_in_the_distance_error():
     assert sum(rewards) == pytest.approx(-(rho_last - rho_first), abs=0.8 * 2.0 / 240.0)
 
 
-def test_the_place_term_is_the_change_in_the_distance_to_the_point_behind():
-    # As the approach term, on the place rho_d = 1 m straight behind the target: the robot
-    # stands at (1, 2.2) while the target walks from (3, 3) along +x, so the point behind it
-    # goes from (2, 3) to (18, 3) in the 20 s, and the sum is the first distance to it less
-    # the last (within two physics steps' walk, as above). Off by default.
-    assert EnvOptions().w_place == 0.0
+def standing_return(**weight):
+    """The return of straight_follow's robot standing still (seed 1) under the one reward
+    term of `weight`, every other weight 0."""
     only = dict(w_follow=0.0, w_distance=0.0, w_bearing=0.0, w_intimate=0.0, w_entry=0.0,
-                w_collision=0.0, w_approach=0.0, w_place=1.0)
+                w_collision=0.0, w_approach=0.0, **weight)
     env = FollowEnv("straight_follow", **only)
     env.reset(seed=1)
     total = 0.0
@@ -348,7 +345,16 @@ def test_the_place_term_is_the_change_in_the_distance_to_the_point_behind():
         _, reward, terminated, truncated, _ = env.step(np.zeros(2))
         total += reward
         if terminated or truncated:
-            break
+            return total
+
+
+def test_the_place_term_is_the_change_in_the_distance_to_the_point_behind():
+    # As the approach term, on the place rho_d = 1 m straight behind the target: the robot
+    # stands at (1, 2.2) while the target walks from (3, 3) along +x, so the point behind it
+    # goes from (2, 3) to (18, 3) in the 20 s, and the sum is the first distance to it less
+    # the last (within two physics steps' walk, as above). Off by default.
+    assert EnvOptions().w_place == 0.0
+    total = standing_return(w_place=1.0)
     first = np.hypot(2.0 - 1.0, 3.0 - 2.2)
     last = np.hypot(18.0 - 1.0, 3.0 - 2.2)
     assert total == pytest.approx(-(last - first), abs=0.8 * 2.0 / 240.0)
@@ -361,16 +367,7 @@ def test_the_place_following_reward_pays_for_seconds_near_the_point_behind():
     # (the target walks +x at 0.8 m/s): about half of 0.15 x 0.34 s. Within two physics steps
     # of that integrand (at most 0.15 per second). Off by default.
     assert EnvOptions().w_follow_place == 0.0
-    only = dict(w_follow=0.0, w_distance=0.0, w_bearing=0.0, w_intimate=0.0, w_entry=0.0,
-                w_collision=0.0, w_approach=0.0, w_follow_place=1.0)
-    env = FollowEnv("straight_follow", **only)
-    env.reset(seed=1)
-    total = 0.0
-    while True:
-        _, reward, terminated, truncated, _ = env.step(np.zeros(2))
-        total += reward
-        if terminated or truncated:
-            break
+    total = standing_return(w_follow_place=1.0)
     dt = 1.0 / 240.0
     t = np.arange(0.0, 1.0, dt)
     distance = np.hypot(1.0 + 0.8 * t, 0.8)
