@@ -36,6 +36,11 @@ pub struct PotentialFieldSpec {
     pub max_turn_rate_radps: f64,
     /// Time constant the velocity commands are pushed to, s (model (2) alone: 0.3 s and 1 s).
     pub response_time_s: f64,
+    /// Below this field speed the robot turns to face the person instead of the field's
+    /// direction, m/s; 0 (the default) turns along the field at any speed. At the follow
+    /// point the field is a few mm/s in any direction, so a robot that turns along it can
+    /// turn its back on a person who stopped, out of a forward camera's view.
+    pub face_person_below_mps: f64,
 }
 
 impl Default for PotentialFieldSpec {
@@ -53,6 +58,7 @@ impl Default for PotentialFieldSpec {
             max_speed_mps: 1.5,
             max_turn_rate_radps: 2.0,
             response_time_s: 0.2,
+            face_person_below_mps: 0.0,
         }
     }
 }
@@ -63,7 +69,8 @@ impl Default for PotentialFieldSpec {
 /// bearing alpha_d off their heading (straight behind by default),
 /// `d` the distance from the centroid to a sensed obstacle's surface and `n` the unit vector
 /// away from it. The robot heads along `u`: `v = |u| cos(e)`, `w = k_h e` with `e` the heading
-/// error, both clamped.
+/// error, both clamped; below `face_person_below_mps` of `|u|` it turns to the person's bearing
+/// instead (`v` stays `|u| cos(e)`).
 #[derive(Debug, Clone)]
 pub struct PotentialField {
     spec: PotentialFieldSpec,
@@ -139,15 +146,23 @@ impl Controller for PotentialField {
             return Output::default();
         };
         let s = &self.spec;
+        let r = obs.robot.pose;
         let speed = u[0].hypot(u[1]).min(s.max_speed_mps);
-        let (v, w) = if speed < 1e-3 {
+        let facing_person = speed < s.face_person_below_mps;
+        let (v, w) = if speed < 1e-3 && !facing_person {
             (0.0, 0.0)
         } else {
-            let e = wrap_angle(u[1].atan2(u[0]) - obs.robot.pose.theta_rad);
-            (
-                speed * e.cos(),
-                (s.heading_gain_per_s * e).clamp(-s.max_turn_rate_radps, s.max_turn_rate_radps),
-            )
+            let e = wrap_angle(u[1].atan2(u[0]) - r.theta_rad);
+            let turn = match obs.target {
+                Some(t) if facing_person => {
+                    wrap_angle((t.pose.y_m - r.y_m).atan2(t.pose.x_m - r.x_m) - r.theta_rad)
+                }
+                _ => e,
+            };
+            let v = if speed < 1e-3 { 0.0 } else { speed * e.cos() };
+            let w =
+                (s.heading_gain_per_s * turn).clamp(-s.max_turn_rate_radps, s.max_turn_rate_radps);
+            (v, w)
         };
         // The field is a velocity, not a force: it fills no force column.
         let _ = repulsion;

@@ -34,7 +34,8 @@ const MAGIC: &[u8] = b"proxemic checkpoint\n";
 /// `following.success` and the perception fold, the improved follower its search. 4: the
 /// metrics carry the formations' o-space folds. 5: the impedance, improved and
 /// potential-field tables carry alpha_d, and the metrics the bearing they measure against.
-const VERSION: u32 = 5;
+/// 6: the potential-field table carries `face_person_below_mps`.
+const VERSION: u32 = 6;
 
 /// Why a checkpoint could not be written or read.
 #[derive(Debug, thiserror::Error)]

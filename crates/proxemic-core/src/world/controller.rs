@@ -141,6 +141,7 @@ pub(super) fn check(
             for (name, v) in [
                 ("obstacle_gain", p.obstacle_gain),
                 ("person_gain", p.person_gain),
+                ("face_person_below_mps", p.face_person_below_mps),
             ] {
                 let path = format!("{at}.potential_field.{name}");
                 if c.finite(&path, v) && v < 0.0 {
