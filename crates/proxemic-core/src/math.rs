@@ -64,6 +64,19 @@ impl Pose2 {
     pub fn distance_to(&self, other: &Pose2) -> f64 {
         (self.x_m - other.x_m).hypot(self.y_m - other.y_m)
     }
+
+    /// Bearing of `other`'s position off this pose's heading, rad in [-pi, pi] (0 straight
+    /// ahead, positive to the left).
+    pub fn bearing_of(&self, other: &Pose2) -> f64 {
+        wrap_angle((other.y_m - self.y_m).atan2(other.x_m - self.x_m) - self.theta_rad)
+    }
+
+    /// The point `distance_m` from this pose at `bearing_rad` off its heading, `[x, y]` in
+    /// metres: the follow point X_d of a person's pose at `rho_d` and `alpha_d`.
+    pub fn point_at(&self, distance_m: f64, bearing_rad: f64) -> [f64; 2] {
+        let (s, c) = (self.theta_rad + bearing_rad).sin_cos();
+        [self.x_m + distance_m * c, self.y_m + distance_m * s]
+    }
 }
 
 #[cfg(test)]

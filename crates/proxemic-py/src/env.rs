@@ -229,12 +229,13 @@ pub(crate) struct Tally {
     intimate_s: f64,
     entries: u64,
     in_threshold: bool,
-    /// |rho - rho_d| at the latest sample (none before the episode's first).
-    error_m: Option<f64>,
-    /// |X_r - X_d| at the latest sample, X_d rho_d straight behind the target.
-    place_error_m: Option<f64>,
-    /// Both errors at the episode's first sample, `(distance, place)`.
-    first_errors_m: Option<(f64, f64)>,
+    /// `(|rho - rho_d|, |X_r - X_d|)` at the latest sample (none before the episode's first),
+    /// X_d rho_d straight behind the target.
+    errors_m: Option<(f64, f64)>,
+    /// How much each error fell from one sample to the next, summed from the episode's first
+    /// sample: the first error less the latest, so that the shaping terms telescope.
+    closed_m: f64,
+    placed_m: f64,
 }
 
 impl Observer for Tally {
@@ -246,17 +247,16 @@ impl Observer for Tally {
         let robot = sim.robot_state_of(0).pose;
         let target = sim.people()[t].motion.pose;
         let (rho, _, _) = relative_state(&robot, &target);
-        let bearing = proxemic_core::math::wrap_angle(
-            (target.y_m - robot.y_m).atan2(target.x_m - robot.x_m) - robot.theta_rad,
-        );
+        let bearing = robot.bearing_of(&target);
         let error_m = (rho - self.rho_d_m).abs();
-        self.error_m = Some(error_m);
         // X_d of the paper's (6), straight behind.
-        let (s, c) = (target.theta_rad + ALPHA_D_RAD).sin_cos();
-        let place_error_m = (robot.x_m - (target.x_m + self.rho_d_m * c))
-            .hypot(robot.y_m - (target.y_m + self.rho_d_m * s));
-        self.place_error_m = Some(place_error_m);
-        self.first_errors_m.get_or_insert((error_m, place_error_m));
+        let place = target.point_at(self.rho_d_m, ALPHA_D_RAD);
+        let place_error_m = (robot.x_m - place[0]).hypot(robot.y_m - place[1]);
+        if let Some((last_m, last_place_m)) = self.errors_m {
+            self.closed_m += last_m - error_m;
+            self.placed_m += last_place_m - place_error_m;
+        }
+        self.errors_m = Some((error_m, place_error_m));
         self.follow_place_s += (1.0 - place_error_m / self.follow_band_m).max(0.0) * dt;
         self.distance_m_s += error_m * dt;
         self.follow_s += (1.0 - error_m / self.follow_band_m).max(0.0) * dt;
@@ -439,12 +439,8 @@ impl FollowCore {
         let w = &self.weights;
         let intimate_s = t.intimate_s - before.intimate_s;
         let entries = t.entries - before.entries;
-        // How much an error fell over the step, from the episode's first sample on (the
-        // first step starts there), so that the shaping terms' sums telescope.
-        let fell = |b: Option<f64>, a: Option<f64>| b.zip(a).map_or(0.0, |(b, a)| b - a);
-        let first = t.first_errors_m;
-        let closed_m = fell(before.error_m.or(first.map(|f| f.0)), t.error_m);
-        let placed_m = fell(before.place_error_m.or(first.map(|f| f.1)), t.place_error_m);
+        let closed_m = t.closed_m - before.closed_m;
+        let placed_m = t.placed_m - before.placed_m;
         let reward = w.follow * (t.follow_s - before.follow_s)
             + w.follow_place * (t.follow_place_s - before.follow_place_s)
             + w.approach * closed_m

@@ -112,7 +112,7 @@ impl Controller for Pid {
         let (dx, dy) = (target.pose.x_m - robot.x_m, target.pose.y_m - robot.y_m);
         let error = [
             dx.hypot(dy) - s.desired_distance_m,
-            wrap_angle(dy.atan2(dx) - robot.theta_rad),
+            robot.bearing_of(&target.pose),
         ];
         let dt = obs.period_s.max(1e-6);
         let ki = [s.ki_distance, s.ki_bearing];

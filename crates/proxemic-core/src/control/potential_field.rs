@@ -89,11 +89,7 @@ impl PotentialField {
         let s = &self.spec;
         let target = obs.target?;
         let r = obs.robot.pose;
-        let place = target.pose.theta_rad + s.alpha_d_rad;
-        let goal = [
-            target.pose.x_m + s.desired_distance_m * place.cos(),
-            target.pose.y_m + s.desired_distance_m * place.sin(),
-        ];
+        let goal = target.pose.point_at(s.desired_distance_m, s.alpha_d_rad);
         let mut u = [
             s.attraction_per_s * (goal[0] - r.x_m),
             s.attraction_per_s * (goal[1] - r.y_m),
@@ -148,22 +144,14 @@ impl Controller for PotentialField {
         let s = &self.spec;
         let r = obs.robot.pose;
         let speed = u[0].hypot(u[1]).min(s.max_speed_mps);
-        let facing_person = speed < s.face_person_below_mps;
-        let (v, w) = if speed < 1e-3 && !facing_person {
-            (0.0, 0.0)
-        } else {
-            let e = wrap_angle(u[1].atan2(u[0]) - r.theta_rad);
-            let turn = match obs.target {
-                Some(t) if facing_person => {
-                    wrap_angle((t.pose.y_m - r.y_m).atan2(t.pose.x_m - r.x_m) - r.theta_rad)
-                }
-                _ => e,
-            };
-            let v = if speed < 1e-3 { 0.0 } else { speed * e.cos() };
-            let w =
-                (s.heading_gain_per_s * turn).clamp(-s.max_turn_rate_radps, s.max_turn_rate_radps);
-            (v, w)
+        // Heading error to the field's direction; none where the field vanishes.
+        let e = (speed >= 1e-3).then(|| wrap_angle(u[1].atan2(u[0]) - r.theta_rad));
+        let v = e.map_or(0.0, |e| speed * e.cos());
+        let turn = match obs.target {
+            Some(t) if speed < s.face_person_below_mps => r.bearing_of(&t.pose),
+            _ => e.unwrap_or(0.0),
         };
+        let w = (s.heading_gain_per_s * turn).clamp(-s.max_turn_rate_radps, s.max_turn_rate_radps);
         // The field is a velocity, not a force: it fills no force column.
         let _ = repulsion;
         Output {

@@ -84,8 +84,9 @@ fn touching_partners(scene: &Scene, index: usize) -> Vec<Partner> {
     let physics = &scene.physics;
     let me = scene.robot_colliders[index];
     let prediction_m = physics.integration_parameters.prediction_distance();
+    let mine = physics.colliders.get(me);
     let within_prediction = |other: ColliderHandle| {
-        let (Some(a), Some(b)) = (physics.colliders.get(me), physics.colliders.get(other)) else {
+        let (Some(a), Some(b)) = (mine, physics.colliders.get(other)) else {
             return false;
         };
         parry2d::query::distance(a.position(), a.shape(), b.position(), b.shape())
